@@ -1,0 +1,104 @@
+# Small helpers that keep every folder's CMakeLists.txt to a few lines.
+# Every target gets the same warnings; sources are always listed explicitly.
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+# OpenCV is only for the baselines in benchmarks and `efctl eval`; no service needs it.
+find_package(OpenCV QUIET COMPONENTS core imgproc video)
+if(OpenCV_FOUND)
+  message(STATUS "OpenCV ${OpenCV_VERSION} found: baselines enabled")
+else()
+  message(STATUS "OpenCV not found: baselines disabled (./edgeflight setup --with-baselines)")
+endif()
+
+set(EF_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+# ef_library(NAME SOURCES ... [INCLUDE dir] [DEPS ...] [PUBLIC_DEPS ...])
+function(ef_library name)
+  cmake_parse_arguments(A "" "INCLUDE" "SOURCES;DEPS;PUBLIC_DEPS" ${ARGN})
+  add_library(${name} STATIC ${A_SOURCES})
+  if(NOT A_INCLUDE)
+    set(A_INCLUDE include)
+  endif()
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/${A_INCLUDE})
+  target_link_libraries(${name} PUBLIC ${A_PUBLIC_DEPS} PRIVATE ${A_DEPS})
+  target_compile_options(${name} PRIVATE ${EF_WARNINGS})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+# ef_executable(NAME SOURCES ... [DEPS ...])  -> build/bin/NAME
+function(ef_executable name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_DEPS})
+  target_compile_options(${name} PRIVATE ${EF_WARNINGS})
+endfunction()
+
+# ef_test(NAME SOURCES ... [DEPS ...] [LABELS unit|integration ...] [TIMEOUT s])
+# GoogleTest binary registered with ctest; Fast DDS never reads a stray
+# DEFAULT_FASTRTPS_PROFILES.xml from the working directory in tests.
+function(ef_test name)
+  cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;DEPS;LABELS;ENV" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_options(${name} PRIVATE ${EF_WARNINGS})
+  if(NOT A_LABELS)
+    set(A_LABELS unit)
+  endif()
+  if(NOT A_TIMEOUT)
+    set(A_TIMEOUT 300)
+  endif()
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES
+    LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT}
+    ENVIRONMENT "SKIP_DEFAULT_XML_FILE=1;EF_SOURCE_DIR=${CMAKE_SOURCE_DIR};EF_BIN_DIR=${CMAKE_BINARY_DIR}/bin;${A_ENV}")
+endfunction()
+
+# ef_benchmark(NAME SOURCES ... [DEPS ...])  Google Benchmark binary, not a test.
+function(ef_benchmark name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_DEPS} benchmark::benchmark)
+  target_compile_options(${name} PRIVATE ${EF_WARNINGS})
+endfunction()
+
+# ef_idl_library(TARGET Name...): runs fastddsgen on idl/Name.idl into the build tree and
+# builds one library of the generated types. The IDL text itself is embedded as a string
+# (ef_idl_texts.hpp) so that tools can publish self-describing schemas (MCAP omgidl).
+function(ef_idl_library target)
+  find_program(FASTDDSGEN fastddsgen REQUIRED)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/gen)
+  set(srcs)
+  set(idls)
+  foreach(n ${ARGN})
+    set(idl ${CMAKE_CURRENT_SOURCE_DIR}/${n}.idl)
+    set(gen ${out}/${n}.cxx ${out}/${n}.h ${out}/${n}PubSubTypes.cxx ${out}/${n}PubSubTypes.h)
+    add_custom_command(OUTPUT ${gen}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
+      COMMAND ${FASTDDSGEN} -replace -d ${out} ${idl} > /dev/null
+      DEPENDS ${idl}
+      COMMENT "fastddsgen ${n}.idl")
+    list(APPEND srcs ${out}/${n}.cxx ${out}/${n}PubSubTypes.cxx)
+    list(APPEND idls ${idl})
+  endforeach()
+  set(texts ${out}/ef_idl_texts.hpp)
+  add_custom_command(OUTPUT ${texts}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${texts} "-DIDLS=${idls}" -P ${CMAKE_SOURCE_DIR}/cmake/EmbedIdl.cmake
+    DEPENDS ${idls} ${CMAKE_SOURCE_DIR}/cmake/EmbedIdl.cmake
+    COMMENT "embedding IDL texts")
+  add_library(${target} STATIC ${srcs} ${texts})
+  target_include_directories(${target} SYSTEM PUBLIC ${out})
+  target_link_libraries(${target} PUBLIC fastcdr fastrtps)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()

@@ -1,0 +1,1 @@
+# controller_service arrives with its issue.

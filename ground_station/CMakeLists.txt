@@ -1,0 +1,3 @@
+add_subdirectory(plot)
+add_subdirectory(introspection)
+add_subdirectory(efctl)
