@@ -1,1 +1,6 @@
-# (filled in by its owner)
+# ef_dataset: image file IO and recorded-sequence readers (stereo board, generic folders, OptiTrack).
+ef_library(ef_dataset
+  SOURCES src/image_io.cpp
+  PUBLIC_DEPS PNG::PNG)
+
+ef_test(ef_dataset_image_io_test SOURCES test/image_io_test.cpp DEPS ef_dataset PNG::PNG LABELS unit)
