@@ -93,9 +93,11 @@ function(ef_idl_library target)
     list(APPEND idls ${idl})
   endforeach()
   set(texts ${out}/ef_idl_texts.hpp)
+  string(REPLACE ";" "|" idl_arg "${idls}")
   add_custom_command(OUTPUT ${texts}
-    COMMAND ${CMAKE_COMMAND} -DOUT=${texts} "-DIDLS=${idls}" -P ${CMAKE_SOURCE_DIR}/cmake/EmbedIdl.cmake
+    COMMAND ${CMAKE_COMMAND} -DOUT=${texts} -DIDLS=${idl_arg} -P ${CMAKE_SOURCE_DIR}/cmake/EmbedIdl.cmake
     DEPENDS ${idls} ${CMAKE_SOURCE_DIR}/cmake/EmbedIdl.cmake
+    VERBATIM
     COMMENT "embedding IDL texts")
   add_library(${target} STATIC ${srcs} ${texts})
   target_include_directories(${target} SYSTEM PUBLIC ${out})
