@@ -154,22 +154,24 @@ class EdgeFlow {
   std::size_t scratch_bytes() const;
 
  private:
-  struct AxisOut;
-  void match_axis(int axis, int n, int width, int height, AxisOut& out);
-  int choose_horizon(int axis, int available) const;
+  struct AxisResult;
+  AxisResult match_axis(bool x_axis, int n);
+  int slot_back(int k) const { return (head_ - k + ring_capacity_) % ring_capacity_; }
+  HistValue* hist_x(int slot) { return ring_x_.data() + static_cast<std::size_t>(slot) * max_len_x_; }
+  HistValue* hist_y(int slot) { return ring_y_.data() + static_cast<std::size_t>(slot) * max_len_y_; }
 
   Config config_;
   int ring_capacity_ = 0;  // horizon_max + 1 histograms (current + N back)
   int max_len_x_ = 0;
   int max_len_y_ = 0;
 
-  // Per-frame state (ring of frames; slot k stores frame with sequence index k mod capacity).
+  // Per-frame state: a ring of frames; head_ is the newest slot.
   std::vector<HistValue> ring_x_;  // ring_capacity_ * max_width
   std::vector<HistValue> ring_y_;  // ring_capacity_ * max_height
   std::vector<double> ring_t_s_;
-  std::vector<Shift> ring_rot_;    // rotation shift that arrived WITH that frame
-  int frames_ = 0;                 // frames stored since reset (saturating at ring capacity)
-  int head_ = -1;                  // slot of the newest frame
+  std::vector<Shift> ring_rot_;    // rotation shift that arrived WITH that frame (since its predecessor)
+  int frames_ = 0;                 // frames stored since reset, saturating at ring_capacity_
+  int head_ = 0;
   int width_ = 0;
   int height_ = 0;
   float prev_flow_x_ = 0.f;
@@ -177,13 +179,11 @@ class EdgeFlow {
   bool prev_valid_x_ = false;
   bool prev_valid_y_ = false;
 
-  // Scratch (sized once).
+  // Scratch used within one update (sized once in the constructor).
   std::vector<HistValue> right_x_;
-  std::vector<std::int32_t> cost_;       // (2D+1) * max(len) SAD costs, also stereo costs
-  std::vector<float> disp_;              // per-position displacement
-  std::vector<std::uint8_t> valid_;      // per-position validity
-  std::vector<float> contrast_;          // per-position SAD contrast
-  std::vector<std::uint16_t> acc16_;     // histogram partial sums
+  std::vector<float> disp_;
+  std::vector<std::uint8_t> valid_;
+  std::vector<float> contrast_;
 };
 
 // Camera velocity [m/s] along the image axis from a per-frame flow.

@@ -1,0 +1,32 @@
+// Edge-feature histograms (paper Sec. II-A).
+//
+// Inputs : 8-bit image view (width, height >= 3, <= 640x480), gradient kind.
+// Outputs: hist_x[0..width-1], hist_y[0..height-1]; both ends are 0.
+//   central difference: hist_x[x] = sum over ALL rows y of |I(x+1,y) - I(x-1,y)|
+//                       hist_y[y] = sum over ALL columns x of |I(x,y+1) - I(x,y-1)|
+//   Sobel (3x3):        hist_x[x] = sum over rows 1..h-2 of |Gx(x,y)|, hist_y likewise with |Gy|;
+//                       |G| <= 1020 per pixel, i.e. 4x the central-difference gain on a ramp.
+// No allocation (fixed stack accumulators; that is why sizes are capped at kMaxImageWidth).
+#pragma once
+
+#include "edgeflow/edgeflow.hpp"
+
+namespace edgeflight::edgeflow {
+
+inline constexpr int kMaxImageWidth = 640;
+inline constexpr int kMaxImageHeight = 480;
+
+// Gain of the gradient on a unit ramp relative to the central difference (texture normalisation).
+inline constexpr int gradient_gain(GradientKind kind) { return kind == GradientKind::kSobel ? 4 : 1; }
+
+// Number of image rows (columns) summed into each hist_x (hist_y) bin.
+inline int summed_rows(GradientKind kind, int height) {
+  return kind == GradientKind::kSobel ? height - 2 : height;
+}
+
+// Preconditions (checked by the caller, not here): img.data valid, 3 <= width <= kMaxImageWidth,
+// 3 <= height <= kMaxImageHeight, stride >= width.
+void edge_histograms(const ImageView& img, GradientKind kind, HistValue* hist_x, HistValue* hist_y);
+void edge_histogram_x(const ImageView& img, GradientKind kind, HistValue* hist_x);
+
+}  // namespace edgeflight::edgeflow

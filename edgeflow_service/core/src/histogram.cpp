@@ -1,0 +1,112 @@
+#include "edgeflow/histogram.hpp"
+
+#include <cstdint>
+#include <cstdlib>
+
+namespace edgeflight::edgeflow {
+namespace {
+
+// Column sums are accumulated in uint16 (8 lanes per SSE register instead of 4) and flushed
+// into the int32 histogram before they can overflow.
+constexpr int kCentralRowsPerFlush = 65535 / 255;   // 257
+constexpr int kSobelRowsPerFlush = 65535 / 1020;    // 64
+
+inline void flush(std::uint16_t* acc, HistValue* hist, int w) {
+  for (int x = 0; x < w; ++x) {
+    hist[x] += acc[x];
+    acc[x] = 0;
+  }
+}
+
+inline void central_x_row(const std::uint8_t* __restrict r, std::uint16_t* __restrict acc, int w) {
+  for (int x = 1; x < w - 1; ++x) {
+    const int a = r[x + 1];
+    const int b = r[x - 1];
+    acc[x] = static_cast<std::uint16_t>(acc[x] + (a > b ? a - b : b - a));
+  }
+}
+
+inline HistValue central_y_row(const std::uint8_t* __restrict up, const std::uint8_t* __restrict down, int w) {
+  HistValue s = 0;
+  for (int x = 0; x < w; ++x) {
+    s += std::abs(static_cast<int>(down[x]) - static_cast<int>(up[x]));
+  }
+  return s;
+}
+
+void central(const ImageView& img, HistValue* hist_x, HistValue* hist_y) {
+  const int w = img.width;
+  const int h = img.height;
+  alignas(32) std::uint16_t acc[kMaxImageWidth] = {};
+  for (int x = 0; x < w; ++x) hist_x[x] = 0;
+  int pending = 0;
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* r = img.data + static_cast<std::ptrdiff_t>(y) * img.stride;
+    central_x_row(r, acc, w);
+    if (++pending == kCentralRowsPerFlush) {
+      flush(acc, hist_x, w);
+      pending = 0;
+    }
+    if (hist_y != nullptr) {
+      hist_y[y] = (y == 0 || y == h - 1) ? 0 : central_y_row(r - img.stride, r + img.stride, w);
+    }
+  }
+  flush(acc, hist_x, w);
+  hist_x[0] = 0;
+  hist_x[w - 1] = 0;
+}
+
+void sobel(const ImageView& img, HistValue* hist_x, HistValue* hist_y) {
+  const int w = img.width;
+  const int h = img.height;
+  alignas(32) std::uint16_t acc[kMaxImageWidth] = {};
+  for (int x = 0; x < w; ++x) hist_x[x] = 0;
+  if (hist_y != nullptr) {
+    hist_y[0] = 0;
+    hist_y[h - 1] = 0;
+  }
+  int pending = 0;
+  for (int y = 1; y < h - 1; ++y) {
+    const std::uint8_t* __restrict r0 = img.data + static_cast<std::ptrdiff_t>(y - 1) * img.stride;
+    const std::uint8_t* __restrict r1 = r0 + img.stride;
+    const std::uint8_t* __restrict r2 = r1 + img.stride;
+    // Vertical smoothing [1 2 1] and vertical difference, then the horizontal parts.
+    alignas(32) std::int16_t vs[kMaxImageWidth];
+    alignas(32) std::int16_t vd[kMaxImageWidth];
+    for (int x = 0; x < w; ++x) {
+      vs[x] = static_cast<std::int16_t>(r0[x] + 2 * r1[x] + r2[x]);
+      vd[x] = static_cast<std::int16_t>(r2[x] - r0[x]);
+    }
+    HistValue sy = 0;
+    for (int x = 1; x < w - 1; ++x) {
+      const int gx = vs[x + 1] - vs[x - 1];
+      const int gy = vd[x - 1] + 2 * vd[x] + vd[x + 1];
+      acc[x] = static_cast<std::uint16_t>(acc[x] + (gx < 0 ? -gx : gx));
+      sy += gy < 0 ? -gy : gy;
+    }
+    if (hist_y != nullptr) hist_y[y] = sy;
+    if (++pending == kSobelRowsPerFlush) {
+      flush(acc, hist_x, w);
+      pending = 0;
+    }
+  }
+  flush(acc, hist_x, w);
+  hist_x[0] = 0;
+  hist_x[w - 1] = 0;
+}
+
+}  // namespace
+
+void edge_histograms(const ImageView& img, GradientKind kind, HistValue* hist_x, HistValue* hist_y) {
+  if (kind == GradientKind::kSobel) {
+    sobel(img, hist_x, hist_y);
+  } else {
+    central(img, hist_x, hist_y);
+  }
+}
+
+void edge_histogram_x(const ImageView& img, GradientKind kind, HistValue* hist_x) {
+  edge_histograms(img, kind, hist_x, nullptr);
+}
+
+}  // namespace edgeflight::edgeflow

@@ -1,0 +1,129 @@
+#include "edgeflow/stereo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <vector>
+
+#include "edgeflow/histogram.hpp"
+#include "edgeflow/matching.hpp"
+
+namespace edgeflight::edgeflow {
+
+StereoMatch match_stereo(const HistValue* left_x, const HistValue* right_x, int length,
+                         const StereoParams& params) {
+  StereoMatch out;
+  const int dmin = params.disparity_min_px;
+  const int dmax = params.disparity_max_px;
+  const int n_disp = dmax - dmin + 1;
+  if (n_disp < 3 || n_disp > kMaxDisparityRange) return out;
+  const int x_lo = 1 + std::max(dmax, 0);
+  const int x_hi = length - 2 + std::min(dmin, 0);
+  if (x_hi - x_lo < 2) return out;
+
+  alignas(32) std::int64_t cost[kMaxDisparityRange];
+  std::int64_t sum = 0;
+  std::int64_t min_cost = std::numeric_limits<std::int64_t>::max();
+  for (int j = 0; j < n_disp; ++j) {
+    const HistValue* __restrict r = right_x - (dmin + j);
+    std::int32_t c = 0;  // <= 640 bins * 489600: fits int32
+    for (int x = x_lo; x <= x_hi; ++x) c += std::abs(left_x[x] - r[x]);
+    cost[j] = c;
+    sum += c;
+    min_cost = std::min<std::int64_t>(min_cost, c);
+  }
+  // Ties to the smallest |d|.
+  int best = -1;
+  int best_abs = std::numeric_limits<int>::max();
+  for (int j = 0; j < n_disp; ++j) {
+    const int a = std::abs(dmin + j);
+    if (cost[j] == min_cost && a < best_abs) {
+      best = j;
+      best_abs = a;
+    }
+  }
+  if (best <= 0 || best >= n_disp - 1 || sum <= 0) return out;
+  float disp = static_cast<float>(dmin + best);
+  if (params.subpixel) disp += subpixel_offset(cost[best - 1], cost[best], cost[best + 1], params.method);
+  const double mean = static_cast<double>(sum) / n_disp;
+  out.valid = true;
+  out.raw_disparity_px = disp;
+  out.contrast = static_cast<float>(std::clamp((mean - static_cast<double>(min_cost)) / mean, 0.0, 1.0));
+  return out;
+}
+
+double focal_length_px(int width_px, double fov_rad) {
+  if (width_px <= 0 || !(fov_rad > 0.0) || !(fov_rad < M_PI)) return std::numeric_limits<double>::quiet_NaN();
+  return 0.5 * width_px / std::tan(0.5 * fov_rad);
+}
+
+double height_from_disparity(double disparity_px, double baseline_m, double focal_px) {
+  if (!std::isfinite(disparity_px) || !(disparity_px > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  return baseline_m * focal_px / disparity_px;
+}
+
+namespace {
+
+double median_in_place(std::vector<double>& v) {
+  const std::size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  const double hi = v[mid];
+  if (v.size() % 2 == 1) return hi;
+  const double lo = *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid));
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+OffsetEstimate estimate_disparity_offset(std::span<const double> raw_disparity_px,
+                                         std::span<const double> height_m, double baseline_m,
+                                         double focal_px) {
+  OffsetEstimate est;
+  const std::size_t n = std::min(raw_disparity_px.size(), height_m.size());
+  std::vector<double> residual;
+  residual.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = raw_disparity_px[i];
+    const double h = height_m[i];
+    if (!std::isfinite(d) || !std::isfinite(h) || !(h > 0.0)) continue;
+    residual.push_back(d - baseline_m * focal_px / h);
+  }
+  est.used = static_cast<int>(residual.size());
+  if (residual.empty() || !std::isfinite(focal_px)) return est;
+  est.offset_px = median_in_place(residual);
+  for (double& r : residual) r = std::abs(r - est.offset_px);
+  est.mad_px = median_in_place(residual);
+  est.valid = true;
+  return est;
+}
+
+OffsetEstimate estimate_disparity_offset(std::span<const ImageView> left, std::span<const ImageView> right,
+                                         std::span<const double> height_m, const Config& config) {
+  const std::size_t n = std::min({left.size(), right.size(), height_m.size()});
+  std::vector<double> raw(n, std::numeric_limits<double>::quiet_NaN());
+  std::vector<HistValue> hl(kMaxImageWidth), hr(kMaxImageWidth);
+  StereoParams sp;
+  sp.disparity_min_px = config.disparity_min_px;
+  sp.disparity_max_px = config.disparity_max_px;
+  sp.subpixel = config.subpixel;
+  sp.method = config.subpixel_method;
+  double focal = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < n; ++i) {
+    const ImageView& l = left[i];
+    const ImageView& r = right[i];
+    if (l.data == nullptr || r.data == nullptr || l.width != r.width || l.height != r.height ||
+        l.width < 3 || l.height < 3 || l.width > kMaxImageWidth || l.height > kMaxImageHeight ||
+        l.stride < l.width || r.stride < r.width) {
+      continue;
+    }
+    edge_histogram_x(l, config.gradient, hl.data());
+    edge_histogram_x(r, config.gradient, hr.data());
+    const StereoMatch m = match_stereo(hl.data(), hr.data(), l.width, sp);
+    if (m.valid) raw[i] = m.raw_disparity_px;
+    focal = focal_length_px(l.width, config.fov_x_rad);
+  }
+  return estimate_disparity_offset(raw, height_m, config.baseline_m, focal);
+}
+
+}  // namespace edgeflight::edgeflow
