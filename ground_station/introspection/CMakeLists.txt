@@ -1,1 +1,10 @@
-# (filled in by its owner)
+# ef_introspection: IDL type model, CDR v1 decode/encode, text/JSON/CSV printers.
+find_package(ZLIB REQUIRED)
+ef_library(ef_introspection
+  SOURCES src/type_model.cpp src/value.cpp src/cdr.cpp src/print.cpp src/builtin.cpp
+  DEPS ef_msgs ZLIB::ZLIB)
+
+ef_test(introspection_test
+  SOURCES test/introspection_test.cpp test/generated_types_test.cpp
+  DEPS ef_introspection ef_msgs
+  LABELS unit)
