@@ -1,1 +1,9 @@
-# (filled in by its owner)
+# ef_sim: pocket-drone simulator core (vehicle, wind, IMU, ray-cast stereo camera, facade).
+# Plain C++ + Eigen: no DDS, no logging, no clocks; the hw_bridge node wraps it.
+ef_library(ef_sim
+  SOURCES src/config.cpp src/texture.cpp src/renderer.cpp src/vehicle.cpp src/imu.cpp src/simulator.cpp
+  PUBLIC_DEPS Eigen3::Eigen
+  DEPS ef_dataset)
+
+ef_test(ef_sim_render_test SOURCES test/render_test.cpp DEPS ef_sim LABELS unit)
+ef_test(ef_sim_simulator_test SOURCES test/simulator_test.cpp DEPS ef_sim LABELS unit)

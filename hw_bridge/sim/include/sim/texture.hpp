@@ -1,0 +1,104 @@
+#pragma once
+// Ground texture tiled periodically over the plane z_W = 0, with a mip pyramid built once at
+// load so that rendering at altitude is filtered (trilinear) instead of aliased.
+//
+// Texture coordinates: s = x_W / metres_per_texel_x, t = y_W / metres_per_texel_y, in level-0
+// texels; texel (i, j) (column i, row j) has its centre at s = i + 0.5, t = j + 0.5. Sizes are
+// powers of two so that tiling is a bit mask; other image sizes are resampled once at load
+// (bilinear, periodic) keeping the physical size of the tile.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/config.hpp"
+
+namespace edgeflight::sim {
+
+class Texture {
+ public:
+  struct Level {
+    int width = 0;
+    int height = 0;
+    int log2_width = 0;
+    int log2_height = 0;
+    float scale_s = 1.0f;       // level texels per level-0 texel, per axis
+    float scale_t = 1.0f;
+    std::vector<float> texels;  // row-major, values in digital numbers (0..255)
+  };
+
+  // `pixels` row-major with `stride` bytes per row; throws std::invalid_argument on bad
+  // dimensions or scale (configuration time only).
+  static Texture from_gray(const std::uint8_t* pixels, int width, int height, int stride,
+                           double metres_per_pixel);
+  // Built-in deterministic "play mat" (see TextureConfig).
+  static Texture play_mat(std::uint64_t seed, int size_px, double metres_per_texel);
+  // Whatever `config` asks for: the image file (read via ef_dataset) or the play mat.
+  // Throws std::invalid_argument naming texture.image_path when the file cannot be read.
+  static Texture from_config(const TextureConfig& config);
+
+  int levels() const { return static_cast<int>(levels_.size()); }
+  const Level& level(int i) const { return levels_[static_cast<std::size_t>(i)]; }
+  double metres_per_texel_x() const { return metres_per_texel_x_; }
+  double metres_per_texel_y() const { return metres_per_texel_y_; }
+  double tile_size_x_m() const { return metres_per_texel_x_ * levels_[0].width; }
+  double tile_size_y_m() const { return metres_per_texel_y_ * levels_[0].height; }
+
+  // Bilinear lookup in one level (periodic); s, t in that level's texel units.
+  float sample_bilinear(int level, float s, float t) const;
+  // Trilinear lookup; s, t in level-0 texels, lod = log2 of the footprint in level-0 texels.
+  float sample_trilinear(float s, float t, float lod) const;
+
+ private:
+  Texture() = default;
+  void build_pyramid();
+
+  std::vector<Level> levels_;
+  double metres_per_texel_x_ = 0.0;
+  double metres_per_texel_y_ = 0.0;
+};
+
+// Inline because the renderer calls them once or twice per pixel.
+inline int floor_to_int(float x) {
+  const int i = static_cast<int>(x);
+  return i - static_cast<int>(x < static_cast<float>(i));
+}
+
+inline float Texture::sample_bilinear(int level_index, float s, float t) const {
+  const Level& l = levels_[static_cast<std::size_t>(level_index)];
+  const float sc = s - 0.5f;
+  const float tc = t - 0.5f;
+  const int i0 = floor_to_int(sc);
+  const int j0 = floor_to_int(tc);
+  const float fs = sc - static_cast<float>(i0);
+  const float ft = tc - static_cast<float>(j0);
+  const int mask_s = l.width - 1;
+  const int mask_t = l.height - 1;
+  const int ia = i0 & mask_s;
+  const int ib = (i0 + 1) & mask_s;
+  const float* row_a = l.texels.data() + static_cast<std::ptrdiff_t>((j0 & mask_t) << l.log2_width);
+  const float* row_b = l.texels.data() + static_cast<std::ptrdiff_t>(((j0 + 1) & mask_t) << l.log2_width);
+  const float top = row_a[ia] + fs * (row_a[ib] - row_a[ia]);
+  const float bottom = row_b[ia] + fs * (row_b[ib] - row_b[ia]);
+  return top + ft * (bottom - top);
+}
+
+inline float Texture::sample_trilinear(float s, float t, float lod) const {
+  const int top_level = static_cast<int>(levels_.size()) - 1;
+  if (!(lod > 0.0f)) {  // also catches NaN
+    return sample_bilinear(0, s, t);
+  }
+  const int l0 = static_cast<int>(lod);
+  if (l0 >= top_level) {
+    const Level& l = levels_[static_cast<std::size_t>(top_level)];
+    return sample_bilinear(top_level, s * l.scale_s, t * l.scale_t);
+  }
+  const float f = lod - static_cast<float>(l0);
+  const Level& a = levels_[static_cast<std::size_t>(l0)];
+  const Level& b = levels_[static_cast<std::size_t>(l0 + 1)];
+  const float va = sample_bilinear(l0, s * a.scale_s, t * a.scale_t);
+  const float vb = sample_bilinear(l0 + 1, s * b.scale_s, t * b.scale_t);
+  return va + f * (vb - va);
+}
+
+}  // namespace edgeflight::sim

@@ -1,0 +1,225 @@
+#include "sim/simulator.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+
+namespace edgeflight::sim {
+namespace {
+
+const SimConfig& validated(const SimConfig& config) {
+  config.validate();
+  return config;
+}
+
+std::shared_ptr<const Texture> checked(std::shared_ptr<const Texture> texture) {
+  if (!texture) {
+    throw std::invalid_argument("Simulator: texture is null");
+  }
+  return texture;
+}
+
+double unwrap_towards(double angle, double reference) {
+  while (angle - reference > kPi) angle -= 2.0 * kPi;
+  while (angle - reference < -kPi) angle += 2.0 * kPi;
+  return angle;
+}
+
+}  // namespace
+
+Simulator::Simulator(const SimConfig& config)
+    : Simulator(validated(config), std::make_shared<const Texture>(Texture::from_config(config.texture))) {}
+
+Simulator::Simulator(const SimConfig& config, std::shared_ptr<const Texture> texture)
+    : config_(validated(config)),
+      texture_(checked(std::move(texture))),
+      vehicle_(config_.vehicle),
+      wind_(config_.wind, config_.seed),
+      imu_(config_.imu, config_.seed),
+      renderer_(config_.camera, texture_, config_.seed) {
+  dt_ns_ = static_cast<std::uint64_t>(std::llround(1e9 / config_.physics_rate_hz));
+  imu_every_steps_ = static_cast<std::uint64_t>(std::llround(config_.physics_rate_hz / config_.imu.rate_hz));
+  frame_every_steps_ = static_cast<std::uint64_t>(std::llround(config_.physics_rate_hz / config_.camera.rate_hz));
+  const double half_exposure_steps = 0.5 * config_.camera.exposure_s * config_.physics_rate_hz;
+  half_exposure_steps_ = static_cast<std::uint64_t>(std::ceil(half_exposure_steps - 1e-9));
+  time_ns_ = config_.start_time_ns;
+  hover_height_m_ = config_.vehicle.initial_height_m;
+
+  ring_.resize(static_cast<std::size_t>(2 * half_exposure_steps_ + 3));
+  for (Snapshot& s : ring_) {
+    s.stamp_ns = time_ns_;
+    s.state = vehicle_.state();
+  }
+  sub_poses_.resize(static_cast<std::size_t>(config_.camera.motion_blur_samples));
+  const std::size_t pixels = static_cast<std::size_t>(config_.camera.width_px) * static_cast<std::size_t>(config_.camera.height_px);
+  left_.assign(pixels, 0);
+  right_.assign(pixels, 0);
+}
+
+double Simulator::time_s() const { return static_cast<double>(time_ns_ - config_.start_time_ns) * 1e-9; }
+
+bool Simulator::set_attitude_setpoint(const AttitudeSetpoint& setpoint) {
+  const bool finite = std::isfinite(setpoint.roll_rad) && std::isfinite(setpoint.pitch_rad) &&
+                      std::isfinite(setpoint.yaw_rate_rad_s) && std::isfinite(setpoint.height_ref_m);
+  if (!finite || setpoint.height_ref_m < 0.0 || (have_setpoint_ && setpoint.stamp_ns < setpoint_.stamp_ns)) {
+    ++counters_.setpoints_rejected;
+    return false;
+  }
+  setpoint_ = setpoint;
+  have_setpoint_ = true;
+  hover_height_m_ = setpoint.height_ref_m;
+  ++counters_.setpoints_accepted;
+  return true;
+}
+
+StepResult Simulator::step_until_ns(std::uint64_t t_ns, SimulatorSink& sink, std::uint64_t max_steps) {
+  StepResult result;
+  while (t_ns >= time_ns_ + dt_ns_) {
+    if (result.steps >= max_steps) {
+      result.reached_target = false;
+      ++counters_.budget_exhausted;
+      break;
+    }
+    step_once(sink, result);
+  }
+  return result;
+}
+
+StepResult Simulator::step_until(double t_s, SimulatorSink& sink, std::uint64_t max_steps) {
+  if (!(t_s > 0.0)) {
+    return {};
+  }
+  const double t_ns = static_cast<double>(config_.start_time_ns) + t_s * 1e9;
+  return step_until_ns(static_cast<std::uint64_t>(std::llround(t_ns)), sink, max_steps);
+}
+
+void Simulator::step_once(SimulatorSink& sink, StepResult& result) {
+  const auto timeout_ns = static_cast<std::int64_t>(std::llround(config_.vehicle.setpoint_timeout_s * 1e9));
+  const auto age_ns = static_cast<std::int64_t>(time_ns_ - setpoint_.stamp_ns);
+  AttitudeSetpoint active;
+  if (have_setpoint_ && age_ns <= timeout_ns) {
+    active = setpoint_;
+  } else {
+    active.height_ref_m = hover_height_m_;  // level, no yaw rate: hover where we are told to
+    ++counters_.steps_hovering;
+  }
+  const double dt_s = static_cast<double>(dt_ns_) * 1e-9;
+  const Eigen::Vector3d& wind_W = wind_.step(dt_s);
+  vehicle_.step(active, wind_W, dt_s);
+  counters_.ground_contacts = vehicle_.ground_contacts();
+  ++step_index_;
+  time_ns_ += dt_ns_;
+  ++counters_.steps;
+  ++result.steps;
+  Snapshot& snap = ring_[static_cast<std::size_t>(step_index_ % ring_.size())];
+  snap.stamp_ns = time_ns_;
+  snap.state = vehicle_.state();
+
+  if (step_index_ % imu_every_steps_ == 0) {
+    const ImuSample sample = imu_.sample(vehicle_.state(), config_.vehicle.gravity_m_s2, time_ns_, imu_seq_);
+    sink.on_imu(sample);
+    GroundTruth truth = truth_from(vehicle_.state(), time_ns_);
+    truth.seq = truth_seq_++;
+    truth.trigger = GroundTruth::Trigger::kImu;
+    truth.sensor_seq = imu_seq_;
+    sink.on_ground_truth(truth);
+    ++imu_seq_;
+    ++counters_.imu_samples;
+    ++result.imu_samples;
+    ++result.ground_truths;
+  }
+  if (step_index_ > half_exposure_steps_) {
+    const std::uint64_t frame_step = step_index_ - half_exposure_steps_;
+    if (frame_step % frame_every_steps_ == 0) {
+      emit_frame(config_.start_time_ns + frame_step * dt_ns_, sink, result);
+    }
+  }
+}
+
+VehicleState Simulator::state_at(std::uint64_t t_ns) const {
+  const std::uint64_t start = config_.start_time_ns;
+  const std::uint64_t rel = t_ns > start ? t_ns - start : 0;
+  std::uint64_t i0 = rel / dt_ns_;
+  double f = static_cast<double>(rel % dt_ns_) / static_cast<double>(dt_ns_);
+  const std::uint64_t oldest = step_index_ + 1 > ring_.size() ? step_index_ + 1 - ring_.size() : 0;
+  if (i0 < oldest) {
+    i0 = oldest;
+    f = 0.0;
+  }
+  if (i0 >= step_index_) {
+    return ring_[static_cast<std::size_t>(step_index_ % ring_.size())].state;
+  }
+  const VehicleState& a = ring_[static_cast<std::size_t>(i0 % ring_.size())].state;
+  const VehicleState& b = ring_[static_cast<std::size_t>((i0 + 1) % ring_.size())].state;
+  VehicleState s = b;
+  s.p_W_m = a.p_W_m + f * (b.p_W_m - a.p_W_m);
+  s.v_W_m_s = a.v_W_m_s + f * (b.v_W_m_s - a.v_W_m_s);
+  Eigen::Vector3d rpy_b = b.rpy_rad;
+  rpy_b.z() = unwrap_towards(rpy_b.z(), a.rpy_rad.z());
+  s.rpy_rad = a.rpy_rad + f * (rpy_b - a.rpy_rad);
+  s.w_B_rad_s = a.w_B_rad_s + f * (b.w_B_rad_s - a.w_B_rad_s);
+  return s;
+}
+
+GroundTruth Simulator::truth_from(const VehicleState& state, std::uint64_t stamp_ns) const {
+  GroundTruth g;
+  g.stamp_ns = stamp_ns;
+  const Eigen::Matrix3d R_WB = rotation_from_rpy(state.rpy_rad);
+  const Eigen::Vector3d v_B = R_WB.transpose() * state.v_W_m_s;
+  Eigen::Quaterniond q_WB(R_WB);
+  q_WB.normalize();
+  if (q_WB.w() < 0.0) {
+    q_WB.coeffs() *= -1.0;  // one sign convention: w >= 0
+  }
+  const Eigen::Vector3d p_BC(config_.camera.p_BC_m[0], config_.camera.p_BC_m[1], config_.camera.p_BC_m[2]);
+  for (int i = 0; i < 3; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    g.p_W_m[k] = state.p_W_m[i];
+    g.v_W_m_s[k] = state.v_W_m_s[i];
+    g.v_B_m_s[k] = v_B[i];
+    g.rpy_rad[k] = state.rpy_rad[i];
+    g.w_B_rad_s[k] = state.w_B_rad_s[i];
+  }
+  g.q_WB = {q_WB.w(), q_WB.x(), q_WB.y(), q_WB.z()};
+  g.height_m = -(state.p_W_m + R_WB * p_BC).z();
+  return g;
+}
+
+GroundTruth Simulator::ground_truth_now() const { return truth_from(vehicle_.state(), time_ns_); }
+
+void Simulator::emit_frame(std::uint64_t stamp_ns, SimulatorSink& sink, StepResult& result) {
+  const int k_sub = config_.camera.motion_blur_samples;
+  const double exposure_ns = config_.camera.exposure_s * 1e9;
+  for (int k = 0; k < k_sub; ++k) {
+    // Sub-exposure instants evenly inside [stamp - E/2, stamp + E/2]; one sample = the stamp.
+    const double offset_ns = k_sub == 1 ? 0.0 : exposure_ns * ((k + 0.5) / k_sub - 0.5);
+    const auto t = static_cast<std::uint64_t>(static_cast<double>(stamp_ns) + std::round(offset_ns));
+    const VehicleState s = state_at(t);
+    BodyPose& pose = sub_poses_[static_cast<std::size_t>(k)];
+    pose.p_WB_m = s.p_W_m;
+    pose.rpy_rad = s.rpy_rad;
+  }
+  renderer_.render(sub_poses_, left_.data(), right_.data());
+
+  GroundTruth truth = truth_from(state_at(stamp_ns), stamp_ns);
+  truth.seq = truth_seq_++;
+  truth.trigger = GroundTruth::Trigger::kCamera;
+  truth.sensor_seq = frame_seq_;
+  sink.on_ground_truth(truth);
+  ++result.ground_truths;
+
+  StereoFrameView frame;
+  frame.stamp_ns = stamp_ns;
+  frame.seq = frame_seq_++;
+  frame.width_px = config_.camera.width_px;
+  frame.height_px = config_.camera.height_px;
+  frame.exposure_s = config_.camera.exposure_s;
+  frame.left = left_.data();
+  frame.right = right_.data();
+  sink.on_frame(frame);
+  ++counters_.frames;
+  ++result.frames;
+}
+
+}  // namespace edgeflight::sim
