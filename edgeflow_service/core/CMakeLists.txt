@@ -7,4 +7,14 @@ ef_library(ef_edgeflow_core
     src/line_fit.cpp
     src/stereo.cpp
     src/horizon.cpp
-    src/quality.cpp)
+    src/quality.cpp
+    src/refine.cpp)
+
+# Synthetic renderer shared by the tests and tests/bench (photo + exact known motion).
+ef_library(ef_edgeflow_test_support
+  SOURCES test/support/synthetic.cpp
+  INCLUDE test/support/include
+  PUBLIC_DEPS ef_edgeflow_core ef_dataset)
+
+ef_test(ef_edgeflow_synthetic_test SOURCES test/synthetic_test.cpp
+  DEPS ef_edgeflow_core ef_edgeflow_test_support LABELS unit)

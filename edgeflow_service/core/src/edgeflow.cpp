@@ -10,6 +10,7 @@
 #include "edgeflow/line_fit.hpp"
 #include "edgeflow/matching.hpp"
 #include "edgeflow/quality.hpp"
+#include "edgeflow/refine.hpp"
 #include "edgeflow/stereo.hpp"
 
 namespace edgeflight::edgeflow {
@@ -57,7 +58,10 @@ void Config::validate() const {
   require_int("max_width", max_width, need, kMaxImageWidth);
   require_int("max_height", max_height, need, kMaxImageHeight);
   require_int("horizon_max", horizon_max, 1, 64);
+  require_int("refine_iterations", refine_iterations, 0, 10);
   require_open("cross_axis_fraction", cross_axis_fraction, 0.0, 1.0);
+  require_int("cross_compensation_px", cross_compensation_px, 0, std::min(kMaxSearch, std::min(max_width, max_height) / 4));
+  require_open("cross_compensation_min_px", cross_compensation_min_px, 0.0, 1000.0);
   require_open("baseline_m", baseline_m, 0.0, 10.0);
   require_open("fov_x_rad", fov_x_rad, 0.0, M_PI);
   require_open("fov_y_rad", fov_y_rad, 0.0, M_PI);
@@ -97,13 +101,26 @@ EdgeFlow::EdgeFlow(const Config& config) : config_(config) {
   ring_capacity_ = config_.horizon_max + 1;
   max_len_x_ = config_.max_width;
   max_len_y_ = config_.max_height;
+  // Largest possible bin: every summed pixel at the maximal gradient.
+  const std::int64_t max_bin = static_cast<std::int64_t>(std::max(config_.max_width, config_.max_height)) * 255 *
+                               gradient_gain(config_.gradient);
+  hist_shift_ = 0;
+  while ((max_bin >> hist_shift_) > 65535) ++hist_shift_;
+  strip_depth_ = config_.cross_compensation_px;
   const auto cap = static_cast<std::size_t>(ring_capacity_);
-  ring_x_.assign(cap * max_len_x_, 0);
-  ring_y_.assign(cap * max_len_y_, 0);
+  const auto lx = static_cast<std::size_t>(max_len_x_);
+  const auto ly = static_cast<std::size_t>(max_len_y_);
+  ring_x_.assign(cap * lx, 0);
+  ring_y_.assign(cap * ly, 0);
   ring_t_s_.assign(cap, 0.0);
   ring_rot_.assign(cap, Shift{});
-  const auto longest = static_cast<std::size_t>(std::max(max_len_x_, max_len_y_));
-  right_x_.assign(static_cast<std::size_t>(max_len_x_), 0);
+  strips_.assign(2 * 2 * static_cast<std::size_t>(strip_depth_) * (lx + ly), 0);
+  const std::size_t longest = std::max(lx, ly);
+  cur_x_.assign(lx, 0);
+  cur_y_.assign(ly, 0);
+  right_x_.assign(lx, 0);
+  prev_buf_.assign(longest, 0);
+  cur_buf_.assign(longest, 0);
   disp_.assign(longest, 0.f);
   valid_.assign(longest, 0);
   contrast_.assign(longest, 0.f);
@@ -117,6 +134,9 @@ void EdgeFlow::reset() {
   height_ = 0;
   prev_flow_x_ = prev_flow_y_ = 0.f;
   prev_valid_x_ = prev_valid_y_ = false;
+  strip_rows_valid_[0] = strip_rows_valid_[1] = false;
+  strip_cols_valid_[0] = strip_cols_valid_[1] = false;
+  strip_cur_ = 0;
 }
 
 double EdgeFlow::focal_x_px(int width_px) const {
@@ -124,22 +144,84 @@ double EdgeFlow::focal_x_px(int width_px) const {
 }
 
 std::size_t EdgeFlow::state_bytes() const {
-  return ring_x_.size() * sizeof(HistValue) + ring_y_.size() * sizeof(HistValue) +
-         ring_t_s_.size() * sizeof(double) + ring_rot_.size() * sizeof(Shift) +
-         4 * sizeof(int) + 2 * sizeof(float) + 2 * sizeof(bool);
+  const std::size_t one_strip_set = strips_.size() / 2 * sizeof(std::uint16_t);
+  return (ring_x_.size() + ring_y_.size()) * sizeof(std::uint16_t) + ring_t_s_.size() * sizeof(double) +
+         ring_rot_.size() * sizeof(Shift) + one_strip_set + 4 * sizeof(bool) + 5 * sizeof(int) +
+         2 * sizeof(float) + 2 * sizeof(bool);
 }
 
 std::size_t EdgeFlow::scratch_bytes() const {
-  return right_x_.size() * sizeof(HistValue) + disp_.size() * sizeof(float) + valid_.size() +
-         contrast_.size() * sizeof(float);
+  const std::size_t one_strip_set = strips_.size() / 2 * sizeof(std::uint16_t);
+  return one_strip_set +
+         (cur_x_.size() + cur_y_.size() + right_x_.size() + prev_buf_.size() + cur_buf_.size()) * sizeof(HistValue) +
+         (disp_.size() + contrast_.size()) * sizeof(float) + valid_.size();
 }
 
-EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n) {
+std::uint16_t* EdgeFlow::ring_hist(bool x_axis, int slot) {
+  return x_axis ? ring_x_.data() + static_cast<std::size_t>(slot) * max_len_x_
+                : ring_y_.data() + static_cast<std::size_t>(slot) * max_len_y_;
+}
+
+std::uint16_t* EdgeFlow::strip(int set, int side, int k) {
+  const std::size_t d = static_cast<std::size_t>(strip_depth_);
+  const std::size_t lx = static_cast<std::size_t>(max_len_x_);
+  const std::size_t ly = static_cast<std::size_t>(max_len_y_);
+  std::uint16_t* base = strips_.data() + static_cast<std::size_t>(set) * 2 * d * (lx + ly);
+  const std::size_t kk = static_cast<std::size_t>(k - 1);
+  switch (side) {
+    case 0: return base + kk * lx;
+    case 1: return base + d * lx + kk * lx;
+    case 2: return base + 2 * d * lx + kk * ly;
+    default: return base + 2 * d * lx + d * ly + kk * ly;
+  }
+}
+
+void EdgeFlow::compute_strips(const ImageView& img, int set, bool rows, bool cols) {
+  strip_rows_valid_[set] = rows;
+  strip_cols_valid_[set] = cols;
+  if (!rows && !cols) return;
+  edge_strips(img, config_.gradient, strip_depth_, hist_shift_, rows ? strip(set, 0, 1) : nullptr,
+              rows ? strip(set, 1, 1) : nullptr, max_len_x_, cols ? strip(set, 2, 1) : nullptr,
+              cols ? strip(set, 3, 1) : nullptr, max_len_y_);
+}
+
+EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_px) {
   AxisResult out;
   out.horizon = n;
   const int length = x_axis ? width_ : height_;
-  const HistValue* cur = x_axis ? hist_x(slot_back(0)) : hist_y(slot_back(0));
-  const HistValue* prev = x_axis ? hist_x(slot_back(n)) : hist_y(slot_back(n));
+  const std::uint16_t* cur = ring_hist(x_axis, slot_back(0));
+  const std::uint16_t* prev = ring_hist(x_axis, slot_back(n));
+  for (int i = 0; i < length; ++i) {
+    prev_buf_[static_cast<std::size_t>(i)] = prev[i];
+    cur_buf_[static_cast<std::size_t>(i)] = cur[i];
+  }
+  // Cross-axis compensation: content moved S > 0 along the other axis means the previous frame's
+  // last S rows (columns) left the view and the current frame's first S entered; both are removed
+  // so the compared histograms sum the same scene part.
+  const int prev_set = 1 - strip_cur_;
+  const bool strips_ok = x_axis ? (strip_rows_valid_[prev_set] && strip_rows_valid_[strip_cur_])
+                                : (strip_cols_valid_[prev_set] && strip_cols_valid_[strip_cur_]);
+  const float mag = std::abs(other_shift_px);
+  if (n == 1 && strip_depth_ > 0 && strips_ok && std::isfinite(other_shift_px) &&
+      mag >= config_.cross_compensation_min_px) {
+    const float k = std::min(mag, static_cast<float>(strip_depth_));
+    const int k0 = static_cast<int>(k);
+    const float f = k - static_cast<float>(k0);
+    const int lead = x_axis ? 0 : 2;   // top / left
+    const int trail = x_axis ? 1 : 3;  // bottom / right
+    const int prev_side = other_shift_px > 0 ? trail : lead;
+    const int cur_side = other_shift_px > 0 ? lead : trail;
+    const auto strip_at = [&](int set, int side, int i) {
+      const float a = k0 >= 1 ? strip(set, side, k0)[i] : 0.f;
+      const float b = k0 + 1 <= strip_depth_ ? strip(set, side, std::min(k0 + 1, strip_depth_))[i] : a;
+      return a + f * (b - a);
+    };
+    for (int i = 0; i < length; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      prev_buf_[ii] -= static_cast<HistValue>(std::lround(strip_at(prev_set, prev_side, i)));
+      cur_buf_[ii] -= static_cast<HistValue>(std::lround(strip_at(strip_cur_, cur_side, i)));
+    }
+  }
   float offset = 0.f;
   for (int k = 0; k < n; ++k) {
     const Shift& r = ring_rot_[static_cast<std::size_t>(slot_back(k))];
@@ -152,17 +234,22 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n) {
   mp.centre = std::isfinite(offset) ? static_cast<int>(std::lround(std::clamp(offset, -1e4f, 1e4f))) : 0;
   mp.subpixel = config_.subpixel;
   mp.method = config_.subpixel_method;
-  const int matched = match_local(prev, cur, length, mp, disp_.data(), valid_.data(), contrast_.data());
+  const int matched =
+      match_local(prev_buf_.data(), cur_buf_.data(), length, mp, disp_.data(), valid_.data(), contrast_.data());
   if (matched < 2) return out;
-  const LineFit fit = fit_line_trimmed(disp_.data(), valid_.data(), length);
+  LineFit fit = fit_line_trimmed(disp_.data(), valid_.data(), length);
   if (!fit.valid) return out;
+  if (config_.refine_iterations > 0) {
+    fit = refine_line(prev_buf_.data(), cur_buf_.data(), length, valid_.data(), fit, config_.refine_iterations);
+  }
 
   double contrast_sum = 0.0;
   for (int x = 0; x < length; ++x) {
     if (valid_[static_cast<std::size_t>(x)] != 0) contrast_sum += contrast_[static_cast<std::size_t>(x)];
   }
+  const HistValue* full = x_axis ? cur_x_.data() : cur_y_.data();
   std::int64_t hist_sum = 0;
-  for (int x = 0; x < length; ++x) hist_sum += cur[x];
+  for (int x = 0; x < length; ++x) hist_sum += full[x];
   const int summed = summed_rows(config_.gradient, x_axis ? height_ : width_);
   QualityInput q;
   q.contrast = static_cast<float>(contrast_sum / fit.count);
@@ -221,10 +308,22 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
   frames_ = std::min(frames_ + 1, ring_capacity_);
   width_ = left.width;
   height_ = left.height;
-  edge_histograms(left, config_.gradient, hist_x(head_), hist_y(head_));
+  edge_histograms(left, config_.gradient, cur_x_.data(), cur_y_.data());
+  std::uint16_t* rx = ring_hist(true, head_);
+  std::uint16_t* ry = ring_hist(false, head_);
+  for (int i = 0; i < width_; ++i) rx[i] = static_cast<std::uint16_t>(cur_x_[static_cast<std::size_t>(i)] >> hist_shift_);
+  for (int i = 0; i < height_; ++i) ry[i] = static_cast<std::uint16_t>(cur_y_[static_cast<std::size_t>(i)] >> hist_shift_);
   ring_t_s_[static_cast<std::size_t>(head_)] = t_s;
   const bool rot_ok = std::isfinite(rotation_shift_px.x_px) && std::isfinite(rotation_shift_px.y_px);
   ring_rot_[static_cast<std::size_t>(head_)] = rot_ok ? rotation_shift_px : Shift{};
+  // Strips only while the other axis moves fast enough to need them (motion is continuous, so
+  // the previous flow predicts it); row strips serve hist_x (y motion), column strips hist_y.
+  strip_cur_ = 1 - strip_cur_;
+  if (strip_depth_ > 0) {
+    const float min_px = config_.cross_compensation_min_px;
+    compute_strips(left, strip_cur_, prev_valid_y_ && std::abs(prev_flow_y_) >= 0.5f * min_px,
+                   prev_valid_x_ && std::abs(prev_flow_x_) >= 0.5f * min_px);
+  }
 
   // Stereo needs no history.
   if (have_right) {
@@ -234,7 +333,8 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
     sp.disparity_max_px = config_.disparity_max_px;
     sp.subpixel = config_.subpixel;
     sp.method = config_.subpixel_method;
-    const StereoMatch m = match_stereo(hist_x(head_), right_x_.data(), width_, sp);
+    sp.refine_iterations = config_.refine_iterations;
+    const StereoMatch m = match_stereo(cur_x_.data(), right_x_.data(), width_, sp);
     if (m.valid) {
       r.raw_disparity_px = m.raw_disparity_px;
       const double d = m.raw_disparity_px - config_.disparity_offset_px;
@@ -254,26 +354,30 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
   }
 
   const int available = frames_ - 1;
-  AxisResult ax[2];
-  for (int a = 0; a < 2; ++a) {
-    const bool x_axis = a == 0;
-    int n = 1;
-    if (config_.adaptive_horizon) {
-      HorizonInput hi;
-      hi.own_valid = x_axis ? prev_valid_x_ : prev_valid_y_;
-      hi.own_flow_px = x_axis ? prev_flow_x_ : prev_flow_y_;
-      hi.other_valid = x_axis ? prev_valid_y_ : prev_valid_x_;
-      hi.other_flow_px = x_axis ? prev_flow_y_ : prev_flow_x_;
-      hi.other_extent_px = x_axis ? height_ : width_;
-      hi.cross_axis_fraction = config_.cross_axis_fraction;
-      hi.horizon_max = config_.horizon_max;
-      hi.available = available;
-      n = choose_horizon(hi);
-    }
-    ax[a] = match_axis(x_axis, n);
+  const auto horizon = [&](bool x_axis) {
+    if (!config_.adaptive_horizon) return 1;
+    HorizonInput hi;
+    hi.own_valid = x_axis ? prev_valid_x_ : prev_valid_y_;
+    hi.own_flow_px = x_axis ? prev_flow_x_ : prev_flow_y_;
+    hi.other_valid = x_axis ? prev_valid_y_ : prev_valid_x_;
+    hi.other_flow_px = x_axis ? prev_flow_y_ : prev_flow_x_;
+    hi.other_extent_px = x_axis ? height_ : width_;
+    hi.cross_axis_fraction = config_.cross_axis_fraction;
+    hi.horizon_max = config_.horizon_max;
+    hi.available = available;
+    return choose_horizon(hi);
+  };
+  const auto run = [&](bool x_axis, float other_shift) {
+    const int n = horizon(x_axis);
+    AxisResult a = match_axis(x_axis, n, other_shift);
     // A long horizon can fail after a sudden acceleration: the previous frame is the fallback.
-    if (!ax[a].valid && n > 1) ax[a] = match_axis(x_axis, 1);
-  }
+    if (!a.valid && n > 1) a = match_axis(x_axis, 1, other_shift);
+    return a;
+  };
+  // x first with the y motion predicted from the previous frame, then y with this frame's x.
+  AxisResult ax[2];
+  ax[0] = run(true, prev_valid_y_ ? prev_flow_y_ : 0.f);
+  ax[1] = run(false, ax[0].valid ? ax[0].flow_px : 0.f);
 
   r.flow_x_valid = ax[0].valid;
   r.flow_y_valid = ax[1].valid;

@@ -109,4 +109,72 @@ void edge_histogram_x(const ImageView& img, GradientKind kind, HistValue* hist_x
   edge_histograms(img, kind, hist_x, nullptr);
 }
 
+namespace {
+
+inline int at(const ImageView& img, int x, int y) {
+  return img.data[static_cast<std::ptrdiff_t>(y) * img.stride + x];
+}
+
+// |gx| at an interior pixel (x in 1..w-2; for Sobel also y in 1..h-2).
+inline int grad_x(const ImageView& img, GradientKind kind, int x, int y) {
+  int g = at(img, x + 1, y) - at(img, x - 1, y);
+  if (kind == GradientKind::kSobel) {
+    g = 2 * g + (at(img, x + 1, y - 1) - at(img, x - 1, y - 1)) + (at(img, x + 1, y + 1) - at(img, x - 1, y + 1));
+  }
+  return g < 0 ? -g : g;
+}
+
+inline int grad_y(const ImageView& img, GradientKind kind, int x, int y) {
+  int g = at(img, x, y + 1) - at(img, x, y - 1);
+  if (kind == GradientKind::kSobel) {
+    g = 2 * g + (at(img, x - 1, y + 1) - at(img, x - 1, y - 1)) + (at(img, x + 1, y + 1) - at(img, x + 1, y - 1));
+  }
+  return g < 0 ? -g : g;
+}
+
+}  // namespace
+
+void edge_strips(const ImageView& img, GradientKind kind, int depth, int shift, std::uint16_t* top,
+                 std::uint16_t* bottom, int sx, std::uint16_t* left, std::uint16_t* right, int sy) {
+  const int w = img.width;
+  const int h = img.height;
+  const int r0 = kind == GradientKind::kSobel ? 1 : 0;  // first summed row of hist_x
+  const int r1 = kind == GradientKind::kSobel ? h - 2 : h - 1;
+  const int c0 = kind == GradientKind::kSobel ? 1 : 0;  // first summed column of hist_y
+  const int c1 = kind == GradientKind::kSobel ? w - 2 : w - 1;
+  std::int32_t run[kMaxImageWidth > kMaxImageHeight ? kMaxImageWidth : kMaxImageHeight];
+  const auto rows = [&](std::uint16_t* out, int first, int step) {
+    if (out == nullptr) return;
+    for (int x = 0; x < w; ++x) run[x] = 0;
+    for (int k = 1; k <= depth; ++k) {
+      const int y = first + step * (k - 1);
+      std::uint16_t* o = out + static_cast<std::ptrdiff_t>(k - 1) * sx;
+      o[0] = 0;
+      o[w - 1] = 0;
+      for (int x = 1; x < w - 1; ++x) {
+        run[x] += grad_x(img, kind, x, y);
+        o[x] = static_cast<std::uint16_t>(run[x] >> shift);
+      }
+    }
+  };
+  const auto cols = [&](std::uint16_t* out, int first, int step) {
+    if (out == nullptr) return;
+    for (int y = 0; y < h; ++y) run[y] = 0;
+    for (int k = 1; k <= depth; ++k) {
+      const int x = first + step * (k - 1);
+      std::uint16_t* o = out + static_cast<std::ptrdiff_t>(k - 1) * sy;
+      o[0] = 0;
+      o[h - 1] = 0;
+      for (int y = 1; y < h - 1; ++y) {
+        run[y] += grad_y(img, kind, x, y);
+        o[y] = static_cast<std::uint16_t>(run[y] >> shift);
+      }
+    }
+  };
+  rows(top, r0, +1);
+  rows(bottom, r1, -1);
+  cols(left, c0, +1);
+  cols(right, c1, -1);
+}
+
 }  // namespace edgeflight::edgeflow

@@ -8,6 +8,7 @@
 
 #include "edgeflow/histogram.hpp"
 #include "edgeflow/matching.hpp"
+#include "edgeflow/refine.hpp"
 
 namespace edgeflight::edgeflow {
 
@@ -46,6 +47,17 @@ StereoMatch match_stereo(const HistValue* left_x, const HistValue* right_x, int 
   if (best <= 0 || best >= n_disp - 1 || sum <= 0) return out;
   float disp = static_cast<float>(dmin + best);
   if (params.subpixel) disp += subpixel_offset(cost[best - 1], cost[best], cost[best + 1], params.method);
+  if (params.refine_iterations > 0) {
+    // refine_line models cur(x + d(x)) = prev(x): with prev = left, cur = right, d = -disparity.
+    std::uint8_t used[kMaxImageWidth] = {};
+    for (int x = x_lo; x <= x_hi; ++x) used[x] = 1;
+    LineFit start;
+    start.valid = true;
+    start.count = x_hi - x_lo + 1;
+    start.centre_value = -disp;
+    const LineFit refined = refine_line(left_x, right_x, length, used, start, params.refine_iterations);
+    disp = static_cast<float>(-refined.centre_value);
+  }
   const double mean = static_cast<double>(sum) / n_disp;
   out.valid = true;
   out.raw_disparity_px = disp;
@@ -108,6 +120,7 @@ OffsetEstimate estimate_disparity_offset(std::span<const ImageView> left, std::s
   sp.disparity_max_px = config.disparity_max_px;
   sp.subpixel = config.subpixel;
   sp.method = config.subpixel_method;
+  sp.refine_iterations = config.refine_iterations;
   double focal = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < n; ++i) {
     const ImageView& l = left[i];

@@ -43,8 +43,10 @@ enum class SubpixelMethod : std::uint8_t {
   kEquiangular,  // symmetric V ("equiangular line") fit; unbiased for V-shaped SAD costs
 };
 
-// Histogram sample type. int32 because Sobel column sums exceed uint16 (96 rows * 1020 = 97920)
-// and 640x480 central-difference sums exceed it as well (480 * 255 = 122400).
+// Histogram sample type for computation. int32 because Sobel column sums exceed uint16
+// (96 rows * 1020 = 97920) and 640x480 central-difference sums exceed it (480 * 255 = 122400).
+// The ring stores uint16 (sum >> s, s chosen so the largest possible sum fits: s = 0 for 128x96
+// central difference, 1 for 128x96 Sobel), which halves the state.
 using HistValue = std::int32_t;
 
 struct Config {
@@ -57,6 +59,9 @@ struct Config {
   bool subpixel = true;
   SubpixelMethod subpixel_method = SubpixelMethod::kParabola;
   GradientKind gradient = GradientKind::kCentralDifference;
+  // Gauss-Newton refinement of the fitted line on the histograms (refine.hpp); removes the
+  // pixel-locking bias of SAD interpolation. 0 iterations = the paper's method as is.
+  int refine_iterations = 2;
 
   // Adaptive time horizon (ring of the last horizon_max histograms).
   int horizon_max = 10;  // N
@@ -65,6 +70,11 @@ struct Config {
   // it. Axis a's horizon n is limited so that the OTHER axis's accumulated shift |p_b|*n stays
   // within cross_axis_fraction * (extent of the image along b). See README / horizon.hpp.
   float cross_axis_fraction = 0.05f;
+  // Cross-axis compensation (n = 1 only): when the other axis moved by S >= cross_compensation_min_px
+  // since the previous frame, the rows (columns) that entered / left the view are subtracted from
+  // both histograms using edge strips up to cross_compensation_px deep. 0 disables.
+  int cross_compensation_px = 10;
+  float cross_compensation_min_px = 0.5f;
 
   // Camera / stereo.
   double baseline_m = 0.06;
@@ -148,29 +158,40 @@ class EdgeFlow {
   // Focal length [px] along x for the current (or max) width: (w/2) / tan(fov_x/2).
   double focal_x_px(int width_px) const;
 
-  // Bytes of per-frame state kept across frames (histogram ring, stamps, rotation ring,
-  // previous flows). Scratch buffers used only inside one update are in scratch_bytes().
+  // Bytes of per-frame state kept across frames (histogram ring, stamps, rotation ring, the
+  // previous frame's edge strips, previous flows). Buffers only used inside one update (incl. the
+  // current frame's strip set) are in scratch_bytes().
   std::size_t state_bytes() const;
   std::size_t scratch_bytes() const;
 
  private:
   struct AxisResult;
-  AxisResult match_axis(bool x_axis, int n);
+  struct Strips;
+  AxisResult match_axis(bool x_axis, int n, float other_shift_px);
   int slot_back(int k) const { return (head_ - k + ring_capacity_) % ring_capacity_; }
-  HistValue* hist_x(int slot) { return ring_x_.data() + static_cast<std::size_t>(slot) * max_len_x_; }
-  HistValue* hist_y(int slot) { return ring_y_.data() + static_cast<std::size_t>(slot) * max_len_y_; }
+  std::uint16_t* ring_hist(bool x_axis, int slot);
+  std::uint16_t* strip(int set, int side, int k);  // side: 0 top, 1 bottom, 2 left, 3 right; k >= 1
+  void compute_strips(const ImageView& img, int set, bool rows, bool cols);
 
   Config config_;
   int ring_capacity_ = 0;  // horizon_max + 1 histograms (current + N back)
   int max_len_x_ = 0;
   int max_len_y_ = 0;
+  int hist_shift_ = 0;     // stored histogram = full sum >> hist_shift_ (fits uint16; 0 at 128x96 central)
+  int strip_depth_ = 0;    // cross_compensation_px
 
-  // Per-frame state: a ring of frames; head_ is the newest slot.
-  std::vector<HistValue> ring_x_;  // ring_capacity_ * max_width
-  std::vector<HistValue> ring_y_;  // ring_capacity_ * max_height
+  // Per-frame state kept across frames.
+  std::vector<std::uint16_t> ring_x_;  // ring_capacity_ * max_width
+  std::vector<std::uint16_t> ring_y_;  // ring_capacity_ * max_height
   std::vector<double> ring_t_s_;
-  std::vector<Shift> ring_rot_;    // rotation shift that arrived WITH that frame (since its predecessor)
-  int frames_ = 0;                 // frames stored since reset, saturating at ring_capacity_
+  std::vector<Shift> ring_rot_;        // rotation shift that arrived WITH that frame (since its predecessor)
+  // Two strip sets (previous frame / current frame, roles swap every frame); layout per set:
+  // top, bottom: depth x max_width; left, right: depth x max_height.
+  std::vector<std::uint16_t> strips_;
+  bool strip_rows_valid_[2] = {false, false};
+  bool strip_cols_valid_[2] = {false, false};
+  int strip_cur_ = 0;
+  int frames_ = 0;                     // frames stored since reset, saturating at ring_capacity_
   int head_ = 0;
   int width_ = 0;
   int height_ = 0;
@@ -180,7 +201,11 @@ class EdgeFlow {
   bool prev_valid_y_ = false;
 
   // Scratch used within one update (sized once in the constructor).
+  std::vector<HistValue> cur_x_;       // full-precision histograms of the new frame
+  std::vector<HistValue> cur_y_;
   std::vector<HistValue> right_x_;
+  std::vector<HistValue> prev_buf_;    // compared histograms (widened, compensated)
+  std::vector<HistValue> cur_buf_;
   std::vector<float> disp_;
   std::vector<std::uint8_t> valid_;
   std::vector<float> contrast_;

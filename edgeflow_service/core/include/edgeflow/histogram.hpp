@@ -29,4 +29,16 @@ inline int summed_rows(GradientKind kind, int height) {
 void edge_histograms(const ImageView& img, GradientKind kind, HistValue* hist_x, HistValue* hist_y);
 void edge_histogram_x(const ImageView& img, GradientKind kind, HistValue* hist_x);
 
+// Cumulative edge strips with the same gradient as the histograms; they let the caller remove the
+// rows (columns) that entered or left the view from a histogram (cross-axis compensation).
+// For k = 1..depth (row k-1 of each output, row stride `sx` resp. `sy`):
+//   top[k][x]    = sum over the FIRST k summed rows of |gx(x, y)|  (the part of hist_x they give)
+//   bottom[k][x] = sum over the LAST k summed rows
+//   left[k][y]   = sum over the first k summed columns of |gy(x, y)|  (part of hist_y)
+//   right[k][y]  = sum over the last k summed columns
+// Summed rows/columns: all for central difference, 1..h-2 / 1..w-2 for Sobel. Stored >> shift
+// (the same scaling as the stored histograms). Null outputs are skipped. depth <= 32.
+void edge_strips(const ImageView& img, GradientKind kind, int depth, int shift, std::uint16_t* top,
+                 std::uint16_t* bottom, int sx, std::uint16_t* left, std::uint16_t* right, int sy);
+
 }  // namespace edgeflight::edgeflow

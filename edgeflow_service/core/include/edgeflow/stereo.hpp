@@ -5,7 +5,8 @@
 //   X = [1 + max(d_max,0), length-2 + min(d_min,0)]  (ends of the histograms are 0 and skipped).
 // Raw disparity = argmin (ties to the smallest |d|) + sub-pixel; an argmin at d_min or d_max is
 // invalid (the true minimum may lie outside the range). Corrected disparity = raw - offset.
-// height = B * f / disparity, f = (w/2) / tan(FOV_x/2).
+// height = B * f / disparity, f = (w/2) / tan(FOV_x/2). With refine_iterations > 0 the SAD
+// estimate is refined by Gauss-Newton (refine.hpp; kept only if it moves < 1 px).
 #pragma once
 
 #include <cstdint>
@@ -22,6 +23,7 @@ struct StereoParams {
   int disparity_max_px = 40;
   bool subpixel = true;
   SubpixelMethod method = SubpixelMethod::kParabola;
+  int refine_iterations = 2;  // Gauss-Newton on the histograms after the SAD minimum (refine.hpp)
 };
 
 struct StereoMatch {
