@@ -156,9 +156,15 @@ class Node {
 
   template <typename T>
   Publisher<T>& advertise(const std::string& topic_name, QosPreset preset) {
+    return advertise<T>(topic_name, writer_qos(preset, *publisher_));
+  }
+
+  // Explicit QoS, for the rare endpoint no preset fits (tests, tools).
+  template <typename T>
+  Publisher<T>& advertise(const std::string& topic_name, const eprosima::fastdds::dds::DataWriterQos& qos) {
     auto support = std::make_unique<typename MsgTraits<T>::PubSubType>();
     auto pub = std::make_unique<Publisher<T>>();
-    create_writer(topic_name, std::move(support), writer_qos(preset, *publisher_), pub.get(), pub->writer_);
+    create_writer(topic_name, std::move(support), qos, pub.get(), pub->writer_);
     pub->topic_name_ = topic_name;
     auto& ref = *pub;
     owned_.emplace_back(std::move(pub));
@@ -168,9 +174,14 @@ class Node {
   template <typename T>
   Subscription<T>& subscribe(const std::string& topic_name, QosPreset preset,
                              typename Subscription<T>::Callback callback) {
+    return subscribe<T>(topic_name, reader_qos(preset, *subscriber_), std::move(callback));
+  }
+
+  template <typename T>
+  Subscription<T>& subscribe(const std::string& topic_name, const eprosima::fastdds::dds::DataReaderQos& qos,
+                             typename Subscription<T>::Callback callback) {
     auto support = std::make_unique<typename MsgTraits<T>::PubSubType>();
-    return subscribe_impl<T>(topic_name, std::move(support), reader_qos(preset, *subscriber_),
-                             std::move(callback));
+    return subscribe_impl<T>(topic_name, std::move(support), qos, std::move(callback));
   }
 
   // Any topic, any type name, bytes as serialized (tools).

@@ -1,0 +1,9 @@
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace edgeflight::efctl {
+// topics, echo, hz: the live-domain inspection commands.
+void add_inspection_commands(CLI::App& app);
+// Set by a subcommand's callback; main returns it.
+int& exit_status();
+}  // namespace edgeflight::efctl

@@ -1,0 +1,198 @@
+// ef_testnode: small real DDS participants that integration tests run as separate processes.
+//   frames-pub / frames-sub : StereoFrames with content derived from their sequence number, so the
+//                             subscriber can verify every byte;
+//   state-pub / state-sub   : one transient-local ControllerStatus for late-joiner tests.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <memory>
+
+#include "runtime/app.hpp"
+#include "runtime/node.hpp"
+#include "runtime/topics.hpp"
+
+namespace rt = edgeflight::rt;
+namespace msg = edgeflight::msg;
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+constexpr int kWidth = 128;
+constexpr int kHeight = 96;
+
+// Deterministic bytes per (seq, camera): xorshift32 seeded from both.
+void fill_pattern(std::uint32_t seq, std::uint32_t camera, std::vector<std::uint8_t>& out) {
+  out.resize(kWidth * kHeight);
+  std::uint32_t x = seq * 2654435761u ^ (camera + 1) * 40503u ^ 0x9e3779b9u;
+  if (x == 0) x = 1;
+  for (auto& b : out) {
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    b = static_cast<std::uint8_t>(x >> 24);
+  }
+}
+
+fdds::DataWriterQos frame_writer_qos(bool reliable) {
+  auto q = rt::builtin_writer_qos(rt::QosPreset::kSensor);
+  if (reliable) {
+    // Every frame must arrive for the byte-exact check: reliable, keep-all.
+    q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(5, 0);
+    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples = 50;
+  }
+  return q;
+}
+
+fdds::DataReaderQos frame_reader_qos(bool reliable) {
+  auto q = rt::builtin_reader_qos(rt::QosPreset::kSensor);
+  if (reliable) {
+    q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples = 50;
+  }
+  return q;
+}
+
+struct Args {
+  rt::CommonOptions common;
+  int count = 1000;
+  double rate_hz = 500;
+  double timeout_s = 30;
+  double wait_match_s = 15;
+  bool reliable = false;
+  std::uint32_t value = 42;
+};
+
+int frames_pub(const Args& a) {
+  rt::Node node(rt::node_options(a.common, "testnode_pub"));
+  auto& pub = node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), frame_writer_qos(a.reliable));
+  const std::uint64_t start = rt::monotonic_ns();
+  if (a.count > 0) {  // a bounded run waits for its reader so that no frame is sent into the void
+    while (pub.matched() == 0 && rt::monotonic_ns() - start < static_cast<std::uint64_t>(a.wait_match_s * 1e9)) {
+      if (node.executor().spin_for(10'000'000) != 0 || node.executor().stopping()) return 0;
+    }
+    if (pub.matched() == 0) {
+      std::fprintf(stderr, "frames-pub: no subscriber matched\n");
+      return 1;
+    }
+    // The writer sees the match before the reader has finished matching the writer (with
+    // data-sharing the reader only follows samples written after that); frames written in
+    // between would be lost to a reader that has not joined yet.
+    node.executor().spin_for(1'000'000'000);
+  }
+  msg::StereoFrame f;
+  f.width_px(kWidth);
+  f.height_px(kHeight);
+  f.source("test");
+  std::uint32_t seq = 0;
+  node.executor().add_timer(static_cast<std::uint64_t>(1e9 / a.rate_hz), [&] {
+    if (a.count > 0 && seq >= static_cast<std::uint32_t>(a.count)) {
+      node.request_stop();
+      return;
+    }
+    f.seq(seq);
+    f.stamp_ns(rt::realtime_ns());
+    fill_pattern(seq, 0, f.left());
+    fill_pattern(seq, 1, f.right());
+    if (!pub.publish(f)) spdlog::warn("write of frame {} failed", seq);
+    ++seq;
+  });
+  node.spin();
+  if (a.count > 0 && a.reliable) {
+    // Give reliable delivery time to finish before the writer goes away.
+    pub.writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));
+  }
+  std::printf("published=%u failed=%llu\n", seq, static_cast<unsigned long long>(pub.failed()));
+  return 0;
+}
+
+int frames_sub(const Args& a) {
+  rt::Node node(rt::node_options(a.common, "testnode_sub"));
+  std::uint64_t received = 0, bad = 0, gaps = 0, reordered = 0;
+  std::int64_t last_seq = -1;
+  std::vector<std::uint8_t> expect;
+  node.subscribe<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), frame_reader_qos(a.reliable),
+                                   [&](const msg::StereoFrame& f, const rt::SampleMeta&) {
+    ++received;
+    bool ok = f.width_px() == kWidth && f.height_px() == kHeight;
+    fill_pattern(f.seq(), 0, expect);
+    ok = ok && f.left() == expect;
+    fill_pattern(f.seq(), 1, expect);
+    ok = ok && f.right() == expect;
+    if (!ok) ++bad;
+    const auto s = static_cast<std::int64_t>(f.seq());
+    if (last_seq >= 0 && s <= last_seq) ++reordered;
+    if (last_seq >= 0 && s > last_seq + 1) gaps += static_cast<std::uint64_t>(s - last_seq - 1);
+    last_seq = s;
+    if (a.count > 0 && received >= static_cast<std::uint64_t>(a.count)) node.request_stop();
+  });
+  if (a.count > 0) {
+    node.executor().add_timer(static_cast<std::uint64_t>(a.timeout_s * 1e9), [&] { node.request_stop(); });
+  }
+  node.spin();
+  std::printf("received=%llu bad=%llu gaps=%llu reordered=%llu last_seq=%lld\n",
+              static_cast<unsigned long long>(received), static_cast<unsigned long long>(bad),
+              static_cast<unsigned long long>(gaps), static_cast<unsigned long long>(reordered),
+              static_cast<long long>(last_seq));
+  std::fflush(stdout);
+  if (a.count > 0 && received < static_cast<std::uint64_t>(a.count)) return 3;
+  return bad == 0 && reordered == 0 ? 0 : 4;
+}
+
+int state_pub(const Args& a) {
+  rt::Node node(rt::node_options(a.common, "testnode_state"));
+  auto& pub = node.advertise<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState);
+  msg::ControllerStatus s;
+  s.seq(a.value);
+  s.stamp_ns(rt::realtime_ns());
+  s.mode(msg::MODE_HOVER);
+  s.last_command_seq(7);
+  pub.publish(s);
+  std::printf("state published seq=%u\n", a.value);
+  std::fflush(stdout);
+  return node.spin();
+}
+
+int state_sub(const Args& a) {
+  rt::Node node(rt::node_options(a.common, "testnode_state_sub"));
+  bool got = false;
+  node.subscribe<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState,
+                                        [&](const msg::ControllerStatus& s, const rt::SampleMeta&) {
+    std::printf("state received seq=%u mode=%d\n", s.seq(), static_cast<int>(s.mode()));
+    if (s.seq() == a.value) {
+      got = true;
+      node.request_stop();
+    }
+  });
+  node.executor().add_timer(static_cast<std::uint64_t>(a.timeout_s * 1e9), [&] { node.request_stop(); });
+  node.spin();
+  return got ? 0 : 3;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ef_testnode: DDS participants for integration tests"};
+  app.require_subcommand(1);
+  auto a = std::make_shared<Args>();
+  int (*run)(const Args&) = nullptr;
+  auto add = [&](const char* name, int (*fn)(const Args&)) {
+    auto* c = app.add_subcommand(name);
+    rt::add_common_options(*c, a->common, false);
+    c->add_option("--count", a->count);
+    c->add_option("--rate", a->rate_hz)->check(CLI::Range(1.0, 100000.0));
+    c->add_option("--timeout", a->timeout_s);
+    c->add_option("--wait-match", a->wait_match_s);
+    c->add_option("--value", a->value);
+    c->add_flag("--reliable", a->reliable);
+    c->final_callback([&run, fn] { run = fn; });
+  };
+  add("frames-pub", frames_pub);
+  add("frames-sub", frames_sub);
+  add("state-pub", state_pub);
+  add("state-sub", state_sub);
+  return rt::run_main("ef_testnode", argc, argv, app, a->common, [&] { return run(*a); });
+}

@@ -1,0 +1,2 @@
+# Helpers for multi-process tests (spawning real executables, reading their output).
+ef_library(ef_testsupport SOURCES process.cpp)
