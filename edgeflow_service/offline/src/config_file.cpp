@@ -1,0 +1,72 @@
+#include "offline/config_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "runtime/config.hpp"
+
+namespace edgeflight::offline {
+namespace {
+
+void apply(rt::YamlOverrides& y, const std::string& prefix, edgeflow::Config& c) {
+  const auto k = [&prefix](const char* key) { return prefix + key; };
+  y.get(k("max_width"), c.max_width);
+  y.get(k("max_height"), c.max_height);
+  y.get(k("half_window"), c.half_window);
+  y.get(k("search"), c.search);
+  y.get(k("subpixel"), c.subpixel);
+  std::string method;
+  y.get(k("subpixel_method"), method);
+  if (method == "parabola") c.subpixel_method = edgeflow::SubpixelMethod::kParabola;
+  else if (method == "equiangular") c.subpixel_method = edgeflow::SubpixelMethod::kEquiangular;
+  else if (!method.empty()) throw std::invalid_argument(y.origin() + ": subpixel_method: '" + method + "' is not parabola|equiangular");
+  std::string gradient;
+  y.get(k("gradient"), gradient);
+  if (gradient == "central_difference") c.gradient = edgeflow::GradientKind::kCentralDifference;
+  else if (gradient == "sobel") c.gradient = edgeflow::GradientKind::kSobel;
+  else if (!gradient.empty()) throw std::invalid_argument(y.origin() + ": gradient: '" + gradient + "' is not central_difference|sobel");
+  y.get(k("horizon_max"), c.horizon_max);
+  y.get(k("adaptive_horizon"), c.adaptive_horizon);
+  y.get(k("cross_axis_fraction"), c.cross_axis_fraction);
+  y.get(k("baseline_m"), c.baseline_m);
+  y.get(k("fov_x_rad"), c.fov_x_rad);
+  y.get(k("fov_y_rad"), c.fov_y_rad);
+  y.get(k("stereo"), c.stereo);
+  y.get(k("disparity_min_px"), c.disparity_min_px);
+  y.get(k("disparity_max_px"), c.disparity_max_px);
+  y.get(k("disparity_offset_px"), c.disparity_offset_px);
+  y.get(k("min_disparity_px"), c.min_disparity_px);
+  y.get(k("texture_ref"), c.texture_ref);
+  y.get(k("residual_ref_px"), c.residual_ref_px);
+  y.reject_unknown();
+  c.validate();
+}
+
+}  // namespace
+
+void apply_config_text(const std::string& text, const std::string& origin, edgeflow::Config& config) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(origin + ": invalid YAML: " + e.what());
+  }
+  const bool nested = root.IsMap() && root["edgeflow"] && root["edgeflow"].IsMap();
+  rt::YamlOverrides y = rt::YamlOverrides::from_string(text, origin);
+  edgeflow::Config c = config;
+  apply(y, nested ? "edgeflow." : "", c);
+  config = c;
+}
+
+void apply_config_file(const std::string& path, edgeflow::Config& config) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot open config file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  apply_config_text(ss.str(), path, config);
+}
+
+}  // namespace edgeflight::offline
