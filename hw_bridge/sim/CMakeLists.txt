@@ -4,6 +4,11 @@ ef_library(ef_sim
   SOURCES src/config.cpp src/texture.cpp src/renderer.cpp src/vehicle.cpp src/imu.cpp src/simulator.cpp
   PUBLIC_DEPS Eigen3::Eigen
   DEPS ef_dataset)
+# Lets GCC/Clang vectorise the renderer's branch-free geometry pass. It changes no result
+# (no reassociation, no fast-math): only the assumption that FP exceptions are not trapped.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/renderer.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+endif()
 
 ef_test(ef_sim_render_test SOURCES test/render_test.cpp DEPS ef_sim LABELS unit)
 ef_test(ef_sim_simulator_test SOURCES test/simulator_test.cpp DEPS ef_sim LABELS unit)

@@ -18,6 +18,9 @@ constexpr float kMinRayDown = 1e-3f;
 
 // log2 for the mip level: exponent plus a quadratic fit of the mantissa (error < 0.01 level),
 // much cheaper than std::log2 and the same on every platform.
+inline float min_f(float a, float b) { return b < a ? b : a; }  // branch-free: vectorises
+inline float max_f(float a, float b) { return a < b ? b : a; }
+
 inline float fast_log2(float x) {
   const auto bits = std::bit_cast<std::uint32_t>(x);
   const auto exponent = static_cast<float>(static_cast<int>(bits >> 23u) - 127);
@@ -123,31 +126,45 @@ void StereoRenderer::accumulate_radiance(const CameraPose& T_WC, float weight, f
   const auto ot = static_cast<float>(ot_d);
   const auto hf = static_cast<float>(h);
 
+  // Two passes per row: the geometry (ray, plane hit, footprint, mip level) is branch-free
+  // and vectorises; the texture fetches that follow are scalar but use integer coordinates.
+  constexpr int kMaxWidth = 640;
+  alignas(16) float lod_row[kMaxWidth];
+  alignas(16) int s_row[kMaxWidth];
+  alignas(16) int t_row[kMaxWidth];
+  constexpr auto fixed_one = static_cast<float>(1 << Texture::kFixedBits);
+  // Keeps fixed-point coordinates inside int range whatever the height; only rays so far away
+  // that they sample the coarsest levels can reach the limit.
+  constexpr float kCoordLimit = 4.0e6f;
+  const auto top_lod = static_cast<float>(tex.levels() - 1);
   for (int v = 0; v < height_; ++v) {
     const float fv = static_cast<float>(v);
     const float row_s = cs + fv * bs;
     const float row_t = ct + fv * bt;
     const float row_z = cz + fv * bz;
-    float* out = accum + static_cast<std::ptrdiff_t>(v) * width_;
     for (int u = 0; u < width_; ++u) {
       const float fu = static_cast<float>(u);
-      const float dz = row_z + fu * az;
-      if (!(dz > kMinRayDown)) {
-        out[u] += sky;
-        continue;
-      }
+      const float dz_raw = row_z + fu * az;
+      const float dz = max_f(dz_raw, kMinRayDown);
       const float inv = 1.0f / dz;
       const float rs = (row_s + fu * as) * inv;
       const float rt = (row_t + fu * at) * inv;
-      const float s = os + hf * rs;
-      const float t = ot + hf * rt;
+      const float s = min_f(max_f(os + hf * rs, -kCoordLimit), kCoordLimit);
+      const float t = min_f(max_f(ot + hf * rt, -kCoordLimit), kCoordLimit);
       // Footprint: derivatives of the hit point (texels) with respect to the pixel indices.
       const float q = hf * inv;
       const float su = q * (as - rs * az), tu = q * (at - rt * az);
       const float sv = q * (bs - rs * bz), tv = q * (bt - rt * bz);
-      const float fp2 = std::max(su * su + tu * tu, sv * sv + tv * tv);
-      const float lod = 0.5f * fast_log2(fp2);
-      out[u] += weight * tex.sample_trilinear(s, t, lod);
+      const float fp2 = max_f(su * su + tu * tu, sv * sv + tv * tv);
+      const float lod = min_f(max_f(0.5f * fast_log2(fp2), 0.0f), top_lod);
+      lod_row[u] = dz_raw > kMinRayDown ? lod : -1.0f;  // -1 marks sky
+      s_row[u] = static_cast<int>(s * fixed_one);
+      t_row[u] = static_cast<int>(t * fixed_one);
+    }
+    float* out = accum + static_cast<std::ptrdiff_t>(v) * width_;
+    for (int u = 0; u < width_; ++u) {
+      const float lod = lod_row[u];
+      out[u] += lod < 0.0f ? sky : weight * tex.sample_trilinear_fixed(s_row[u], t_row[u], lod);
     }
   }
 }

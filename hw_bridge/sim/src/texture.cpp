@@ -206,6 +206,8 @@ void Texture::build_pyramid() {
     dst.log2_height = halve_y ? src.log2_height - 1 : 0;
     dst.scale_s = halve_x ? src.scale_s * 0.5f : src.scale_s;
     dst.scale_t = halve_y ? src.scale_t * 0.5f : src.scale_t;
+    dst.shift_s = halve_x ? src.shift_s + 1 : src.shift_s;
+    dst.shift_t = halve_y ? src.shift_t + 1 : src.shift_t;
     dst.texels.resize(static_cast<std::size_t>(dst.width) * static_cast<std::size_t>(dst.height));
     for (int y = 0; y < dst.height; ++y) {
       for (int x = 0; x < dst.width; ++x) {

@@ -24,6 +24,8 @@ class Texture {
     int log2_height = 0;
     float scale_s = 1.0f;       // level texels per level-0 texel, per axis
     float scale_t = 1.0f;
+    int shift_s = 0;            // log2(1 / scale_s), for fixed-point coordinates
+    int shift_t = 0;
     std::vector<float> texels;  // row-major, values in digital numbers (0..255)
   };
 
@@ -48,6 +50,11 @@ class Texture {
   float sample_bilinear(int level, float s, float t) const;
   // Trilinear lookup; s, t in level-0 texels, lod = log2 of the footprint in level-0 texels.
   float sample_trilinear(float s, float t, float lod) const;
+  // The same from fixed-point level-0 coordinates with kFixedBits fractional bits (the
+  // renderer's fast path: no float floor, one shift per level).
+  static constexpr int kFixedBits = 8;
+  float sample_bilinear_fixed(int level, int s_fixed, int t_fixed) const;
+  float sample_trilinear_fixed(int s_fixed, int t_fixed, float lod) const;
 
  private:
   Texture() = default;
@@ -98,6 +105,43 @@ inline float Texture::sample_trilinear(float s, float t, float lod) const {
   const Level& b = levels_[static_cast<std::size_t>(l0 + 1)];
   const float va = sample_bilinear(l0, s * a.scale_s, t * a.scale_t);
   const float vb = sample_bilinear(l0 + 1, s * b.scale_s, t * b.scale_t);
+  return va + f * (vb - va);
+}
+
+inline float Texture::sample_bilinear_fixed(int level_index, int s_fixed, int t_fixed) const {
+  constexpr int one = 1 << kFixedBits;
+  constexpr float inv_one = 1.0f / static_cast<float>(one);
+  const Level& l = levels_[static_cast<std::size_t>(level_index)];
+  // Level coordinates minus the half-texel to the first centre; >> on negatives floors (C++20).
+  const int sc = (s_fixed >> l.shift_s) - one / 2;
+  const int tc = (t_fixed >> l.shift_t) - one / 2;
+  const float fs = static_cast<float>(sc & (one - 1)) * inv_one;
+  const float ft = static_cast<float>(tc & (one - 1)) * inv_one;
+  const int i0 = sc >> kFixedBits;
+  const int j0 = tc >> kFixedBits;
+  const int mask_s = l.width - 1;
+  const int mask_t = l.height - 1;
+  const int ia = i0 & mask_s;
+  const int ib = (i0 + 1) & mask_s;
+  const float* row_a = l.texels.data() + static_cast<std::ptrdiff_t>((j0 & mask_t) << l.log2_width);
+  const float* row_b = l.texels.data() + static_cast<std::ptrdiff_t>(((j0 + 1) & mask_t) << l.log2_width);
+  const float top = row_a[ia] + fs * (row_a[ib] - row_a[ia]);
+  const float bottom = row_b[ia] + fs * (row_b[ib] - row_b[ia]);
+  return top + ft * (bottom - top);
+}
+
+inline float Texture::sample_trilinear_fixed(int s_fixed, int t_fixed, float lod) const {
+  const int top_level = static_cast<int>(levels_.size()) - 1;
+  if (!(lod > 0.0f)) {
+    return sample_bilinear_fixed(0, s_fixed, t_fixed);
+  }
+  const int l0 = static_cast<int>(lod);
+  if (l0 >= top_level) {
+    return sample_bilinear_fixed(top_level, s_fixed, t_fixed);
+  }
+  const float f = lod - static_cast<float>(l0);
+  const float va = sample_bilinear_fixed(l0, s_fixed, t_fixed);
+  const float vb = sample_bilinear_fixed(l0 + 1, s_fixed, t_fixed);
   return va + f * (vb - va);
 }
 
