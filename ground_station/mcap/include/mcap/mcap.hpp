@@ -1,0 +1,187 @@
+#pragma once
+// A small MCAP (https://mcap.dev/spec, version 0) writer and reader: chunked, indexed, crash-safe.
+//
+// Writer layout: magic, Header, then per channel its Schema and Channel records (unchunked, written
+// as soon as they are added), then Chunks each followed by its MessageIndex records, DataEnd, the
+// Summary section (Schema, Channel, Statistics, ChunkIndex) and SummaryOffset records, Footer, magic.
+// Every finished chunk is written in one go and flushed, so after SIGKILL or power loss a file is
+// readable up to its last finished chunk and `recover` turns it into a valid indexed file again.
+// No exceptions after open() except from WriterOptions::validate(): IO errors return false and are
+// described by error().
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace edgeflight::mcap {
+
+enum class Compression : std::uint8_t { kNone, kZstd, kLz4 };
+std::string_view compression_name(Compression c);  // "", "zstd", "lz4" as in the file
+// Parses "none" | "zstd" | "lz4"; throws std::invalid_argument naming the value.
+Compression parse_compression(std::string_view name);
+
+struct WriterOptions {
+  Compression compression = Compression::kZstd;
+  int zstd_level = 1;                           // 1..19; 1 keeps up with camera rates
+  std::uint64_t chunk_size_bytes = 1u << 20;    // close a chunk once its records reach this size
+  std::uint64_t chunk_duration_ns = 100'000'000;  // ... or once its messages span this much log time
+  bool sync = false;                            // fdatasync after every chunk (power-loss safety)
+  std::string profile;                          // Header.profile ("" = none)
+  std::string library = "edgeflight-mcap";
+  void validate() const;                        // throws std::invalid_argument
+};
+
+using Metadata = std::map<std::string, std::string>;
+
+class Writer {
+ public:
+  Writer();
+  ~Writer();  // closes (writes the summary) if still open
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  // Creates/truncates `path`. Returns false (see error()) when it cannot be created or written.
+  bool open(const std::string& path, const WriterOptions& options);
+  // Returns the new schema id (>= 1), or 0 on error. Same (name, encoding, data) -> same id.
+  std::uint16_t add_schema(std::string_view name, std::string_view encoding, std::span<const std::uint8_t> data);
+  std::uint16_t add_schema(std::string_view name, std::string_view encoding, std::string_view data);
+  // Returns the new channel id (>= 1), or 0 on error.
+  std::uint16_t add_channel(std::uint16_t schema_id, std::string_view topic, std::string_view message_encoding,
+                            const Metadata& metadata);
+  bool write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
+             std::span<const std::uint8_t> data);
+  // Writes the open chunk now (a recorder calls this from a timer when traffic is slow).
+  bool flush_chunk();
+  // Finishes the file: last chunk, DataEnd, summary, footer. Idempotent.
+  bool close();
+
+  bool is_open() const;
+  const std::string& error() const;
+  std::uint64_t message_count() const;
+  std::uint64_t bytes_written() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct SchemaRecord {
+  std::uint16_t id = 0;
+  std::string name;
+  std::string encoding;
+  std::vector<std::uint8_t> data;
+};
+
+struct ChannelRecord {
+  std::uint16_t id = 0;
+  std::uint16_t schema_id = 0;
+  std::string topic;
+  std::string message_encoding;
+  Metadata metadata;
+};
+
+struct MessageView {
+  const ChannelRecord* channel = nullptr;
+  const SchemaRecord* schema = nullptr;  // nullptr when the channel has schema id 0
+  std::uint32_t sequence = 0;
+  std::uint64_t log_time_ns = 0;
+  std::uint64_t publish_time_ns = 0;
+  std::span<const std::uint8_t> data;    // valid only during the callback
+};
+
+// Return false to stop early.
+using MessageCallback = std::function<bool(const MessageView&)>;
+
+struct ScanResult {
+  bool ok = false;              // file opened and had the leading magic
+  bool complete = false;        // footer and trailing magic found
+  bool stopped_by_callback = false;
+  std::string error;            // first problem met (truncation, bad CRC, unknown compression...)
+  std::uint64_t messages = 0;
+  std::uint64_t chunks = 0;     // complete chunks read
+  std::uint64_t bad_chunks = 0; // chunks skipped: CRC mismatch or undecodable
+  std::uint64_t end_offset = 0; // end of the last complete record
+};
+
+struct TopicSummary {
+  std::string topic;
+  std::string schema_name;
+  std::string schema_encoding;
+  std::string message_encoding;
+  Metadata metadata;
+  std::uint64_t count = 0;
+  std::uint64_t first_log_time_ns = 0;
+  std::uint64_t last_log_time_ns = 0;
+  double rate_hz = 0.0;  // (count - 1) / span, 0 when fewer than two messages
+};
+
+struct Info {
+  bool ok = false;
+  bool complete = false;        // footer + summary present
+  bool indexed = false;         // summary with chunk indexes was used
+  std::string status;           // "complete" or "unfinished: no footer/summary (...)"
+  std::string error;
+  std::string profile, library;
+  std::uint64_t file_size = 0;
+  std::uint64_t message_count = 0;
+  std::uint64_t chunk_count = 0;
+  std::uint64_t bad_chunks = 0;
+  std::uint64_t start_time_ns = 0;
+  std::uint64_t end_time_ns = 0;
+  double duration_s = 0.0;
+  std::map<std::string, std::uint64_t> compression;  // chunk count per compression ("none" for "")
+  std::uint64_t compressed_bytes = 0;
+  std::uint64_t uncompressed_bytes = 0;
+  std::vector<TopicSummary> topics;
+};
+
+// Read-only view of a file (memory-mapped). Every access is bounds-checked: a truncated or
+// corrupt file gives errors, never a crash.
+class Reader {
+ public:
+  Reader();
+  ~Reader();
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  bool open(const std::string& path, std::string& error);
+  // Record by record from the start; tolerates truncation (stops at the last complete record)
+  // and skips chunks whose CRC does not match (counted in bad_chunks).
+  ScanResult scan(const MessageCallback& on_message) const;
+  // True when the footer points at a summary with chunk indexes.
+  bool has_index() const;
+  // Messages in log-time order via the summary's chunk indexes, optionally limited to
+  // [start_ns, end_ns). Returns false with `error` when the file has no usable index.
+  bool read_indexed(const MessageCallback& on_message, std::string& error, std::uint64_t start_ns = 0,
+                    std::uint64_t end_ns = UINT64_MAX) const;
+  // Schemas/channels known after open() (from the summary) or after scan().
+  const std::map<std::uint16_t, SchemaRecord>& schemas() const;
+  const std::map<std::uint16_t, ChannelRecord>& channels() const;
+  Info info() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+Info info(const std::string& path);
+std::string format_info(const Info& info);  // the text `efctl info` prints
+
+struct RecoverResult {
+  bool ok = false;
+  std::string error;
+  std::uint64_t messages = 0;
+  std::uint64_t chunks_read = 0;
+  std::uint64_t bad_chunks = 0;
+  bool input_complete = false;
+};
+
+// Writes to `out_path` a valid, indexed copy holding every message of every complete chunk
+// (and every complete unchunked message record) of `in_path`. Compression of `options` is used.
+RecoverResult recover(const std::string& in_path, const std::string& out_path, const WriterOptions& options = {});
+
+}  // namespace edgeflight::mcap

@@ -1,0 +1,129 @@
+#include <sys/stat.h>
+
+#include <cstdio>
+
+#include "mcap/mcap.hpp"
+
+namespace edgeflight::mcap {
+
+RecoverResult recover(const std::string& in_path, const std::string& out_path, const WriterOptions& options) {
+  RecoverResult result;
+  struct stat a{}, b{};
+  if (::stat(in_path.c_str(), &a) == 0 && ::stat(out_path.c_str(), &b) == 0 && a.st_dev == b.st_dev &&
+      a.st_ino == b.st_ino) {
+    result.error = "recover: output " + out_path + " is the input file";
+    return result;
+  }
+  Reader reader;
+  if (!reader.open(in_path, result.error)) return result;
+  Writer writer;
+  if (!writer.open(out_path, options)) {
+    result.error = writer.error();
+    return result;
+  }
+  std::map<std::uint16_t, std::uint16_t> schema_map, channel_map;
+  auto map_schema = [&](std::uint16_t id) -> std::uint16_t {
+    if (id == 0) return 0;
+    const auto found = schema_map.find(id);
+    if (found != schema_map.end()) return found->second;
+    const auto s = reader.schemas().find(id);
+    if (s == reader.schemas().end()) return 0;
+    return schema_map[id] = writer.add_schema(s->second.name, s->second.encoding, s->second.data);
+  };
+  auto map_channel = [&](const ChannelRecord& c) -> std::uint16_t {
+    const auto found = channel_map.find(c.id);
+    if (found != channel_map.end()) return found->second;
+    return channel_map[c.id] = writer.add_channel(map_schema(c.schema_id), c.topic, c.message_encoding, c.metadata);
+  };
+  bool write_ok = true;
+  const ScanResult scan = reader.scan([&](const MessageView& v) {
+    const std::uint16_t ch = map_channel(*v.channel);
+    write_ok = ch != 0 && writer.write(ch, v.sequence, v.log_time_ns, v.publish_time_ns, v.data);
+    if (write_ok) ++result.messages;
+    return write_ok;
+  });
+  // Channels that never carried a message are kept too: they document what was subscribed.
+  for (const auto& [id, c] : reader.channels())
+    if (write_ok) write_ok = map_channel(c) != 0;
+  result.chunks_read = scan.chunks;
+  result.bad_chunks = scan.bad_chunks;
+  result.input_complete = scan.complete;
+  if (!writer.close() || !write_ok) {
+    result.error = writer.error().empty() ? "recover: writing failed" : writer.error();
+    return result;
+  }
+  result.ok = true;
+  return result;
+}
+
+namespace {
+
+std::string human_bytes(std::uint64_t n) {
+  char buf[32];
+  if (n < 1024) std::snprintf(buf, sizeof buf, "%llu B", static_cast<unsigned long long>(n));
+  else if (n < (1u << 20)) std::snprintf(buf, sizeof buf, "%.1f KiB", static_cast<double>(n) / 1024.0);
+  else if (n < (1ull << 30)) std::snprintf(buf, sizeof buf, "%.1f MiB", static_cast<double>(n) / 1048576.0);
+  else std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(n) / 1073741824.0);
+  return buf;
+}
+
+}  // namespace
+
+std::string format_info(const Info& info) {
+  std::string out;
+  char line[512];
+  auto add = [&](const char* key, const std::string& value) {
+    std::snprintf(line, sizeof line, "%-12s %s\n", key, value.c_str());
+    out += line;
+  };
+  if (!info.ok) {
+    add("error:", info.error);
+    return out;
+  }
+  add("status:", info.status);
+  if (!info.error.empty()) add("problem:", info.error);
+  add("size:", human_bytes(info.file_size));
+  if (!info.library.empty()) add("library:", info.library);
+  if (!info.profile.empty()) add("profile:", info.profile);
+  add("messages:", std::to_string(info.message_count));
+  std::string chunks = std::to_string(info.chunk_count);
+  if (!info.compression.empty()) {
+    chunks += " (";
+    bool first = true;
+    for (const auto& [name, n] : info.compression) {
+      chunks += (first ? "" : ", ") + name + ": " + std::to_string(n);
+      first = false;
+    }
+    chunks += ")";
+  }
+  if (info.bad_chunks > 0) chunks += ", " + std::to_string(info.bad_chunks) + " unreadable";
+  add("chunks:", chunks);
+  if (info.uncompressed_bytes > 0) {
+    std::snprintf(line, sizeof line, "%s -> %s (%.1f%%)", human_bytes(info.uncompressed_bytes).c_str(),
+                  human_bytes(info.compressed_bytes).c_str(),
+                  100.0 * static_cast<double>(info.compressed_bytes) / static_cast<double>(info.uncompressed_bytes));
+    add("compressed:", line);
+  }
+  std::snprintf(line, sizeof line, "%.3f s (log time %.9f .. %.9f s)", info.duration_s,
+                static_cast<double>(info.start_time_ns) * 1e-9, static_cast<double>(info.end_time_ns) * 1e-9);
+  add("duration:", line);
+  add("topics:", std::to_string(info.topics.size()));
+  for (const auto& t : info.topics) {
+    std::snprintf(line, sizeof line, "  %-40s %-36s %8llu msgs %9.2f Hz", t.topic.c_str(), t.schema_name.c_str(),
+                  static_cast<unsigned long long>(t.count), t.rate_hz);
+    out += line;
+    if (!t.metadata.empty()) {
+      out += "  [";
+      bool first = true;
+      for (const auto& [k, v] : t.metadata) {
+        out += (first ? "" : ", ") + k + "=" + v;
+        first = false;
+      }
+      out += "]";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace edgeflight::mcap
