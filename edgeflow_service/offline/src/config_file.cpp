@@ -9,9 +9,8 @@
 #include "runtime/config.hpp"
 
 namespace edgeflight::offline {
-namespace {
 
-void apply(rt::YamlOverrides& y, const std::string& prefix, edgeflow::Config& c) {
+void apply_config_overrides(rt::YamlOverrides& y, const std::string& prefix, edgeflow::Config& c) {
   const auto k = [&prefix](const char* key) { return prefix + key; };
   y.get(k("max_width"), c.max_width);
   y.get(k("max_height"), c.max_height);
@@ -41,6 +40,12 @@ void apply(rt::YamlOverrides& y, const std::string& prefix, edgeflow::Config& c)
   y.get(k("min_disparity_px"), c.min_disparity_px);
   y.get(k("texture_ref"), c.texture_ref);
   y.get(k("residual_ref_px"), c.residual_ref_px);
+}
+
+namespace {
+
+void apply(rt::YamlOverrides& y, const std::string& prefix, edgeflow::Config& c) {
+  apply_config_overrides(y, prefix, c);
   y.reject_unknown();
   c.validate();
 }

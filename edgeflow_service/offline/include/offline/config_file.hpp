@@ -9,11 +9,15 @@
 #include <string>
 
 #include "edgeflow/edgeflow.hpp"
+#include "runtime/config.hpp"
 
 namespace edgeflight::offline {
 
 // Throws std::runtime_error (or std::invalid_argument from validate) with a one-line message.
 void apply_config_file(const std::string& path, edgeflow::Config& config);
 void apply_config_text(const std::string& yaml_text, const std::string& origin, edgeflow::Config& config);
+// Reads the Config keys under `prefix` (e.g. "edgeflow.") without validating or rejecting other
+// keys, for services whose YAML has more sections (edgeflow_service: `edgeflow:` and `node:`).
+void apply_config_overrides(rt::YamlOverrides& y, const std::string& prefix, edgeflow::Config& config);
 
 }  // namespace edgeflight::offline
