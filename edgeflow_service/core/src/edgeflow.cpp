@@ -333,7 +333,7 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
     sp.disparity_max_px = config_.disparity_max_px;
     sp.subpixel = config_.subpixel;
     sp.method = config_.subpixel_method;
-    sp.refine_iterations = config_.refine_iterations;
+    sp.refine_iterations = std::min(config_.refine_iterations, 1);
     const StereoMatch m = match_stereo(cur_x_.data(), right_x_.data(), width_, sp);
     if (m.valid) {
       r.raw_disparity_px = m.raw_disparity_px;

@@ -3,6 +3,10 @@
 #include <cstdint>
 #include <cstdlib>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace edgeflight::edgeflow {
 namespace {
 
@@ -18,7 +22,65 @@ inline void flush(std::uint16_t* acc, HistValue* hist, int w) {
   }
 }
 
-inline void central_x_row(const std::uint8_t* __restrict r, std::uint16_t* __restrict acc, int w) {
+// 16 zero bytes then 16 0xFF: loading 16 bytes at offset k gives a mask whose first 16-k lanes are 0.
+alignas(16) constexpr std::uint8_t kTailMask[32] = {0,    0,    0,    0,    0,    0,    0,    0,
+                                                   0,    0,    0,    0,    0,    0,    0,    0,
+                                                   0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF,
+                                                   0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
+
+#if defined(__SSE2__)
+// |a - b| of 16 uint8 lanes as (a -sat b) | (b -sat a).
+inline __m128i absdiff_u8(__m128i a, __m128i b) { return _mm_or_si128(_mm_subs_epu8(a, b), _mm_subs_epu8(b, a)); }
+
+// Column sums of |I(x+1) - I(x-1)| over x in [1, w-2] with 16-lane chunks. The last, overlapping
+// chunk (masked to the lanes not done yet) accumulates in registers across rows: adding it to
+// memory just written at another offset would stall store-to-load forwarding every row.
+struct CentralXAccumulator {
+  int w = 0;
+  int regular_end = 1;  // chunks cover [1, regular_end)
+  int tail_x0 = 0;      // first lane of the overlapping tail chunk
+  bool has_tail = false;
+  __m128i tail_mask = _mm_setzero_si128();
+  __m128i tail_lo = _mm_setzero_si128();
+  __m128i tail_hi = _mm_setzero_si128();
+
+  explicit CentralXAccumulator(int width) : w(width) {
+    regular_end = 1 + 16 * ((w - 2) / 16);
+    has_tail = regular_end < w - 1;
+    tail_x0 = w - 1 - 16;
+    if (has_tail) {
+      tail_mask = _mm_loadu_si128(reinterpret_cast<const __m128i*>(kTailMask + 16 - (regular_end - tail_x0)));
+    }
+  }
+  void row(const std::uint8_t* __restrict r, std::uint16_t* __restrict acc) {
+    const __m128i zero = _mm_setzero_si128();
+    for (int x = 1; x < regular_end; x += 16) {
+      const __m128i d = absdiff_u8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(r + x + 1)),
+                                   _mm_loadu_si128(reinterpret_cast<const __m128i*>(r + x - 1)));
+      __m128i* p = reinterpret_cast<__m128i*>(acc + x);
+      _mm_storeu_si128(p, _mm_add_epi16(_mm_loadu_si128(p), _mm_unpacklo_epi8(d, zero)));
+      _mm_storeu_si128(p + 1, _mm_add_epi16(_mm_loadu_si128(p + 1), _mm_unpackhi_epi8(d, zero)));
+    }
+    if (has_tail) {
+      const __m128i d = _mm_and_si128(absdiff_u8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(r + tail_x0 + 1)),
+                                                 _mm_loadu_si128(reinterpret_cast<const __m128i*>(r + tail_x0 - 1))),
+                                      tail_mask);
+      tail_lo = _mm_add_epi16(tail_lo, _mm_unpacklo_epi8(d, zero));
+      tail_hi = _mm_add_epi16(tail_hi, _mm_unpackhi_epi8(d, zero));
+    }
+  }
+  void flush_tail(HistValue* hist) {
+    if (!has_tail) return;
+    alignas(16) std::uint16_t t[16];
+    _mm_store_si128(reinterpret_cast<__m128i*>(t), tail_lo);
+    _mm_store_si128(reinterpret_cast<__m128i*>(t + 8), tail_hi);
+    for (int i = 0; i < 16; ++i) hist[tail_x0 + i] += t[i];
+    tail_lo = tail_hi = _mm_setzero_si128();
+  }
+};
+#endif
+
+inline void central_x_row_scalar(const std::uint8_t* __restrict r, std::uint16_t* __restrict acc, int w) {
   for (int x = 1; x < w - 1; ++x) {
     const int a = r[x + 1];
     const int b = r[x - 1];
@@ -28,7 +90,25 @@ inline void central_x_row(const std::uint8_t* __restrict r, std::uint16_t* __res
 
 inline HistValue central_y_row(const std::uint8_t* __restrict up, const std::uint8_t* __restrict down, int w) {
   HistValue s = 0;
-  for (int x = 0; x < w; ++x) {
+  int x = 0;
+#if defined(__SSE2__)
+  __m128i sum = _mm_setzero_si128();
+  for (; x + 16 <= w; x += 16) {
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(up + x));
+    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(down + x));
+    sum = _mm_add_epi64(sum, _mm_sad_epu8(a, b));  // psadbw: exactly sum |a - b| per 8 bytes
+  }
+  if (x < w && w >= 16) {
+    const int x0 = w - 16;
+    const __m128i mask = _mm_loadu_si128(reinterpret_cast<const __m128i*>(kTailMask + 16 - (x - x0)));
+    const __m128i a = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(up + x0)), mask);
+    const __m128i b = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(down + x0)), mask);
+    sum = _mm_add_epi64(sum, _mm_sad_epu8(a, b));
+    x = w;
+  }
+  s = static_cast<HistValue>(_mm_cvtsi128_si32(sum) + _mm_cvtsi128_si32(_mm_srli_si128(sum, 8)));
+#endif
+  for (; x < w; ++x) {
     s += std::abs(static_cast<int>(down[x]) - static_cast<int>(up[x]));
   }
   return s;
@@ -37,14 +117,29 @@ inline HistValue central_y_row(const std::uint8_t* __restrict up, const std::uin
 void central(const ImageView& img, HistValue* hist_x, HistValue* hist_y) {
   const int w = img.width;
   const int h = img.height;
-  alignas(32) std::uint16_t acc[kMaxImageWidth] = {};
+  alignas(32) std::uint16_t acc[kMaxImageWidth + 16] = {};
   for (int x = 0; x < w; ++x) hist_x[x] = 0;
+#if defined(__SSE2__)
+  const bool simd = w >= 18;
+  CentralXAccumulator cx(simd ? w : 18);
+#endif
   int pending = 0;
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* r = img.data + static_cast<std::ptrdiff_t>(y) * img.stride;
-    central_x_row(r, acc, w);
+#if defined(__SSE2__)
+    if (simd) {
+      cx.row(r, acc);
+    } else {
+      central_x_row_scalar(r, acc, w);
+    }
+#else
+    central_x_row_scalar(r, acc, w);
+#endif
     if (++pending == kCentralRowsPerFlush) {
       flush(acc, hist_x, w);
+#if defined(__SSE2__)
+      if (simd) cx.flush_tail(hist_x);
+#endif
       pending = 0;
     }
     if (hist_y != nullptr) {
@@ -52,6 +147,9 @@ void central(const ImageView& img, HistValue* hist_x, HistValue* hist_y) {
     }
   }
   flush(acc, hist_x, w);
+#if defined(__SSE2__)
+  if (simd) cx.flush_tail(hist_x);
+#endif
   hist_x[0] = 0;
   hist_x[w - 1] = 0;
 }

@@ -12,7 +12,7 @@ struct Sample {
 
 // Catmull-Rom at position p in [1, length-2).
 inline Sample sample(const HistValue* h, double p) {
-  const int i = static_cast<int>(std::floor(p));
+  const int i = static_cast<int>(p);  // p >= 1: truncation is floor
   const double t = p - i;
   const double p0 = h[i - 1], p1 = h[i], p2 = h[i + 1], p3 = h[i + 2];
   const double a = -0.5 * p0 + 1.5 * p1 - 1.5 * p2 + 0.5 * p3;
@@ -29,45 +29,32 @@ LineFit refine_line(const HistValue* prev, const HistValue* cur, int length, con
   const double xc = 0.5 * (length - 1);
   double centre = start.centre_value;
   double slope = start.slope;
-  const auto energy_and_step = [&](double c, double s, double& e, double& dc, double& ds) {
+  const double p_max = length - 3.0;
+  for (int it = 0; it < iterations; ++it) {
     double h00 = 0, h01 = 0, h11 = 0, g0 = 0, g1 = 0;
-    e = 0.0;
     int n = 0;
     for (int x = 0; x < length; ++x) {
       if (valid[x] == 0) continue;
       const double u = x - xc;
-      const double p = x + c + s * u;
-      if (!(p >= 1.0) || !(p < length - 3.0)) continue;
+      const double p = x + centre + slope * u;
+      if (!(p >= 1.0) || !(p < p_max)) continue;
       const Sample q = sample(cur, p);
       const double r = q.value - prev[x];
-      e += r * r;
-      h00 += q.slope * q.slope;
-      h01 += q.slope * q.slope * u;
-      h11 += q.slope * q.slope * u * u;
+      const double gg = q.slope * q.slope;
+      h00 += gg;
+      h01 += gg * u;
+      h11 += gg * u * u;
       g0 += q.slope * r;
       g1 += q.slope * r * u;
       ++n;
     }
     const double det = h00 * h11 - h01 * h01;
-    if (n < 3 || !(det > 0.0)) return false;
-    dc = -(h11 * g0 - h01 * g1) / det;
-    ds = -(h00 * g1 - h01 * g0) / det;
-    e /= n;
-    return std::isfinite(dc) && std::isfinite(ds);
-  };
-  double e = 0, dc = 0, ds = 0;
-  if (!energy_and_step(centre, slope, e, dc, ds)) return start;
-  for (int it = 0; it < iterations; ++it) {
-    if (std::abs(centre + dc - start.centre_value) >= 1.0) break;
-    double e2 = 0, dc2 = 0, ds2 = 0;
-    const bool ok = energy_and_step(centre + dc, slope + ds, e2, dc2, ds2);
-    if (!(e2 < e)) break;
+    if (n < 3 || !(det > 0.0)) break;
+    const double dc = -(h11 * g0 - h01 * g1) / det;
+    const double ds = -(h00 * g1 - h01 * g0) / det;
+    if (!std::isfinite(dc) || !std::isfinite(ds) || std::abs(centre + dc - start.centre_value) >= 1.0) break;
     centre += dc;
     slope += ds;
-    e = e2;
-    if (!ok) break;
-    dc = dc2;
-    ds = ds2;
   }
   LineFit out = start;
   out.centre_value = centre;

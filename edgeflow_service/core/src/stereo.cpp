@@ -120,7 +120,7 @@ OffsetEstimate estimate_disparity_offset(std::span<const ImageView> left, std::s
   sp.disparity_max_px = config.disparity_max_px;
   sp.subpixel = config.subpixel;
   sp.method = config.subpixel_method;
-  sp.refine_iterations = config.refine_iterations;
+  sp.refine_iterations = std::min(config.refine_iterations, 1);
   double focal = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < n; ++i) {
     const ImageView& l = left[i];

@@ -60,7 +60,8 @@ struct Config {
   SubpixelMethod subpixel_method = SubpixelMethod::kParabola;
   GradientKind gradient = GradientKind::kCentralDifference;
   // Gauss-Newton refinement of the fitted line on the histograms (refine.hpp); removes the
-  // pixel-locking bias of SAD interpolation. 0 iterations = the paper's method as is.
+  // pixel-locking bias of SAD interpolation. 0 iterations = the paper's method as is. Stereo uses
+  // one step (enough there, measured).
   int refine_iterations = 2;
 
   // Adaptive time horizon (ring of the last horizon_max histograms).

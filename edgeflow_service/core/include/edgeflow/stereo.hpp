@@ -23,7 +23,7 @@ struct StereoParams {
   int disparity_max_px = 40;
   bool subpixel = true;
   SubpixelMethod method = SubpixelMethod::kParabola;
-  int refine_iterations = 2;  // Gauss-Newton on the histograms after the SAD minimum (refine.hpp)
+  int refine_iterations = 1;  // Gauss-Newton on the histograms after the SAD minimum (refine.hpp)
 };
 
 struct StereoMatch {
