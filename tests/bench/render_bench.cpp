@@ -42,34 +42,27 @@ const Scene& scene() {
   return s;
 }
 
-void BM_RenderStereoPair(benchmark::State& state) {
+// Renders `sub_exposures` poses per pair (1 = no motion blur), cycling through the scene's poses.
+void render_pairs(benchmark::State& state, std::size_t sub_exposures) {
   const Scene& s = scene();
   StereoRenderer renderer(s.camera, s.texture, 1);
   const std::size_t n = static_cast<std::size_t>(s.camera.width_px * s.camera.height_px);
   std::vector<std::uint8_t> left(n), right(n);
   std::size_t i = 0;
   for (auto _ : state) {
-    renderer.render(std::span<const BodyPose>(&s.poses[i++ % s.poses.size()], 1), left.data(), right.data());
+    const std::size_t first = i++ % (s.poses.size() - sub_exposures + 1);
+    renderer.render(std::span<const BodyPose>(&s.poses[first], sub_exposures), left.data(), right.data());
     benchmark::DoNotOptimize(left.data());
     benchmark::DoNotOptimize(right.data());
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
+
+void BM_RenderStereoPair(benchmark::State& state) { render_pairs(state, 1); }
 BENCHMARK(BM_RenderStereoPair)->Unit(benchmark::kMicrosecond);
 
-void BM_RenderStereoPairMotionBlur4(benchmark::State& state) {
-  const Scene& s = scene();
-  StereoRenderer renderer(s.camera, s.texture, 1);
-  const std::size_t n = static_cast<std::size_t>(s.camera.width_px * s.camera.height_px);
-  std::vector<std::uint8_t> left(n), right(n);
-  std::size_t i = 0;
-  for (auto _ : state) {
-    renderer.render(std::span<const BodyPose>(&s.poses[(i++ % 60)], 4), left.data(), right.data());
-    benchmark::DoNotOptimize(left.data());
-    benchmark::ClobberMemory();
-  }
-}
+void BM_RenderStereoPairMotionBlur4(benchmark::State& state) { render_pairs(state, 4); }
 BENCHMARK(BM_RenderStereoPairMotionBlur4)->Unit(benchmark::kMicrosecond);
 
 // One simulated second of the whole simulator (1 kHz physics, 500 Hz IMU, 25 Hz stereo).

@@ -312,40 +312,30 @@ void expect_invalid(const SimConfig& c, const std::string& key, const std::strin
 
 TEST(SimConfigValidation, NamesKeyValueAndRange) {
   EXPECT_NO_THROW(SimConfig{}.validate());
+  struct Case {
+    void (*mutate)(SimConfig&);
+    const char* key;
+    const char* value;
+  };
+  const Case cases[] = {
+      {[](SimConfig& c) { c.vehicle.mass_kg = -1.0; }, "vehicle.mass_kg", "-1"},
+      {[](SimConfig& c) { c.vehicle.attitude_damping = std::nan(""); }, "vehicle.attitude_damping", "nan"},
+      {[](SimConfig& c) { c.physics_rate_hz = 200.0; }, "physics_rate_hz", "200"},
+      {[](SimConfig& c) { c.imu.rate_hz = 300.0; }, "imu.rate_hz", "300"},
+      {[](SimConfig& c) { c.camera.rate_hz = 30.0; }, "camera.rate_hz", "30"},
+      {[](SimConfig& c) { c.camera.width_px = 4; }, "camera.width_px", "4"},
+      {[](SimConfig& c) { c.camera.exposure_s = 0.05; }, "camera.exposure_s", "0.05"},
+      {[](SimConfig& c) { c.camera.motion_blur_samples = 0; }, "camera.motion_blur_samples", "0"},
+      {[](SimConfig& c) { c.texture.procedural_size_px = 1000; }, "texture.procedural_size_px", "1000"},
+      {[](SimConfig& c) { c.wind.gust_time_constant_s = 0.0; }, "wind.gust_time_constant_s", "0"},
+      {[](SimConfig& c) { c.camera.p_BC_m = {0.5, 0.0, 0.0}; }, "camera.p_BC_m", "0.5"},
+  };
+  for (const Case& k : cases) {
+    SimConfig c;
+    k.mutate(c);
+    expect_invalid(c, k.key, k.value);
+  }
   SimConfig c;
-  c.vehicle.mass_kg = -1.0;
-  expect_invalid(c, "vehicle.mass_kg", "-1");
-  c = SimConfig{};
-  c.vehicle.attitude_damping = std::nan("");
-  expect_invalid(c, "vehicle.attitude_damping", "nan");
-  c = SimConfig{};
-  c.physics_rate_hz = 200.0;
-  expect_invalid(c, "physics_rate_hz", "200");
-  c = SimConfig{};
-  c.imu.rate_hz = 300.0;
-  expect_invalid(c, "imu.rate_hz", "300");
-  c = SimConfig{};
-  c.camera.rate_hz = 30.0;
-  expect_invalid(c, "camera.rate_hz", "30");
-  c = SimConfig{};
-  c.camera.width_px = 4;
-  expect_invalid(c, "camera.width_px", "4");
-  c = SimConfig{};
-  c.camera.exposure_s = 0.05;
-  expect_invalid(c, "camera.exposure_s", "0.05");
-  c = SimConfig{};
-  c.camera.motion_blur_samples = 0;
-  expect_invalid(c, "camera.motion_blur_samples", "0");
-  c = SimConfig{};
-  c.texture.procedural_size_px = 1000;
-  expect_invalid(c, "texture.procedural_size_px", "1000");
-  c = SimConfig{};
-  c.wind.gust_time_constant_s = 0.0;
-  expect_invalid(c, "wind.gust_time_constant_s", "0");
-  c = SimConfig{};
-  c.camera.p_BC_m = {0.5, 0.0, 0.0};
-  expect_invalid(c, "camera.p_BC_m", "0.5");
-  c = SimConfig{};
   c.texture.image_path = "/does/not/exist.png";
   try {
     Simulator sim(c);

@@ -7,6 +7,8 @@
 // powers of two so that tiling is a bit mask; other image sizes are resampled once at load
 // (bilinear, periodic) keeping the physical size of the tile.
 
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -46,15 +48,14 @@ class Texture {
   double tile_size_x_m() const { return metres_per_texel_x_ * levels_[0].width; }
   double tile_size_y_m() const { return metres_per_texel_y_ * levels_[0].height; }
 
-  // Bilinear lookup in one level (periodic); s, t in that level's texel units.
-  float sample_bilinear(int level, float s, float t) const;
-  // Trilinear lookup; s, t in level-0 texels, lod = log2 of the footprint in level-0 texels.
+  // Trilinear lookup (periodic); s, t in level-0 texels (|s|, |t| < 4e6), lod = log2 of the
+  // footprint in level-0 texels (clamped to the pyramid).
   float sample_trilinear(float s, float t, float lod) const;
   // The same from fixed-point level-0 coordinates with kFixedBits fractional bits (the
-  // renderer's fast path: no float floor, one shift per level).
+  // renderer's fast path: no float floor, one shift per level), and one level's bilinear lookup.
   static constexpr int kFixedBits = 8;
-  float sample_bilinear_fixed(int level, int s_fixed, int t_fixed) const;
   float sample_trilinear_fixed(int s_fixed, int t_fixed, float lod) const;
+  float sample_bilinear_fixed(int level, int s_fixed, int t_fixed) const;
 
  private:
   Texture() = default;
@@ -66,48 +67,6 @@ class Texture {
 };
 
 // Inline because the renderer calls them once or twice per pixel.
-inline int floor_to_int(float x) {
-  const int i = static_cast<int>(x);
-  return i - static_cast<int>(x < static_cast<float>(i));
-}
-
-inline float Texture::sample_bilinear(int level_index, float s, float t) const {
-  const Level& l = levels_[static_cast<std::size_t>(level_index)];
-  const float sc = s - 0.5f;
-  const float tc = t - 0.5f;
-  const int i0 = floor_to_int(sc);
-  const int j0 = floor_to_int(tc);
-  const float fs = sc - static_cast<float>(i0);
-  const float ft = tc - static_cast<float>(j0);
-  const int mask_s = l.width - 1;
-  const int mask_t = l.height - 1;
-  const int ia = i0 & mask_s;
-  const int ib = (i0 + 1) & mask_s;
-  const float* row_a = l.texels.data() + static_cast<std::ptrdiff_t>((j0 & mask_t) << l.log2_width);
-  const float* row_b = l.texels.data() + static_cast<std::ptrdiff_t>(((j0 + 1) & mask_t) << l.log2_width);
-  const float top = row_a[ia] + fs * (row_a[ib] - row_a[ia]);
-  const float bottom = row_b[ia] + fs * (row_b[ib] - row_b[ia]);
-  return top + ft * (bottom - top);
-}
-
-inline float Texture::sample_trilinear(float s, float t, float lod) const {
-  const int top_level = static_cast<int>(levels_.size()) - 1;
-  if (!(lod > 0.0f)) {  // also catches NaN
-    return sample_bilinear(0, s, t);
-  }
-  const int l0 = static_cast<int>(lod);
-  if (l0 >= top_level) {
-    const Level& l = levels_[static_cast<std::size_t>(top_level)];
-    return sample_bilinear(top_level, s * l.scale_s, t * l.scale_t);
-  }
-  const float f = lod - static_cast<float>(l0);
-  const Level& a = levels_[static_cast<std::size_t>(l0)];
-  const Level& b = levels_[static_cast<std::size_t>(l0 + 1)];
-  const float va = sample_bilinear(l0, s * a.scale_s, t * a.scale_t);
-  const float vb = sample_bilinear(l0 + 1, s * b.scale_s, t * b.scale_t);
-  return va + f * (vb - va);
-}
-
 inline float Texture::sample_bilinear_fixed(int level_index, int s_fixed, int t_fixed) const {
   constexpr int one = 1 << kFixedBits;
   constexpr float inv_one = 1.0f / static_cast<float>(one);
@@ -143,6 +102,11 @@ inline float Texture::sample_trilinear_fixed(int s_fixed, int t_fixed, float lod
   const float va = sample_bilinear_fixed(l0, s_fixed, t_fixed);
   const float vb = sample_bilinear_fixed(l0 + 1, s_fixed, t_fixed);
   return va + f * (vb - va);
+}
+
+inline float Texture::sample_trilinear(float s, float t, float lod) const {
+  constexpr auto one = static_cast<float>(1 << kFixedBits);
+  return sample_trilinear_fixed(static_cast<int>(std::floor(s * one)), static_cast<int>(std::floor(t * one)), lod);
 }
 
 }  // namespace edgeflight::sim
