@@ -8,3 +8,12 @@ ef_test(mcap_test
   SOURCES test/mcap_test.cpp
   DEPS ef_mcap
   LABELS unit)
+
+# Interop with the official MCAP TypeScript reader and Foxglove's OMG-IDL/CDR decoders. Its source and
+# the node tooling live in tests/interop/ (needs `npm ci` there; skipped with a reason otherwise).
+ef_test(mcap_interop_test
+  SOURCES ${PROJECT_SOURCE_DIR}/tests/interop/mcap_interop_test.cpp
+  DEPS ef_mcap ef_introspection ef_msgs
+  LABELS integration
+  TIMEOUT 300)
+target_compile_definitions(mcap_interop_test PRIVATE EF_INTEROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,57 +5,53 @@
 
 namespace edgeflight::introspection {
 
-Value Value::make_bool(bool v) {
+namespace {
+Value scalar(Value::Kind kind, Primitive p) {
   Value out;
-  out.kind = Kind::kBool;
-  out.primitive = Primitive::kBool;
+  out.kind = kind;
+  out.primitive = p;
+  return out;
+}
+}  // namespace
+
+Value Value::make_bool(bool v) {
+  Value out = scalar(Kind::kBool, Primitive::kBool);
   out.b = v;
   return out;
 }
 Value Value::make_int(std::int64_t v, Primitive p) {
-  Value out;
-  out.kind = Kind::kInt;
-  out.primitive = p;
+  Value out = scalar(Kind::kInt, p);
   out.i = v;
   return out;
 }
 Value Value::make_uint(std::uint64_t v, Primitive p) {
-  Value out;
-  out.kind = Kind::kUInt;
-  out.primitive = p;
+  Value out = scalar(Kind::kUInt, p);
   out.u = v;
   return out;
 }
 Value Value::make_float(double v, Primitive p) {
-  Value out;
-  out.kind = Kind::kFloat;
-  out.primitive = p;
+  Value out = scalar(Kind::kFloat, p);
   out.f = v;
   return out;
 }
 Value Value::make_string(std::string v) {
-  Value out;
-  out.kind = Kind::kString;
+  Value out = scalar(Kind::kString, Primitive::kChar);
   out.s = std::move(v);
   return out;
 }
 Value Value::make_enum(std::string name, std::uint32_t value) {
-  Value out;
-  out.kind = Kind::kEnum;
-  out.primitive = Primitive::kUInt32;
+  Value out = scalar(Kind::kEnum, Primitive::kUInt32);
   out.s = std::move(name);
   out.u = value;
   return out;
 }
 Value Value::make_bytes(std::vector<std::uint8_t> v) {
-  Value out;
-  out.kind = Kind::kBytes;
+  Value out = scalar(Kind::kBytes, Primitive::kOctet);
   out.bytes = std::move(v);
   return out;
 }
 Value Value::make_list(std::vector<Value> v) {
-  Value out;
-  out.kind = Kind::kList;
+  Value out = scalar(Kind::kList, Primitive::kOctet);
   out.items = std::move(v);
   return out;
 }
