@@ -220,6 +220,77 @@ TEST(Render, QuantisedOutputAndRejectsBadBuffers) {
   EXPECT_NE(left, right);
 }
 
+std::shared_ptr<const Texture> uniform_texture(std::uint8_t value) {
+  std::vector<std::uint8_t> px(64 * 64, value);
+  return std::make_shared<const Texture>(Texture::from_gray(px.data(), 64, 64, 64, 0.01));
+}
+
+TEST(Render, VignettingDarkensCornersByTheConfiguredFraction) {
+  CameraConfig cam = clean_camera();
+  cam.vignetting = 0.3;
+  StereoRenderer renderer(cam, uniform_texture(200), 1);
+  std::vector<std::uint8_t> left(static_cast<std::size_t>(cam.width_px * cam.height_px)), right(left.size());
+  BodyPose pose;
+  pose.p_WB_m.z() = -1.0;
+  ASSERT_TRUE(renderer.render(std::span<const BodyPose>(&pose, 1), left.data(), right.data()));
+  EXPECT_NEAR(left[static_cast<std::size_t>(47 * cam.width_px + 63)], 200, 1);  // next to the centre
+  EXPECT_NEAR(left[0], 140, 1);                                                 // corner: 200 * (1 - 0.3)
+  EXPECT_NEAR(left.back(), 140, 1);
+}
+
+TEST(Render, ReadNoiseHasTheConfiguredSpread) {
+  CameraConfig cam = clean_camera();
+  cam.read_noise_std_dn = 3.0;
+  StereoRenderer renderer(cam, uniform_texture(100), 4);
+  std::vector<std::uint8_t> left(static_cast<std::size_t>(cam.width_px * cam.height_px)), right(left.size());
+  BodyPose pose;
+  pose.p_WB_m.z() = -1.0;
+  double sum = 0.0, sum2 = 0.0;
+  int n = 0;
+  for (int frame = 0; frame < 4; ++frame) {
+    ASSERT_TRUE(renderer.render(std::span<const BodyPose>(&pose, 1), left.data(), right.data()));
+    for (std::uint8_t p : left) {
+      sum += p;
+      sum2 += static_cast<double>(p) * p;
+      ++n;
+    }
+  }
+  const double mean = sum / n;
+  const double std_dn = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 100.0, 0.1);
+  EXPECT_NEAR(std_dn, std::sqrt(9.0 + 1.0 / 12.0), 0.15);  // noise plus quantisation
+}
+
+TEST(Render, MotionBlurSmearsAlongTheMotion) {
+  const CameraConfig cam = clean_camera();
+  auto tex = std::make_shared<const Texture>(Texture::play_mat(2, 1024, 0.005));
+  StereoRenderer renderer(cam, tex, 1);
+  std::vector<std::uint8_t> sharp(static_cast<std::size_t>(cam.width_px * cam.height_px)), blurred(sharp.size()), right(sharp.size());
+  // Body moving forward (+x_W at yaw 0) = image -y with the default mount: 8 px during the exposure.
+  std::vector<BodyPose> poses(8);
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const double travel_m = 8.0 / renderer.fy_px();  // at 1 m height
+    poses[k].p_WB_m = Eigen::Vector3d(travel_m * static_cast<double>(k) / 7.0, 0.0, -1.0);
+  }
+  const BodyPose mid = poses[4];
+  ASSERT_TRUE(renderer.render(std::span<const BodyPose>(&mid, 1), sharp.data(), right.data()));
+  ASSERT_TRUE(renderer.render(poses, blurred.data(), right.data()));
+  auto gradient_energy = [&](const std::vector<std::uint8_t>& img, int dx, int dy) {
+    double e = 0.0;
+    for (int v = 1; v < cam.height_px - 1; ++v)
+      for (int u = 1; u < cam.width_px - 1; ++u) {
+        const double g = img[static_cast<std::size_t>((v + dy) * cam.width_px + u + dx)] - img[static_cast<std::size_t>(v * cam.width_px + u)];
+        e += g * g;
+      }
+    return e;
+  };
+  // Blur removes gradient along the motion (image y) much more than across it (image x).
+  const double along = gradient_energy(blurred, 0, 1) / gradient_energy(sharp, 0, 1);
+  const double across = gradient_energy(blurred, 1, 0) / gradient_energy(sharp, 1, 0);
+  EXPECT_LT(along, 0.5);
+  EXPECT_GT(across, along * 1.5);
+}
+
 TEST(Texture, RejectsBadInput) {
   std::vector<std::uint8_t> px(16, 1);
   EXPECT_THROW(Texture::from_gray(nullptr, 4, 4, 4, 0.01), std::invalid_argument);

@@ -259,6 +259,7 @@ V4l2Status V4l2Camera::wait_frame(int timeout_ms, CapturedFrame& frame) {
       return fail(classify(err), "VIDIOC_QBUF failed", err);
     }
   }
+  timeout_ms = std::max(0, timeout_ms);
   for (;;) {
     fd_set fds;
     FD_ZERO(&fds);
