@@ -4,8 +4,9 @@ set(EF_OFFLINE_SOURCES
   src/eval.cpp src/lk_baseline.cpp src/flow_cmd.cpp src/eval_cmd.cpp)
 ef_library(ef_offline
   SOURCES ${EF_OFFLINE_SOURCES}
-  PUBLIC_DEPS ef_edgeflow_core ef_dataset CLI11::CLI11
-  DEPS ef_plot ef_runtime yaml-cpp)
+  # ef_runtime is public: config_file.hpp exposes rt::YamlOverrides (edgeflow_service uses it).
+  PUBLIC_DEPS ef_edgeflow_core ef_dataset ef_runtime CLI11::CLI11
+  DEPS ef_plot yaml-cpp)
 if(OpenCV_FOUND)
   # Only the Lucas-Kanade baseline of `efctl eval` uses OpenCV; everything else builds without it.
   target_compile_definitions(ef_offline PRIVATE EF_HAVE_OPENCV)
@@ -14,3 +15,7 @@ if(OpenCV_FOUND)
 endif()
 
 ef_executable(ef_offline_cli SOURCES tools/ef_offline_cli.cpp DEPS ef_offline)
+
+ef_test(ef_offline_unit_test SOURCES test/offline_unit_test.cpp DEPS ef_offline LABELS unit)
+ef_test(ef_offline_cli_test SOURCES test/offline_cli_test.cpp DEPS ef_dataset LABELS integration TIMEOUT 600)
+add_dependencies(ef_offline_cli_test ef_offline_cli)
