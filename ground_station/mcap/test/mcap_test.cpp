@@ -36,6 +36,9 @@ std::vector<std::uint8_t> read_file(const fs::path& p) {
   return std::vector<std::uint8_t>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 void write_file(const fs::path& p, const std::vector<std::uint8_t>& b, std::size_t n) {
+  // A fresh inode each time: truncating a file with dirty pages makes ext4 flush them first.
+  std::error_code ec;
+  fs::remove(p, ec);
   std::ofstream f(p, std::ios::binary | std::ios::trunc);
   f.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(n));
 }
@@ -248,7 +251,9 @@ TEST_P(McapCompression, TruncationAtManyOffsetsNeverCrashesAndRecoverKeepsComple
   const fs::path cut_path = dir / "cut.mcap";
   const fs::path out_path = dir / "cut_recovered.mcap";
   std::vector<std::size_t> cuts;
-  for (std::size_t n = 0; n < bytes.size(); n += 53) cuts.push_back(n);
+  // ~400 evenly spread cuts (a prime-ish stride hits every record kind) plus every chunk boundary.
+  const std::size_t stride = std::max<std::size_t>(1, bytes.size() / 400) | 1;
+  for (std::size_t n = 0; n < bytes.size(); n += stride) cuts.push_back(n);
   for (auto e : ends)
     for (std::size_t d : {0, 1, 9, 10})
       if (e + d <= bytes.size() && e + d >= 1) cuts.push_back(e + d - 1);
@@ -267,6 +272,8 @@ TEST_P(McapCompression, TruncationAtManyOffsetsNeverCrashesAndRecoverKeepsComple
     em::ScanResult scan;
     EXPECT_EQ(collect_scan(r, &scan), want) << "cut at " << n;
     EXPECT_EQ(scan.complete, n == bytes.size()) << n;
+    std::error_code ec;
+    fs::remove(out_path, ec);
     const auto rr = em::recover(cut_path.string(), out_path.string());
     ASSERT_TRUE(rr.ok) << rr.error;
     em::Reader back;
