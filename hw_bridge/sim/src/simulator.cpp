@@ -1,5 +1,6 @@
 #include "sim/simulator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -90,15 +91,18 @@ StepResult Simulator::step_until(double t_s, SimulatorSink& sink, std::uint64_t 
   if (!(t_s > 0.0)) {
     return {};
   }
-  const double t_ns = static_cast<double>(config_.start_time_ns) + t_s * 1e9;
-  return step_until_ns(static_cast<std::uint64_t>(std::llround(t_ns)), sink, max_steps);
+  // Offset in integers: a wall-clock epoch in start_time_ns has no ns resolution as a double.
+  const auto offset_ns = static_cast<std::uint64_t>(std::llround(std::min(t_s, 1e9) * 1e9));
+  return step_until_ns(config_.start_time_ns + offset_ns, sink, max_steps);
 }
 
 void Simulator::step_once(SimulatorSink& sink, StepResult& result) {
   const auto timeout_ns = static_cast<std::int64_t>(std::llround(config_.vehicle.setpoint_timeout_s * 1e9));
   const auto age_ns = static_cast<std::int64_t>(time_ns_ - setpoint_.stamp_ns);
   AttitudeSetpoint active;
-  if (have_setpoint_ && age_ns <= timeout_ns) {
+  // Fresh within the timeout either way: a stamp far in the future is a clock mix-up (e.g. wall
+  // time against a simulator clock starting at 0), not a reason to follow it forever.
+  if (have_setpoint_ && age_ns <= timeout_ns && age_ns >= -timeout_ns) {
     active = setpoint_;
   } else {
     active.height_ref_m = hover_height_m_;  // level, no yaw rate: hover where we are told to

@@ -158,6 +158,12 @@ TEST(SimSetpoint, NoSetpointOrStaleSetpointHoversLevel) {
     ASSERT_TRUE(sim.set_attitude_setpoint(old));
     sim.step_until(2.5, rec);
     EXPECT_NEAR(sim.vehicle_state().rpy_rad.y(), 0.0, 1e-12);
+    AttitudeSetpoint future;
+    future.stamp_ns = sim.time_ns() + 5'000'000'000ULL;  // wrong clock: 5 s ahead
+    future.pitch_rad = 0.3;
+    ASSERT_TRUE(sim.set_attitude_setpoint(future));
+    sim.step_until(3.0, rec);
+    EXPECT_NEAR(sim.vehicle_state().rpy_rad.y(), 0.0, 1e-12);
   }
 }
 

@@ -66,7 +66,7 @@ class Simulator {
 
   // Latest attitude set-point; stamp_ns on the simulator clock. Returns false and counts it
   // as rejected when a value is not finite or its stamp is older than the held set-point's.
-  // It drives the vehicle while time - stamp <= setpoint_timeout_s; otherwise the vehicle
+  // It drives the vehicle while |time - stamp| <= setpoint_timeout_s; otherwise the vehicle
   // hovers level at the last accepted height reference.
   bool set_attitude_setpoint(const AttitudeSetpoint& setpoint);
 
