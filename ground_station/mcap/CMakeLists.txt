@@ -17,3 +17,7 @@ ef_test(mcap_interop_test
   LABELS integration
   TIMEOUT 300)
 target_compile_definitions(mcap_interop_test PRIVATE EF_INTEROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+ef_benchmark(mcap_bench
+  SOURCES bench/mcap_bench.cpp
+  DEPS ef_mcap ef_introspection)
