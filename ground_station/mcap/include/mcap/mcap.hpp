@@ -37,6 +37,9 @@ struct WriterOptions {
 
 using Metadata = std::map<std::string, std::string>;
 
+// Not thread-safe: a recorder feeding it from several DDS listener threads holds one mutex around
+// every call. Chunks close on size or on the log-time span of their messages; when traffic is slow
+// the recorder calls flush_chunk() from a timer (e.g. every chunk_duration_ns) so little is lost.
 class Writer {
  public:
   Writer();
