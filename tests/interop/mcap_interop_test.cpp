@@ -1,4 +1,4 @@
-// Interoperability: recordings written by ef_mcap with payloads serialized by the generated
+// Interoperability: recordings (every EdgeFlight topic type) written by ef_mcap with payloads serialized by the generated
 // PubSubTypes are read by the official MCAP TypeScript reader (@mcap/core, CRCs validated) and
 // decoded by Foxglove's OMG-IDL/CDR decoders into exactly the published values
 // (tests/interop/verify_mcap.mjs does the reading and comparing).
@@ -18,6 +18,9 @@
 #include "HeartbeatPubSubTypes.h"
 #include "ImuSamplePubSubTypes.h"
 #include "StereoFramePubSubTypes.h"
+#include "AttitudeSetpointPubSubTypes.h"
+#include "VelocityEstimatePubSubTypes.h"
+#include "VelocityReferencePubSubTypes.h"
 #include "introspection/cdr.hpp"
 #include "introspection/print.hpp"
 #include "mcap/mcap.hpp"
@@ -39,6 +42,17 @@ struct Recorded {
   std::uint64_t log_ns = 0, publish_ns = 0;
   std::string json;
 };
+
+void write_expected(const fs::path& path, const std::vector<Recorded>& expected) {
+  std::ofstream f(path);
+  f << "[\n";
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    const auto& e = expected[k];
+    f << (k ? ",\n" : "") << "{\"topic\":\"" << e.topic << "\",\"log_time\":" << e.log_ns
+      << ",\"publish_time\":" << e.publish_ns << ",\"value\":" << e.json << "}";
+  }
+  f << "\n]\n";
+}
 
 class Recording {
  public:
@@ -72,16 +86,10 @@ class Recording {
     expected_.push_back({topic, log_ns, publish_ns, ei::to_json(decoded.value)});
   }
 
-  void finish(const fs::path& expected_path) {
-    ASSERT_TRUE(writer_.close()) << writer_.error();
-    std::ofstream f(expected_path);
-    f << "[\n";
-    for (std::size_t k = 0; k < expected_.size(); ++k) {
-      const auto& e = expected_[k];
-      f << (k ? ",\n" : "") << "{\"topic\":\"" << e.topic << "\",\"log_time\":" << e.log_ns
-        << ",\"publish_time\":" << e.publish_ns << ",\"value\":" << e.json << "}";
-    }
-    f << "\n]\n";
+  std::vector<Recorded> finish(const fs::path& expected_path) {
+    EXPECT_TRUE(writer_.close()) << writer_.error();
+    write_expected(expected_path, expected_);
+    return expected_;
   }
 
  private:
@@ -91,7 +99,7 @@ class Recording {
   std::vector<Recorded> expected_;
 };
 
-void write_flight(const fs::path& path, const fs::path& expected, em::Compression c) {
+std::vector<Recorded> write_flight(const fs::path& path, const fs::path& expected, em::Compression c) {
   Recording rec(path, c);
   const std::uint64_t t0 = 1'765'500'000'000'000'000ull;  // beyond 2^53: must stay exact
   for (int k = 0; k < 30; ++k) {
@@ -145,6 +153,37 @@ void write_flight(const fs::path& path, const fs::path& expected, em::Compressio
     r.compute_us(812.5f);
     rec.add<msg::EdgeFlowResultPubSubType>("pocket1/edgeflow/flow", "edgeflight::msg::EdgeFlowResult", r,
                                            stamp + 3'500'000, stamp + 3'000'000);
+    msg::VelocityEstimate ve;
+    ve.stamp_ns(stamp + 3'600'000);
+    ve.seq(static_cast<std::uint32_t>(k));
+    ve.source_stamp_ns(stamp);
+    ve.v_B_m_s({0.1 * k, -0.05, 0.0});
+    ve.v_raw_B_m_s({0.11 * k, -0.06, 0.001});
+    ve.height_m(0.95);
+    ve.quality(0.7f);
+    ve.valid(k > 0);
+    rec.add<msg::VelocityEstimatePubSubType>("pocket1/control/velocity", "edgeflight::msg::VelocityEstimate", ve,
+                                             stamp + 3'700'000, stamp + 3'600'000);
+    msg::AttitudeSetpoint sp;
+    sp.stamp_ns(stamp + 3'800'000);
+    sp.seq(static_cast<std::uint32_t>(k));
+    sp.source_stamp_ns(stamp);
+    sp.roll_rad(-0.01 * k);
+    sp.pitch_rad(0.02);
+    sp.yaw_rate_rad_s(0.0);
+    sp.height_ref_m(1.0);
+    sp.armed(true);
+    rec.add<msg::AttitudeSetpointPubSubType>("pocket1/control/attitude_setpoint", "edgeflight::msg::AttitudeSetpoint",
+                                             sp, stamp + 3'900'000, stamp + 3'800'000);
+    if (k % 10 == 0) {
+      msg::VelocityReference vr;
+      vr.stamp_ns(stamp + 5);
+      vr.seq(static_cast<std::uint32_t>(k / 10));
+      vr.v_B_m_s({0.0, k % 20 == 0 ? 0.5 : -0.5, 0.0});
+      vr.ttl_s(0.3);
+      rec.add<msg::VelocityReferencePubSubType>("pocket1/ground/velocity_reference", "edgeflight::msg::VelocityReference",
+                                                vr, stamp + 6, stamp + 5);
+    }
     msg::GroundTruth g;
     g.stamp_ns(stamp + 1);
     g.seq(static_cast<std::uint32_t>(k));
@@ -191,7 +230,7 @@ void write_flight(const fs::path& path, const fs::path& expected, em::Compressio
   hb.malformed(0);
   hb.detail("");
   rec.add<msg::HeartbeatPubSubType>("edgeflight/heartbeat", "edgeflight::msg::Heartbeat", hb, t0 + 19, t0 + 17);
-  rec.finish(expected);
+  return rec.finish(expected);
 }
 
 // Runs the node verifier; returns its exit status and output.
@@ -248,6 +287,27 @@ TEST_P(Interop, OfficialReaderDecodesExactlyThePublishedValues) {
   ASSERT_TRUE(rr.ok) << rr.error;
   out.clear();
   EXPECT_EQ(run_verifier(fixed, expected, out), 0) << out;
+}
+
+TEST_P(Interop, RecoveredTruncatedRecordingIsValidForTheOfficialReader) {
+  // As after SIGKILL: the file ends in the middle of a chunk and has no summary.
+  const fs::path file = dir_ / "flight.mcap";
+  const auto all = write_flight(file, dir_ / "all.json", GetParam());
+  const auto size = fs::file_size(file);
+  fs::resize_file(file, size * 3 / 5);
+  const fs::path fixed = dir_ / "recovered.mcap";
+  em::WriterOptions o;
+  o.compression = GetParam();
+  const auto rr = em::recover(file.string(), fixed.string(), o);
+  ASSERT_TRUE(rr.ok) << rr.error;
+  EXPECT_FALSE(rr.input_complete);
+  ASSERT_GT(rr.messages, 0u);
+  ASSERT_LT(rr.messages, all.size());
+  // The recording is in write order, so the survivors are a prefix of what was published.
+  const std::vector<Recorded> survivors(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(rr.messages));
+  write_expected(dir_ / "survivors.json", survivors);
+  std::string out;
+  EXPECT_EQ(run_verifier(fixed, dir_ / "survivors.json", out), 0) << out;
 }
 
 TEST_F(InteropFiles, VerifierCatchesWrongValues) {
