@@ -1,2 +1,4 @@
 add_subdirectory(core)
 add_subdirectory(offline)
+add_subdirectory(node)
+ef_executable(edgeflow_service SOURCES main.cpp DEPS ef_edgeflow_node)

@@ -6,3 +6,9 @@ ef_test(dds_integration_test
   DEPS ef_testsupport
   LABELS integration TIMEOUT 600)
 add_dependencies(dds_integration_test ef_testnode efctl)
+
+ef_test(edgeflow_service_test
+  SOURCES edgeflow_service_test.cpp
+  DEPS ef_testsupport ef_runtime
+  LABELS integration TIMEOUT 300)
+add_dependencies(edgeflow_service_test ef_testnode edgeflow_service)

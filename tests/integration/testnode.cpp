@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -142,6 +143,118 @@ int frames_sub(const Args& a) {
   return bad == 0 && reordered == 0 ? 0 : 4;
 }
 
+// A textured ground (blurred noise) for frames that EdgeFlow can really match.
+std::vector<std::uint8_t> make_texture(int size) {
+  std::vector<std::uint8_t> t(static_cast<std::size_t>(size * size));
+  std::uint32_t x = 12345;
+  std::vector<int> noise(t.size());
+  for (auto& v : noise) {
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    v = static_cast<int>(x >> 24);
+  }
+  for (int r = 0; r < size; ++r) {
+    for (int c = 0; c < size; ++c) {
+      int s = 0;
+      for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) s += noise[static_cast<std::size_t>(((r + dr + size) % size) * size + (c + dc + size) % size)];
+      }
+      t[static_cast<std::size_t>(r * size + c)] = static_cast<std::uint8_t>(s / 9);
+    }
+  }
+  return t;
+}
+
+void crop(const std::vector<std::uint8_t>& tex, int size, int x0, int y0, int w, int h, std::vector<std::uint8_t>& out) {
+  out.resize(static_cast<std::size_t>(w * h));
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c < w; ++c) out[static_cast<std::size_t>(r * w + c)] = tex[static_cast<std::size_t>(((y0 + r) % size) * size + (x0 + c) % size)];
+  }
+}
+
+// Good frames with known motion mixed with every kind of bad input, for edgeflow_service.
+// Prints one line per frame it sends ("sent seq=.. kind=.. stamp=..") so the test can compare.
+int frame_script(const Args& a) {
+  rt::Node node(rt::node_options(a.common, "testnode_script"));
+  auto& frames = node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor);
+  auto& imu = node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), rt::QosPreset::kSensor);
+  const std::uint64_t start = rt::monotonic_ns();
+  while (frames.matched() == 0 && rt::monotonic_ns() - start < static_cast<std::uint64_t>(a.wait_match_s * 1e9)) {
+    node.executor().spin_for(10'000'000);
+  }
+  if (frames.matched() == 0) {
+    std::fprintf(stderr, "frame-script: no subscriber matched\n");
+    return 1;
+  }
+  node.executor().spin_for(1'000'000'000);
+  const int tex_size = 512;
+  const auto tex = make_texture(tex_size);
+  std::uint64_t stamp = 1'000'000'000'000ull;
+  std::uint32_t seq = 0;
+  int step = 0;
+  struct Item { const char* kind; int w, h; };
+  std::vector<Item> script;
+  for (int i = 0; i < 6; ++i) script.push_back({"good", 128, 96});
+  script.push_back({"bad_length", 128, 96});
+  script.push_back({"zero_size", 0, 0});
+  script.push_back({"oversized", 1000, 1000});
+  script.push_back({"old_stamp", 128, 96});
+  script.push_back({"bad_right_length", 128, 96});
+  for (int i = 0; i < 5; ++i) script.push_back({"good", 128, 96});
+  for (int i = 0; i < 5; ++i) script.push_back({"good_small", 64, 48});
+  msg::StereoFrame f;
+  f.source("test");
+  msg::ImuSample s;
+  std::uint32_t imu_seq = 0;
+  std::uint64_t imu_stamp = stamp - 100'000'000ull;
+  std::uint64_t last_good_stamp = stamp;
+  node.executor().add_timer(50'000'000ull, [&] {
+    // IMU at 10 samples per frame, one of them NaN once.
+    for (int k = 0; k < 10; ++k) {
+      imu_stamp += 5'000'000ull;
+      s.stamp_ns(imu_stamp);
+      s.seq(imu_seq++);
+      const double wx = (imu_seq == 25) ? std::nan("") : 0.0;
+      s.gyro_rad_s({wx, 0.0, 0.0});
+      imu.publish(s);
+    }
+    if (step >= static_cast<int>(script.size())) {
+      if (step++ > static_cast<int>(script.size()) + 20) node.request_stop();
+      return;
+    }
+    const Item& it = script[static_cast<std::size_t>(step)];
+    const std::string kind = it.kind;
+    // A stale frame repeats the stamp of the last frame the service accepted.
+    if (kind == "old_stamp") {
+      f.stamp_ns(last_good_stamp);
+    } else {
+      stamp += 50'000'000ull;
+      f.stamp_ns(stamp);
+    }
+    if (kind.rfind("good", 0) == 0) last_good_stamp = stamp;
+    f.seq(seq++);
+    f.width_px(static_cast<std::uint16_t>(it.w));
+    f.height_px(static_cast<std::uint16_t>(it.h));
+    const int shift = step;  // content moves 1 px/frame toward -x (camera moves +x)
+    if (kind == "zero_size" || kind == "oversized") {
+      f.left().assign(100, 0);
+      f.right().assign(100, 0);
+    } else {
+      crop(tex, tex_size, 100 + shift, 200, it.w, it.h, f.left());
+      crop(tex, tex_size, 100 + shift + 6, 200, it.w, it.h, f.right());
+      if (kind == "bad_length") f.left().pop_back();
+      if (kind == "bad_right_length") f.right().resize(10);
+    }
+    frames.publish(f);
+    std::printf("sent seq=%u kind=%s stamp=%llu\n", f.seq(), it.kind, static_cast<unsigned long long>(f.stamp_ns()));
+    std::fflush(stdout);
+    ++step;
+  });
+  node.spin();
+  return 0;
+}
+
 int state_pub(const Args& a) {
   rt::Node node(rt::node_options(a.common, "testnode_state"));
   auto& pub = node.advertise<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState);
@@ -194,5 +307,6 @@ int main(int argc, char** argv) {
   add("frames-sub", frames_sub);
   add("state-pub", state_pub);
   add("state-sub", state_sub);
+  add("frame-script", frame_script);
   return rt::run_main("ef_testnode", argc, argv, app, a->common, [&] { return run(*a); });
 }

@@ -1,0 +1,198 @@
+#include "edgeflow_node/edgeflow_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
+#include "offline/config_file.hpp"
+#include "runtime/clock.hpp"
+#include "runtime/topics.hpp"
+
+namespace edgeflight::edgeflow_node {
+
+void NodeConfig::validate() const {
+  rt::require_range("node.max_imu_gap_s", max_imu_gap_s, 1e-4, 1.0);
+  for (int i = 0; i < 3; ++i) {
+    rt::require_range("node.mount_rpy_rad." + std::to_string(i), mount_rpy_rad[static_cast<std::size_t>(i)], -6.3, 6.3);
+  }
+  rt::require_range<std::size_t>("node.imu_buffer", imu_buffer, 16, 1u << 20);
+  rt::require_range("node.imu_queue_depth", imu_queue_depth, 1, 10000);
+}
+
+edgeflow::Config service_core_config() {
+  edgeflow::Config c;
+  c.max_width = 640;
+  c.max_height = 480;
+  return c;
+}
+
+void load_config(rt::YamlOverrides& y, NodeConfig& c, edgeflow::Config& core) {
+  y.get("node.use_gyro", c.use_gyro);
+  y.get("node.max_imu_gap_s", c.max_imu_gap_s);
+  y.get("node.mount_rpy_rad.0", c.mount_rpy_rad[0]);
+  y.get("node.mount_rpy_rad.1", c.mount_rpy_rad[1]);
+  y.get("node.mount_rpy_rad.2", c.mount_rpy_rad[2]);
+  y.get("node.imu_buffer", c.imu_buffer);
+  y.get("node.imu_queue_depth", c.imu_queue_depth);
+  offline::apply_config_overrides(y, "edgeflow.", core);
+  y.reject_unknown();
+  c.validate();
+  core.validate();
+}
+
+EdgeFlowNode::EdgeFlowNode(rt::Node& node, const NodeConfig& config, const edgeflow::Config& core)
+    : node_(node),
+      config_(config),
+      core_(core),
+      gyro_(config.imu_buffer),
+      R_BC_(rotation_from_rpy(config.mount_rpy_rad[0], config.mount_rpy_rad[1], config.mount_rpy_rad[2])),
+      pub_(node.advertise<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor)) {
+  config_.validate();
+  node.subscribe<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor,
+                                   [this](const msg::StereoFrame& f, const rt::SampleMeta& m) { on_frame(f, m); });
+  auto imu_qos = rt::reader_qos(rt::QosPreset::kSensor, node.dds_subscriber());
+  imu_qos.history().depth = config_.imu_queue_depth;
+  node.subscribe<msg::ImuSample>(node.topic(rt::topic::kImu), imu_qos,
+                                 [this](const msg::ImuSample& s, const rt::SampleMeta& m) { on_imu(s, m); });
+}
+
+EdgeFlowNode::Malformed EdgeFlowNode::check(const msg::StereoFrame& f, std::string& why) const {
+  const int w = f.width_px();
+  const int h = f.height_px();
+  const auto& cfg = core_.config();
+  if (w < 3 || h < 3) {
+    why = "dimensions " + std::to_string(w) + "x" + std::to_string(h) + " too small";
+    return Malformed::kTooSmall;
+  }
+  if (w > cfg.max_width || h > cfg.max_height) {
+    why = "dimensions " + std::to_string(w) + "x" + std::to_string(h) + " exceed the configured maximum " +
+          std::to_string(cfg.max_width) + "x" + std::to_string(cfg.max_height);
+    return Malformed::kTooLarge;
+  }
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  if (f.left().size() != n) {
+    why = "left image has " + std::to_string(f.left().size()) + " bytes, expected " + std::to_string(n);
+    return Malformed::kLength;
+  }
+  if (!f.right().empty() && f.right().size() != n) {
+    why = "right image has " + std::to_string(f.right().size()) + " bytes, expected " + std::to_string(n) +
+          " (or 0 for mono)";
+    return Malformed::kLength;
+  }
+  return Malformed::kNone;
+}
+
+void EdgeFlowNode::on_imu(const msg::ImuSample& s, const rt::SampleMeta&) {
+  const Eigen::Vector3d w(s.gyro_rad_s()[0], s.gyro_rad_s()[1], s.gyro_rad_s()[2]);
+  const auto r = gyro_.add(s.stamp_ns(), w);
+  if (r != GyroShift::AddResult::kOk) {
+    ++stats_.imu_rejected;
+    if (r == GyroShift::AddResult::kNonFinite) {
+      node_.counters().malformed.fetch_add(1);
+    } else {
+      node_.counters().dropped.fetch_add(1);
+    }
+    imu_log_.warn(rt::monotonic_ns(), "IMU sample seq {} rejected: {}", s.seq(),
+                  r == GyroShift::AddResult::kNonFinite ? "non-finite rate" : "stamp not after the previous one");
+  }
+}
+
+void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const rt::SampleMeta&) {
+  ++stats_.frames;
+  std::string why;
+  if (const Malformed m = check(f, why); m != Malformed::kNone) {
+    ++stats_.malformed;
+    node_.counters().malformed.fetch_add(1);
+    malformed_log_[static_cast<std::size_t>(m)].warn(rt::monotonic_ns(), "frame seq {} dropped: {}", f.seq(), why);
+    update_detail();
+    return;
+  }
+  if (have_frame_ && f.stamp_ns() <= last_frame_stamp_ns_) {
+    ++stats_.bad_stamp;
+    node_.counters().dropped.fetch_add(1);
+    stamp_log_.warn(rt::monotonic_ns(), "frame seq {} dropped: stamp {} ns not after the previous frame's {} ns",
+                    f.seq(), f.stamp_ns(), last_frame_stamp_ns_);
+    update_detail();
+    return;
+  }
+  if (have_frame_ && (f.width_px() != width_ || f.height_px() != height_)) {
+    ++stats_.size_changes;
+    spdlog::info("frame size changed from {}x{} to {}x{}: EdgeFlow state reset", width_, height_, f.width_px(),
+                 f.height_px());
+    core_.reset();
+  }
+  const int w = f.width_px();
+  const int h = f.height_px();
+
+  edgeflow::Shift rot;
+  if (config_.use_gyro && have_frame_) {
+    Eigen::Vector3d dtheta_B;
+    if (gyro_.integrate(last_frame_stamp_ns_, f.stamp_ns(), static_cast<std::uint64_t>(config_.max_imu_gap_s * 1e9),
+                        dtheta_B)) {
+      const double fx = core_.focal_x_px(w);
+      const double fy = (h / 2.0) / std::tan(core_.config().fov_y_rad / 2.0);
+      rot = rotation_shift_px(dtheta_B, R_BC_, fx, fy);
+    } else {
+      ++stats_.no_gyro_offset;
+    }
+  }
+
+  const edgeflow::ImageView left{f.left().data(), w, h, w};
+  const edgeflow::ImageView right{f.right().empty() ? nullptr : f.right().data(), w, h, w};
+  const std::uint64_t t0 = rt::monotonic_ns();
+  const edgeflow::FlowResult r = core_.update(left, right, rot, static_cast<double>(f.stamp_ns()) * 1e-9);
+  const std::uint64_t t1 = rt::monotonic_ns();
+
+  have_frame_ = true;
+  last_frame_stamp_ns_ = f.stamp_ns();
+  width_ = w;
+  height_ = h;
+  node_.counters().received.fetch_add(1);
+  if (r.status != edgeflow::Status::kOk && r.status != edgeflow::Status::kNoFlow) {
+    update_detail();
+    return;  // first frame after (re)start: nothing to compare with yet
+  }
+
+  // Never publish NaN: invalid values go out as 0 with their validity flag false.
+  auto finite_or_zero = [](float v) { return std::isfinite(v) ? v : 0.f; };
+  out_.stamp_ns(rt::realtime_ns());
+  out_.seq(seq_++);
+  out_.source_stamp_ns(f.stamp_ns());
+  out_.source_seq(f.seq());
+  out_.flow_x_px(r.flow_x_valid ? finite_or_zero(r.flow_x_px) : 0.f);
+  out_.flow_y_px(r.flow_y_valid ? finite_or_zero(r.flow_y_px) : 0.f);
+  out_.div_x(r.flow_x_valid ? finite_or_zero(r.div_x) : 0.f);
+  out_.div_y(r.flow_y_valid ? finite_or_zero(r.div_y) : 0.f);
+  const bool height_ok = r.height_valid && std::isfinite(r.height_m);
+  out_.height_valid(height_ok);
+  out_.height_m(height_ok ? r.height_m : 0.f);
+  out_.disparity_px(finite_or_zero(r.disparity_px));
+  out_.quality_x(r.flow_x_valid ? finite_or_zero(r.quality_x) : 0.f);
+  out_.quality_y(r.flow_y_valid ? finite_or_zero(r.quality_y) : 0.f);
+  out_.horizon_x(static_cast<std::uint16_t>(r.horizon_x));
+  out_.horizon_y(static_cast<std::uint16_t>(r.horizon_y));
+  out_.dt_s(static_cast<float>(r.dt_s));
+  out_.search_offset_x_px(finite_or_zero(r.search_offset_x_px));
+  out_.search_offset_y_px(finite_or_zero(r.search_offset_y_px));
+  out_.compute_us(static_cast<float>(static_cast<double>(t1 - t0) * 1e-3));
+  if (pub_.publish(out_)) ++stats_.published;
+  update_detail();
+}
+
+void EdgeFlowNode::update_detail() {
+  // Degraded while rejects keep coming; back to active after a few seconds without any.
+  const std::uint64_t bad = stats_.malformed + stats_.bad_stamp + stats_.imu_rejected;
+  const std::uint64_t now = rt::monotonic_ns();
+  if (bad != last_bad_count_) {
+    last_bad_count_ = bad;
+    last_bad_ns_ = now;
+  }
+  const bool degraded = bad > 0 && now - last_bad_ns_ < 5'000'000'000ull;
+  node_.set_state(degraded ? rt::NodeState::kDegraded : rt::NodeState::kActive,
+                  "frames " + std::to_string(stats_.frames) + ", published " + std::to_string(stats_.published) +
+                      ", malformed " + std::to_string(stats_.malformed) + ", bad stamps " +
+                      std::to_string(stats_.bad_stamp) + ", IMU rejected " + std::to_string(stats_.imu_rejected) +
+                      ", size changes " + std::to_string(stats_.size_changes));
+}
+
+}  // namespace edgeflight::edgeflow_node

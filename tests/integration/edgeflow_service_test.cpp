@@ -1,0 +1,119 @@
+// edgeflow_service as a real process: good frames give flow and stereo height; malformed frames,
+// stale stamps, NaN IMU samples and a size change are counted in its heartbeat and logged, and
+// never crash it or produce NaN.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <cmath>
+#include <map>
+#include <thread>
+
+#include "runtime/node.hpp"
+#include "runtime/topics.hpp"
+#include "testsupport/process.hpp"
+
+namespace ts = edgeflight::testsupport;
+namespace rt = edgeflight::rt;
+namespace msg = edgeflight::msg;
+
+namespace {
+
+TEST(EdgeFlowService, CountsBadInputAndKeepsWorking) {
+  const int dom = ts::unique_domain(30);
+  ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom)});
+
+  rt::NodeOptions o;
+  o.name = "test_observer";
+  o.domain_id = dom;
+  o.heartbeat_period_s = 0;
+  rt::Node node(o);
+  std::vector<msg::EdgeFlowResult> results;
+  msg::Heartbeat last_hb;
+  bool have_hb = false;
+  node.subscribe<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor,
+                                      [&](const msg::EdgeFlowResult& r, const rt::SampleMeta&) { results.push_back(r); });
+  node.subscribe<msg::Heartbeat>(std::string(rt::topic::kHeartbeat), rt::QosPreset::kState,
+                                 [&](const msg::Heartbeat& h, const rt::SampleMeta&) {
+    if (h.node() == "edgeflow_service") {
+      last_hb = h;
+      have_hb = true;
+    }
+  });
+
+  ts::Process script({ts::bin("ef_testnode"), "frame-script", "--domain", std::to_string(dom)});
+  for (int i = 0; i < 600 && script.running(); ++i) node.executor().spin_for(100'000'000);
+  ASSERT_EQ(script.wait(1), 0) << script.err();
+  node.executor().spin_for(2'500'000'000);  // the next heartbeats carry the final counters
+  ASSERT_TRUE(service.running()) << service.err();
+
+  // Which frames were good, from the script's own log.
+  std::map<std::uint32_t, std::string> kinds;
+  std::istringstream lines(script.out());
+  std::string line;
+  while (std::getline(lines, line)) {
+    unsigned seq = 0;
+    char kind[32] = {};
+    if (std::sscanf(line.c_str(), "sent seq=%u kind=%31s", &seq, kind) == 2) kinds[seq] = kind;
+  }
+  ASSERT_EQ(kinds.size(), 21u) << script.out();
+
+  // 6 + 5 good 128x96 frames (the first has no predecessor), then 5 at 64x48 (size change: reset).
+  EXPECT_EQ(results.size(), 14u);
+  int checked = 0;
+  for (const auto& r : results) {
+    const std::string& kind = kinds[r.source_seq()];
+    EXPECT_TRUE(kind == "good" || kind == "good_small") << "result for a " << kind << " frame";
+    for (float v : {r.flow_x_px(), r.flow_y_px(), r.div_x(), r.div_y(), r.height_m(), r.quality_x(), r.quality_y(),
+                    r.compute_us(), r.disparity_px()}) {
+      EXPECT_TRUE(std::isfinite(v));
+    }
+    if (r.source_seq() >= 1 && r.source_seq() <= 5) {  // consecutive good frames, 1 px/frame toward -x
+      EXPECT_NEAR(r.flow_x_px(), -1.0, 0.15) << "seq " << r.source_seq();
+      EXPECT_NEAR(r.flow_y_px(), 0.0, 0.15) << "seq " << r.source_seq();
+      EXPECT_TRUE(r.height_valid());
+      EXPECT_NEAR(r.disparity_px(), 6.0, 0.3);
+      EXPECT_LE(r.horizon_x(), 2);  // ceil(1 / 0.99) = 2 is as right as 1
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 5);
+
+  ASSERT_TRUE(have_hb);
+  // bad_length, zero_size, oversized, bad_right_length frames + one NaN gyro sample.
+  EXPECT_EQ(last_hb.malformed(), 5u);
+  EXPECT_EQ(last_hb.dropped(), 1u);    // the frame with a stale stamp
+  EXPECT_EQ(last_hb.received(), 16u);  // good frames accepted
+
+  service.signal(SIGTERM);
+  EXPECT_EQ(service.wait(20), 0);
+  const std::string err = service.err();
+  EXPECT_NE(err.find("left image has 12287 bytes, expected 12288"), std::string::npos) << err;
+  EXPECT_NE(err.find("exceed the configured maximum"), std::string::npos) << err;
+  EXPECT_NE(err.find("not after the previous frame"), std::string::npos) << err;
+  EXPECT_NE(err.find("frame size changed from 128x96 to 64x48"), std::string::npos) << err;
+  EXPECT_NE(err.find("non-finite rate"), std::string::npos) << err;
+}
+
+TEST(EdgeFlowService, BadConfigIsOneLineError) {
+  char path[] = "/tmp/ef_bad_cfg_XXXXXX";
+  const int fd = mkstemp(path);
+  const std::string text = "edgeflow:\n  half_window: 500\n";
+  ASSERT_EQ(write(fd, text.data(), text.size()), static_cast<ssize_t>(text.size()));
+  close(fd);
+  std::string out, err;
+  int rc = ts::run({ts::bin("edgeflow_service"), "--config", path}, 20, &out, &err);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(err.find("half_window"), std::string::npos) << err;
+  EXPECT_NE(err.find("500"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+
+  std::FILE* f = std::fopen(path, "w");
+  std::fputs("edgeflow:\n  half_windoww: 5\n", f);
+  std::fclose(f);
+  rc = ts::run({ts::bin("edgeflow_service"), "--config", path}, 20, &out, &err);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(err.find("unknown key(s): edgeflow.half_windoww"), std::string::npos) << err;
+  unlink(path);
+}
+
+}  // namespace
