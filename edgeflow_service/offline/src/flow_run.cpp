@@ -29,7 +29,9 @@ void put_field(std::ostream& out, bool valid, double v, const char* fmt) {
 
 // Frames that a run would feed to the core: not repeated, increasing stamp (the loader decides
 // about readability). Shared by the calibration helpers.
-bool usable(const dataset::FrameEntry& f) { return !f.repeated_image && !f.stamp_not_increasing && !f.unreadable; }
+bool usable(const dataset::FrameEntry& f) {
+  return !f.repeated_image && !f.stamp_not_increasing && !f.interval_too_short && !f.unreadable;
+}
 
 CalibrationResult calibrate(const dataset::Sequence& seq, const edgeflow::Config& config,
                             const std::vector<std::size_t>& frames, const std::vector<double>& heights) {
@@ -97,7 +99,7 @@ std::vector<FlowRow> run_flow(const dataset::Sequence& seq, const FlowRunOptions
     if (fe.repeated_image) {
       row.skip = SkipReason::kRepeated;
       ++stats.skipped_repeated;
-    } else if (!(fe.stamp_s > last_t) || !std::isfinite(fe.stamp_s)) {
+    } else if (!(fe.stamp_s > last_t) || !std::isfinite(fe.stamp_s) || fe.interval_too_short) {
       row.skip = SkipReason::kStamp;
       ++stats.skipped_stamp;
     } else if (!dataset::load_frame(seq, i, frame, err, width, height)) {

@@ -116,58 +116,46 @@ bool OptiTrackTrack::bracket(double t_s, std::size_t& i, double& frac) const {
   return true;
 }
 
-bool OptiTrackTrack::position_at(double t_s, Vec3d& p) const {
+namespace {
+Vec3d position_of(const OptiTrackSample& s) { return {s.x_m, s.y_m, s.z_m}; }
+Vec3d attitude_of(const OptiTrackSample& s) { return {s.roll_rad, s.pitch_rad, s.yaw_rad}; }
+}  // namespace
+
+bool OptiTrackTrack::interpolate(double t_s, Vec3d (*get)(const OptiTrackSample&), Vec3d& out) const {
   std::size_t i = 0;
   double f = 0.0;
   if (!bracket(t_s, i, f)) return false;
-  const OptiTrackSample& a = samples_[i];
-  const OptiTrackSample& b = f > 0.0 ? samples_[i + 1] : a;
-  p = {a.x_m + f * (b.x_m - a.x_m), a.y_m + f * (b.y_m - a.y_m), a.z_m + f * (b.z_m - a.z_m)};
+  const Vec3d a = get(samples_[i]);
+  const Vec3d b = f > 0.0 ? get(samples_[i + 1]) : a;
+  out = {a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), a.z + f * (b.z - a.z)};
   return true;
 }
 
-bool OptiTrackTrack::attitude_at(double t_s, Vec3d& rpy) const {
-  std::size_t i = 0;
-  double f = 0.0;
-  if (!bracket(t_s, i, f)) return false;
-  const OptiTrackSample& a = samples_[i];
-  const OptiTrackSample& b = f > 0.0 ? samples_[i + 1] : a;
-  rpy = {a.roll_rad + f * (b.roll_rad - a.roll_rad), a.pitch_rad + f * (b.pitch_rad - a.pitch_rad),
-         a.yaw_rad + f * (b.yaw_rad - a.yaw_rad)};
-  return true;
-}
-
-bool OptiTrackTrack::mean_velocity(double t0, double t1, Vec3d& v) const {
+bool OptiTrackTrack::difference(double t0, double t1, Vec3d (*get)(const OptiTrackSample&), Vec3d& rate) const {
   if (!(t1 > t0)) return false;
-  std::size_t i0 = 0, i1 = 0;
-  double f0 = 0.0, f1 = 0.0;
-  if (!bracket(t0, i0, f0) || !bracket(t1, i1, f1)) return false;
-  if (samples_[i0].stretch != samples_[i1].stretch) return false;
-  Vec3d p0, p1;
-  position_at(t0, p0);
-  position_at(t1, p1);
-  const double dt = t1 - t0;
-  v = {(p1.x - p0.x) / dt, (p1.y - p0.y) / dt, (p1.z - p0.z) / dt};
-  return true;
-}
-
-bool OptiTrackTrack::velocity_at(double t_s, double half_window_s, Vec3d& v) const {
-  if (!(half_window_s > 0.0)) return false;
-  return mean_velocity(t_s - half_window_s, t_s + half_window_s, v);
-}
-
-bool OptiTrackTrack::euler_rates_at(double t_s, double half_window_s, Vec3d& rates) const {
-  if (!(half_window_s > 0.0)) return false;
-  const double t0 = t_s - half_window_s, t1 = t_s + half_window_s;
   std::size_t i0 = 0, i1 = 0;
   double f0 = 0.0, f1 = 0.0;
   if (!bracket(t0, i0, f0) || !bracket(t1, i1, f1) || samples_[i0].stretch != samples_[i1].stretch) return false;
   Vec3d a, b;
-  attitude_at(t0, a);
-  attitude_at(t1, b);
+  interpolate(t0, get, a);
+  interpolate(t1, get, b);
   const double dt = t1 - t0;
-  rates = {(b.x - a.x) / dt, (b.y - a.y) / dt, (b.z - a.z) / dt};
+  rate = {(b.x - a.x) / dt, (b.y - a.y) / dt, (b.z - a.z) / dt};
   return true;
+}
+
+bool OptiTrackTrack::position_at(double t_s, Vec3d& p) const { return interpolate(t_s, position_of, p); }
+
+bool OptiTrackTrack::attitude_at(double t_s, Vec3d& rpy) const { return interpolate(t_s, attitude_of, rpy); }
+
+bool OptiTrackTrack::mean_velocity(double t0, double t1, Vec3d& v) const { return difference(t0, t1, position_of, v); }
+
+bool OptiTrackTrack::velocity_at(double t_s, double half_window_s, Vec3d& v) const {
+  return half_window_s > 0.0 && difference(t_s - half_window_s, t_s + half_window_s, position_of, v);
+}
+
+bool OptiTrackTrack::euler_rates_at(double t_s, double half_window_s, Vec3d& rates) const {
+  return half_window_s > 0.0 && difference(t_s - half_window_s, t_s + half_window_s, attitude_of, rates);
 }
 
 bool OptiTrackTrack::body_rates_at(double t_s, double half_window_s, Vec3d& w) const {

@@ -62,6 +62,15 @@ bool read_stamp_lines(const std::string& path, std::vector<std::vector<std::stri
 
 // Stamps and byte-identical repeats in one pass over the files.
 void scan_frames(Sequence& seq, bool scan_repeats) {
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < seq.frames.size(); ++i) {
+    const double d = seq.frames[i].stamp_s - seq.frames[i - 1].stamp_s;
+    if (d > 0.0) steps.push_back(d);
+  }
+  if (!steps.empty()) {
+    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+    seq.median_interval_s = steps[steps.size() / 2];
+  }
   std::vector<char> prev;
   std::vector<char> cur;
   bool have_prev = false;
@@ -70,6 +79,9 @@ void scan_frames(Sequence& seq, bool scan_repeats) {
     if (i > 0 && !(fr.stamp_s > seq.frames[i - 1].stamp_s)) {
       fr.stamp_not_increasing = true;
       ++seq.non_increasing_stamps;
+    } else if (i > 0 && fr.stamp_s - seq.frames[i - 1].stamp_s < kShortIntervalFraction * seq.median_interval_s) {
+      fr.interval_too_short = true;
+      ++seq.short_intervals;
     }
     if (!scan_repeats) continue;
     std::ifstream in(fr.path, std::ios::binary);

@@ -59,18 +59,23 @@ TEST(Sequence, StereoBoardLayoutSplitsHalvesAndFlagsRepeats) {
   for (int y = 0; y < 2; ++y)
     for (int x = 4; x < 8; ++x) sbs.pixels[static_cast<std::size_t>(y * 8 + x)] = 200;
   // BMP is what the board writes, but the reader sniffs the format, so PGM content works too.
-  for (int n = 1; n <= 4; ++n) {
+  for (int n = 1; n <= 5; ++n) {
     GrayImage g = sbs;
     if (n != 3) g.pixels[0] = static_cast<std::uint8_t>(n);  // frame 3 differs from 2 only if written differently
     ASSERT_TRUE(write_pgm((d / (std::to_string(n) + ".bmp")).string(), n == 3 ? GrayImage(g) : g, err)) << err;
   }
   // Make 3 a byte copy of 2.
   fs::copy_file(d / "2.bmp", d / "3.bmp", fs::copy_options::overwrite_existing);
-  write_text(d / "%i.bmp.tme", "1.0\n1.1\n1.1\n1.3\n9.9\n");  // extra stamp without image is ignored
+  write_text(d / "%i.bmp.tme", "1.0\n1.1\n1.1\n1.3\n1.31\n9.9\n");  // extra stamp without image is ignored
   Sequence seq;
   ASSERT_TRUE(open_sequence(d.string(), {}, seq, err)) << err;
   EXPECT_EQ(seq.layout, Layout::kStereoBoard);
-  ASSERT_EQ(seq.frames.size(), 4u);
+  ASSERT_EQ(seq.frames.size(), 5u);
+  // Positive steps 0.1, 0.2, 0.01 -> median 0.1; 0.01 < 0.5 * 0.1 is a burst.
+  EXPECT_NEAR(seq.median_interval_s, 0.1, 1e-9);
+  EXPECT_TRUE(seq.frames[4].interval_too_short);
+  EXPECT_FALSE(seq.frames[3].interval_too_short);
+  EXPECT_EQ(seq.short_intervals, 1);
   EXPECT_EQ(seq.frames[1].name, "2.bmp");
   EXPECT_DOUBLE_EQ(seq.frames[3].stamp_s, 1.3);
   EXPECT_TRUE(seq.frames[2].repeated_image);

@@ -4,7 +4,8 @@
 // Per frame of the sequence, in file order:
 //   - byte-identical repeat of the previous file  -> skipped (the recorder saved a frame twice;
 //     feeding it would report a false standstill), counted in skipped_repeated;
-//   - stamp not increasing                        -> skipped, counted in skipped_stamp;
+//   - stamp not increasing, or a burst (interval < half the median interval, see
+//     dataset::FrameEntry::interval_too_short)    -> skipped, counted in skipped_stamp;
 //   - unreadable / corrupt / wrong-size image     -> skipped, counted in corrupted;
 //   - otherwise EdgeFlow::update(left, right, {0, 0}, stamp) (no gyro offline: no de-rotation
 //     offset) and, where flow and stereo height are valid, the camera velocity

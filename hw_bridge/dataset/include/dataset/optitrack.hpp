@@ -83,6 +83,9 @@ class OptiTrackTrack {
  private:
   // Index i with samples_[i].t <= t <= samples_[i+1].t in one stretch; returns false otherwise.
   bool bracket(double t_s, std::size_t& i, double& frac) const;
+  bool interpolate(double t_s, Vec3d (*get)(const OptiTrackSample&), Vec3d& out) const;
+  // (value(t1) - value(t0)) / (t1 - t0) with both ends in one stretch.
+  bool difference(double t0, double t1, Vec3d (*get)(const OptiTrackSample&), Vec3d& rate) const;
 
   std::vector<OptiTrackSample> samples_;
   OptiTrackStats stats_;

@@ -15,8 +15,8 @@
 //    all lines of one file use the same form. Images are mono by default (no stereo: right empty)
 //    unless SequenceOptions::side_by_side says how the halves map to the cameras.
 //
-// Opening scans every image file once (bytes only, no decoding) to flag byte-identical repeats
-// and non-increasing stamps; those frames stay in the list, flagged and counted, so the caller
+// Opening scans every image file once (bytes only, no decoding) to flag byte-identical repeats,
+// non-increasing stamps and too-short intervals (bursts); those frames stay in the list, flagged and counted, so the caller
 // decides (the offline tools skip them; the player can replay them as recorded).
 #include <cstddef>
 #include <cstdint>
@@ -43,12 +43,18 @@ struct SequenceOptions {
   bool scan_repeats = true;                    // read every file at open to flag byte-identical repeats
 };
 
+inline constexpr double kShortIntervalFraction = 0.5;
+
 struct FrameEntry {
   std::string path;
   std::string name;               // file name inside the folder
   double stamp_s = 0.0;
   bool repeated_image = false;    // byte-identical to the previous frame's file
   bool stamp_not_increasing = false;  // stamp <= previous frame's stamp
+  // 0 < stamp - previous stamp < kShortIntervalFraction * the sequence's median interval: a burst
+  // from the logger (take1 has a frame 16 ms after its predecessor at a 125 ms cadence); the image
+  // is real but its stamp is not when it was exposed, so a velocity from it would be wrong.
+  bool interval_too_short = false;
   bool unreadable = false;        // could not be read during the scan (missing / IO error)
 };
 
@@ -60,6 +66,8 @@ struct Sequence {
   std::string optitrack_path;     // position.dat when present, else empty
   int repeated_images = 0;
   int non_increasing_stamps = 0;
+  int short_intervals = 0;
+  double median_interval_s = 0.0;  // of the positive stamp increments
   int unreadable_files = 0;
   bool stereo() const { return side_by_side != SideBySide::kNone; }
 };
