@@ -214,7 +214,17 @@ class Parser {
     }
   }
 
+  // Schema texts may come from foreign files: bound the recursion they can cause.
+  struct DepthGuard {
+    explicit DepthGuard(Parser& p) : parser(p) {
+      if (++parser.depth_ > 64) parser.fail("nesting too deep");
+    }
+    ~DepthGuard() { --parser.depth_; }
+    Parser& parser;
+  };
+
   void definition() {
+    const DepthGuard guard(*this);
     skip_annotations();
     if (accept("module")) {
       scope_.push_back(identifier());
@@ -380,6 +390,7 @@ class Parser {
     return out;
   }
   ConstValue unary() {
+    const DepthGuard guard(*this);
     if (accept("-")) {
       ConstValue v = unary();
       if (v.is_integer) v.i = -v.i; else v.d = -v.d;
@@ -475,6 +486,7 @@ class Parser {
   }
 
   TypeSpec type_spec() {
+    const DepthGuard guard(*this);
     if (accept("unsigned")) {
       if (accept("short")) return primitive(Primitive::kUInt16);
       if (accept("long")) return primitive(accept("long") ? Primitive::kUInt64 : Primitive::kUInt32);
@@ -536,6 +548,7 @@ class Parser {
   std::size_t pos_ = 0;
   std::vector<std::string> scope_;
   TypeRegistry& registry_;
+  int depth_ = 0;
 };
 
 }  // namespace

@@ -130,6 +130,11 @@ TEST(Parser, ErrorsNameFileAndLine) {
   EXPECT_THROW(reg.add_idl("bad3", "struct S { long x; long x; };"), ei::ParseError);
   EXPECT_THROW(reg.add_idl("bad4", "struct S { long x[0]; };"), ei::ParseError);
   EXPECT_THROW(reg.add_idl("bad5", "/* never closed"), ei::ParseError);
+  EXPECT_THROW(reg.add_idl("deep", "const long X = " + std::string(100000, '(') + "1;"), ei::ParseError);
+  std::string modules;
+  for (int k = 0; k < 10000; ++k) modules += "module m {";
+  EXPECT_THROW(reg.add_idl("deep2", modules), ei::ParseError);
+  EXPECT_THROW(reg.add_idl("deep3", "struct S { " + std::string(100000, 's') + " };"), ei::ParseError);
   EXPECT_TRUE(reg.struct_names().empty()) << "a failed file must not leave definitions behind";
 }
 
@@ -317,4 +322,30 @@ TEST(Print, CsvOfARealTypeExpandsFixedArrays) {
                                          "v_raw_B_m_s.0", "v_raw_B_m_s.1", "v_raw_B_m_s.2", "height_m", "quality",
                                          "valid"};
   EXPECT_EQ(cols, want);
+}
+
+TEST(Parser, MutatedTextsFailCleanly) {
+  const std::string base(ei::builtin_registry().schema_text("edgeflight::msg::Heartbeat").value());
+  std::mt19937 rng(7);
+  const std::string alphabet = "{}[]<>();,=:*/+-@ \n\"'abc019_";
+  int parsed = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::string text = base;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int k = 0; k < edits; ++k) {
+      const std::size_t at = rng() % text.size();
+      switch (rng() % 3) {
+        case 0: text[at] = alphabet[rng() % alphabet.size()]; break;
+        case 1: text.erase(at, 1 + rng() % 8); break;
+        default: text.insert(at, 1, alphabet[rng() % alphabet.size()]); break;
+      }
+    }
+    ei::TypeRegistry reg;
+    try {
+      reg.add_idl("m", text);
+      ++parsed;
+    } catch (const ei::ParseError&) {
+    }
+  }
+  SUCCEED() << parsed << " mutated texts still parsed";
 }

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 
 #include "mcap/mcap.hpp"
 
@@ -437,3 +438,35 @@ class ScratchCleanup : public ::testing::Environment {
 };
 const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
 }  // namespace
+
+TEST(Mcap, CorruptedBytesNeverCrashTheReader) {
+  const fs::path dir = temp_dir();
+  const fs::path path = dir / "fuzz_src.mcap";
+  ASSERT_TRUE(write_recording(path, em::Compression::kZstd, make_messages(60), 10));
+  const auto good = read_file(path);
+  std::mt19937 rng(11);
+  const fs::path bad = dir / "fuzz.mcap";
+  const fs::path out = dir / "fuzz_out.mcap";
+  for (int trial = 0; trial < 300; ++trial) {
+    auto bytes = good;
+    const int flips = 1 + static_cast<int>(rng() % 6);
+    for (int k = 0; k < flips; ++k) bytes[rng() % bytes.size()] = static_cast<std::uint8_t>(rng());
+    write_file(bad, bytes, bytes.size());
+    em::Reader r;
+    std::string error;
+    if (!r.open(bad.string(), error)) continue;
+    std::size_t n = 0;
+    r.scan([&](const em::MessageView& v) { n += v.data.size(); return true; });
+    r.read_indexed([&](const em::MessageView& v) { n += v.data.size(); return true; }, error);
+    const auto info = r.info();
+    EXPECT_LE(info.topics.size(), 70000u);
+    std::error_code ec;
+    fs::remove(out, ec);
+    const auto rr = em::recover(bad.string(), out.string());
+    if (rr.ok) {
+      em::Reader back;
+      ASSERT_TRUE(back.open(out.string(), error)) << error;
+      EXPECT_TRUE(back.has_index());
+    }
+  }
+}
