@@ -1,0 +1,108 @@
+#include "console/operator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "validate.hpp"
+
+namespace edgeflight::console {
+
+using detail::require;
+
+void OperatorConfig::validate() const {
+  require(std::isfinite(step_m_s) && step_m_s >= 0.01 && step_m_s <= 1.0, "operator.step_m_s", step_m_s,
+          "[0.01, 1]");
+  require(std::isfinite(max_vx_m_s) && max_vx_m_s >= 0 && max_vx_m_s <= 5.0, "operator.max_vx_m_s", max_vx_m_s,
+          "[0, 5]");
+  require(std::isfinite(max_vy_m_s) && max_vy_m_s >= 0 && max_vy_m_s <= 5.0, "operator.max_vy_m_s", max_vy_m_s,
+          "[0, 5]");
+  require(std::isfinite(resend_period_s) && resend_period_s >= 0.01 && resend_period_s <= 1.0,
+          "operator.resend_period_s", resend_period_s, "[0.01, 1]");
+  // A TTL shorter than the resend period would let every reference lapse before the next one.
+  require(std::isfinite(ttl_s) && ttl_s > resend_period_s && ttl_s <= 10.0, "operator.ttl_s", ttl_s,
+          "(operator.resend_period_s, 10]");
+  require(std::isfinite(confirm_timeout_s) && confirm_timeout_s >= 0.5 && confirm_timeout_s <= 60,
+          "operator.confirm_timeout_s", confirm_timeout_s, "[0.5, 60]");
+  require(std::isfinite(command_retry_s) && command_retry_s >= 0.05 && command_retry_s <= 10,
+          "operator.command_retry_s", command_retry_s, "[0.05, 10]");
+  require(command_attempts >= 1 && command_attempts <= 100, "operator.command_attempts", command_attempts,
+          "[1, 100]");
+}
+
+VehicleControl::VehicleControl(std::string vehicle, const OperatorConfig& config)
+    : vehicle_(std::move(vehicle)), config_(config) {
+  config_.validate();
+}
+
+namespace {
+// Repeated 0.1 steps must print as 0.3, not 0.30000000000000004, and compare equal to it.
+double tidy(double v) {
+  const double r = std::round(v * 1e6) / 1e6;
+  return r == 0.0 ? 0.0 : r;  // no "-0.00"
+}
+}  // namespace
+
+void VehicleControl::step(int dx, int dy) {
+  set_reference(vx_ + dx * config_.step_m_s, vy_ + dy * config_.step_m_s);
+}
+
+bool VehicleControl::set_reference(double vx_m_s, double vy_m_s) {
+  streaming_ = true;
+  dirty_ = true;
+  if (!std::isfinite(vx_m_s) || !std::isfinite(vy_m_s)) {
+    vx_ = 0.0;
+    vy_ = 0.0;
+    return false;
+  }
+  const double cx = std::clamp(vx_m_s, -config_.max_vx_m_s, config_.max_vx_m_s);
+  const double cy = std::clamp(vy_m_s, -config_.max_vy_m_s, config_.max_vy_m_s);
+  vx_ = tidy(cx);
+  vy_ = tidy(cy);
+  return cx == vx_m_s && cy == vy_m_s;
+}
+
+void VehicleControl::queue_command(CommandKind kind) {
+  streaming_ = true;
+  queue_.push_back(Pending{kind});
+}
+
+void VehicleControl::on_ack(std::uint32_t last_command_seq) { last_ack_ = std::max(last_ack_, last_command_seq); }
+
+void VehicleControl::tick(std::uint64_t now_ns, Outbox& out, std::vector<std::string>& events) {
+  // Acknowledged commands leave the queue; the next one may go at once.
+  while (!queue_.empty() && queue_.front().attempts > 0 && queue_.front().seq <= last_ack_) {
+    events.push_back(vehicle_ + ": " + std::string(to_string(queue_.front().kind)) + " seq " +
+                     std::to_string(queue_.front().seq) + " acknowledged");
+    queue_.pop_front();
+  }
+  const auto retry_ns = static_cast<std::uint64_t>(config_.command_retry_s * 1e9);
+  while (!queue_.empty()) {
+    Pending& p = queue_.front();
+    if (p.attempts > 0 && now_ns - p.last_sent_ns < retry_ns) break;
+    if (p.attempts >= config_.command_attempts) {
+      ++failed_;
+      events.push_back(vehicle_ + ": " + std::string(to_string(p.kind)) + " seq " + std::to_string(p.seq) +
+                       " not acknowledged after " + std::to_string(p.attempts) + " tries");
+      queue_.pop_front();
+      continue;
+    }
+    if (p.attempts == 0) {
+      // Numbered after the newest acknowledgement seen, so a restarted console never reuses
+      // numbers a vehicle already took.
+      p.seq = std::max(last_sent_seq_, last_ack_) + 1;
+      last_sent_seq_ = p.seq;
+    }
+    ++p.attempts;
+    p.last_sent_ns = now_ns;
+    out.commands.push_back(OutCommand{vehicle_, p.seq, p.kind, p.attempts});
+    break;
+  }
+  if (streaming_ && (dirty_ || now_ns >= next_ref_ns_)) {
+    out.references.push_back(OutReference{vehicle_, ++ref_seq_, vx_, vy_, config_.ttl_s});
+    ++references_sent_;
+    dirty_ = false;
+    next_ref_ns_ = now_ns + static_cast<std::uint64_t>(config_.resend_period_s * 1e9);
+  }
+}
+
+}  // namespace edgeflight::console

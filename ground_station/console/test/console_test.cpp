@@ -1,0 +1,229 @@
+#include "console/console.hpp"
+
+#include <gtest/gtest.h>
+
+namespace edgeflight::console {
+namespace {
+
+constexpr std::uint64_t kMs = 1'000'000ull;
+
+HeartbeatSample hb(const std::string& vehicle, const std::string& node = "controller_service") {
+  HeartbeatSample h;
+  h.vehicle = vehicle;
+  h.node = node;
+  h.host = "h";
+  h.pid = 1;
+  return h;
+}
+
+struct ConsoleFixture : ::testing::Test {
+  ConsoleConfig cfg = [] {
+    ConsoleConfig c;
+    c.vehicle = "v1";
+    return c;
+  }();
+  std::uint64_t t = 1000 * kMs;
+  Outbox out;
+
+  void tick(Console& c, std::uint64_t dt_ms = 20) {
+    t += dt_ms * kMs;
+    out.clear();
+    c.tick(t, out);
+  }
+  void key(Console& c, int k) { c.handle_key(k, t); }
+};
+
+TEST_F(ConsoleFixture, StartsWithTheNamedVehicleSelected) {
+  Console c(cfg, t);
+  EXPECT_EQ(c.selected(), "v1");
+  EXPECT_NE(c.fleet().find("v1"), nullptr);
+  EXPECT_EQ(c.control("v1"), nullptr);
+}
+
+TEST_F(ConsoleFixture, ArmNeedsASecondPressOrY) {
+  Console c(cfg, t);
+  key(c, 'a');
+  tick(c);
+  EXPECT_TRUE(out.commands.empty());
+  EXPECT_NE(c.pending_confirmation(t).find("confirm ARM of v1"), std::string::npos);
+  key(c, 'a');
+  tick(c);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].kind, CommandKind::kArm);
+  EXPECT_TRUE(c.pending_confirmation(t).empty());
+
+  key(c, 'd');
+  key(c, 'y');
+  c.on_status("v1", [] { StatusSample s; s.last_command_seq = 1; return s; }(), t);
+  tick(c);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].kind, CommandKind::kDisarm);
+}
+
+TEST_F(ConsoleFixture, ConfirmationLapsesAndOtherKeysCancelIt) {
+  Console c(cfg, t);
+  key(c, 'a');
+  t += 3500 * kMs;  // past confirm_timeout_s
+  key(c, 'y');
+  tick(c);
+  EXPECT_TRUE(out.commands.empty());
+  key(c, 'a');
+  key(c, key::kUp);  // cancels the arm, steps the reference
+  key(c, 'y');
+  tick(c);
+  EXPECT_TRUE(out.commands.empty());
+  ASSERT_EQ(out.references.size(), 1u);
+  EXPECT_DOUBLE_EQ(out.references[0].vx_m_s, 0.1);
+  key(c, 'a');
+  key(c, 'n');
+  key(c, 'y');
+  tick(c);
+  EXPECT_TRUE(out.commands.empty());
+}
+
+TEST_F(ConsoleFixture, ArrowsStepAndSpaceStops) {
+  Console c(cfg, t);
+  key(c, key::kRight);
+  key(c, key::kRight);
+  key(c, key::kDown);
+  tick(c);
+  ASSERT_EQ(out.references.size(), 1u);
+  EXPECT_DOUBLE_EQ(out.references[0].vy_m_s, 0.2);
+  EXPECT_DOUBLE_EQ(out.references[0].vx_m_s, -0.1);
+  key(c, key::kLeft);
+  tick(c);
+  ASSERT_EQ(out.references.size(), 1u);
+  EXPECT_DOUBLE_EQ(out.references[0].vy_m_s, 0.1);
+  key(c, ' ');
+  tick(c);
+  ASSERT_EQ(out.references.size(), 1u);
+  EXPECT_DOUBLE_EQ(out.references[0].vy_m_s, 0.0);
+  EXPECT_DOUBLE_EQ(out.references[0].vx_m_s, 0.0);
+  // Streaming continues at the resend period.
+  int refs = 0;
+  for (int i = 0; i < 50; ++i) {
+    tick(c);
+    refs += static_cast<int>(out.references.size());
+  }
+  EXPECT_GE(refs, 9);
+  EXPECT_LE(refs, 11);
+}
+
+TEST_F(ConsoleFixture, HoverAndLandZeroTheReference) {
+  Console c(cfg, t);
+  key(c, key::kUp);
+  tick(c);
+  key(c, 'h');
+  tick(c);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].kind, CommandKind::kHover);
+  ASSERT_EQ(out.references.size(), 1u);
+  EXPECT_DOUBLE_EQ(out.references[0].vx_m_s, 0.0);
+}
+
+TEST_F(ConsoleFixture, TabCyclesVehiclesAndCommandsGoToTheSelectedOne) {
+  Console c(cfg, t);
+  EXPECT_TRUE(c.on_heartbeat(hb("v2"), t));
+  EXPECT_FALSE(c.on_heartbeat(hb("v1"), t));  // already known from the command line
+  EXPECT_FALSE(c.on_heartbeat(hb("gs", "ground_station"), t));  // ground tools are not vehicles
+  EXPECT_EQ(c.fleet().size(), 2u);
+  key(c, key::kTab);
+  EXPECT_EQ(c.selected(), "v2");
+  key(c, 'e');
+  tick(c);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].vehicle, "v2");
+  key(c, key::kTab);
+  EXPECT_EQ(c.selected(), "v1");
+  key(c, key::kBackTab);
+  EXPECT_EQ(c.selected(), "v2");
+  key(c, 'a');
+  key(c, key::kTab);  // a confirmation does not follow to another vehicle
+  key(c, 'y');
+  tick(c);
+  for (const auto& cmd : out.commands) EXPECT_NE(cmd.kind, CommandKind::kArm);
+}
+
+TEST_F(ConsoleFixture, HelpAndQuit) {
+  Console c(cfg, t);
+  key(c, '?');
+  EXPECT_TRUE(c.help_visible());
+  key(c, '?');
+  EXPECT_FALSE(c.help_visible());
+  key(c, 'q');
+  EXPECT_FALSE(c.quit_requested());
+  key(c, 'q');
+  EXPECT_TRUE(c.quit_requested());
+}
+
+TEST_F(ConsoleFixture, ShutdownSendsAZeroReference) {
+  Console c(cfg, t);
+  key(c, key::kUp);
+  tick(c);
+  out.clear();
+  c.shutdown(out);
+  ASSERT_EQ(out.references.size(), 1u);
+  EXPECT_DOUBLE_EQ(out.references[0].vx_m_s, 0.0);
+}
+
+TEST_F(ConsoleFixture, ScriptWaitsForTheVehicleThenRunsInOrder) {
+  Console c(cfg, t);
+  c.set_script(parse_script("- {t: 0, command: arm}\n- {t: 0, command: engage}\n- {t: 1, velocity: [0, 0.3]}\n"
+                            "- {t: 2, vx: 0.1, vy: 0}\n- {t: 2.5, command: land}\n",
+                            "s.yaml", ScriptLimits{}));
+  for (int i = 0; i < 20; ++i) tick(c);
+  EXPECT_EQ(c.script_state(), ScriptState::kWaiting);  // no heartbeat yet
+  c.on_heartbeat(hb("v1"), t);
+  tick(c);
+  EXPECT_EQ(c.script_state(), ScriptState::kWaiting);  // endpoints not matched yet
+  c.set_matched("v1", true);
+  std::vector<std::string> log;  // what a vehicle would see, acknowledging every command
+  std::uint32_t ack = 0;
+  std::string last_ref;
+  for (int i = 0; i < 300 && c.script_state() != ScriptState::kDone; ++i) {
+    if (i % 50 == 0) c.on_heartbeat(hb("v1"), t);
+    StatusSample s;
+    s.last_command_seq = ack;
+    c.on_status("v1", s, t);
+    tick(c);
+    for (const auto& cmd : out.commands) {
+      log.push_back(std::string(to_string(cmd.kind)));
+      ack = cmd.seq;
+    }
+    for (const auto& r : out.references) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.1f,%.1f", r.vx_m_s, r.vy_m_s);
+      if (last_ref != buf) log.push_back(buf);  // changes only, not the periodic resends
+      last_ref = buf;
+    }
+  }
+  EXPECT_EQ(c.script_state(), ScriptState::kDone);
+  // Land zeroes the reference, as the land key does.
+  const std::vector<std::string> expect = {"ARM", "0.0,0.0", "ENGAGE", "0.0,0.3", "0.1,0.0", "LAND", "0.0,0.0"};
+  EXPECT_EQ(log, expect);
+}
+
+TEST_F(ConsoleFixture, OperatorActionAbortsTheScript) {
+  Console c(cfg, t);
+  c.set_script(parse_script("- {t: 0, command: arm}\n- {t: 100, command: land}\n", "s.yaml", ScriptLimits{}));
+  c.on_heartbeat(hb("v1"), t);
+  c.set_matched("v1", true);
+  for (int i = 0; i < 40; ++i) tick(c);
+  EXPECT_EQ(c.script_state(), ScriptState::kRunning);
+  key(c, ' ');
+  EXPECT_EQ(c.script_state(), ScriptState::kAborted);
+}
+
+TEST_F(ConsoleFixture, ScriptFailsWhenTheVehicleNeverAppears) {
+  cfg.script_wait_s = 1.0;
+  Console c(cfg, t);
+  c.set_script(parse_script("- {t: 0, command: arm}\n", "s.yaml", ScriptLimits{}));
+  for (int i = 0; i < 100; ++i) tick(c);
+  EXPECT_EQ(c.script_state(), ScriptState::kFailed);
+  bool said = false;
+  for (const auto& e : c.take_events()) said |= e.find("not found") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+}  // namespace
+}  // namespace edgeflight::console
