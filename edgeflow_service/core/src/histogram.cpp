@@ -6,6 +6,10 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#include "cpu.hpp"
+#if defined(EF_HAVE_AVX2_PATH)
+#include <immintrin.h>
+#endif
 
 namespace edgeflight::edgeflow {
 namespace {
@@ -114,6 +118,88 @@ inline HistValue central_y_row(const std::uint8_t* __restrict up, const std::uin
   return s;
 }
 
+#if defined(EF_HAVE_AVX2_PATH)
+// AVX2 central-difference histograms, column-block order: each 32-column block keeps its column
+// sums in registers over all rows (no accumulator traffic through memory); the last block
+// overlaps the previous one with the already-counted lanes masked. Requires w >= 34.
+// One 32-column block; mask32: 32 bytes, 0xFF for the lanes to count.
+__attribute__((target("avx2"))) void central_avx2_block(const ImageView& img, int x0, const std::uint8_t* mask32,
+                                                        HistValue* hist_x) {
+  const int h = img.height;
+  const std::ptrdiff_t stride = img.stride;
+  const __m256i zero = _mm256_setzero_si256();
+  const __m256i mask = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(mask32));
+  for (int y0 = 0; y0 < h; y0 += kCentralRowsPerFlush) {
+    const int y1 = y0 + kCentralRowsPerFlush < h ? y0 + kCentralRowsPerFlush : h;
+    __m256i lo = zero, hi = zero;
+    const std::uint8_t* r = img.data + y0 * stride + x0;
+    for (int y = y0; y < y1; ++y, r += stride) {
+      const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + 1));
+      const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r - 1));
+      const __m256i d = _mm256_and_si256(_mm256_or_si256(_mm256_subs_epu8(a, b), _mm256_subs_epu8(b, a)), mask);
+      lo = _mm256_add_epi16(lo, _mm256_unpacklo_epi8(d, zero));
+      hi = _mm256_add_epi16(hi, _mm256_unpackhi_epi8(d, zero));
+    }
+    // unpack works per 128-bit half: lo = columns 0-7 | 16-23, hi = 8-15 | 24-31.
+    alignas(32) std::uint16_t tl[16], th[16];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(tl), lo);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(th), hi);
+    for (int i = 0; i < 8; ++i) {
+      hist_x[x0 + i] += tl[i];
+      hist_x[x0 + 8 + i] += th[i];
+      hist_x[x0 + 16 + i] += tl[8 + i];
+      hist_x[x0 + 24 + i] += th[8 + i];
+    }
+  }
+}
+
+// AVX2 central-difference histograms, column-block order: each 32-column block keeps its column
+// sums in registers over all rows (no accumulator traffic through memory); the last block
+// overlaps the previous one with the already-counted lanes masked. Requires w >= 34.
+__attribute__((target("avx2"))) void central_avx2(const ImageView& img, HistValue* hist_x, HistValue* hist_y) {
+  const int w = img.width;
+  const int h = img.height;
+  const std::ptrdiff_t stride = img.stride;
+  for (int x = 0; x < w; ++x) hist_x[x] = 0;
+  const __m256i zero = _mm256_setzero_si256();
+  alignas(32) std::uint8_t m[32];
+  for (int i = 0; i < 32; ++i) m[i] = 0xFF;
+  int x = 1;
+  for (; x + 32 <= w - 1; x += 32) central_avx2_block(img, x, m, hist_x);
+  if (x < w - 1) {
+    const int x0 = w - 1 - 32;
+    for (int i = 0; i < 32; ++i) m[i] = x0 + i >= x ? 0xFF : 0;
+    central_avx2_block(img, x0, m, hist_x);
+  }
+  hist_x[0] = 0;
+  hist_x[w - 1] = 0;
+  if (hist_y == nullptr) return;
+  hist_y[0] = 0;
+  hist_y[h - 1] = 0;
+  alignas(32) std::uint8_t tail_mask[32];
+  const int full = w / 32 * 32;
+  for (int i = 0; i < 32; ++i) tail_mask[i] = (w - 32 + i) >= full ? 0xFF : 0;
+  const __m256i tm = _mm256_load_si256(reinterpret_cast<const __m256i*>(tail_mask));
+  for (int y = 1; y < h - 1; ++y) {
+    const std::uint8_t* up = img.data + (y - 1) * stride;
+    const std::uint8_t* dn = up + 2 * stride;
+    __m256i sum = zero;
+    for (int xx = 0; xx < full; xx += 32) {
+      sum = _mm256_add_epi64(sum, _mm256_sad_epu8(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(up + xx)),
+                                                  _mm256_loadu_si256(reinterpret_cast<const __m256i*>(dn + xx))));
+    }
+    if (full < w) {
+      const __m256i a = _mm256_and_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(up + w - 32)), tm);
+      const __m256i b = _mm256_and_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(dn + w - 32)), tm);
+      sum = _mm256_add_epi64(sum, _mm256_sad_epu8(a, b));
+    }
+    const __m128i s2 = _mm_add_epi64(_mm256_castsi256_si128(sum), _mm256_extracti128_si256(sum, 1));
+    hist_y[y] = static_cast<HistValue>(_mm_cvtsi128_si32(s2) + _mm_cvtsi128_si32(_mm_srli_si128(s2, 8)));
+  }
+}
+
+#endif
+
 void central(const ImageView& img, HistValue* hist_x, HistValue* hist_y) {
   const int w = img.width;
   const int h = img.height;
@@ -198,9 +284,15 @@ void sobel(const ImageView& img, HistValue* hist_x, HistValue* hist_y) {
 void edge_histograms(const ImageView& img, GradientKind kind, HistValue* hist_x, HistValue* hist_y) {
   if (kind == GradientKind::kSobel) {
     sobel(img, hist_x, hist_y);
-  } else {
-    central(img, hist_x, hist_y);
+    return;
   }
+#if defined(EF_HAVE_AVX2_PATH)
+  if (img.width >= 34 && detail::cpu_has_avx2_fma()) {
+    central_avx2(img, hist_x, hist_y);
+    return;
+  }
+#endif
+  central(img, hist_x, hist_y);
 }
 
 void edge_histogram_x(const ImageView& img, GradientKind kind, HistValue* hist_x) {

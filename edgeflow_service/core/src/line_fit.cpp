@@ -7,39 +7,34 @@ namespace edgeflight::edgeflow {
 
 LineFit fit_line(const float* values, const std::uint8_t* valid, int length) {
   LineFit fit;
-  // Centred abscissa u = x - x_c keeps the normal equations well conditioned and gives the
-  // centre value directly as the fitted offset.
+  // One pass of sums in the centred abscissa u = x - x_c (well conditioned; the centre value is
+  // the fitted offset directly). Residual from the closed form SS_res = Svv - slope * Suv.
   const double xc = 0.5 * (length - 1);
-  double su = 0.0, sv = 0.0;
+  double su = 0.0, sv = 0.0, suu = 0.0, suv = 0.0, svv = 0.0;
   int n = 0;
   for (int x = 0; x < length; ++x) {
     if (valid[x] == 0) continue;
-    su += x - xc;
-    sv += values[x];
+    const double u = x - xc;
+    const double v = values[x];
+    su += u;
+    sv += v;
+    suu += u * u;
+    suv += u * v;
+    svv += v * v;
     ++n;
   }
   fit.count = n;
   if (n < 2) return fit;
   const double mu = su / n;
   const double mv = sv / n;
-  double suu = 0.0, suv = 0.0;
-  for (int x = 0; x < length; ++x) {
-    if (valid[x] == 0) continue;
-    const double du = (x - xc) - mu;
-    suu += du * du;
-    suv += du * (values[x] - mv);
-  }
-  if (!(suu > 0.0)) return fit;
-  fit.slope = suv / suu;
+  const double cuu = suu - su * mu;
+  const double cuv = suv - su * mv;
+  const double cvv = svv - sv * mv;
+  if (!(cuu > 0.0)) return fit;
+  fit.slope = cuv / cuu;
   fit.centre_value = mv - fit.slope * mu;
   fit.intercept = fit.centre_value - fit.slope * xc;
-  double sr = 0.0;
-  for (int x = 0; x < length; ++x) {
-    if (valid[x] == 0) continue;
-    const double r = values[x] - (fit.centre_value + fit.slope * (x - xc));
-    sr += r * r;
-  }
-  fit.rms_residual = std::sqrt(sr / n);
+  fit.rms_residual = std::sqrt(std::max(0.0, cvv - fit.slope * cuv) / n);
   fit.valid = std::isfinite(fit.slope) && std::isfinite(fit.centre_value);
   return fit;
 }

@@ -12,6 +12,9 @@
 
 namespace edgeflight::edgeflow {
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 StereoMatch match_stereo(const HistValue* left_x, const HistValue* right_x, int length,
                          const StereoParams& params) {
   StereoMatch out;

@@ -31,7 +31,7 @@ float subpixel_offset(std::int64_t c_minus, std::int64_t c_zero, std::int64_t c_
 
 // Fills displacement[0..length-1] (0 where invalid), valid[0..length-1] (0/1) and, if non-null,
 // contrast[0..length-1] = (mean cost - min cost) / mean cost in [0, 1] (0 where invalid).
-// Returns the number of valid positions. No allocation.
+// Returns the number of valid positions (0 if length > kMaxImageWidth). No allocation.
 int match_local(const HistValue* prev, const HistValue* cur, int length, const MatchParams& params,
                 float* displacement, std::uint8_t* valid, float* contrast);
 
