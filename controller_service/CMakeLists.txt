@@ -1,1 +1,2 @@
-# controller_service arrives with its issue.
+# Controller: de-rotation, velocity estimation, guidance and flight modes.
+add_subdirectory(core)

@@ -1,0 +1,18 @@
+# Controller algorithm core: no DDS, no logging, no clocks, no per-step allocation.
+ef_library(ef_controller_core
+  SOURCES
+    src/config.cpp
+    src/types.cpp
+    src/gyro_integrator.cpp
+    src/camera_model.cpp
+    src/velocity_estimator.cpp
+    src/guidance.cpp
+    src/mode_machine.cpp
+    src/controller.cpp
+  PUBLIC_DEPS Eigen3::Eigen
+  DEPS ef_edgeflow_core)
+
+ef_test(ef_controller_core_test
+  SOURCES test/gyro_integrator_test.cpp test/camera_model_test.cpp test/velocity_estimator_test.cpp
+          test/guidance_test.cpp test/controller_test.cpp
+  DEPS ef_controller_core LABELS unit)

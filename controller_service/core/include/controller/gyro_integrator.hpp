@@ -1,0 +1,59 @@
+#pragma once
+// Integrates body rates w_B between two frame stamps (trapezoid on the piecewise-linear rate
+// through the buffered samples; samples straddling the interval ends are interpolated, the ends
+// may lie up to max_extrapolation_s outside the buffer where the nearest rate is held).
+// Inputs: IMU samples in increasing stamp order. Output: rotation vector dtheta_B [rad]
+// (small-angle: the integral of w_B, good to second order for the few degrees between frames).
+// Fixed ring sized at construction; nothing allocates afterwards.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "controller/config.hpp"
+#include "controller/types.hpp"
+
+namespace edgeflight::controller {
+
+class GyroIntegrator {
+ public:
+  enum class Status : std::uint8_t {
+    kOk,
+    kBadInterval,  // t1 <= t0
+    kNoData,       // buffer empty
+    kNotCovered,   // interval starts before / ends after the buffered samples (beyond extrapolation)
+    kGap,          // two samples inside the interval further apart than max_gap_s
+  };
+  struct Result {
+    Eigen::Vector3d dtheta_B_rad = Eigen::Vector3d::Zero();
+    Status status = Status::kNoData;
+    bool valid() const { return status == Status::kOk; }
+  };
+
+  explicit GyroIntegrator(const GyroConfig& config);  // validates, allocates the ring
+
+  // kNonFinite for NaN/Inf rates, kOutOfOrder for a stamp not newer than the newest sample.
+  InputStatus push(std::uint64_t stamp_ns, const Eigen::Vector3d& w_B_rad_s);
+  Result integrate(std::uint64_t t0_ns, std::uint64_t t1_ns) const;
+  void reset();
+
+  int size() const { return count_; }
+  std::uint64_t newest_stamp_ns() const;
+
+ private:
+  struct Sample {
+    std::uint64_t stamp_ns = 0;
+    Eigen::Vector3d w_B_rad_s = Eigen::Vector3d::Zero();
+  };
+  const Sample& at(int i) const;  // 0 = oldest
+
+  GyroConfig config_;
+  std::vector<Sample> ring_;
+  int head_ = 0;   // next write slot
+  int count_ = 0;
+};
+
+const char* to_string(GyroIntegrator::Status s);
+
+}  // namespace edgeflight::controller
