@@ -10,7 +10,7 @@
 #include "offline/cli_util.hpp"
 #include "offline/config_file.hpp"
 #include "offline/eval.hpp"
-#include "offline/offline.hpp"
+#include "offline/commands.hpp"
 #include "plot/plot.hpp"
 
 namespace edgeflight::offline {

@@ -12,7 +12,7 @@
 #include "offline/config_file.hpp"
 #include "offline/flow_run.hpp"
 #include "offline/histograms.hpp"
-#include "offline/offline.hpp"
+#include "offline/commands.hpp"
 
 namespace edgeflight::offline {
 namespace {

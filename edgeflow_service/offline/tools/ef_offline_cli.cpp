@@ -1,7 +1,7 @@
 // Test driver for the offline commands until (and besides) the real efctl: `ef_offline_cli flow ...`.
 #include <CLI/CLI.hpp>
 
-#include "offline/offline.hpp"
+#include "offline/commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"EdgeFlight offline tools (test driver for efctl flow / eval)"};
