@@ -235,19 +235,28 @@ class MedianCollector : public benchmark::ConsoleReporter {
     for (const Run& r : runs) {
       if (r.error_occurred) continue;
       const std::string name = r.run_name.function_name;
-      const double ns = r.GetAdjustedRealTime() * benchmark::GetTimeUnitMultiplier(benchmark::kNanosecond) /
-                        benchmark::GetTimeUnitMultiplier(r.time_unit);
+      const double to_ns = benchmark::GetTimeUnitMultiplier(benchmark::kNanosecond) /
+                           benchmark::GetTimeUnitMultiplier(r.time_unit);
+      const double ns = r.GetAdjustedRealTime() * to_ns;
+      const double cpu = r.GetAdjustedCPUTime() * to_ns;
       if (r.run_type == Run::RT_Aggregate) {
-        if (r.aggregate_name == "median") median_ns[name] = ns;
+        if (r.aggregate_name == "median") {
+          median_ns[name] = ns;
+          median_cpu_ns[name] = cpu;
+        }
       } else {
         single_ns[name].push_back(ns);
+        single_cpu_ns[name].push_back(cpu);
       }
     }
     ConsoleReporter::ReportRuns(runs);
   }
-  double median(const std::string& name) const {
-    if (auto it = median_ns.find(name); it != median_ns.end()) return it->second;
-    if (auto it = single_ns.find(name); it != single_ns.end() && !it->second.empty()) {
+  // Median real (wall) time [ns]; cpu = true: median CPU time of the benchmark thread.
+  double median(const std::string& name, bool cpu = false) const {
+    const auto& agg = cpu ? median_cpu_ns : median_ns;
+    const auto& singles = cpu ? single_cpu_ns : single_ns;
+    if (auto it = agg.find(name); it != agg.end()) return it->second;
+    if (auto it = singles.find(name); it != singles.end() && !it->second.empty()) {
       std::vector<double> v = it->second;
       std::sort(v.begin(), v.end());
       return v[v.size() / 2];
@@ -256,8 +265,8 @@ class MedianCollector : public benchmark::ConsoleReporter {
   }
 
  private:
-  std::map<std::string, double> median_ns;
-  std::map<std::string, std::vector<double>> single_ns;
+  std::map<std::string, double> median_ns, median_cpu_ns;
+  std::map<std::string, std::vector<double>> single_ns, single_cpu_ns;
 };
 
 }  // namespace
@@ -278,12 +287,17 @@ int main(int argc, char** argv) {
   const ef::EdgeFlow probe(ef::Config{});
   std::printf("state_bytes=%zu\n", probe.state_bytes());
   std::printf("scratch_bytes=%zu\n", probe.scratch_bytes());
+  // Wall-clock medians are what the issue asks for; CPU medians are printed too because on a
+  // shared machine the wall clock also counts time the benchmark thread spent descheduled.
   const double e = reporter.median("BM_EdgeFlowUpdate");
-  if (e > 0) std::printf("edgeflow_update_median_us=%.3f\n", e / 1000.0);
+  const double e_cpu = reporter.median("BM_EdgeFlowUpdate", true);
+  if (e > 0) std::printf("edgeflow_update_median_us=%.3f (cpu %.3f)\n", e / 1000.0, e_cpu / 1000.0);
   const double lk = reporter.median("BM_OpenCvLucasKanade");
+  const double lk_cpu = reporter.median("BM_OpenCvLucasKanade", true);
   const double dis = reporter.median("BM_OpenCvDis");
-  if (e > 0 && lk > 0) std::printf("ratio_lk_over_edgeflow=%.1f\n", lk / e);
-  if (e > 0 && dis > 0) std::printf("ratio_dis_over_edgeflow=%.1f\n", dis / e);
+  const double dis_cpu = reporter.median("BM_OpenCvDis", true);
+  if (e > 0 && lk > 0) std::printf("ratio_lk_over_edgeflow=%.1f (cpu %.1f)\n", lk / e, lk_cpu / e_cpu);
+  if (e > 0 && dis > 0) std::printf("ratio_dis_over_edgeflow=%.1f (cpu %.1f)\n", dis / e, dis_cpu / e_cpu);
   if (lk < 0) std::printf("ratio_lk_over_edgeflow=n/a (OpenCV baselines not built or not run)\n");
   return 0;
 }

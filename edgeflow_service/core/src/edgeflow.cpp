@@ -134,8 +134,8 @@ void EdgeFlow::reset() {
   height_ = 0;
   prev_flow_x_ = prev_flow_y_ = 0.f;
   prev_valid_x_ = prev_valid_y_ = false;
-  strip_rows_valid_[0] = strip_rows_valid_[1] = false;
-  strip_cols_valid_[0] = strip_cols_valid_[1] = false;
+  strip_rows_depth_[0] = strip_rows_depth_[1] = 0;
+  strip_cols_depth_[0] = strip_cols_depth_[1] = 0;
   strip_cur_ = 0;
 }
 
@@ -176,13 +176,17 @@ std::uint16_t* EdgeFlow::strip(int set, int side, int k) {
   }
 }
 
-void EdgeFlow::compute_strips(const ImageView& img, int set, bool rows, bool cols) {
-  strip_rows_valid_[set] = rows;
-  strip_cols_valid_[set] = cols;
-  if (!rows && !cols) return;
-  edge_strips(img, config_.gradient, strip_depth_, hist_shift_, rows ? strip(set, 0, 1) : nullptr,
-              rows ? strip(set, 1, 1) : nullptr, max_len_x_, cols ? strip(set, 2, 1) : nullptr,
-              cols ? strip(set, 3, 1) : nullptr, max_len_y_);
+void EdgeFlow::compute_strips(const ImageView& img, int set, int rows_depth, int cols_depth) {
+  strip_rows_depth_[set] = rows_depth;
+  strip_cols_depth_[set] = cols_depth;
+  if (rows_depth > 0) {
+    edge_strips(img, config_.gradient, rows_depth, hist_shift_, strip(set, 0, 1), strip(set, 1, 1), max_len_x_,
+                nullptr, nullptr, max_len_y_);
+  }
+  if (cols_depth > 0) {
+    edge_strips(img, config_.gradient, cols_depth, hist_shift_, nullptr, nullptr, max_len_x_, strip(set, 2, 1),
+                strip(set, 3, 1), max_len_y_);
+  }
 }
 
 EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_px) {
@@ -199,12 +203,11 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_
   // last S rows (columns) left the view and the current frame's first S entered; both are removed
   // so the compared histograms sum the same scene part.
   const int prev_set = 1 - strip_cur_;
-  const bool strips_ok = x_axis ? (strip_rows_valid_[prev_set] && strip_rows_valid_[strip_cur_])
-                                : (strip_cols_valid_[prev_set] && strip_cols_valid_[strip_cur_]);
+  const int depth = x_axis ? std::min(strip_rows_depth_[prev_set], strip_rows_depth_[strip_cur_])
+                          : std::min(strip_cols_depth_[prev_set], strip_cols_depth_[strip_cur_]);
   const float mag = std::abs(other_shift_px);
-  if (n == 1 && strip_depth_ > 0 && strips_ok && std::isfinite(other_shift_px) &&
-      mag >= config_.cross_compensation_min_px) {
-    const float k = std::min(mag, static_cast<float>(strip_depth_));
+  if (n == 1 && depth > 0 && std::isfinite(other_shift_px) && mag >= config_.cross_compensation_min_px) {
+    const float k = std::min(mag, static_cast<float>(depth));
     const int k0 = static_cast<int>(k);
     const float f = k - static_cast<float>(k0);
     const int lead = x_axis ? 0 : 2;   // top / left
@@ -213,7 +216,7 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_
     const int cur_side = other_shift_px > 0 ? lead : trail;
     const auto strip_at = [&](int set, int side, int i) {
       const float a = k0 >= 1 ? strip(set, side, k0)[i] : 0.f;
-      const float b = k0 + 1 <= strip_depth_ ? strip(set, side, std::min(k0 + 1, strip_depth_))[i] : a;
+      const float b = k0 + 1 <= depth ? strip(set, side, k0 + 1)[i] : a;
       return a + f * (b - a);
     };
     for (int i = 0; i < length; ++i) {
@@ -320,9 +323,14 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
   // the previous flow predicts it); row strips serve hist_x (y motion), column strips hist_y.
   strip_cur_ = 1 - strip_cur_;
   if (strip_depth_ > 0) {
-    const float min_px = config_.cross_compensation_min_px;
-    compute_strips(left, strip_cur_, prev_valid_y_ && std::abs(prev_flow_y_) >= 0.5f * min_px,
-                   prev_valid_x_ && std::abs(prev_flow_x_) >= 0.5f * min_px);
+    // Deep enough for the shift predicted from the previous flow (with margin for acceleration).
+    const float min_px = 0.5f * config_.cross_compensation_min_px;
+    const auto depth_for = [&](bool valid, float flow) {
+      const float mag = std::abs(flow);
+      if (!valid || !(mag >= min_px)) return 0;
+      return std::min(strip_depth_, static_cast<int>(std::ceil(1.5f * mag)) + 1);
+    };
+    compute_strips(left, strip_cur_, depth_for(prev_valid_y_, prev_flow_y_), depth_for(prev_valid_x_, prev_flow_x_));
   }
 
   // Stereo needs no history.

@@ -9,6 +9,7 @@ LineFit fit_line(const float* values, const std::uint8_t* valid, int length) {
   LineFit fit;
   // One pass of sums in the centred abscissa u = x - x_c (well conditioned; the centre value is
   // the fitted offset directly). Residual from the closed form SS_res = Svv - slope * Suv.
+  // (A branch-free 4-lane vector-extension variant measured slower: element inserts.)
   const double xc = 0.5 * (length - 1);
   double su = 0.0, sv = 0.0, suu = 0.0, suv = 0.0, svv = 0.0;
   int n = 0;

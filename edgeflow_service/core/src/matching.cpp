@@ -8,20 +8,6 @@
 
 namespace edgeflight::edgeflow {
 
-float subpixel_offset(std::int64_t c_minus, std::int64_t c_zero, std::int64_t c_plus, SubpixelMethod method) {
-  double offset = 0.0;
-  if (method == SubpixelMethod::kEquiangular) {
-    const std::int64_t slope = std::max(c_minus, c_plus) - c_zero;
-    if (slope <= 0) return 0.f;
-    offset = static_cast<double>(c_minus - c_plus) / (2.0 * static_cast<double>(slope));
-  } else {
-    const std::int64_t curvature = c_minus - 2 * c_zero + c_plus;
-    if (curvature <= 0) return 0.f;
-    offset = static_cast<double>(c_minus - c_plus) / (2.0 * static_cast<double>(curvature));
-  }
-  return static_cast<float>(std::clamp(offset, -0.5, 0.5));
-}
-
 namespace {
 
 constexpr int kMaxShiftLanes = ((2 * kMaxSearch + 1) + 7) & ~7;
@@ -93,7 +79,7 @@ int match_local(const HistValue* prev, const HistValue* cur, int length, const M
       }
     }
     std::int32_t min_cost = std::numeric_limits<std::int32_t>::max();
-    std::int64_t sum = 0;
+    std::int64_t sum = 0;  // int64: 65 costs of < 2^30 each; widening sums vectorise, float ones don't
     for (int j = 0; j < n_pad; ++j) {
       min_cost = std::min(min_cost, cost[j] | pad_or[j]);
       sum += cost[j] & keep[j];
@@ -108,7 +94,8 @@ int match_local(const HistValue* prev, const HistValue* cur, int length, const M
     ++count;
     if (contrast != nullptr && sum > 0) {
       // (mean - min) / mean with a single division.
-      contrast[x] = 1.f - static_cast<float>(static_cast<std::int64_t>(min_cost) * n_shift) / static_cast<float>(sum);
+      contrast[x] =
+          std::max(0.f, 1.f - static_cast<float>(min_cost) * static_cast<float>(n_shift) / static_cast<float>(sum));
     }
   }
   return count;

@@ -172,7 +172,7 @@ class EdgeFlow {
   int slot_back(int k) const { return (head_ - k + ring_capacity_) % ring_capacity_; }
   std::uint16_t* ring_hist(bool x_axis, int slot);
   std::uint16_t* strip(int set, int side, int k);  // side: 0 top, 1 bottom, 2 left, 3 right; k >= 1
-  void compute_strips(const ImageView& img, int set, bool rows, bool cols);
+  void compute_strips(const ImageView& img, int set, int rows_depth, int cols_depth);
 
   Config config_;
   int ring_capacity_ = 0;  // horizon_max + 1 histograms (current + N back)
@@ -189,8 +189,8 @@ class EdgeFlow {
   // Two strip sets (previous frame / current frame, roles swap every frame); layout per set:
   // top, bottom: depth x max_width; left, right: depth x max_height.
   std::vector<std::uint16_t> strips_;
-  bool strip_rows_valid_[2] = {false, false};
-  bool strip_cols_valid_[2] = {false, false};
+  int strip_rows_depth_[2] = {0, 0};   // rows computed in that set (0: none)
+  int strip_cols_depth_[2] = {0, 0};
   int strip_cur_ = 0;
   int frames_ = 0;                     // frames stored since reset, saturating at ring_capacity_
   int head_ = 0;

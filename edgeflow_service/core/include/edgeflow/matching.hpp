@@ -27,7 +27,18 @@ struct MatchParams {
 
 // Sub-pixel offset in [-0.5, 0.5] of the true minimum from the integer minimum, given the costs
 // at s-1, s and s+1. 0 when the costs are flat.
-float subpixel_offset(std::int64_t c_minus, std::int64_t c_zero, std::int64_t c_plus, SubpixelMethod method);
+// Inline: it runs once per matched position. Differences are exact in int64; one float division.
+inline float subpixel_offset(std::int64_t c_minus, std::int64_t c_zero, std::int64_t c_plus, SubpixelMethod method) {
+  std::int64_t denom = 0;
+  if (method == SubpixelMethod::kEquiangular) {
+    denom = 2 * ((c_minus > c_plus ? c_minus : c_plus) - c_zero);
+  } else {
+    denom = 2 * (c_minus - 2 * c_zero + c_plus);
+  }
+  if (denom <= 0) return 0.f;
+  const float offset = static_cast<float>(c_minus - c_plus) / static_cast<float>(denom);
+  return offset < -0.5f ? -0.5f : (offset > 0.5f ? 0.5f : offset);
+}
 
 // Fills displacement[0..length-1] (0 where invalid), valid[0..length-1] (0/1) and, if non-null,
 // contrast[0..length-1] = (mean cost - min cost) / mean cost in [0, 1] (0 where invalid).
