@@ -10,3 +10,17 @@ ef_test(console_core_test
           test/console_test.cpp test/render_test.cpp
   DEPS ef_console_core
   LABELS unit)
+
+# The DDS side: IDL <-> core types, per-vehicle subscriptions, publishing the core's outbox.
+ef_library(ef_console_node
+  SOURCES node/src/console_node.cpp
+  INCLUDE node/include
+  PUBLIC_DEPS ef_console_core ef_runtime)
+
+find_package(Curses REQUIRED)
+ef_executable(ground_station
+  SOURCES main.cpp src/screen.cpp
+  DEPS ef_console_node ${CURSES_LIBRARIES})
+target_include_directories(ground_station PRIVATE ${CURSES_INCLUDE_DIRS})
+
+ef_executable(console_fake_vehicle SOURCES fake_vehicle.cpp DEPS ef_runtime)

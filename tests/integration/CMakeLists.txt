@@ -12,3 +12,10 @@ ef_test(edgeflow_service_test
   DEPS ef_testsupport ef_runtime
   LABELS integration TIMEOUT 300)
 add_dependencies(edgeflow_service_test ef_testnode edgeflow_service)
+
+# ground_station under tmux and in --script --headless mode against a fake vehicle (domains 60-69).
+ef_test(console_test
+  SOURCES console_test.cpp
+  DEPS ef_testsupport
+  LABELS integration TIMEOUT 300)
+add_dependencies(console_test ground_station console_fake_vehicle)

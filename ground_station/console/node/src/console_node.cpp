@@ -1,0 +1,199 @@
+#include "console_node/console_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "runtime/clock.hpp"
+#include "runtime/topics.hpp"
+
+namespace edgeflight::console {
+
+namespace {
+
+FlightMode mode_of(msg::FlightMode m) {
+  switch (m) {
+    case msg::MODE_DISARMED: return FlightMode::kDisarmed;
+    case msg::MODE_ARMED: return FlightMode::kArmed;
+    case msg::MODE_VELOCITY: return FlightMode::kVelocity;
+    case msg::MODE_HOVER: return FlightMode::kHover;
+    case msg::MODE_LANDING: return FlightMode::kLanding;
+    case msg::MODE_FAILSAFE: return FlightMode::kFailsafe;
+  }
+  return FlightMode::kUnknown;
+}
+
+FailsafeReason reason_of(msg::FailsafeReason r) {
+  switch (r) {
+    case msg::FAILSAFE_NONE: return FailsafeReason::kNone;
+    case msg::FAILSAFE_FLOW_STALE: return FailsafeReason::kFlowStale;
+    case msg::FAILSAFE_IMU_STALE: return FailsafeReason::kImuStale;
+    case msg::FAILSAFE_REFERENCE_STALE: return FailsafeReason::kReferenceStale;
+    case msg::FAILSAFE_LOW_QUALITY: return FailsafeReason::kLowQuality;
+    case msg::FAILSAFE_HEIGHT_INVALID: return FailsafeReason::kHeightInvalid;
+    case msg::FAILSAFE_COMMANDED: return FailsafeReason::kCommanded;
+  }
+  return FailsafeReason::kUnknown;
+}
+
+NodeState state_of(msg::NodeState s) {
+  switch (s) {
+    case msg::NODE_STARTING: return NodeState::kStarting;
+    case msg::NODE_ACTIVE: return NodeState::kActive;
+    case msg::NODE_DEGRADED: return NodeState::kDegraded;
+    case msg::NODE_STOPPING: return NodeState::kStopping;
+  }
+  return NodeState::kUnknown;
+}
+
+}  // namespace
+
+HeartbeatSample from_msg(const msg::Heartbeat& m) {
+  HeartbeatSample s;
+  s.vehicle = m.vehicle().to_string();
+  s.node = m.node().to_string();
+  s.host = m.host().to_string();
+  s.pid = m.pid();
+  s.state = state_of(m.state());
+  s.uptime_s = m.uptime_s();
+  s.received = m.received();
+  s.dropped = m.dropped();
+  s.malformed = m.malformed();
+  s.detail = m.detail().to_string();
+  return s;
+}
+
+StatusSample from_msg(const msg::ControllerStatus& m) {
+  StatusSample s;
+  s.seq = m.seq();
+  s.mode = mode_of(m.mode());
+  s.failsafe = reason_of(m.failsafe_reason());
+  s.flow_age_s = m.flow_age_s();
+  s.imu_age_s = m.imu_age_s();
+  s.reference_age_s = m.reference_age_s();
+  s.last_command_seq = m.last_command_seq();
+  for (int i = 0; i < 3; ++i) s.v_ref_B_m_s[i] = m.v_ref_B_m_s()[static_cast<std::size_t>(i)];
+  return s;
+}
+
+VelocitySample from_msg(const msg::VelocityEstimate& m) {
+  VelocitySample s;
+  s.seq = m.seq();
+  for (int i = 0; i < 3; ++i) s.v_B_m_s[i] = m.v_B_m_s()[static_cast<std::size_t>(i)];
+  s.height_m = m.height_m();
+  s.quality = m.quality();
+  s.valid = m.valid();
+  return s;
+}
+
+TruthSample from_msg(const msg::GroundTruth& m) {
+  TruthSample s;
+  for (int i = 0; i < 3; ++i) s.v_B_m_s[i] = m.v_B_m_s()[static_cast<std::size_t>(i)];
+  s.height_m = m.height_m();
+  s.velocity_valid = m.velocity_valid();
+  return s;
+}
+
+FlowSample from_msg(const msg::EdgeFlowResult& m) {
+  FlowSample s;
+  s.height_m = m.height_m();
+  s.height_valid = m.height_valid();
+  s.quality_x = m.quality_x();
+  s.quality_y = m.quality_y();
+  s.horizon_x = m.horizon_x();
+  s.horizon_y = m.horizon_y();
+  return s;
+}
+
+msg::CommandKind to_msg(CommandKind k) {
+  switch (k) {
+    case CommandKind::kArm: return msg::CMD_ARM;
+    case CommandKind::kDisarm: return msg::CMD_DISARM;
+    case CommandKind::kEngage: return msg::CMD_ENGAGE;
+    case CommandKind::kHover: return msg::CMD_HOVER;
+    case CommandKind::kLand: return msg::CMD_LAND;
+  }
+  return msg::CMD_HOVER;
+}
+
+ConsoleNode::ConsoleNode(rt::Node& node, Console& console, std::string issuer)
+    : node_(node), console_(console), issuer_(std::move(issuer)) {
+  node_.subscribe<msg::Heartbeat>(std::string(rt::topic::kHeartbeat), rt::QosPreset::kState,
+                                  [this](const msg::Heartbeat& m, const rt::SampleMeta&) {
+    try {
+      rt::validate_vehicle_name(m.vehicle().to_string());
+    } catch (const std::invalid_argument&) {
+      ++node_.counters().malformed;  // a name we could not build topics from
+      return;
+    }
+    ++node_.counters().received;
+    if (console_.on_heartbeat(from_msg(m), rt::monotonic_ns())) attach(m.vehicle().to_string());
+  });
+  for (const VehicleState* v : console_.fleet().vehicles()) attach(v->name);
+}
+
+void ConsoleNode::attach(const std::string& vehicle) {
+  if (vehicles_.count(vehicle) != 0) return;
+  auto count = [this] { ++node_.counters().received; };
+  node_.subscribe<msg::ControllerStatus>(rt::vehicle_topic(vehicle, rt::topic::kControllerStatus), rt::QosPreset::kState,
+                                         [this, vehicle, count](const msg::ControllerStatus& m, const rt::SampleMeta&) {
+    count();
+    console_.on_status(vehicle, from_msg(m), rt::monotonic_ns());
+  });
+  node_.subscribe<msg::VelocityEstimate>(rt::vehicle_topic(vehicle, rt::topic::kVelocity), rt::QosPreset::kSensor,
+                                         [this, vehicle, count](const msg::VelocityEstimate& m, const rt::SampleMeta&) {
+    count();
+    console_.on_velocity(vehicle, from_msg(m), rt::monotonic_ns());
+  });
+  node_.subscribe<msg::EdgeFlowResult>(rt::vehicle_topic(vehicle, rt::topic::kFlow), rt::QosPreset::kSensor,
+                                       [this, vehicle, count](const msg::EdgeFlowResult& m, const rt::SampleMeta&) {
+    count();
+    console_.on_flow(vehicle, from_msg(m), rt::monotonic_ns());
+  });
+  node_.subscribe<msg::GroundTruth>(rt::vehicle_topic(vehicle, rt::topic::kGroundTruth), rt::QosPreset::kSensor,
+                                    [this, vehicle, count](const msg::GroundTruth& m, const rt::SampleMeta&) {
+    count();
+    console_.on_truth(vehicle, from_msg(m), rt::monotonic_ns());
+  });
+  Endpoints e;
+  e.command = &node_.advertise<msg::Command>(rt::vehicle_topic(vehicle, rt::topic::kCommand), rt::QosPreset::kCommand);
+  e.reference = &node_.advertise<msg::VelocityReference>(rt::vehicle_topic(vehicle, rt::topic::kVelocityReference),
+                                                         rt::QosPreset::kCommand);
+  vehicles_.emplace(vehicle, e);
+  spdlog::info("attached to vehicle {}", vehicle);
+}
+
+void ConsoleNode::publish(const Outbox& out) {
+  for (const OutCommand& c : out.commands) {
+    auto it = vehicles_.find(c.vehicle);
+    if (it == vehicles_.end()) continue;
+    command_msg_.stamp_ns(rt::realtime_ns());
+    command_msg_.seq(c.seq);
+    command_msg_.kind(to_msg(c.kind));
+    command_msg_.issuer(issuer_);
+    if (it->second.command->publish(command_msg_)) {
+      ++commands_published_;
+    } else {
+      ++publish_failures_;
+    }
+  }
+  for (const OutReference& r : out.references) {
+    auto it = vehicles_.find(r.vehicle);
+    if (it == vehicles_.end()) continue;
+    reference_msg_.stamp_ns(rt::realtime_ns());
+    reference_msg_.seq(r.seq);
+    reference_msg_.v_B_m_s(std::array<double, 3>{r.vx_m_s, r.vy_m_s, 0.0});
+    reference_msg_.ttl_s(r.ttl_s);
+    if (it->second.reference->publish(reference_msg_)) {
+      ++references_published_;
+    } else {
+      ++publish_failures_;
+    }
+  }
+}
+
+void ConsoleNode::update_matched() {
+  for (const auto& [vehicle, e] : vehicles_) {
+    console_.set_matched(vehicle, e.command->matched() > 0 && e.reference->matched() > 0);
+  }
+}
+
+}  // namespace edgeflight::console
