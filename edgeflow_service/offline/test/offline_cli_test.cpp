@@ -188,6 +188,51 @@ TEST(FlowSequence, CorruptedFrameCountedAndSkipped) {
   EXPECT_EQ(f[12], "");
 }
 
+// Side-by-side stereo folder (left camera = right half, like the board) with a known disparity:
+// the right camera sees the scene shifted so that left x - right x = kDisparity.
+TEST(FlowSequence, CalibrateKnownHeightRecoversOffset) {
+  constexpr int kDisparity = 10;
+  const fs::path d = work_dir() / "stereo";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  edgeflight::dataset::GrayImage photo;
+  std::string err;
+  if (!edgeflight::dataset::read_image("/usr/lib/python3/dist-packages/skimage/data/brick.png", photo, err)) {
+    GTEST_SKIP() << "no photo: " << err;
+  }
+  std::ofstream stamps(d / "stamps.txt");
+  for (int k = 0; k < 6; ++k) {
+    edgeflight::dataset::GrayImage g;
+    g.width = 256;
+    g.height = 96;
+    g.pixels.resize(256 * 96);
+    for (int y = 0; y < 96; ++y)
+      for (int x = 0; x < 128; ++x) {
+        const auto row = static_cast<std::size_t>((150 + y) * photo.width);
+        g.pixels[static_cast<std::size_t>(y * 256 + 128 + x)] = photo.pixels[row + static_cast<std::size_t>(200 + k + x)];
+        g.pixels[static_cast<std::size_t>(y * 256 + x)] = photo.pixels[row + static_cast<std::size_t>(200 + k + kDisparity + x)];
+      }
+    ASSERT_TRUE(edgeflight::dataset::write_png((d / (std::to_string(k) + ".png")).string(), g, err)) << err;
+    stamps << "  " << 0.1 * k << "\n";
+  }
+  stamps.close();
+  // f = 64 / tan(57.4 deg / 2); the height at which B f / h = 8 px leaves an offset of 2 px.
+  const double f = 64.0 / std::tan(57.4 * M_PI / 360.0);
+  const double h = 0.06 * f / 8.0;
+  const CliRun r = run("flow " + d.string() + " --side-by-side left-right --json --calibrate-frames 4 --calibrate-height " +
+                       std::to_string(h));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto c = r.out.find("\"calibration\":{\"valid\":true,\"offset_px\":");
+  ASSERT_NE(c, std::string::npos) << r.out.substr(0, 400);
+  EXPECT_NEAR(std::stod(r.out.substr(c + 40)), 2.0, 0.2);
+  const auto hpos = r.out.find("\"height_m\":", r.out.find("\"rows\""));
+  ASSERT_NE(hpos, std::string::npos);
+  EXPECT_NEAR(std::stod(r.out.substr(hpos + 11)), h, 0.05 * h);
+  // Without --side-by-side the folder is mono: no stereo, so calibration is refused.
+  const CliRun mono = run("flow " + d.string() + " --calibrate-height 1.0");
+  EXPECT_NE(mono.code, 0);
+}
+
 TEST(FlowErrors, OneLineAndNonZeroExit) {
   struct Case {
     std::string args, needle;
