@@ -17,6 +17,11 @@ ef_library(ef_console_node
   INCLUDE node/include
   PUBLIC_DEPS ef_console_core ef_runtime)
 
+ef_test(console_node_test
+  SOURCES node/test/console_node_test.cpp
+  DEPS ef_console_node
+  LABELS unit)
+
 find_package(Curses REQUIRED)
 ef_executable(ground_station
   SOURCES main.cpp src/screen.cpp

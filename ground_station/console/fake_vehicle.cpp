@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "runtime/app.hpp"
 #include "runtime/clock.hpp"

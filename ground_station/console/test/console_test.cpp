@@ -1,5 +1,7 @@
 #include "console/console.hpp"
 
+#include "test_util.hpp"
+
 #include <gtest/gtest.h>
 
 namespace edgeflight::console {
@@ -7,14 +9,8 @@ namespace {
 
 constexpr std::uint64_t kMs = 1'000'000ull;
 
-HeartbeatSample hb(const std::string& vehicle, const std::string& node = "controller_service") {
-  HeartbeatSample h;
-  h.vehicle = vehicle;
-  h.node = node;
-  h.host = "h";
-  h.pid = 1;
-  return h;
-}
+HeartbeatSample hb(const std::string& vehicle) { return testing::heartbeat(vehicle); }
+HeartbeatSample hb(const std::string& vehicle, const std::string& node) { return testing::heartbeat(vehicle, node); }
 
 struct ConsoleFixture : ::testing::Test {
   ConsoleConfig cfg = [] {

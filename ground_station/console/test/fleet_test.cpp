@@ -1,5 +1,7 @@
 #include "console/fleet.hpp"
 
+#include "test_util.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,15 +12,9 @@ namespace {
 
 constexpr std::uint64_t kS = 1'000'000'000ull;
 
-HeartbeatSample hb(const std::string& vehicle, const std::string& node = "controller_service") {
-  HeartbeatSample h;
-  h.vehicle = vehicle;
-  h.node = node;
-  h.host = "host";
-  h.pid = 42;
-  h.state = NodeState::kActive;
-  return h;
-}
+using testing::heartbeat;
+HeartbeatSample hb(const std::string& vehicle) { return heartbeat(vehicle); }
+HeartbeatSample hb(const std::string& vehicle, const std::string& node) { return heartbeat(vehicle, node); }
 
 TEST(Fleet, HeartbeatsCreateVehiclesOnce) {
   Fleet f;
@@ -144,12 +140,8 @@ TEST(Fleet, FullFleetCountsOverflow) {
 TEST(Fleet, ConfigValidationNamesTheKey) {
   FleetConfig cfg;
   cfg.lost_after_s = 1.0;  // below stale_after_s
-  try {
-    cfg.validate();
-    FAIL() << "expected an exception";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("fleet.lost_after_s"), std::string::npos) << e.what();
-  }
+  const std::string e = testing::invalid_argument_of([&] { cfg.validate(); });
+  EXPECT_NE(e.find("fleet.lost_after_s"), std::string::npos) << e;
   cfg = FleetConfig{};
   cfg.history_capacity = 1;
   EXPECT_THROW(cfg.validate(), std::invalid_argument);

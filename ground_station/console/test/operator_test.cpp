@@ -1,5 +1,7 @@
 #include "console/operator.hpp"
 
+#include "test_util.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -116,12 +118,8 @@ TEST_F(Fixture, GivesUpAfterTheConfiguredAttempts) {
 
 TEST_F(Fixture, ValidationRejectsTtlShorterThanTheResendPeriod) {
   cfg.ttl_s = 0.05;
-  try {
-    VehicleControl c("v", cfg);
-    FAIL() << "expected an exception";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("operator.ttl_s"), std::string::npos) << e.what();
-  }
+  const std::string e = testing::invalid_argument_of([&] { VehicleControl c("v", cfg); });
+  EXPECT_NE(e.find("operator.ttl_s"), std::string::npos) << e;
   cfg = OperatorConfig{};
   cfg.step_m_s = 0.0;
   EXPECT_THROW(cfg.validate(), std::invalid_argument);
