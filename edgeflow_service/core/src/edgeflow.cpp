@@ -336,13 +336,7 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
   // Stereo needs no history.
   if (have_right) {
     edge_histogram_x(right, config_.gradient, right_x_.data());
-    StereoParams sp;
-    sp.disparity_min_px = config_.disparity_min_px;
-    sp.disparity_max_px = config_.disparity_max_px;
-    sp.subpixel = config_.subpixel;
-    sp.method = config_.subpixel_method;
-    sp.refine_iterations = std::min(config_.refine_iterations, 1);
-    const StereoMatch m = match_stereo(cur_x_.data(), right_x_.data(), width_, sp);
+    const StereoMatch m = match_stereo(cur_x_.data(), right_x_.data(), width_, stereo_params(config_));
     if (m.valid) {
       r.raw_disparity_px = m.raw_disparity_px;
       const double d = m.raw_disparity_px - config_.disparity_offset_px;

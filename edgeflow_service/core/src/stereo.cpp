@@ -68,6 +68,16 @@ StereoMatch match_stereo(const HistValue* left_x, const HistValue* right_x, int 
   return out;
 }
 
+StereoParams stereo_params(const Config& config) {
+  StereoParams sp;
+  sp.disparity_min_px = config.disparity_min_px;
+  sp.disparity_max_px = config.disparity_max_px;
+  sp.subpixel = config.subpixel;
+  sp.method = config.subpixel_method;
+  sp.refine_iterations = std::min(config.refine_iterations, 1);  // one step is enough (measured)
+  return sp;
+}
+
 double focal_length_px(int width_px, double fov_rad) {
   if (width_px <= 0 || !(fov_rad > 0.0) || !(fov_rad < M_PI)) return std::numeric_limits<double>::quiet_NaN();
   return 0.5 * width_px / std::tan(0.5 * fov_rad);
@@ -118,12 +128,7 @@ OffsetEstimate estimate_disparity_offset(std::span<const ImageView> left, std::s
   const std::size_t n = std::min({left.size(), right.size(), height_m.size()});
   std::vector<double> raw(n, std::numeric_limits<double>::quiet_NaN());
   std::vector<HistValue> hl(kMaxImageWidth), hr(kMaxImageWidth);
-  StereoParams sp;
-  sp.disparity_min_px = config.disparity_min_px;
-  sp.disparity_max_px = config.disparity_max_px;
-  sp.subpixel = config.subpixel;
-  sp.method = config.subpixel_method;
-  sp.refine_iterations = std::min(config.refine_iterations, 1);
+  const StereoParams sp = stereo_params(config);
   double focal = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < n; ++i) {
     const ImageView& l = left[i];

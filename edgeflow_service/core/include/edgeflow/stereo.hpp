@@ -32,6 +32,9 @@ struct StereoMatch {
   float contrast = 0.f;  // (mean cost - min cost) / mean cost in [0, 1]
 };
 
+// The stereo parameters EdgeFlow uses for a Config (range, sub-pixel method, one GN step).
+StereoParams stereo_params(const Config& config);
+
 StereoMatch match_stereo(const HistValue* left_x, const HistValue* right_x, int length,
                          const StereoParams& params);
 
