@@ -29,9 +29,7 @@ void put_field(std::ostream& out, bool valid, double v, const char* fmt) {
 
 // Frames that a run would feed to the core: not repeated, increasing stamp (the loader decides
 // about readability). Shared by the calibration helpers.
-bool usable(const dataset::FrameEntry& f) {
-  return !f.repeated_image && !f.stamp_not_increasing && !f.interval_too_short && !f.unreadable;
-}
+bool usable(const dataset::FrameEntry& f) { return !dataset::skip_for_flow(f) && !f.unreadable; }
 
 CalibrationResult calibrate(const dataset::Sequence& seq, const edgeflow::Config& config,
                             const std::vector<std::size_t>& frames, const std::vector<double>& heights) {

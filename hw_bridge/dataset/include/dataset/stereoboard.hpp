@@ -58,6 +58,13 @@ struct FrameEntry {
   bool unreadable = false;        // could not be read during the scan (missing / IO error)
 };
 
+// The one rule for frames a consumer should not feed to a flow estimator (efctl flow, the dataset
+// player): byte-identical repeats (false standstill), non-increasing stamps, bursts. Players that
+// apply it produce the same EdgeFlow output as `efctl flow` on the folder.
+inline bool skip_for_flow(const FrameEntry& f) {
+  return f.repeated_image || f.stamp_not_increasing || f.interval_too_short;
+}
+
 struct Sequence {
   std::string dir;
   Layout layout = Layout::kGenericFolder;
