@@ -82,7 +82,8 @@ void VehicleControl::tick(std::uint64_t now_ns, Outbox& out, std::vector<std::st
     if (p.attempts >= config_.command_attempts) {
       ++failed_;
       events.push_back(vehicle_ + ": " + std::string(to_string(p.kind)) + " seq " + std::to_string(p.seq) +
-                       " not acknowledged after " + std::to_string(p.attempts) + " tries");
+                       " not acknowledged after " + std::to_string(p.attempts) +
+                       " tries (lost, or rejected by the vehicle)");
       queue_.pop_front();
       continue;
     }

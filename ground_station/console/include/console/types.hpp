@@ -74,7 +74,7 @@ struct OutCommand {
   std::string vehicle;
   std::uint32_t seq = 0;
   CommandKind kind = CommandKind::kHover;
-  int attempt = 1;  // 1 for the first send; retries repeat the seq so the vehicle can de-duplicate
+  int attempt = 1;  // 1 for the first send; retries repeat the seq (and the adapter the stamp)
 };
 
 struct OutReference {

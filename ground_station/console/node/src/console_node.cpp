@@ -165,11 +165,16 @@ void ConsoleNode::publish(const Outbox& out) {
   for (const OutCommand& c : out.commands) {
     auto it = vehicles_.find(c.vehicle);
     if (it == vehicles_.end()) continue;
-    command_msg_.stamp_ns(rt::realtime_ns());
+    Endpoints& e = it->second;
+    if (c.attempt == 1 || e.inflight_seq != c.seq) {
+      e.inflight_seq = c.seq;
+      e.inflight_stamp_ns = rt::realtime_ns();
+    }
+    command_msg_.stamp_ns(e.inflight_stamp_ns);
     command_msg_.seq(c.seq);
     command_msg_.kind(to_msg(c.kind));
     command_msg_.issuer(issuer_);
-    if (it->second.command->publish(command_msg_)) {
+    if (e.command->publish(command_msg_)) {
       ++commands_published_;
     } else {
       ++publish_failures_;

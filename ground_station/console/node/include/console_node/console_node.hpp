@@ -38,6 +38,10 @@ class ConsoleNode {
   struct Endpoints {
     rt::Publisher<msg::Command>* command = nullptr;
     rt::Publisher<msg::VelocityReference>* reference = nullptr;
+    // The command in flight: retries carry its first stamp, so a vehicle that de-duplicates on
+    // (seq, stamp) drops a retry it already handled, and one that checks age rejects a stale one.
+    std::uint32_t inflight_seq = 0;
+    std::uint64_t inflight_stamp_ns = 0;
   };
 
   rt::Node& node_;
