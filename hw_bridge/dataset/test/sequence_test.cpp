@@ -310,4 +310,18 @@ TEST(RealData, TakesOpenWithExpectedCounts) {
   Vec3d p;
   EXPECT_FALSE(t1.position_at(133.0, p));
   EXPECT_TRUE(t1.position_at(60.0, p));
+  // Derived body rates and velocities for the player: finite and physically plausible for a
+  // hand-carried board (|w| well below 20 rad/s, |v| below 5 m/s) wherever they exist.
+  int rates = 0;
+  for (double t = 21.0; t < 128.0; t += 0.1) {
+    Vec3d w, v;
+    if (t1.body_rates_at(t, 0.05, w)) {
+      ++rates;
+      EXPECT_LT(std::sqrt(w.x * w.x + w.y * w.y + w.z * w.z), 20.0) << t;
+    }
+    if (t1.velocity_at(t, 0.1, v)) {
+      EXPECT_LT(std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z), 5.0) << t;
+    }
+  }
+  EXPECT_GT(rates, 900);
 }
