@@ -214,16 +214,20 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_
     const int trail = x_axis ? 1 : 3;  // bottom / right
     const int prev_side = other_shift_px > 0 ? trail : lead;
     const int cur_side = other_shift_px > 0 ? lead : trail;
-    const auto strip_at = [&](int set, int side, int i) {
-      const float a = k0 >= 1 ? strip(set, side, k0)[i] : 0.f;
-      const float b = k0 + 1 <= depth ? strip(set, side, k0 + 1)[i] : a;
-      return a + f * (b - a);
+    // Linear interpolation between the k0- and (k0+1)-deep strips for a fractional shift.
+    const auto subtract = [&](HistValue* h, int set, int side) {
+      const std::uint16_t* a = k0 >= 1 ? strip(set, side, k0) : nullptr;
+      const std::uint16_t* b = k0 + 1 <= depth ? strip(set, side, k0 + 1) : a;
+      const float fa = k0 >= 1 ? 1.f - f : 0.f;
+      const float fb = b != nullptr ? f : 0.f;
+      for (int i = 0; i < length; ++i) {
+        const float va = a != nullptr ? static_cast<float>(a[i]) : 0.f;
+        const float vb = b != nullptr ? static_cast<float>(b[i]) : 0.f;
+        h[i] -= static_cast<HistValue>(fa * va + fb * vb + 0.5f);
+      }
     };
-    for (int i = 0; i < length; ++i) {
-      const auto ii = static_cast<std::size_t>(i);
-      prev_buf_[ii] -= static_cast<HistValue>(std::lround(strip_at(prev_set, prev_side, i)));
-      cur_buf_[ii] -= static_cast<HistValue>(std::lround(strip_at(strip_cur_, cur_side, i)));
-    }
+    subtract(prev_buf_.data(), prev_set, prev_side);
+    subtract(cur_buf_.data(), strip_cur_, cur_side);
   }
   float offset = 0.f;
   for (int k = 0; k < n; ++k) {

@@ -122,7 +122,9 @@ inline HistValue central_y_row(const std::uint8_t* __restrict up, const std::uin
 // AVX2 central-difference histograms, column-block order: each 32-column block keeps its column
 // sums in registers over all rows (no accumulator traffic through memory); the last block
 // overlaps the previous one with the already-counted lanes masked. Requires w >= 34.
-// One 32-column block; mask32: 32 bytes, 0xFF for the lanes to count.
+// One 32-column block; mask32: 32 bytes, 0xFF for the lanes to count (only the tail block is
+// masked; Masked = false skips the AND).
+template <bool Masked>
 __attribute__((target("avx2"))) void central_avx2_block(const ImageView& img, int x0, const std::uint8_t* mask32,
                                                         HistValue* hist_x) {
   const int h = img.height;
@@ -133,10 +135,12 @@ __attribute__((target("avx2"))) void central_avx2_block(const ImageView& img, in
     const int y1 = y0 + kCentralRowsPerFlush < h ? y0 + kCentralRowsPerFlush : h;
     __m256i lo = zero, hi = zero;
     const std::uint8_t* r = img.data + y0 * stride + x0;
+#pragma GCC unroll 4
     for (int y = y0; y < y1; ++y, r += stride) {
       const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + 1));
       const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r - 1));
-      const __m256i d = _mm256_and_si256(_mm256_or_si256(_mm256_subs_epu8(a, b), _mm256_subs_epu8(b, a)), mask);
+      __m256i d = _mm256_or_si256(_mm256_subs_epu8(a, b), _mm256_subs_epu8(b, a));
+      if constexpr (Masked) d = _mm256_and_si256(d, mask);
       lo = _mm256_add_epi16(lo, _mm256_unpacklo_epi8(d, zero));
       hi = _mm256_add_epi16(hi, _mm256_unpackhi_epi8(d, zero));
     }
@@ -165,11 +169,11 @@ __attribute__((target("avx2"))) void central_avx2(const ImageView& img, HistValu
   alignas(32) std::uint8_t m[32];
   for (int i = 0; i < 32; ++i) m[i] = 0xFF;
   int x = 1;
-  for (; x + 32 <= w - 1; x += 32) central_avx2_block(img, x, m, hist_x);
+  for (; x + 32 <= w - 1; x += 32) central_avx2_block<false>(img, x, m, hist_x);
   if (x < w - 1) {
     const int x0 = w - 1 - 32;
     for (int i = 0; i < 32; ++i) m[i] = x0 + i >= x ? 0xFF : 0;
-    central_avx2_block(img, x0, m, hist_x);
+    central_avx2_block<true>(img, x0, m, hist_x);
   }
   hist_x[0] = 0;
   hist_x[w - 1] = 0;

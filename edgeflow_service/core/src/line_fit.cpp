@@ -4,60 +4,80 @@
 #include <cmath>
 
 namespace edgeflight::edgeflow {
+namespace {
 
-LineFit fit_line(const float* values, const std::uint8_t* valid, int length) {
-  LineFit fit;
-  // One pass of sums in the centred abscissa u = x - x_c (well conditioned; the centre value is
-  // the fitted offset directly). Residual from the closed form SS_res = Svv - slope * Suv.
-  // (A branch-free 4-lane vector-extension variant measured slower: element inserts.)
-  const double xc = 0.5 * (length - 1);
-  double su = 0.0, sv = 0.0, suu = 0.0, suv = 0.0, svv = 0.0;
+// Sums in the centred abscissa u = x - x_c (well conditioned; the centre value is the fitted
+// offset directly). Residual from the closed form SS_res = Cvv - slope * Cuv.
+struct Sums {
+  double su = 0, sv = 0, suu = 0, suv = 0, svv = 0;
   int n = 0;
+  void add(double u, double v, double sign) {
+    su += sign * u;
+    sv += sign * v;
+    suu += sign * u * u;
+    suv += sign * u * v;
+    svv += sign * v * v;
+  }
+};
+
+Sums accumulate(const float* values, const std::uint8_t* valid, int length, double xc) {
+  Sums s;
   for (int x = 0; x < length; ++x) {
     if (valid[x] == 0) continue;
-    const double u = x - xc;
-    const double v = values[x];
-    su += u;
-    sv += v;
-    suu += u * u;
-    suv += u * v;
-    svv += v * v;
-    ++n;
+    s.add(x - xc, values[x], 1.0);
+    ++s.n;
   }
-  fit.count = n;
-  if (n < 2) return fit;
-  const double mu = su / n;
-  const double mv = sv / n;
-  const double cuu = suu - su * mu;
-  const double cuv = suv - su * mv;
-  const double cvv = svv - sv * mv;
+  return s;
+}
+
+LineFit solve(const Sums& s, double xc) {
+  LineFit fit;
+  fit.count = s.n;
+  if (s.n < 2) return fit;
+  const double mu = s.su / s.n;
+  const double mv = s.sv / s.n;
+  const double cuu = s.suu - s.su * mu;
+  const double cuv = s.suv - s.su * mv;
+  const double cvv = s.svv - s.sv * mv;
   if (!(cuu > 0.0)) return fit;
   fit.slope = cuv / cuu;
   fit.centre_value = mv - fit.slope * mu;
   fit.intercept = fit.centre_value - fit.slope * xc;
-  fit.rms_residual = std::sqrt(std::max(0.0, cvv - fit.slope * cuv) / n);
+  fit.rms_residual = std::sqrt(std::max(0.0, cvv - fit.slope * cuv) / s.n);
   fit.valid = std::isfinite(fit.slope) && std::isfinite(fit.centre_value);
   return fit;
 }
 
+}  // namespace
+
+LineFit fit_line(const float* values, const std::uint8_t* valid, int length) {
+  const double xc = 0.5 * (length - 1);
+  return solve(accumulate(values, valid, length, xc), xc);
+}
+
 LineFit fit_line_trimmed(const float* values, std::uint8_t* valid, int length, double trim_sigma,
                          double trim_floor) {
-  const LineFit first = fit_line(values, valid, length);
-  if (!first.valid) return first;
-  const double limit = std::max(trim_sigma * first.rms_residual, trim_floor);
   const double xc = 0.5 * (length - 1);
-  const auto outlier = [&](int x) {
-    return std::abs(values[x] - (first.centre_value + first.slope * (x - xc))) > limit;
-  };
+  Sums sums = accumulate(values, valid, length, xc);
+  const LineFit first = solve(sums, xc);
+  if (!first.valid) return first;
+  const auto limit = static_cast<float>(std::max(trim_sigma * first.rms_residual, trim_floor));
+  const auto c = static_cast<float>(first.centre_value);
+  const auto sl = static_cast<float>(first.slope);
+  const auto xcf = static_cast<float>(xc);
+  const auto outlier = [&](int x) { return std::abs(values[x] - (c + sl * (static_cast<float>(x) - xcf))) > limit; };
   int removed = 0;
-  for (int x = 0; x < length; ++x) {
-    if (valid[x] != 0 && outlier(x)) ++removed;
-  }
+  for (int x = 0; x < length; ++x) removed += (valid[x] != 0 && outlier(x)) ? 1 : 0;
   if (removed == 0 || first.count - removed < 2) return first;
+  // Refit by taking the outliers out of the sums (no second pass over all positions).
   for (int x = 0; x < length; ++x) {
-    if (valid[x] != 0 && outlier(x)) valid[x] = 0;
+    if (valid[x] != 0 && outlier(x)) {
+      valid[x] = 0;
+      sums.add(x - xc, values[x], -1.0);
+      --sums.n;
+    }
   }
-  return fit_line(values, valid, length);
+  return solve(sums, xc);
 }
 
 }  // namespace edgeflight::edgeflow

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <random>
 #include <vector>
 
 #include "edgeflow/line_fit.hpp"
@@ -144,6 +146,66 @@ TEST(Matching, SearchCentreFindsShiftsBeyondTheSearchRange) {
   for (int x = 0; x < 160; ++x) {
     if (o.valid[static_cast<std::size_t>(x)] != 0) {
       EXPECT_EQ(o.disp[static_cast<std::size_t>(x)], 14.f) << x;
+    }
+  }
+}
+
+// The formula written out directly, for comparison with the optimised paths (the AVX2
+// kernel serves D <= 11, the generic loop D > 11 and CPUs without AVX2).
+void reference_match(const std::vector<HistValue>& prev, const std::vector<HistValue>& cur, const MatchParams& p,
+                     std::vector<float>& disp, std::vector<std::uint8_t>& valid) {
+  const int n = static_cast<int>(prev.size());
+  const int w = p.half_window, d = p.search, c = p.centre;
+  disp.assign(static_cast<std::size_t>(n), 0.f);
+  valid.assign(static_cast<std::size_t>(n), 0);
+  for (int x = 0; x < n; ++x) {
+    if (x - w < 0 || x + w > n - 1 || x + c - d - w < 0 || x + c + d + w > n - 1) continue;
+    std::vector<long> cost;
+    for (int s = -d; s <= d; ++s) {
+      long sum = 0;
+      for (int k = -w; k <= w; ++k) {
+        sum += std::abs(prev[static_cast<std::size_t>(x + k)] - cur[static_cast<std::size_t>(x + c + s + k)]);
+      }
+      cost.push_back(sum);
+    }
+    int best = d;
+    for (int m = 0; m <= d; ++m) {  // smallest |s| first, -s before +s, strict improvement
+      for (const int j : {d - m, d + m}) {
+        if (cost[static_cast<std::size_t>(j)] < cost[static_cast<std::size_t>(best)]) best = j;
+      }
+    }
+    float v = static_cast<float>(c + best - d);
+    if (p.subpixel && best > 0 && best < 2 * d) {
+      v += subpixel_offset(cost[static_cast<std::size_t>(best - 1)], cost[static_cast<std::size_t>(best)],
+                           cost[static_cast<std::size_t>(best + 1)], p.method);
+    }
+    disp[static_cast<std::size_t>(x)] = v;
+    valid[static_cast<std::size_t>(x)] = 1;
+  }
+}
+
+TEST(Matching, OptimisedPathsEqualTheFormula) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> val(0, 30000);
+  for (const int d : {1, 5, 10, 11, 12, 20, 32}) {
+    for (const int centre : {0, 3, -7}) {
+      for (const int w : {1, 9, 15}) {
+        std::vector<HistValue> prev(150), cur(150);
+        for (auto& v : prev) v = val(rng);
+        for (std::size_t i = 0; i < cur.size(); ++i) cur[i] = (i >= 4 ? prev[i - 4] : 0) + val(rng) / 20;
+        MatchParams p;
+        p.search = d;
+        p.centre = centre;
+        p.half_window = w;
+        std::vector<float> rd;
+        std::vector<std::uint8_t> rv;
+        reference_match(prev, cur, p, rd, rv);
+        const Out o = match(prev, cur, p);
+        ASSERT_EQ(o.valid, rv) << "d=" << d << " c=" << centre << " w=" << w;
+        for (std::size_t i = 0; i < rd.size(); ++i) {
+          ASSERT_NEAR(o.disp[i], rd[i], 1e-5) << "d=" << d << " c=" << centre << " w=" << w << " x=" << i;
+        }
+      }
     }
   }
 }
