@@ -16,8 +16,11 @@ void fail(const std::string& cmd, const std::string& message, int code) {
 
 Progress::Progress(std::string label) : label_(std::move(label)), tty_(::isatty(STDERR_FILENO) == 1) {}
 
-Progress::~Progress() {
+Progress::~Progress() { finish(); }
+
+void Progress::finish() {
   if (drawn_) std::fprintf(stderr, "\n");
+  drawn_ = false;
 }
 
 void Progress::update(std::size_t done, std::size_t total) {

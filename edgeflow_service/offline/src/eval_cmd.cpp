@@ -112,6 +112,7 @@ void run_eval(const EvalArgs& a) {
     }
   }
   progress.update(a.dirs.size(), a.dirs.size());
+  progress.finish();
   const bool lk = !takes.empty() && takes[0].have_lk;
   std::ostringstream os;
   if (a.json) {

@@ -149,6 +149,7 @@ void run_sequence(const FlowArgs& a) {
     fail("flow", e.what());
   }
   opt.progress = nullptr;
+  progress.finish();
 
   if (!a.csv.empty()) {
     std::ofstream f(a.csv);

@@ -14,6 +14,7 @@ class Progress {
   explicit Progress(std::string label);
   ~Progress();
   void update(std::size_t done, std::size_t total);
+  void finish();  // ends the bar's line (also done by the destructor)
 
  private:
   std::string label_;
