@@ -19,3 +19,10 @@ ef_test(console_test
   DEPS ef_testsupport
   LABELS integration TIMEOUT 300)
 add_dependencies(console_test ground_station console_fake_vehicle)
+
+# controller_service against scripted inputs from controller_test_inputs (domains 50-59).
+ef_test(controller_integration_test
+  SOURCES controller_integration_test.cpp
+  DEPS ef_testsupport ef_runtime
+  LABELS integration TIMEOUT 300)
+add_dependencies(controller_integration_test controller_service controller_test_inputs)

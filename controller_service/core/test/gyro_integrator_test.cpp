@@ -59,7 +59,9 @@ TEST(GyroIntegrator, SinusoidMatchesAnalyticIntegral) {
 }
 
 TEST(GyroIntegrator, EndsOutsideTheBufferWithinExtrapolationHoldTheNearestRate) {
-  ctl::GyroIntegrator g(ctl::GyroConfig{});  // max_extrapolation 10 ms
+  ctl::GyroConfig c;
+  c.max_extrapolation_s = 0.01;
+  ctl::GyroIntegrator g(c);
   for (int i = 0; i <= 20; ++i) g.push(kT0 + i * kImuPeriod, Vector3d(1.0, 0.0, 0.0));
   // Newest sample at 40 ms; a frame stamped at 45 ms is still covered by holding the last rate.
   auto r = g.integrate(kT0 + 5'000'000, kT0 + 45'000'000);

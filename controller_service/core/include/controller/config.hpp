@@ -34,7 +34,9 @@ struct CameraConfig {
 struct GyroConfig {
   int buffer_size = 512;            // samples kept (>= 1 s at 500 Hz, horizon 10 at 25 Hz needs 0.4 s)
   double max_gap_s = 0.02;          // larger spacing between samples inside an interval -> invalid
-  double max_extrapolation_s = 0.01;  // interval ends may lie this far outside the buffered samples
+  // Interval ends may lie this far outside the buffered samples (the newest rate is held): a flow
+  // result can arrive before the IMU samples up to its frame stamp.
+  double max_extrapolation_s = 0.02;
 
   void validate() const;
 };
@@ -76,7 +78,7 @@ struct GuidanceConfig {
 
 struct ModeConfig {
   double flow_timeout_s = 0.5;      // no flow for longer -> FAILSAFE (FLOW_STALE)
-  double imu_timeout_s = 0.2;       // no IMU for longer -> FAILSAFE (IMU_STALE)
+  double imu_timeout_s = 0.25;      // no IMU for longer -> FAILSAFE (IMU_STALE)
   double low_quality_timeout_s = 1.0;   // no usable flow measurement for longer (flight modes) -> FAILSAFE
   double height_invalid_timeout_s = 2.0;  // no valid stereo height for longer (flight modes) -> FAILSAFE
   double engage_grace_s = 1.0;      // after ENGAGE without a reference: zero velocity this long, then HOVER

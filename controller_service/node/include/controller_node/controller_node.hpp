@@ -1,0 +1,81 @@
+#pragma once
+// controller_service's DDS adapter around controller::Controller.
+//
+// Inputs:  <vehicle>/edgeflow/flow (sensor)              EdgeFlowResult
+//          <vehicle>/hw/imu (sensor)                     ImuSample
+//          <vehicle>/ground/velocity_reference (command) VelocityReference (TTL from its stamp)
+//          <vehicle>/ground/command (command)            Command (acknowledged by seq in the status)
+// Outputs: <vehicle>/control/velocity (sensor)           VelocityEstimate, one per accepted flow result
+//          <vehicle>/control/attitude_setpoint (command) on every flow result and at setpoint_rate_hz,
+//                                                        so failsafes act when the flow stops
+//          <vehicle>/control/status (state)              at status_rate_hz and on every change of
+//                                                        mode, reason or acknowledged command
+// Outputs carry the frame stamp they came from (source_stamp_ns). Ages and TTLs use the
+// monotonic clock of this process; a reference's / command's transit age is its stamp against
+// this host's realtime clock. Rejected inputs are counted in the heartbeat (dropped /
+// malformed) and logged at most once a second per kind.
+#include <cstdint>
+
+#include "AttitudeSetpoint.h"
+#include "Command.h"
+#include "ControllerStatus.h"
+#include "EdgeFlowResult.h"
+#include "ImuSample.h"
+#include "VelocityEstimate.h"
+#include "VelocityReference.h"
+#include "controller/controller.hpp"
+#include "runtime/config.hpp"
+#include "runtime/logging.hpp"
+#include "runtime/node.hpp"
+
+namespace edgeflight::controller_node {
+
+struct NodeConfig {
+  double setpoint_rate_hz = 50.0;  // fixed-rate set-points (in addition to one per flow result)
+  double status_rate_hz = 10.0;
+
+  void validate() const;  // throws std::invalid_argument naming the key
+};
+
+// Reads every `controller.*` key (see README.md for the list) into `core` and `node`, then
+// validates both. Unknown keys are left for YamlOverrides::reject_unknown().
+void load_config(rt::YamlOverrides& y, controller::ControllerConfig& core, NodeConfig& node);
+
+class ControllerNode {
+ public:
+  // Subscribes, advertises and starts the timers on `node` (callbacks run in node.spin()).
+  ControllerNode(rt::Node& node, const controller::ControllerConfig& core, const NodeConfig& config);
+
+  void on_flow(const msg::EdgeFlowResult& m, const rt::SampleMeta& meta);
+  void on_imu(const msg::ImuSample& m, const rt::SampleMeta& meta);
+  void on_reference(const msg::VelocityReference& m, const rt::SampleMeta& meta);
+  void on_command(const msg::Command& m, const rt::SampleMeta& meta);
+
+  const controller::Controller& core() const { return core_; }
+
+ private:
+  void count(controller::InputStatus s, const char* what, rt::RateLimitedLog& log, std::uint64_t now_ns);
+  void step_and_publish(std::uint64_t now_ns);
+  void publish_status(std::uint64_t now_ns);
+  void publish_status_if_changed(std::uint64_t now_ns);
+  void update_node_state();
+
+  rt::Node& node_;
+  NodeConfig config_;
+  controller::Controller core_;
+  rt::Publisher<msg::VelocityEstimate>& velocity_pub_;
+  rt::Publisher<msg::AttitudeSetpoint>& setpoint_pub_;
+  rt::Publisher<msg::ControllerStatus>& status_pub_;
+  msg::VelocityEstimate velocity_msg_;
+  msg::AttitudeSetpoint setpoint_msg_;
+  msg::ControllerStatus status_msg_;
+  std::uint32_t velocity_seq_ = 0, setpoint_seq_ = 0, status_seq_ = 0;
+  rt::RateLimitedLog flow_log_, imu_log_, reference_log_, command_log_;
+  // What the last published status said, to publish on change.
+  controller::Mode published_mode_ = controller::Mode::kDisarmed;
+  controller::FailsafeReason published_reason_ = controller::FailsafeReason::kNone;
+  std::uint32_t published_command_seq_ = 0;
+  bool published_any_ = false;
+};
+
+}  // namespace edgeflight::controller_node

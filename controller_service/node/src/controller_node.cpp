@@ -1,0 +1,283 @@
+#include "controller_node/controller_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "runtime/clock.hpp"
+#include "runtime/topics.hpp"
+
+namespace edgeflight::controller_node {
+
+namespace ctl = controller;
+
+// The wire enums and the core's enums are the same lists in the same order.
+static_assert(static_cast<int>(msg::CMD_ARM) == static_cast<int>(ctl::CommandKind::kArm));
+static_assert(static_cast<int>(msg::CMD_LAND) == static_cast<int>(ctl::CommandKind::kLand));
+static_assert(static_cast<int>(msg::MODE_FAILSAFE) == static_cast<int>(ctl::Mode::kFailsafe));
+static_assert(static_cast<int>(msg::MODE_LANDING) == static_cast<int>(ctl::Mode::kLanding));
+static_assert(static_cast<int>(msg::FAILSAFE_COMMANDED) == static_cast<int>(ctl::FailsafeReason::kCommanded));
+static_assert(static_cast<int>(msg::FAILSAFE_REFERENCE_STALE) == static_cast<int>(ctl::FailsafeReason::kReferenceStale));
+
+void NodeConfig::validate() const {
+  auto require = [](const char* key, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi)) {
+      std::ostringstream os;
+      os << key << ": value " << v << " outside allowed range [" << lo << ", " << hi << "]";
+      throw std::invalid_argument(os.str());
+    }
+  };
+  require("controller.node.setpoint_rate_hz", setpoint_rate_hz, 1.0, 1000.0);
+  require("controller.node.status_rate_hz", status_rate_hz, 0.1, 100.0);
+}
+
+void load_config(rt::YamlOverrides& y, ctl::ControllerConfig& c, NodeConfig& n) {
+  auto& cam = c.camera;
+  y.get("controller.camera.width_px", cam.width_px);
+  y.get("controller.camera.height_px", cam.height_px);
+  y.get("controller.camera.fov_x_rad", cam.fov_x_rad);
+  y.get("controller.camera.fov_y_rad", cam.fov_y_rad);
+  y.get("controller.camera.mount_roll_rad", cam.mount_roll_rad);
+  y.get("controller.camera.mount_pitch_rad", cam.mount_pitch_rad);
+  y.get("controller.camera.mount_yaw_rad", cam.mount_yaw_rad);
+  y.get("controller.camera.lever_x_m", cam.lever_x_m);
+  y.get("controller.camera.lever_y_m", cam.lever_y_m);
+  y.get("controller.camera.lever_z_m", cam.lever_z_m);
+  auto& g = c.gyro;
+  y.get("controller.gyro.buffer_size", g.buffer_size);
+  y.get("controller.gyro.max_gap_s", g.max_gap_s);
+  y.get("controller.gyro.max_extrapolation_s", g.max_extrapolation_s);
+  auto& e = c.estimator;
+  y.get("controller.estimator.min_quality", e.min_quality);
+  y.get("controller.estimator.min_height_m", e.min_height_m);
+  y.get("controller.estimator.max_height_m", e.max_height_m);
+  y.get("controller.estimator.height_hold_s", e.height_hold_s);
+  y.get("controller.estimator.max_flow_px", e.max_flow_px);
+  y.get("controller.estimator.max_dt_s", e.max_dt_s);
+  y.get("controller.estimator.use_tilt_model", e.use_tilt_model);
+  y.get("controller.estimator.drag_per_s", e.drag_per_s);
+  y.get("controller.estimator.accel_std_m_s2", e.accel_std_m_s2);
+  y.get("controller.estimator.meas_std_m_s", e.meas_std_m_s);
+  y.get("controller.estimator.innovation_gate_sigma", e.innovation_gate_sigma);
+  y.get("controller.estimator.max_consecutive_rejections", e.max_consecutive_rejections);
+  y.get("controller.estimator.estimate_vertical", e.estimate_vertical);
+  y.get("controller.estimator.max_prediction_s", e.max_prediction_s);
+  auto& gd = c.guidance;
+  y.get("controller.guidance.kp_per_s", gd.kp_per_s);
+  y.get("controller.guidance.ki_per_s2", gd.ki_per_s2);
+  y.get("controller.guidance.max_integral_m_s2", gd.max_integral_m_s2);
+  y.get("controller.guidance.max_tilt_rad", gd.max_tilt_rad);
+  y.get("controller.guidance.max_speed_m_s", gd.max_speed_m_s);
+  y.get("controller.guidance.max_climb_rate_m_s", gd.max_climb_rate_m_s);
+  y.get("controller.guidance.gravity_m_s2", gd.gravity_m_s2);
+  y.get("controller.guidance.hover_height_m", gd.hover_height_m);
+  y.get("controller.guidance.min_height_ref_m", gd.min_height_ref_m);
+  y.get("controller.guidance.max_height_ref_m", gd.max_height_ref_m);
+  auto& m = c.modes;
+  y.get("controller.modes.flow_timeout_s", m.flow_timeout_s);
+  y.get("controller.modes.imu_timeout_s", m.imu_timeout_s);
+  y.get("controller.modes.low_quality_timeout_s", m.low_quality_timeout_s);
+  y.get("controller.modes.height_invalid_timeout_s", m.height_invalid_timeout_s);
+  y.get("controller.modes.engage_grace_s", m.engage_grace_s);
+  y.get("controller.modes.resume_on_reference", m.resume_on_reference);
+  y.get("controller.modes.max_reference_ttl_s", m.max_reference_ttl_s);
+  y.get("controller.modes.command_max_age_s", m.command_max_age_s);
+  y.get("controller.modes.require_healthy_to_arm", m.require_healthy_to_arm);
+  y.get("controller.modes.land_rate_m_s", m.land_rate_m_s);
+  y.get("controller.modes.failsafe_descent_rate_m_s", m.failsafe_descent_rate_m_s);
+  y.get("controller.modes.land_disarm_height_m", m.land_disarm_height_m);
+  y.get("controller.modes.land_settle_s", m.land_settle_s);
+  y.get("controller.node.setpoint_rate_hz", n.setpoint_rate_hz);
+  y.get("controller.node.status_rate_hz", n.status_rate_hz);
+  c.validate();
+  n.validate();
+}
+
+namespace {
+double transit_age_s(std::uint64_t stamp_ns) {
+  const std::uint64_t now = rt::realtime_ns();
+  return now >= stamp_ns ? static_cast<double>(now - stamp_ns) * 1e-9 : -static_cast<double>(stamp_ns - now) * 1e-9;
+}
+std::uint64_t period_ns(double hz) { return static_cast<std::uint64_t>(std::llround(1e9 / hz)); }
+}  // namespace
+
+ControllerNode::ControllerNode(rt::Node& node, const ctl::ControllerConfig& core, const NodeConfig& config)
+    : node_(node),
+      config_((config.validate(), config)),
+      core_(core),
+      velocity_pub_(node.advertise<msg::VelocityEstimate>(node.topic(rt::topic::kVelocity), rt::QosPreset::kSensor)),
+      setpoint_pub_(node.advertise<msg::AttitudeSetpoint>(node.topic(rt::topic::kAttitudeSetpoint), rt::QosPreset::kCommand)),
+      status_pub_(node.advertise<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState)) {
+  node.subscribe<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor,
+                                      [this](const msg::EdgeFlowResult& m, const rt::SampleMeta& meta) { on_flow(m, meta); });
+  node.subscribe<msg::ImuSample>(node.topic(rt::topic::kImu), rt::QosPreset::kSensor,
+                                 [this](const msg::ImuSample& m, const rt::SampleMeta& meta) { on_imu(m, meta); });
+  node.subscribe<msg::VelocityReference>(node.topic(rt::topic::kVelocityReference), rt::QosPreset::kCommand,
+                                         [this](const msg::VelocityReference& m, const rt::SampleMeta& meta) { on_reference(m, meta); });
+  node.subscribe<msg::Command>(node.topic(rt::topic::kCommand), rt::QosPreset::kCommand,
+                               [this](const msg::Command& m, const rt::SampleMeta& meta) { on_command(m, meta); });
+  node.executor().add_timer(period_ns(config_.setpoint_rate_hz), [this] { step_and_publish(rt::monotonic_ns()); });
+  node.executor().add_timer(period_ns(config_.status_rate_hz), [this] { publish_status(rt::monotonic_ns()); });
+  const auto now = rt::monotonic_ns();
+  core_.step(now);
+  publish_status(now);  // transient-local: late joiners see DISARMED at once
+  update_node_state();
+  const auto& cam = core_.camera();
+  spdlog::info("controller: R_BC rows [{:.3f} {:.3f} {:.3f}] [{:.3f} {:.3f} {:.3f}] [{:.3f} {:.3f} {:.3f}], {} x {} px, "
+               "set-points at {} Hz, status at {} Hz",
+               cam.R_BC()(0, 0), cam.R_BC()(0, 1), cam.R_BC()(0, 2), cam.R_BC()(1, 0), cam.R_BC()(1, 1),
+               cam.R_BC()(1, 2), cam.R_BC()(2, 0), cam.R_BC()(2, 1), cam.R_BC()(2, 2), cam.config().width_px,
+               cam.config().height_px, config_.setpoint_rate_hz, config_.status_rate_hz);
+}
+
+void ControllerNode::count(ctl::InputStatus s, const char* what, rt::RateLimitedLog& log, std::uint64_t now_ns) {
+  auto& c = node_.counters();
+  if (s == ctl::InputStatus::kAccepted) {
+    ++c.received;
+    return;
+  }
+  if (ctl::is_malformed(s)) ++c.malformed;
+  else ++c.dropped;
+  log.warn(now_ns, "controller: {} rejected: {}", what, ctl::to_string(s));
+}
+
+void ControllerNode::on_flow(const msg::EdgeFlowResult& m, const rt::SampleMeta&) {
+  const auto now = rt::monotonic_ns();
+  ctl::FlowInput f;
+  f.source_stamp_ns = m.source_stamp_ns();
+  f.flow_x_px = m.flow_x_px();
+  f.flow_y_px = m.flow_y_px();
+  f.div_x = m.div_x();
+  f.div_y = m.div_y();
+  f.height_m = m.height_m();
+  f.height_valid = m.height_valid();
+  f.quality_x = m.quality_x();
+  f.quality_y = m.quality_y();
+  f.horizon_x = m.horizon_x();
+  f.horizon_y = m.horizon_y();
+  f.dt_s = m.dt_s();
+  const auto s = core_.on_flow(f, now);
+  count(s, "flow result", flow_log_, now);
+  if (s == ctl::InputStatus::kAccepted) {
+    const auto& e = core_.estimate();
+    velocity_msg_.stamp_ns(rt::realtime_ns());
+    velocity_msg_.seq(velocity_seq_++);
+    velocity_msg_.source_stamp_ns(e.source_stamp_ns);
+    for (int i = 0; i < 3; ++i) {
+      velocity_msg_.v_B_m_s()[static_cast<std::size_t>(i)] = e.v_B_m_s[i];
+      velocity_msg_.v_raw_B_m_s()[static_cast<std::size_t>(i)] = e.v_raw_B_m_s[i];
+    }
+    velocity_msg_.height_m(e.height_m);
+    velocity_msg_.quality(e.quality);
+    velocity_msg_.valid(e.valid);
+    velocity_pub_.publish(velocity_msg_);
+  }
+  step_and_publish(now);
+}
+
+void ControllerNode::on_imu(const msg::ImuSample& m, const rt::SampleMeta&) {
+  const auto now = rt::monotonic_ns();
+  ctl::ImuInput in;
+  in.stamp_ns = m.stamp_ns();
+  in.w_B_rad_s = Eigen::Vector3d(m.gyro_rad_s()[0], m.gyro_rad_s()[1], m.gyro_rad_s()[2]);
+  in.accel_B_m_s2 = Eigen::Vector3d(m.accel_m_s2()[0], m.accel_m_s2()[1], m.accel_m_s2()[2]);
+  in.accel_valid = m.accel_valid();
+  count(core_.on_imu(in, now), "IMU sample", imu_log_, now);
+}
+
+void ControllerNode::on_reference(const msg::VelocityReference& m, const rt::SampleMeta&) {
+  const auto now = rt::monotonic_ns();
+  ctl::ReferenceInput r;
+  r.seq = m.seq();
+  r.stamp_ns = m.stamp_ns();
+  r.v_B_m_s = Eigen::Vector3d(m.v_B_m_s()[0], m.v_B_m_s()[1], m.v_B_m_s()[2]);
+  r.ttl_s = m.ttl_s();
+  r.age_s = transit_age_s(m.stamp_ns());
+  count(core_.on_reference(r, now), "velocity reference", reference_log_, now);
+  publish_status_if_changed(now);
+}
+
+void ControllerNode::on_command(const msg::Command& m, const rt::SampleMeta&) {
+  const auto now = rt::monotonic_ns();
+  ctl::CommandInput c;
+  c.seq = m.seq();
+  c.stamp_ns = m.stamp_ns();
+  c.kind = static_cast<int>(m.kind());
+  c.age_s = transit_age_s(m.stamp_ns());
+  ctl::InputStatus why = ctl::InputStatus::kAccepted;
+  const ctl::Mode before = core_.mode();
+  const auto r = core_.on_command(c, now, &why);
+  const char* kind = c.kind >= 0 && c.kind <= static_cast<int>(ctl::CommandKind::kLand)
+                         ? ctl::to_string(static_cast<ctl::CommandKind>(c.kind)) : "unknown";
+  if (r == ctl::CommandResult::kInvalid && why == ctl::InputStatus::kDuplicate) {
+    ++node_.counters().dropped;  // a re-delivery of what was already handled: normal, not worth a warning
+  } else if (r == ctl::CommandResult::kInvalid) {
+    count(why, "command", command_log_, now);
+  } else {
+    ++node_.counters().received;
+    if (r == ctl::CommandResult::kAccepted) {
+      spdlog::info("controller: command {} seq {} from '{}' accepted: {} -> {}", kind, c.seq, m.issuer(),
+                   ctl::to_string(before), ctl::to_string(core_.mode()));
+    } else {
+      spdlog::warn("controller: command {} seq {} from '{}' rejected ({}) in {}", kind, c.seq, m.issuer(),
+                   ctl::to_string(r), ctl::to_string(core_.mode()));
+    }
+  }
+  step_and_publish(now);  // act on the new mode at once
+}
+
+void ControllerNode::step_and_publish(std::uint64_t now_ns) {
+  const ctl::Mode before = core_.mode();
+  const auto& sp = core_.step(now_ns);
+  setpoint_msg_.stamp_ns(rt::realtime_ns());
+  setpoint_msg_.seq(setpoint_seq_++);
+  setpoint_msg_.source_stamp_ns(sp.source_stamp_ns);
+  setpoint_msg_.roll_rad(sp.roll_rad);
+  setpoint_msg_.pitch_rad(sp.pitch_rad);
+  setpoint_msg_.yaw_rate_rad_s(sp.yaw_rate_rad_s);
+  setpoint_msg_.height_ref_m(sp.height_ref_m);
+  setpoint_msg_.armed(sp.armed);
+  setpoint_pub_.publish(setpoint_msg_);
+  if (core_.mode() != before) {
+    const auto level = core_.mode() == ctl::Mode::kFailsafe ? spdlog::level::warn : spdlog::level::info;
+    spdlog::log(level, "controller: mode {} -> {} (reason {})", ctl::to_string(before), ctl::to_string(core_.mode()),
+                ctl::to_string(core_.reason()));
+  }
+  publish_status_if_changed(now_ns);
+}
+
+void ControllerNode::publish_status(std::uint64_t now_ns) {
+  const auto s = core_.status(now_ns);
+  status_msg_.stamp_ns(rt::realtime_ns());
+  status_msg_.seq(status_seq_++);
+  status_msg_.mode(static_cast<msg::FlightMode>(s.mode));
+  status_msg_.failsafe_reason(static_cast<msg::FailsafeReason>(s.reason));
+  status_msg_.flow_age_s(s.flow_age_s);
+  status_msg_.imu_age_s(s.imu_age_s);
+  status_msg_.reference_age_s(s.reference_age_s);
+  status_msg_.last_command_seq(s.last_command_seq);
+  for (int i = 0; i < 3; ++i) status_msg_.v_ref_B_m_s()[static_cast<std::size_t>(i)] = s.v_ref_B_m_s[i];
+  status_pub_.publish(status_msg_);
+  const bool state_changed = !published_any_ || s.mode != published_mode_ || s.reason != published_reason_;
+  published_mode_ = s.mode;
+  published_reason_ = s.reason;
+  published_command_seq_ = s.last_command_seq;
+  published_any_ = true;
+  if (state_changed) update_node_state();
+}
+
+void ControllerNode::publish_status_if_changed(std::uint64_t now_ns) {
+  const bool changed = !published_any_ || core_.mode() != published_mode_ || core_.reason() != published_reason_ ||
+                       core_.status(now_ns).last_command_seq != published_command_seq_;
+  if (changed) publish_status(now_ns);
+}
+
+void ControllerNode::update_node_state() {
+  std::string detail = std::string("mode ") + ctl::to_string(core_.mode());
+  if (core_.reason() != ctl::FailsafeReason::kNone) detail += std::string(" (") + ctl::to_string(core_.reason()) + ")";
+  node_.set_state(core_.mode() == ctl::Mode::kFailsafe ? rt::NodeState::kDegraded : rt::NodeState::kActive, detail);
+}
+
+}  // namespace edgeflight::controller_node
