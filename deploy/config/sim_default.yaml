@@ -1,0 +1,35 @@
+# Example configuration for `hw_bridge sim --config deploy/config/sim_default.yaml`.
+# Only keys you want to change need to appear; every default lives in
+# hw_bridge/sim/include/sim/config.hpp (SimConfig) and hw_bridge/node/include/hw_bridge/sim_config.hpp
+# (bridge.*). An unknown key is an error naming it; values are range-checked at start-up.
+# Keys: sim.{physics_rate_hz, seed}, vehicle.*, wind.*, imu.*, camera.*, texture.*, bridge.*
+# (the field names of the config structs); arrays are YAML lists of their exact length.
+sim:
+  seed: 1                      # wind gusts, IMU noise, camera read noise (--seed overrides)
+  physics_rate_hz: 1000.0
+vehicle:
+  mass_kg: 0.040
+  initial_height_m: 1.0        # hover height until the first set-point
+  initial_position_xy_m: [0.0, 0.0]
+  max_tilt_rad: 0.61           # 35 deg
+  setpoint_timeout_s: 0.5      # older set-points: hover level
+wind:
+  mean_W_m_s: [0.0, 0.0, 0.0]  # north, east, down
+  gust_std_m_s: 0.1
+camera:
+  width_px: 128
+  height_px: 96
+  rate_hz: 25.0
+  baseline_m: 0.06
+  exposure_s: 0.004
+  motion_blur_samples: 1
+  mount_rpy_rad: [0.0, 0.0, 1.5707963267948966]  # image +x = body right, top of image forward
+imu:
+  rate_hz: 500.0
+texture:
+  image_path: ""               # PGM/PNG/BMP tiled over the ground; empty = procedural play mat
+  image_metres_per_pixel: 0.004
+bridge:
+  tick_s: 0.001                # pacing timer
+  max_step_per_tick_s: 0.05
+  lag_warn_s: 0.02             # report (count, warn, degrade) when stamps trail the wall clock by more

@@ -1,0 +1,77 @@
+#include "hw_bridge/commands.hpp"
+
+#include <stdexcept>
+
+#include "hw_bridge/sim_config.hpp"
+#include "hw_bridge/sim_node.hpp"
+
+namespace edgeflight::hw_bridge {
+
+void Commands::add_to(CLI::App& app) {
+  app.require_subcommand(1);
+
+  sim_cmd_ = app.add_subcommand("sim", "Closed-loop pocket-drone simulator with a rendered stereo camera");
+  rt::add_common_options(*sim_cmd_, common_);
+  sim_cmd_->add_option("--seed", sim_.seed, "random seed (wind, IMU and camera noise); overrides sim.seed");
+
+  dataset_cmd_ = app.add_subcommand("dataset", "Replay a recorded stereo-board take (images, OptiTrack)");
+  rt::add_common_options(*dataset_cmd_, common_, false);
+  dataset_cmd_->add_option("dir", dataset_.dir, "take folder (stereo-board layout or images + stamps file)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  dataset_cmd_->add_option("--rate", dataset_.rate, "replay speed factor (stamps keep the recorded intervals)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 100.0));
+  dataset_cmd_->add_flag("--loop", dataset_.loop, "start again at the end (stamps keep increasing)");
+  dataset_cmd_->add_flag("--keep-flagged", dataset_.keep_flagged,
+                         "also publish repeated images, bursts and non-increasing stamps");
+  dataset_cmd_->add_option("--wait-subscribers", dataset_.wait_subscribers,
+                           "wait until this many readers of hw/stereo_frame matched before starting")
+      ->check(CLI::Range(0, 100));
+  dataset_cmd_->add_option("--wait-timeout", dataset_.wait_timeout_s, "give up waiting after this many seconds")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 3600.0));
+  dataset_cmd_->add_option("--imu-rate", dataset_.imu_rate_hz, "rate of the derived body-rate samples [Hz]")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 2000.0));
+
+  v4l2_cmd_ = app.add_subcommand("v4l2", "A USB camera through Video4Linux2 (mono or side-by-side stereo)");
+  rt::add_common_options(*v4l2_cmd_, common_, false);
+  v4l2_cmd_->add_option("--device", v4l2_.device, "V4L2 device, e.g. /dev/video0")->required();
+  v4l2_cmd_->add_option("--width", v4l2_.width, "output width per camera [px]")->capture_default_str()
+      ->check(CLI::Range(3, 640));
+  v4l2_cmd_->add_option("--height", v4l2_.height, "output height per camera [px]")->capture_default_str()
+      ->check(CLI::Range(3, 480));
+  v4l2_cmd_->add_option("--capture-width", v4l2_.capture_width, "width requested from the driver")
+      ->capture_default_str()->check(CLI::Range(1, 8192));
+  v4l2_cmd_->add_option("--capture-height", v4l2_.capture_height, "height requested from the driver")
+      ->capture_default_str()->check(CLI::Range(1, 8192));
+  v4l2_cmd_->add_flag("--stereo", v4l2_.stereo, "the frame holds two cameras side by side");
+  v4l2_cmd_->add_flag("--left-is-right-half", v4l2_.left_is_right_half,
+                      "stereo: the left camera is the right half (TU Delft stereo board)");
+  v4l2_cmd_->add_option("--rate", v4l2_.rate, "frame rate requested from the driver [Hz] (0 = its default)")
+      ->check(CLI::Range(0.0, 1000.0));
+}
+
+int Commands::run() {
+  if (sim_cmd_->parsed()) return run_sim(common_, sim_);
+  if (dataset_cmd_->parsed()) return run_dataset(common_, dataset_);
+  if (v4l2_cmd_->parsed()) return run_v4l2(common_, v4l2_);
+  throw std::logic_error("no subcommand");
+}
+
+int run_sim(const rt::CommonOptions& common, const SimArgs& args) {
+  sim::SimConfig config;
+  SimBridgeConfig bridge;
+  auto overrides = rt::load_overrides(common);
+  load_sim_config(overrides, config, bridge);
+  overrides.reject_unknown();
+  if (args.seed) config.seed = *args.seed;
+  config.validate();
+  bridge.validate();
+  rt::Node node(rt::node_options(common, "hw_bridge_sim"));
+  SimNode sim(node, config, bridge);
+  return node.spin();
+}
+
+}  // namespace edgeflight::hw_bridge

@@ -1,0 +1,160 @@
+#include "hw_bridge/sim_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <string>
+
+#include "runtime/clock.hpp"
+#include "runtime/topics.hpp"
+
+namespace edgeflight::hw_bridge {
+namespace {
+
+sim::SimConfig validated(sim::SimConfig c) {
+  c.validate();
+  return c;
+}
+
+}  // namespace
+
+SimNode::SimNode(rt::Node& node, const sim::SimConfig& config, const SimBridgeConfig& bridge)
+    : node_(node),
+      bridge_(bridge),
+      frame_pub_(node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor)),
+      imu_pub_(node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), rt::QosPreset::kSensor)),
+      truth_pub_(node.advertise<msg::GroundTruth>(node.topic(rt::topic::kGroundTruth), rt::QosPreset::kSensor)) {
+  bridge_.validate();
+  sim::SimConfig c = validated(config);
+  // The texture takes a while to build or load; the clock starts only once it is ready, so the
+  // simulator does not begin its life behind the wall clock.
+  auto texture = std::make_shared<const sim::Texture>(sim::Texture::from_config(c.texture));
+  start_time_ns_ = rt::realtime_ns();
+  start_mono_ns_ = rt::monotonic_ns();
+  c.start_time_ns = start_time_ns_;
+  sim_ = std::make_unique<sim::Simulator>(c, std::move(texture));
+  max_steps_per_tick_ = static_cast<std::uint64_t>(
+      std::max(1.0, std::floor(bridge_.max_step_per_tick_s * c.physics_rate_hz)));
+
+  const std::size_t n = static_cast<std::size_t>(c.camera.width_px) * static_cast<std::size_t>(c.camera.height_px);
+  frame_msg_.source("sim");
+  frame_msg_.width_px(static_cast<std::uint16_t>(c.camera.width_px));
+  frame_msg_.height_px(static_cast<std::uint16_t>(c.camera.height_px));
+  frame_msg_.exposure_s(static_cast<float>(c.camera.exposure_s));
+  frame_msg_.left().reserve(n);
+  frame_msg_.right().reserve(n);
+  imu_msg_.accel_valid(true);
+  imu_msg_.derived(false);
+  truth_msg_.velocity_valid(true);
+
+  node.subscribe<msg::AttitudeSetpoint>(node.topic(rt::topic::kAttitudeSetpoint), rt::QosPreset::kCommand,
+                                        [this](const msg::AttitudeSetpoint& s, const rt::SampleMeta&) {
+                                          on_setpoint(s);
+                                        });
+  node.executor().add_timer(static_cast<std::uint64_t>(std::llround(bridge_.tick_s * 1e9)), [this] { tick(); });
+  node.executor().add_timer(1'000'000'000ull, [this] { update_detail(); });
+  spdlog::info("sim: {}x{} stereo at {} Hz, IMU at {} Hz, physics {} Hz, seed {}, texture {}; clock starts at {} ns",
+               c.camera.width_px, c.camera.height_px, c.camera.rate_hz, c.imu.rate_hz, c.physics_rate_hz, c.seed,
+               c.texture.image_path.empty() ? std::string("procedural play mat") : c.texture.image_path,
+               start_time_ns_);
+  node.set_state(rt::NodeState::kActive, "simulating");
+}
+
+void SimNode::tick() {
+  const std::uint64_t target = start_time_ns_ + (rt::monotonic_ns() - start_mono_ns_);
+  sim_->step_until_ns(target, *this, max_steps_per_tick_);
+  // step_until_ns stops at the last physics step at or before the target, so up to one step of
+  // "lag" is normal.
+  const std::uint64_t t = sim_->time_ns();
+  stats_.lag_ns = target > t ? target - t : 0;
+  if (stats_.lag_ns > stats_.max_lag_ns) stats_.max_lag_ns = stats_.lag_ns;
+  // A tick whose step budget ran out is not late by itself (the next tick continues); what
+  // counts is how far the stamps trail the wall clock.
+  const bool late = static_cast<double>(stats_.lag_ns) > bridge_.lag_warn_s * 1e9;
+  if (late) {
+    ++stats_.late_ticks;
+    node_.counters().dropped.fetch_add(1);
+    lag_log_.warn(rt::monotonic_ns(), "sim: {:.1f} ms behind the wall clock (catching up; stamps stay exact)",
+                  static_cast<double>(stats_.lag_ns) * 1e-6);
+  }
+  if (late != lagging_) {
+    lagging_ = late;
+    update_detail();
+  }
+}
+
+void SimNode::on_setpoint(const msg::AttitudeSetpoint& s) {
+  sim::AttitudeSetpoint sp;
+  sp.stamp_ns = sim_->time_ns();  // reception on the simulator clock: staleness is judged here
+  sp.roll_rad = s.roll_rad();
+  sp.pitch_rad = s.pitch_rad();
+  sp.yaw_rate_rad_s = s.yaw_rate_rad_s();
+  sp.height_ref_m = s.height_ref_m();
+  if (sim_->set_attitude_setpoint(sp)) {
+    node_.counters().received.fetch_add(1);
+  } else {
+    node_.counters().malformed.fetch_add(1);
+    setpoint_log_.warn(rt::monotonic_ns(),
+                       "sim: attitude set-point seq {} rejected (roll {}, pitch {}, yaw rate {}, height {})", s.seq(),
+                       s.roll_rad(), s.pitch_rad(), s.yaw_rate_rad_s(), s.height_ref_m());
+  }
+}
+
+void SimNode::on_imu(const sim::ImuSample& s) {
+  imu_msg_.stamp_ns(s.stamp_ns);
+  imu_msg_.seq(s.seq);
+  imu_msg_.gyro_rad_s(s.gyro_rad_s);
+  imu_msg_.accel_m_s2(s.accel_m_s2);
+  if (imu_pub_.publish(imu_msg_)) {
+    ++stats_.imu;
+  } else {
+    ++stats_.publish_failed;
+  }
+}
+
+void SimNode::on_ground_truth(const sim::GroundTruth& t) {
+  truth_msg_.stamp_ns(t.stamp_ns);
+  truth_msg_.seq(t.seq);
+  truth_msg_.p_W_m(t.p_W_m);
+  truth_msg_.v_W_m_s(t.v_W_m_s);
+  truth_msg_.v_B_m_s(t.v_B_m_s);
+  truth_msg_.q_WB(t.q_WB);
+  truth_msg_.rpy_rad(t.rpy_rad);
+  truth_msg_.w_B_rad_s(t.w_B_rad_s);
+  truth_msg_.height_m(t.height_m);
+  if (truth_pub_.publish(truth_msg_)) {
+    ++stats_.ground_truth;
+  } else {
+    ++stats_.publish_failed;
+  }
+}
+
+void SimNode::on_frame(const sim::StereoFrameView& f) {
+  const std::size_t n = static_cast<std::size_t>(f.width_px) * static_cast<std::size_t>(f.height_px);
+  frame_msg_.stamp_ns(f.stamp_ns);
+  frame_msg_.seq(f.seq);
+  frame_msg_.left().assign(f.left, f.left + n);  // same size every frame: no reallocation
+  frame_msg_.right().assign(f.right, f.right + n);
+  if (frame_pub_.publish(frame_msg_)) {
+    ++stats_.frames;
+  } else {
+    ++stats_.publish_failed;
+  }
+}
+
+void SimNode::update_detail() {
+  const auto& c = sim_->counters();
+  // "Hovering" over the last report interval: every physics step since then had no fresh set-point.
+  const bool hovering = c.steps > last_steps_ && c.steps_hovering - last_hover_steps_ == c.steps - last_steps_;
+  last_steps_ = c.steps;
+  last_hover_steps_ = c.steps_hovering;
+  std::string d = fmt::format(
+      "t {:.3f} s, frames {}, imu {}, lag {:.2f} ms (max {:.2f}), late ticks {}, set-points {} ({} rejected), {}",
+      sim_->time_s(), stats_.frames, stats_.imu, static_cast<double>(stats_.lag_ns) * 1e-6,
+      static_cast<double>(stats_.max_lag_ns) * 1e-6, stats_.late_ticks, c.setpoints_accepted, c.setpoints_rejected,
+      hovering ? "hovering" : "following set-points");
+  if (stats_.publish_failed > 0) d += fmt::format(", publish failed {}", stats_.publish_failed);
+  node_.set_state(lagging_ ? rt::NodeState::kDegraded : rt::NodeState::kActive, d);
+}
+
+}  // namespace edgeflight::hw_bridge
