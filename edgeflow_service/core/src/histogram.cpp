@@ -345,9 +345,18 @@ void edge_strips(const ImageView& img, GradientKind kind, int depth, int shift, 
       std::uint16_t* o = out + static_cast<std::ptrdiff_t>(k - 1) * sx;
       o[0] = 0;
       o[w - 1] = 0;
-      for (int x = 1; x < w - 1; ++x) {
-        run[x] += grad_x(img, kind, x, y);
-        o[x] = static_cast<std::uint16_t>(run[x] >> shift);
+      if (kind == GradientKind::kCentralDifference) {
+        // Contiguous row: a loop the compiler vectorises.
+        const std::uint8_t* __restrict r = img.data + static_cast<std::ptrdiff_t>(y) * img.stride;
+        for (int x = 1; x < w - 1; ++x) {
+          run[x] += std::abs(static_cast<int>(r[x + 1]) - static_cast<int>(r[x - 1]));
+          o[x] = static_cast<std::uint16_t>(run[x] >> shift);
+        }
+      } else {
+        for (int x = 1; x < w - 1; ++x) {
+          run[x] += grad_x(img, kind, x, y);
+          o[x] = static_cast<std::uint16_t>(run[x] >> shift);
+        }
       }
     }
   };

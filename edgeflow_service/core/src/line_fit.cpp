@@ -66,18 +66,23 @@ LineFit fit_line_trimmed(const float* values, std::uint8_t* valid, int length, d
   const auto sl = static_cast<float>(first.slope);
   const auto xcf = static_cast<float>(xc);
   const auto outlier = [&](int x) { return std::abs(values[x] - (c + sl * (static_cast<float>(x) - xcf))) > limit; };
+  // Refit by taking the outliers out of the sums (no second pass over all positions). Removed
+  // positions are marked 2 first so the rare "fewer than 2 left" case can be undone.
   int removed = 0;
-  for (int x = 0; x < length; ++x) removed += (valid[x] != 0 && outlier(x)) ? 1 : 0;
-  if (removed == 0 || first.count - removed < 2) return first;
-  // Refit by taking the outliers out of the sums (no second pass over all positions).
   for (int x = 0; x < length; ++x) {
     if (valid[x] != 0 && outlier(x)) {
-      valid[x] = 0;
+      valid[x] = 2;
       sums.add(x - xc, values[x], -1.0);
       --sums.n;
+      ++removed;
     }
   }
-  return solve(sums, xc);
+  if (removed == 0) return first;
+  const bool keep_first = sums.n < 2;
+  for (int x = 0; x < length; ++x) {
+    if (valid[x] == 2) valid[x] = keep_first ? 1 : 0;
+  }
+  return keep_first ? first : solve(sums, xc);
 }
 
 }  // namespace edgeflight::edgeflow

@@ -6,15 +6,63 @@
 #include <limits>
 #include <vector>
 
+#include "cpu.hpp"
 #include "edgeflow/histogram.hpp"
+#if defined(EF_HAVE_AVX2_PATH)
+#include <immintrin.h>
+#endif
 #include "edgeflow/matching.hpp"
 #include "edgeflow/refine.hpp"
 
 namespace edgeflight::edgeflow {
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
+namespace {
+
+// sum_{x in [x_lo, x_hi]} |left[x] - right[x - d]| for every d; <= 640 bins * 489600 fits int32.
+void stereo_costs_scalar(const HistValue* left_x, const HistValue* right_x, int x_lo, int x_hi, int dmin,
+                         int n_disp, std::int64_t* cost) {
+  for (int j = 0; j < n_disp; ++j) {
+    const HistValue* __restrict r = right_x - (dmin + j);
+    std::int32_t c = 0;
+    for (int x = x_lo; x <= x_hi; ++x) c += std::abs(left_x[x] - r[x]);
+    cost[j] = c;
+  }
+}
+
+#if defined(EF_HAVE_AVX2_PATH)
+// 8 bins per step; the last partial step uses masked loads (no reads outside [x_lo, x_hi]).
+__attribute__((target("avx2,fma"))) void stereo_costs_avx2(const HistValue* left_x, const HistValue* right_x,
+                                                           int x_lo, int x_hi, int dmin, int n_disp,
+                                                           std::int64_t* cost) {
+  const int n = x_hi - x_lo + 1;
+  const int full = n / 8 * 8;
+  alignas(32) std::int32_t lane_mask[8];
+  for (int i = 0; i < 8; ++i) lane_mask[i] = i < n - full ? -1 : 0;
+  const __m256i tail = _mm256_load_si256(reinterpret_cast<const __m256i*>(lane_mask));
+  const HistValue* l = left_x + x_lo;
+  for (int j = 0; j < n_disp; ++j) {
+    const HistValue* r = right_x - (dmin + j) + x_lo;
+    __m256i acc = _mm256_setzero_si256();
+    for (int i = 0; i < full; i += 8) {
+      const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(l + i));
+      const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + i));
+      acc = _mm256_add_epi32(acc, _mm256_abs_epi32(_mm256_sub_epi32(a, b)));
+    }
+    if (full < n) {
+      const __m256i a = _mm256_maskload_epi32(l + full, tail);
+      const __m256i b = _mm256_maskload_epi32(r + full, tail);
+      acc = _mm256_add_epi32(acc, _mm256_abs_epi32(_mm256_sub_epi32(a, b)));
+    }
+    __m128i h = _mm_add_epi32(_mm256_castsi256_si128(acc), _mm256_extracti128_si256(acc, 1));
+    h = _mm_add_epi32(h, _mm_shuffle_epi32(h, 0x4E));
+    h = _mm_add_epi32(h, _mm_shuffle_epi32(h, 0xB1));
+    cost[j] = _mm_cvtsi128_si32(h);
+  }
+}
 #endif
+
+}  // namespace
+
 StereoMatch match_stereo(const HistValue* left_x, const HistValue* right_x, int length,
                          const StereoParams& params) {
   StereoMatch out;
@@ -27,15 +75,20 @@ StereoMatch match_stereo(const HistValue* left_x, const HistValue* right_x, int 
   if (x_hi - x_lo < 2) return out;
 
   alignas(32) std::int64_t cost[kMaxDisparityRange];
+#if defined(EF_HAVE_AVX2_PATH)
+  if (detail::cpu_has_avx2_fma()) {
+    stereo_costs_avx2(left_x, right_x, x_lo, x_hi, dmin, n_disp, cost);
+  } else {
+    stereo_costs_scalar(left_x, right_x, x_lo, x_hi, dmin, n_disp, cost);
+  }
+#else
+  stereo_costs_scalar(left_x, right_x, x_lo, x_hi, dmin, n_disp, cost);
+#endif
   std::int64_t sum = 0;
   std::int64_t min_cost = std::numeric_limits<std::int64_t>::max();
   for (int j = 0; j < n_disp; ++j) {
-    const HistValue* __restrict r = right_x - (dmin + j);
-    std::int32_t c = 0;  // <= 640 bins * 489600: fits int32
-    for (int x = x_lo; x <= x_hi; ++x) c += std::abs(left_x[x] - r[x]);
-    cost[j] = c;
-    sum += c;
-    min_cost = std::min<std::int64_t>(min_cost, c);
+    sum += cost[j];
+    min_cost = std::min(min_cost, cost[j]);
   }
   // Ties to the smallest |d|.
   int best = -1;
