@@ -34,6 +34,10 @@ void Commands::add_to(CLI::App& app) {
   dataset_cmd_->add_option("--imu-rate", dataset_.imu_rate_hz, "rate of the derived body-rate samples [Hz]")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 2000.0));
+  dataset_cmd_->add_option("--derivative-window", dataset_.derivative_half_window_s,
+                           "half window of the central differences for velocity and body rates [s]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.005, 2.0));
 
   v4l2_cmd_ = app.add_subcommand("v4l2", "A USB camera through Video4Linux2 (mono or side-by-side stereo)");
   rt::add_common_options(*v4l2_cmd_, common_, false);
