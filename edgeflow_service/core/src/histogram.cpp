@@ -362,15 +362,17 @@ void edge_strips(const ImageView& img, GradientKind kind, int depth, int shift, 
   };
   const auto cols = [&](std::uint16_t* out, int first, int step) {
     if (out == nullptr) return;
-    for (int y = 0; y < h; ++y) run[y] = 0;
     for (int k = 1; k <= depth; ++k) {
-      const int x = first + step * (k - 1);
       std::uint16_t* o = out + static_cast<std::ptrdiff_t>(k - 1) * sy;
       o[0] = 0;
       o[h - 1] = 0;
-      for (int y = 1; y < h - 1; ++y) {
-        run[y] += grad_y(img, kind, x, y);
-        o[y] = static_cast<std::uint16_t>(run[y] >> shift);
+    }
+    // Row by row: the running sum over the first/last k columns of that row.
+    for (int y = 1; y < h - 1; ++y) {
+      std::int32_t acc = 0;
+      for (int k = 1; k <= depth; ++k) {
+        acc += grad_y(img, kind, first + step * (k - 1), y);
+        out[static_cast<std::ptrdiff_t>(k - 1) * sy + y] = static_cast<std::uint16_t>(acc >> shift);
       }
     }
   };

@@ -30,6 +30,13 @@ void stereo_costs_scalar(const HistValue* left_x, const HistValue* right_x, int 
 }
 
 #if defined(EF_HAVE_AVX2_PATH)
+__attribute__((target("avx2,fma"))) inline std::int32_t hsum(__m256i acc) {
+  __m128i h = _mm_add_epi32(_mm256_castsi256_si128(acc), _mm256_extracti128_si256(acc, 1));
+  h = _mm_add_epi32(h, _mm_shuffle_epi32(h, 0x4E));
+  h = _mm_add_epi32(h, _mm_shuffle_epi32(h, 0xB1));
+  return _mm_cvtsi128_si32(h);
+}
+
 // 8 bins per step; the last partial step uses masked loads (no reads outside [x_lo, x_hi]).
 __attribute__((target("avx2,fma"))) void stereo_costs_avx2(const HistValue* left_x, const HistValue* right_x,
                                                            int x_lo, int x_hi, int dmin, int n_disp,
@@ -40,7 +47,28 @@ __attribute__((target("avx2,fma"))) void stereo_costs_avx2(const HistValue* left
   for (int i = 0; i < 8; ++i) lane_mask[i] = i < n - full ? -1 : 0;
   const __m256i tail = _mm256_load_si256(reinterpret_cast<const __m256i*>(lane_mask));
   const HistValue* l = left_x + x_lo;
-  for (int j = 0; j < n_disp; ++j) {
+  int j = 0;
+  // Two disparities per pass share the left loads; r1 = r0 - 1 (next disparity).
+  for (; j + 2 <= n_disp; j += 2) {
+    const HistValue* r0 = right_x - (dmin + j) + x_lo;
+    const HistValue* r1 = r0 - 1;
+    __m256i acc0 = _mm256_setzero_si256(), acc1 = acc0;
+    for (int i = 0; i < full; i += 8) {
+      const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(l + i));
+      acc0 = _mm256_add_epi32(acc0, _mm256_abs_epi32(_mm256_sub_epi32(
+                                        a, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r0 + i)))));
+      acc1 = _mm256_add_epi32(acc1, _mm256_abs_epi32(_mm256_sub_epi32(
+                                        a, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r1 + i)))));
+    }
+    if (full < n) {
+      const __m256i a = _mm256_maskload_epi32(l + full, tail);
+      acc0 = _mm256_add_epi32(acc0, _mm256_abs_epi32(_mm256_sub_epi32(a, _mm256_maskload_epi32(r0 + full, tail))));
+      acc1 = _mm256_add_epi32(acc1, _mm256_abs_epi32(_mm256_sub_epi32(a, _mm256_maskload_epi32(r1 + full, tail))));
+    }
+    cost[j] = hsum(acc0);
+    cost[j + 1] = hsum(acc1);
+  }
+  for (; j < n_disp; ++j) {
     const HistValue* r = right_x - (dmin + j) + x_lo;
     __m256i acc = _mm256_setzero_si256();
     for (int i = 0; i < full; i += 8) {
@@ -53,10 +81,7 @@ __attribute__((target("avx2,fma"))) void stereo_costs_avx2(const HistValue* left
       const __m256i b = _mm256_maskload_epi32(r + full, tail);
       acc = _mm256_add_epi32(acc, _mm256_abs_epi32(_mm256_sub_epi32(a, b)));
     }
-    __m128i h = _mm_add_epi32(_mm256_castsi256_si128(acc), _mm256_extracti128_si256(acc, 1));
-    h = _mm_add_epi32(h, _mm_shuffle_epi32(h, 0x4E));
-    h = _mm_add_epi32(h, _mm_shuffle_epi32(h, 0xB1));
-    cost[j] = _mm_cvtsi128_si32(h);
+    cost[j] = hsum(acc);
   }
 }
 #endif
