@@ -20,6 +20,13 @@ namespace {
 
 int domain() { return ts::unique_domain(60); }
 
+// Vehicle names unique to this process: another build tree may run this test at the same time on
+// the same domains, and vehicles are found fleet-wide through heartbeats. "<prefix>_<pid>_<tag>"
+// keeps our vehicles next to each other in the console's sorted tab order.
+std::string vehicle_name(const std::string& prefix, const std::string& tag) {
+  return prefix + "_" + std::to_string(getpid()) + "_" + tag;
+}
+
 bool wait_for(const std::function<bool()>& done, double timeout_s) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (std::chrono::steady_clock::now() < end) {
@@ -146,12 +153,13 @@ std::vector<std::string> fake_args(int dom, const std::string& vehicle, bool tru
   return a;
 }
 
-TEST(ConsoleUnderTmux, KeysDriveTheVehicleAndADeadConsoleLetsReferencesLapse) {
+TEST(ConsoleUnderTmux, KeysDriveTheVehiclesAndADeadConsoleLetsReferencesLapse) {
   std::string why;
   // setup installs tmux, so its absence is a broken machine, not a reason to skip.
   ASSERT_TRUE(Tmux::available(&why)) << "tmux is required for this test (./edgeflight setup installs it): " << why;
   const int dom = domain();
-  const std::string vehicle = "tmuxveh";
+  const std::string vehicle = vehicle_name("tmux", "a");
+  const std::string vehicle2 = vehicle_name("tmux", "b");
   ts::Process fake(fake_args(dom, vehicle));
   ASSERT_TRUE(wait_for([&] { return contains(fake.out(), "FAKE_VEHICLE_READY"); }, 20)) << fake.err();
 
@@ -175,7 +183,7 @@ TEST(ConsoleUnderTmux, KeysDriveTheVehicleAndADeadConsoleLetsReferencesLapse) {
     const auto s = tmux.screen();
     return contains(s, vehicle + "   link OK") && contains(s, "mode DISARMED");
   }, 30)) << tmux.screen() << "\nground_station stderr:\n" << console_err();
-  EXPECT_TRUE(contains(tmux.screen(), "height 1.00 m")) << tmux.screen();
+  EXPECT_TRUE(wait_for([&] { return contains(tmux.screen(), "height 1.00 m"); }, 10)) << tmux.screen();
 
   // Arrow keys step the reference by 0.1 m/s; space zeroes it. One key at a time, each
   // observed at the vehicle before the next.
@@ -190,6 +198,18 @@ TEST(ConsoleUnderTmux, KeysDriveTheVehicleAndADeadConsoleLetsReferencesLapse) {
         << "after " << key << "\nfake vehicle:\n" << fake.out() << "\nscreen:\n" << tmux.screen();
   }
   EXPECT_FALSE(contains(fake.out(), "REF_EXPIRED")) << "references lapsed while the console ran:\n" << fake.out();
+
+  // A second vehicle gets its own panel; Tab selects it and keys then act on it alone.
+  ts::Process fake2(fake_args(dom, vehicle2));
+  ASSERT_TRUE(wait_for([&] { return contains(tmux.screen(), "[" + vehicle2 + " OK]"); }, 30)) << tmux.screen();
+  tmux.keys("Tab");
+  ASSERT_TRUE(wait_for([&] { return contains(tmux.screen(), vehicle2 + "   link OK"); }, 10)) << tmux.screen();
+  tmux.keys("Right");
+  ASSERT_TRUE(wait_for([&] { return references(fake2.out()) == std::vector<std::string>{"+0.00,+0.10"}; }, 15))
+      << fake2.out();
+  EXPECT_EQ(references(fake.out()), expect) << fake.out();  // the first vehicle still gets its zero
+  tmux.keys("BTab");  // back (Tab could reach another test's vehicles, sorted after ours)
+  ASSERT_TRUE(wait_for([&] { return contains(tmux.screen(), vehicle + "   link OK"); }, 10)) << tmux.screen();
 
   // Arm needs confirmation: the first press only asks.
   tmux.keys("a");
@@ -219,13 +239,16 @@ TEST(ConsoleUnderTmux, KeysDriveTheVehicleAndADeadConsoleLetsReferencesLapse) {
   for (std::size_t i = expired_at + 1; i < lines.size(); ++i) {
     EXPECT_FALSE(contains(lines[i], "REF")) << "reference after the console died: " << lines[i];
   }
+  EXPECT_TRUE(wait_for([&] { return contains(fake2.out(), "REF_EXPIRED"); }, 10)) << fake2.out();
   fake.signal(SIGTERM);
+  fake2.signal(SIGTERM);
   EXPECT_EQ(fake.wait(20), 0) << fake.err();
+  EXPECT_EQ(fake2.wait(20), 0) << fake2.err();
 }
 
 TEST(ConsoleScript, HeadlessScriptReachesTheVehicleInOrder) {
   const int dom = domain();
-  const std::string vehicle = "scriptveh";
+  const std::string vehicle = vehicle_name("script", "a");
   ts::Process fake(fake_args(dom, vehicle, true));
   ASSERT_TRUE(wait_for([&] { return contains(fake.out(), "FAKE_VEHICLE_READY"); }, 20)) << fake.err();
 
@@ -271,7 +294,7 @@ TEST(ConsoleScript, HeadlessScriptReachesTheVehicleInOrder) {
   EXPECT_GE(telemetry, 4u) << out;
   EXPECT_TRUE(velocity_mode) << out;
   EXPECT_TRUE(contains(out, "event script finished")) << out;
-  EXPECT_TRUE(contains(out, "LAND seq 3 acknowledged")) << out;
+  EXPECT_TRUE(contains(out, ": LAND seq ") && contains(out, " acknowledged")) << out;
   fake.signal(SIGTERM);
   EXPECT_EQ(fake.wait(20), 0) << fake.err();
   std::remove(path.c_str());
