@@ -92,7 +92,7 @@ TEST_P(SyntheticFlow, MeanAbsoluteErrorWithinTolerance) {
 // 0.05-0.3 px/frame: <= 0.03; 1-8 px/frame: <= 0.1 (issue #3). One fast axis: the fast axis
 // <= 0.1; the slow axis <= 0.03 up to 0.1 px/frame and <= 0.06 at 0.2-0.25 px/frame (there the
 // cross-axis limit leaves n = 2 with the other axis's 2-frame shift uncompensated; measured
-// worst 0.051, see README).
+// worst 0.049, see README).
 INSTANTIATE_TEST_SUITE_P(
     Slow, SyntheticFlow,
     ::testing::Values(Case{"gravel.png", 0.05, 0.0, 0.03, 0.03}, Case{"gravel.png", 0.1, -0.1, 0.03, 0.03},
