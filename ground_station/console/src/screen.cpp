@@ -3,6 +3,7 @@
 #include <curses.h>
 
 #include <algorithm>
+#include <cstdio>
 
 #include "console/render.hpp"
 
@@ -90,12 +91,15 @@ void Screen::draw(const Console& console, std::uint64_t now_ns, const std::strin
       put(row++, 0, l.text, attr_of(l.style, colors_));
     }
     // Two plots side by side when there is room, else the sideways one (the paper's main axis).
-    const int plot_rows = std::min(15, bottom - row - 2);
+    int plot_rows = std::min(21, bottom - row - 2);
+    if (plot_rows % 2 == 0) --plot_rows;  // odd: the zero line sits in the middle
     if (plot_rows >= 3) {
       const bool both = COLS >= 2 * (7 + 24) + 2;
       const int width = both ? (COLS - 2) / 2 - 7 : COLS - 7;
-      put(row, 0, "vy right [m/s]   * estimate  o truth  = reference", A_BOLD);
-      if (both) put(row, (COLS - 2) / 2 + 2, "vx forward [m/s]", A_BOLD);
+      char span[48];
+      std::snprintf(span, sizeof span, "  (last %.0f s)", width * console.fleet().config().history_period_s);
+      put(row, 0, std::string("vy right [m/s]") + span + "  *est o truth =ref", A_BOLD);
+      if (both) put(row, (COLS - 2) / 2 + 2, std::string("vx forward [m/s]") + span, A_BOLD);
       ++row;
       const auto vy = render_plot(v->history, 1, width, plot_rows);
       const auto vx = both ? render_plot(v->history, 0, width, plot_rows) : std::vector<std::string>{};
