@@ -271,11 +271,10 @@ void Console::tick(std::uint64_t now_ns, Outbox& out) {
 }
 
 void Console::shutdown(Outbox& out) {
-  std::vector<std::string> ignored;
   for (auto& [name, c] : controls_) {
     if (!c->streaming()) continue;
     c->stop();
-    c->tick(now_ns_, out, ignored);
+    c->emit_reference(now_ns_, out);
   }
 }
 

@@ -98,12 +98,14 @@ void VehicleControl::tick(std::uint64_t now_ns, Outbox& out, std::vector<std::st
     out.commands.push_back(OutCommand{vehicle_, p.seq, p.kind, p.attempts});
     break;
   }
-  if (streaming_ && (dirty_ || now_ns >= next_ref_ns_)) {
-    out.references.push_back(OutReference{vehicle_, ++ref_seq_, vx_, vy_, config_.ttl_s});
-    ++references_sent_;
-    dirty_ = false;
-    next_ref_ns_ = now_ns + static_cast<std::uint64_t>(config_.resend_period_s * 1e9);
-  }
+  if (streaming_ && (dirty_ || now_ns >= next_ref_ns_)) emit_reference(now_ns, out);
+}
+
+void VehicleControl::emit_reference(std::uint64_t now_ns, Outbox& out) {
+  out.references.push_back(OutReference{vehicle_, ++ref_seq_, vx_, vy_, config_.ttl_s});
+  ++references_sent_;
+  dirty_ = false;
+  next_ref_ns_ = now_ns + static_cast<std::uint64_t>(config_.resend_period_s * 1e9);
 }
 
 }  // namespace edgeflight::console

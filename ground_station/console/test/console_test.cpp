@@ -155,11 +155,15 @@ TEST_F(ConsoleFixture, HelpAndQuit) {
 TEST_F(ConsoleFixture, ShutdownSendsAZeroReference) {
   Console c(cfg, t);
   key(c, key::kUp);
+  key(c, 'e');
   tick(c);
+  t += 400 * kMs;  // the unacknowledged ENGAGE is due for a retry by now
+  key(c, '?');
   out.clear();
   c.shutdown(out);
   ASSERT_EQ(out.references.size(), 1u);
   EXPECT_DOUBLE_EQ(out.references[0].vx_m_s, 0.0);
+  EXPECT_TRUE(out.commands.empty());  // no command retry on the way out
 }
 
 TEST_F(ConsoleFixture, ScriptWaitsForTheVehicleThenRunsInOrder) {

@@ -54,6 +54,8 @@ class VehicleControl {
   // streaming), the head command when not yet sent or its retry time passed. Returns event text
   // (acknowledged / given up) through `events`.
   void tick(std::uint64_t now_ns, Outbox& out, std::vector<std::string>& events);
+  // Emits the current reference now, whatever the resend schedule (and no command).
+  void emit_reference(std::uint64_t now_ns, Outbox& out);
 
   // Streaming starts with the operator's first action for this vehicle and then never stops
   // while the console runs: the vehicle then always has a fresh reference or none at all.
