@@ -1,0 +1,435 @@
+// efctl record / info / recover.
+//
+// record: one raw subscription per EdgeFlight topic discovered on the domain (re-checked every
+// 200 ms, so topics that appear later are picked up). Samples arrive on the executor thread, are
+// copied into a queue and written by a writer thread, so chunk compression never delays taking
+// samples out of DDS (best-effort readers lose samples when their history overflows).
+#include <fnmatch.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "commands.hpp"
+#include "introspection/type_model.hpp"
+#include "recording.hpp"
+#include "runtime/clock.hpp"
+#include "runtime/logging.hpp"
+#include "runtime/qos.hpp"
+#include "tool_node.hpp"
+
+namespace edgeflight::efctl {
+
+void add_recording_commands(CLI::App& app) {
+  recording::add_record_commands(app);
+  recording::add_play_command(app);
+  recording::add_export_command(app);
+  recording::add_report_command(app);
+}
+
+namespace recording {
+
+namespace dds = eprosima::fastdds::dds;
+
+int run_logged(const rt::CommonOptions& common, const char* command, const std::function<int()>& body) {
+  try {
+    rt::setup_logging("efctl", common.log_level);
+    return body();
+  } catch (const std::exception& e) {
+    std::cerr << "efctl " << command << ": " << e.what() << "\n";
+    return 1;
+  }
+}
+
+bool topic_matches(const std::vector<std::string>& patterns, const std::string& topic, const std::string& vehicle) {
+  if (patterns.empty()) return true;
+  const std::string prefix = vehicle + "/";
+  const std::string bare = topic.rfind(prefix, 0) == 0 ? topic.substr(prefix.size()) : topic;
+  for (const auto& p : patterns) {
+    if (fnmatch(p.c_str(), topic.c_str(), 0) == 0 || fnmatch(p.c_str(), bare.c_str(), 0) == 0) return true;
+  }
+  return false;
+}
+
+bool topic_is(const std::string& wanted, const std::string& topic) {
+  if (wanted == topic) return true;
+  const auto slash = topic.find('/');
+  return slash != std::string::npos && topic.compare(slash + 1, std::string::npos, wanted) == 0;
+}
+
+bool read_messages(const mcap::Reader& reader, const mcap::MessageCallback& cb, std::string& error, bool* used_index) {
+  if (used_index != nullptr) *used_index = reader.has_index();
+  if (reader.has_index()) return reader.read_indexed(cb, error);
+  const auto r = reader.scan(cb);
+  if (!r.ok) {
+    error = r.error;
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// record
+
+struct RecordArgs {
+  rt::CommonOptions common;
+  std::string output;
+  std::vector<std::string> topics;
+  std::string compression = "zstd";
+  double duration_s = 0.0;
+  int sensor_depth = 4000;  // reader history of best-effort topics: 4 s of 1 kHz frames
+  double chunk_mib = 1.0;
+  bool sync = false;
+};
+
+struct Item {
+  std::uint16_t channel = 0;
+  std::uint32_t sequence = 0;
+  std::uint64_t log_ns = 0;
+  std::uint64_t publish_ns = 0;
+  std::vector<std::uint8_t> bytes;
+};
+
+// Owns the MCAP writer and its thread. add_channel() is called from the executor thread while
+// the writer thread may be writing, hence the mutex around every Writer call.
+class RecordSink {
+ public:
+  RecordSink() = default;
+  ~RecordSink() { stop(); }
+
+  bool open(const std::string& path, const mcap::WriterOptions& options, std::string& error) {
+    if (!writer_.open(path, options)) {
+      error = writer_.error();
+      return false;
+    }
+    thread_ = std::thread([this] { run(); });
+    return true;
+  }
+
+  std::uint16_t add_channel(const std::string& topic, const std::string& type, const mcap::Metadata& meta,
+                            std::string& error) {
+    const auto& registry = introspection::builtin_registry();
+    const auto text = registry.schema_text(type);
+    if (!text) {
+      error = "no IDL for type '" + type + "'";
+      return 0;
+    }
+    std::lock_guard l(writer_mutex_);
+    const std::uint16_t schema =
+        writer_.add_schema(introspection::TypeRegistry::normalize_name(type), "omgidl", *text);
+    const std::uint16_t channel = schema == 0 ? 0 : writer_.add_channel(schema, topic, "cdr", meta);
+    if (channel == 0) error = writer_.error();
+    return channel;
+  }
+
+  // Executor thread. Reuses buffers of written items so a steady stream does not allocate.
+  void push(std::uint16_t channel, std::uint32_t sequence, std::uint64_t log_ns, std::uint64_t publish_ns,
+            const std::vector<std::uint8_t>& bytes) {
+    std::unique_lock l(queue_mutex_);
+    if (queued_bytes_ > kMaxQueuedBytes) {
+      ++overflow_;
+      return;
+    }
+    Item item;
+    if (!free_.empty()) {
+      item.bytes = std::move(free_.back());
+      free_.pop_back();
+    }
+    item.channel = channel;
+    item.sequence = sequence;
+    item.log_ns = log_ns;
+    item.publish_ns = publish_ns;
+    item.bytes.assign(bytes.begin(), bytes.end());
+    queued_bytes_ += item.bytes.size();
+    queue_.push_back(std::move(item));
+    max_queue_ = std::max<std::uint64_t>(max_queue_, queue_.size());
+    l.unlock();
+    cv_.notify_one();
+  }
+
+  // Drains the queue, closes the file. Returns false with the first IO error.
+  bool stop() {
+    {
+      std::lock_guard l(queue_mutex_);
+      if (stopped_) return failed_.load() == false;
+      stopping_ = true;
+    }
+    cv_.notify_one();
+    if (thread_.joinable()) thread_.join();
+    std::lock_guard l(queue_mutex_);
+    stopped_ = true;
+    std::lock_guard w(writer_mutex_);
+    if (!failed_.load() && !writer_.close()) fail(writer_.error());
+    return !failed_.load();
+  }
+
+  bool failed() const { return failed_.load(); }
+  std::string error() const {
+    std::lock_guard l(error_mutex_);
+    return error_;
+  }
+  std::uint64_t written() const { return written_.load(); }
+  std::uint64_t overflow() const {
+    std::lock_guard l(queue_mutex_);
+    return overflow_;
+  }
+  std::uint64_t max_queue() const {
+    std::lock_guard l(queue_mutex_);
+    return max_queue_;
+  }
+  std::uint64_t bytes_written() {
+    std::lock_guard w(writer_mutex_);
+    return writer_.bytes_written();
+  }
+
+ private:
+  static constexpr std::uint64_t kMaxQueuedBytes = 512ull << 20;
+  static constexpr std::uint64_t kIdleFlushNs = 100'000'000;
+
+  void fail(const std::string& e) {
+    std::lock_guard l(error_mutex_);
+    if (!failed_.exchange(true)) error_ = e;
+  }
+
+  void run() {
+    std::deque<Item> batch;
+    std::uint64_t last_flush_ns = rt::monotonic_ns();
+    bool dirty = false;  // messages in the open chunk
+    while (true) {
+      {
+        std::unique_lock l(queue_mutex_);
+        cv_.wait_for(l, std::chrono::nanoseconds(kIdleFlushNs), [this] { return stopping_ || !queue_.empty(); });
+        batch.swap(queue_);
+        for (const auto& it : batch) queued_bytes_ -= it.bytes.size();
+        if (batch.empty() && stopping_) break;
+      }
+      if (!batch.empty() && !failed_.load()) {
+        std::lock_guard w(writer_mutex_);
+        for (auto& it : batch) {
+          if (!writer_.write(it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes)) {
+            fail(writer_.error());
+            break;
+          }
+          ++written_;
+          dirty = true;
+        }
+      }
+      // The writer closes chunks on size or log-time span only when a message arrives; with slow
+      // traffic this bounds what a crash can take to ~100 ms.
+      const std::uint64_t now = rt::monotonic_ns();
+      if (dirty && now - last_flush_ns >= kIdleFlushNs && !failed_.load()) {
+        std::lock_guard w(writer_mutex_);
+        if (!writer_.flush_chunk()) fail(writer_.error());
+        dirty = false;
+        last_flush_ns = now;
+      }
+      if (!batch.empty()) {
+        std::lock_guard l(queue_mutex_);
+        for (auto& it : batch) {
+          if (free_.size() < 256) free_.push_back(std::move(it.bytes));
+        }
+      }
+      batch.clear();
+    }
+  }
+
+  mcap::Writer writer_;
+  std::mutex writer_mutex_;
+  mutable std::mutex queue_mutex_;
+  std::condition_variable cv_;
+  std::deque<Item> queue_;
+  std::vector<std::vector<std::uint8_t>> free_;
+  std::uint64_t queued_bytes_ = 0;
+  std::uint64_t overflow_ = 0;
+  std::uint64_t max_queue_ = 0;
+  bool stopping_ = false;
+  bool stopped_ = false;
+  std::atomic<bool> failed_{false};
+  std::atomic<std::uint64_t> written_{0};
+  mutable std::mutex error_mutex_;
+  std::string error_;
+  std::thread thread_;
+};
+
+struct Recorded {
+  std::string type;
+  std::uint16_t channel = 0;
+  std::uint32_t next_sequence = 0;
+  rt::Subscription<rt::RawSample>* sub = nullptr;
+};
+
+int run_record(const RecordArgs& a) {
+  mcap::WriterOptions wo;
+  wo.compression = mcap::parse_compression(a.compression);
+  wo.zstd_level = 1;
+  wo.chunk_size_bytes = static_cast<std::uint64_t>(a.chunk_mib * 1048576.0);
+  wo.sync = a.sync;
+  wo.profile = "edgeflight";
+  wo.validate();
+
+  ToolNode tool(a.common, "efctl_record");
+  RecordSink sink;
+  std::string error;
+  if (!sink.open(a.output, wo, error)) {
+    std::cerr << "efctl record: cannot write " << a.output << ": " << error << "\n";
+    return 1;
+  }
+
+  std::map<std::string, Recorded> recorded;  // by topic
+  std::set<std::string> skipped;
+  auto discover = [&] {
+    for (const auto& [name, t] : tool.discovery().topics()) {
+      if (t.writers == 0 || recorded.count(name) != 0 || skipped.count(name) != 0) continue;
+      if (!topic_matches(a.topics, name, a.common.vehicle)) continue;
+      EndpointInfo w;
+      if (!tool.discovery().writer_for(name, w)) continue;
+      if (rt::find_known_type(w.type) == nullptr) {
+        spdlog::warn("record: topic '{}' has type '{}', not an EdgeFlight type: skipped", name, w.type);
+        skipped.insert(name);
+        continue;
+      }
+      // Any writer on the topic that is reliable/transient-local makes us ask for it too.
+      w.reliable = t.reliable;
+      w.transient_local = t.transient_local;
+      mcap::Metadata meta;
+      meta[kMetaReliability] = w.reliable ? "reliable" : "best_effort";
+      meta[kMetaDurability] = w.transient_local ? "transient_local" : "volatile";
+      // Discovery does not announce the writer's history depth: record the depth of the preset
+      // that has this reliability/durability (sensor 5, command/state 1).
+      meta[kMetaHistoryDepth] = w.reliable ? "1" : "5";
+      meta[kMetaDdsType] = w.type;
+      auto& r = recorded[name];
+      r.type = w.type;
+      r.channel = sink.add_channel(name, w.type, meta, error);
+      if (r.channel == 0) {
+        spdlog::error("record: cannot add channel for '{}': {}", name, error);
+        recorded.erase(name);
+        skipped.insert(name);
+        continue;
+      }
+      const int depth = w.reliable ? 1000 : a.sensor_depth;
+      Recorded* rp = &r;
+      r.sub = &tool.subscribe(w, depth, [rp, &sink](const rt::RawSample& s, const rt::SampleMeta& m) {
+        sink.push(rp->channel, rp->next_sequence++, m.reception_stamp_ns, m.source_stamp_ns, s.bytes);
+      });
+      spdlog::info("record: {} [{}] {}{}", name, w.type, w.reliable ? "reliable" : "best-effort",
+                   w.transient_local ? " transient-local" : "");
+    }
+  };
+  auto& ex = tool.node().executor();
+  discover();
+  ex.add_timer(200'000'000, discover);
+  ex.add_timer(50'000'000, [&] {
+    if (sink.failed()) tool.node().request_stop();
+  });
+  if (a.duration_s > 0) {
+    ex.add_timer(static_cast<std::uint64_t>(a.duration_s * 1e9), [&] { tool.node().request_stop(); });
+  }
+  tool.node().spin();
+
+  const bool ok = sink.stop();
+  std::uint64_t taken = 0, lost = 0;
+  for (const auto& [name, r] : recorded) {
+    taken += r.sub != nullptr ? r.sub->taken() : 0;
+    lost += r.sub != nullptr ? r.sub->lost() : 0;
+  }
+  std::printf("recorded %llu messages on %zu topics to %s (%llu taken, %llu lost in DDS, %llu dropped by a full queue, "
+              "max queue %llu)\n",
+              static_cast<unsigned long long>(sink.written()), recorded.size(), a.output.c_str(),
+              static_cast<unsigned long long>(taken), static_cast<unsigned long long>(lost),
+              static_cast<unsigned long long>(sink.overflow()), static_cast<unsigned long long>(sink.max_queue()));
+  std::fflush(stdout);
+  if (!ok) {
+    std::cerr << "efctl record: writing " << a.output << " failed: " << sink.error()
+              << " (chunks written before stay readable: efctl recover)\n";
+    return 1;
+  }
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// info, recover
+
+struct InfoArgs {
+  std::string file;
+};
+
+int run_info(const InfoArgs& a) {
+  const auto info = mcap::info(a.file);
+  if (!info.ok) {
+    std::cerr << "efctl info: " << a.file << ": " << info.error << "\n";
+    return 1;
+  }
+  std::cout << "file:        " << a.file << "\n" << mcap::format_info(info);
+  return 0;
+}
+
+struct RecoverArgs {
+  std::string input;
+  std::string output;
+  std::string compression = "zstd";
+};
+
+int run_recover(const RecoverArgs& a) {
+  mcap::WriterOptions wo;
+  wo.compression = mcap::parse_compression(a.compression);
+  const auto r = mcap::recover(a.input, a.output, wo);
+  if (!r.ok) {
+    std::cerr << "efctl recover: " << r.error << "\n";
+    return 1;
+  }
+  std::printf("recovered %llu messages from %llu chunks (%llu unreadable chunks skipped; input was %s) into %s\n",
+              static_cast<unsigned long long>(r.messages), static_cast<unsigned long long>(r.chunks_read),
+              static_cast<unsigned long long>(r.bad_chunks), r.input_complete ? "complete" : "unfinished",
+              a.output.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void add_record_commands(CLI::App& app) {
+  {
+    auto a = std::make_shared<RecordArgs>();
+    auto* c = app.add_subcommand("record", "record EdgeFlight topics of the domain into an MCAP file");
+    rt::add_common_options(*c, a->common, false);
+    a->common.log_level = "warn";
+    c->add_option("-o,--output", a->output, "MCAP file to write")->required();
+    c->add_option("--topics", a->topics, "glob patterns of topics to record, with or without the vehicle prefix "
+                                         "(default: every EdgeFlight topic)");
+    c->add_option("--compression", a->compression, "zstd | lz4 | none")->capture_default_str()
+        ->check(CLI::IsMember({"zstd", "lz4", "none"}));
+    c->add_option("--duration", a->duration_s, "stop after S seconds (0 = until Ctrl-C)")->check(CLI::NonNegativeNumber);
+    c->add_option("--sensor-depth", a->sensor_depth, "reader history depth of best-effort topics")
+        ->capture_default_str()->check(CLI::Range(1, 100000));
+    c->add_option("--chunk-mib", a->chunk_mib, "chunk size [MiB]")->capture_default_str()->check(CLI::Range(0.01, 64.0));
+    c->add_flag("--sync", a->sync, "fdatasync after every chunk (power-loss safety, slower)");
+    c->final_callback([a] { exit_status() = run_logged(a->common, "record", [a] { return run_record(*a); }); });
+  }
+  {
+    auto a = std::make_shared<InfoArgs>();
+    auto* c = app.add_subcommand("info", "topics, types, counts, rates, compression and completeness of an MCAP file");
+    c->add_option("file", a->file, "MCAP file")->required();
+    c->final_callback([a] { exit_status() = run_info(*a); });
+  }
+  {
+    auto a = std::make_shared<RecoverArgs>();
+    auto* c = app.add_subcommand("recover", "write a valid indexed copy of an unfinished or damaged MCAP file");
+    c->add_option("input", a->input, "MCAP file to read")->required();
+    c->add_option("-o,--output", a->output, "MCAP file to write")->required();
+    c->add_option("--compression", a->compression, "zstd | lz4 | none")->capture_default_str()
+        ->check(CLI::IsMember({"zstd", "lz4", "none"}));
+    c->final_callback([a] { exit_status() = run_recover(*a); });
+  }
+}
+
+}  // namespace recording
+}  // namespace edgeflight::efctl
