@@ -39,8 +39,7 @@ YamlOverrides load_overrides(const CommonOptions& o) {
   return YamlOverrides::from_file(o.config_file);
 }
 
-int run_main(const std::string& process_name, int argc, char** argv, CLI::App& app,
-             const CommonOptions& common, const std::function<int()>& body) {
+int parse_command_line(const std::string& process_name, CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -49,10 +48,21 @@ int run_main(const std::string& process_name, int argc, char** argv, CLI::App& a
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a subcommand callback that already said why it failed
   } catch (const CLI::ParseError& e) {
     std::cerr << process_name << ": " << e.what() << " (see --help)\n";
     return 2;
+  } catch (const std::exception& e) {
+    std::cerr << process_name << ": " << e.what() << "\n";
+    return 1;
   }
+  return -1;
+}
+
+int run_main(const std::string& process_name, int argc, char** argv, CLI::App& app,
+             const CommonOptions& common, const std::function<int()>& body) {
+  if (const int rc = parse_command_line(process_name, app, argc, argv); rc >= 0) return rc;
   try {
     setup_logging(process_name, common.log_level);
   } catch (const std::exception& e) {

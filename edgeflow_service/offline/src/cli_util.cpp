@@ -1,5 +1,7 @@
 #include "offline/cli_util.hpp"
 
+#include "introspection/print.hpp"
+
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -43,21 +45,6 @@ std::string json_number(double v) {
   return buf;
 }
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
+std::string json_string(const std::string& s) { return introspection::json_quote(s); }
 
 }  // namespace edgeflight::offline

@@ -42,42 +42,32 @@ void DiscoveryListener::on_participant_discovery(dds::DomainParticipant*, rtps::
   }
 }
 
-void DiscoveryListener::on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) {
-  const std::string id = guid_string(info.info.guid());
-  const std::string prefix = guid_prefix_string(info.info.guid().guidPrefix);
+template <typename ProxyData>
+void DiscoveryListener::record(const ProxyData& data, bool writer, bool removed) {
+  const std::string id = guid_string(data.guid());
+  const std::string prefix = guid_prefix_string(data.guid().guidPrefix);
   std::lock_guard l(m_);
   if (prefix == own_prefix_) return;
-  if (info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER) {
+  if (removed) {
     endpoints_.erase(id);
     return;
   }
   EndpointInfo e;
-  e.topic = info.info.topicName().to_string();
-  e.type = info.info.typeName().to_string();
+  e.topic = data.topicName().to_string();
+  e.type = data.typeName().to_string();
   e.participant = prefix;
-  e.writer = true;
-  e.reliable = info.info.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
-  e.transient_local = info.info.m_qos.m_durability.kind != dds::VOLATILE_DURABILITY_QOS;
+  e.writer = writer;
+  e.reliable = data.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
+  e.transient_local = data.m_qos.m_durability.kind != dds::VOLATILE_DURABILITY_QOS;
   endpoints_[id] = e;
 }
 
+void DiscoveryListener::on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) {
+  record(info.info, true, info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
+}
+
 void DiscoveryListener::on_subscriber_discovery(dds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) {
-  const std::string id = guid_string(info.info.guid());
-  const std::string prefix = guid_prefix_string(info.info.guid().guidPrefix);
-  std::lock_guard l(m_);
-  if (prefix == own_prefix_) return;
-  if (info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER) {
-    endpoints_.erase(id);
-    return;
-  }
-  EndpointInfo e;
-  e.topic = info.info.topicName().to_string();
-  e.type = info.info.typeName().to_string();
-  e.participant = prefix;
-  e.writer = false;
-  e.reliable = info.info.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
-  e.transient_local = info.info.m_qos.m_durability.kind != dds::VOLATILE_DURABILITY_QOS;
-  endpoints_[id] = e;
+  record(info.info, false, info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER);
 }
 
 std::string DiscoveryListener::participant_name(const std::string& prefix) const {

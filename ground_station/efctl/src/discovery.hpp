@@ -52,6 +52,8 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
 
  private:
   std::string participant_name(const std::string& prefix) const;
+  template <typename ProxyData>
+  void record(const ProxyData& data, bool writer, bool removed);
 
   mutable std::mutex m_;
   std::string own_prefix_;

@@ -24,22 +24,6 @@ int& exit_status() {
 
 namespace {
 
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
 
 // Runs `body` after logging is set up, turning exceptions into one line and exit status 1.
 template <typename F>
@@ -67,15 +51,15 @@ int run_topics(const TopicsArgs& a) {
   if (a.json) {
     std::cout << "{\"participants\":[";
     for (std::size_t i = 0; i < participants.size(); ++i) {
-      std::cout << (i ? "," : "") << '"' << json_escape(participants[i]) << '"';
+      std::cout << (i ? "," : "") << intro::json_quote(participants[i]);
     }
     std::cout << "],\"topics\":[";
     bool first = true;
     for (const auto& [name, t] : topics) {
-      std::cout << (first ? "" : ",") << "{\"name\":\"" << json_escape(name) << "\",\"types\":[";
+      std::cout << (first ? "" : ",") << "{\"name\":" << intro::json_quote(name) << ",\"types\":[";
       bool ft = true;
       for (const auto& ty : t.types) {
-        std::cout << (ft ? "" : ",") << '"' << json_escape(ty) << '"';
+        std::cout << (ft ? "" : ",") << intro::json_quote(ty);
         ft = false;
       }
       std::cout << "],\"writers\":" << t.writers << ",\"readers\":" << t.readers

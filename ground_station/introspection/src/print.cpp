@@ -243,6 +243,12 @@ void cells_of(const TypeRegistry& reg, const TypeSpec& t, const Value* v, std::v
 
 }  // namespace
 
+std::string json_quote(std::string_view s) {
+  std::string out;
+  json_string(out, s);
+  return out;
+}
+
 std::uint32_t crc32(std::span<const std::uint8_t> data) {
   uLong c = ::crc32(0L, Z_NULL, 0);
   std::size_t done = 0;

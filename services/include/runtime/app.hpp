@@ -28,6 +28,10 @@ NodeOptions node_options(const CommonOptions& o, const std::string& node_name);
 // The YAML overrides named by --config (empty when none).
 YamlOverrides load_overrides(const CommonOptions& o);
 
+// Parses the command line. Returns the exit status when the process should stop here (help: 0,
+// bad usage: 2, after a one-line message on stderr), or -1 to go on.
+int parse_command_line(const std::string& process_name, CLI::App& app, int argc, char** argv);
+
 // Parses the command line, sets up logging, then runs `body`. Turns every start-up exception
 // into one line on stderr: exit 2 for bad usage, 1 for anything else. `body` returns the
 // process's exit status.

@@ -35,6 +35,9 @@ std::vector<std::string> csv_cells(const TypeRegistry& registry, std::string_vie
 std::string csv_line(const std::vector<std::string>& cells);
 
 std::uint32_t crc32(std::span<const std::uint8_t> data);
+
+// `s` as a JSON string literal, quotes included (control characters escaped).
+std::string json_quote(std::string_view s);
 // Shortest text that reads back as the same number (float32 as float, float64 as double).
 std::string format_number(const Value& scalar);
 

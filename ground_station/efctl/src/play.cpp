@@ -1,0 +1,4 @@
+#include "recording.hpp"
+namespace edgeflight::efctl::recording {
+void add_play_command(CLI::App&) {}
+}
