@@ -211,6 +211,44 @@ TEST(EdgeFlow, StereoHeightAndOffset) {
   EXPECT_EQ(r.quality_stereo, 0.f);
 }
 
+TEST(EdgeFlow, LargestFrameSizeAndSobel) {
+  // 640x480 crops of a smoothed random texture moved by whole pixels (exact shifts).
+  const int big_w = 700, big_h = 520;
+  std::vector<float> tex(static_cast<std::size_t>(big_w * big_h));
+  unsigned seed = 12345;
+  for (auto& v : tex) {
+    seed = seed * 1664525u + 1013904223u;
+    v = static_cast<float>(seed >> 24);
+  }
+  std::vector<std::uint8_t> img(static_cast<std::size_t>(big_w * big_h));
+  for (int y = 1; y < big_h - 1; ++y) {
+    for (int x = 1; x < big_w - 1; ++x) {
+      float acc = 0.f;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) acc += tex[static_cast<std::size_t>((y + dy) * big_w + x + dx)];
+      }
+      img[static_cast<std::size_t>(y * big_w + x)] = static_cast<std::uint8_t>(acc / 9.f);
+    }
+  }
+  for (const GradientKind kind : {GradientKind::kCentralDifference, GradientKind::kSobel}) {
+    Config cfg;
+    cfg.max_width = 640;
+    cfg.max_height = 480;
+    cfg.gradient = kind;
+    EdgeFlow ef(cfg);
+    FlowResult r;
+    for (int t = 0; t < 6; ++t) {
+      // Content moves +2 px/frame in x and -1 px/frame in y: the window moves the other way.
+      const int x0 = 40 - 2 * t;
+      const int y0 = 10 + t;
+      r = ef.update(ImageView{img.data() + y0 * big_w + x0, 640, 480, big_w}, ImageView{}, Shift{}, 0.05 * t);
+    }
+    ASSERT_TRUE(r.valid) << to_string(r.status);
+    EXPECT_NEAR(r.flow_x_px, 2.0, 0.05);
+    EXPECT_NEAR(r.flow_y_px, -1.0, 0.05);
+  }
+}
+
 TEST(Velocity, CameraVelocityHasTheOppositeSignOfContentFlow) {
   const double fov = 57.4 * M_PI / 180.0;
   const double v = velocity_from_flow(2.0, 1.3, fov, 128, 0.04);
