@@ -16,3 +16,7 @@ ef_test(ef_controller_core_test
   SOURCES test/gyro_integrator_test.cpp test/camera_model_test.cpp test/velocity_estimator_test.cpp
           test/guidance_test.cpp test/controller_test.cpp
   DEPS ef_controller_core LABELS unit)
+
+# Simulator frames -> EdgeFlow core -> controller -> simulator set-points (cross-component).
+ef_test(ef_controller_closed_loop_test SOURCES test/closed_loop_sim_test.cpp
+  DEPS ef_controller_core ef_edgeflow_core ef_sim LABELS integration)

@@ -76,10 +76,10 @@ TEST(ControllerIntegration, ArmEngageHoverOnTtlFailsafeOnFlowLossAndCleanExit) {
 
   ts::Process controller({ts::bin("controller_service"), "--domain", std::to_string(dom), "--config", config});
   // Roll oscillating at 1 rad/s amplitude: ~5 px of rotational flow per frame, no translation.
-  // ARM at 1 s, ENGAGE at 1.5 s, reference 0.5 m/s right until 4 s (TTL 1 s), flow stops at 7 s.
+  // ARM at 1 s, ENGAGE at 2.5 s, reference 0.5 m/s right until 5 s (TTL 1 s), flow stops at 8 s.
   ts::Process inputs({ts::bin("controller_test_inputs"), "--domain", std::to_string(dom), "--roll-rate-amp", "1.0",
                       "--roll-rate-hz", "2", "--ref-vy", "0.5", "--ttl", "1.0", "--arm-at", "1.0",
-                      "--engage-at", "1.5", "--ref-from", "1.5", "--ref-until", "4.0", "--flow-until", "7.0"});
+                      "--engage-at", "2.5", "--ref-from", "2.5", "--ref-until", "5.0", "--flow-until", "8.0"});
 
   const std::uint64_t start = rt::monotonic_ns();
   std::uint64_t failsafe_seen = 0;
@@ -107,7 +107,7 @@ TEST(ControllerIntegration, ArmEngageHoverOnTtlFailsafeOnFlowLossAndCleanExit) {
   EXPECT_LT(armed, velocity);
   EXPECT_LT(velocity, hover);
   EXPECT_LT(hover, failsafe_seen);
-  // TTL: the references stop at 4 s and live 1 s; the flow stops 3 s later (+1 s time-out).
+  // TTL: the references stop at 5 s and live 1 s; the flow stops 3 s later (+1 s time-out).
   EXPECT_GT(static_cast<double>(failsafe_seen - hover) * 1e-9, 1.5);
   bool acked_engage = false;
   for (const auto& s : statuses) {
@@ -125,7 +125,7 @@ TEST(ControllerIntegration, ArmEngageHoverOnTtlFailsafeOnFlowLossAndCleanExit) {
     EXPECT_LT(std::abs(v.sample.v_raw_B_m_s()[1]), 0.05);
     EXPECT_NE(v.sample.source_stamp_ns(), 0u);
   }
-  EXPECT_GT(armed_estimates, 5);
+  EXPECT_GT(armed_estimates, 10);  // ~30 frames in the 1.3 s window
 
   // VELOCITY toward +y (right): roll right (positive) accelerates toward the reference.
   int in_velocity = 0, rolling_right = 0;

@@ -38,6 +38,7 @@ void CameraConfig::validate() const {
 void GyroConfig::validate() const {
   require("gyro.buffer_size", buffer_size, 2, 100000);
   require("gyro.max_gap_s", max_gap_s, 1e-4, 1.0);
+  require("gyro.max_wait_s", max_wait_s, 0.0, 0.2);
   require("gyro.max_extrapolation_s", max_extrapolation_s, 0.0, 0.1);
 }
 
@@ -48,6 +49,8 @@ void EstimatorConfig::validate() const {
   require("estimator.height_hold_s", height_hold_s, 0.0, 10.0);
   require("estimator.max_flow_px", max_flow_px, 0.1, 1000.0);
   require("estimator.max_dt_s", max_dt_s, 1e-3, 5.0);
+  require("estimator.flow_scale_x", flow_scale_x, 0.5, 2.0);
+  require("estimator.flow_scale_y", flow_scale_y, 0.5, 2.0);
   require("estimator.drag_per_s", drag_per_s, 0.0, 10.0);
   require("estimator.accel_std_m_s2", accel_std_m_s2, 1e-3, 100.0);
   require("estimator.meas_std_m_s", meas_std_m_s, 1e-4, 10.0);

@@ -42,6 +42,7 @@ InputStatus Controller::on_imu(const ImuInput& imu, std::uint64_t now_ns) {
     ++counters_.imu_accepted;
     have_imu_ = true;
     imu_rx_ns_ = now_ns;
+    process_pending(now_ns, false);
   } else if (is_malformed(s)) {
     ++counters_.imu_malformed;
   } else {
@@ -71,7 +72,27 @@ InputStatus Controller::on_flow(const FlowInput& f, std::uint64_t now_ns) {
   have_flow_ = true;
   flow_rx_ns_ = now_ns;
   last_flow_stamp_ns_ = f.source_stamp_ns;
+  process_pending(now_ns, true);  // a newer frame: the older one waits no longer
+  if (gyro_.size() > 0 && gyro_.newest_stamp_ns() < f.source_stamp_ns && config_.gyro.max_wait_s > 0.0) {
+    pending_ = true;
+    pending_flow_ = f;
+    pending_rx_ns_ = now_ns;
+  } else {
+    process_flow(f, now_ns);
+  }
+  return s;
+}
 
+void Controller::process_pending(std::uint64_t now_ns, bool deadline) {
+  if (!pending_) return;
+  const bool covered = gyro_.newest_stamp_ns() >= pending_flow_.source_stamp_ns;
+  const bool waited = now_ns >= pending_rx_ns_ + ns_from_s(config_.gyro.max_wait_s);
+  if (!covered && !waited && !deadline) return;
+  pending_ = false;
+  process_flow(pending_flow_, now_ns);
+}
+
+void Controller::process_flow(const FlowInput& f, std::uint64_t now_ns) {
   RotationOverFrame rot;
   if (f.dt_s > 0.0) {
     const std::uint64_t t1 = f.source_stamp_ns;
@@ -102,7 +123,7 @@ InputStatus Controller::on_flow(const FlowInput& f, std::uint64_t now_ns) {
     have_stereo_ = true;
     stereo_rx_ns_ = now_ns;
   }
-  return s;
+  ++estimates_;
 }
 
 InputStatus Controller::on_reference(const ReferenceInput& r, std::uint64_t now_ns) {
@@ -203,6 +224,7 @@ const AttitudeSetpoint& Controller::step(std::uint64_t now_ns) {
   if (stepped_ && now_ns > last_step_ns_) dt = std::min(static_cast<double>(now_ns - last_step_ns_) * 1e-9, 0.1);
   stepped_ = true;
   last_step_ns_ = std::max(last_step_ns_, now_ns);
+  process_pending(now_ns, false);  // past its wait: use what the IMU has
 
   modes_.update(health(now_ns), landed(now_ns));
   const Mode mode = modes_.mode();

@@ -130,8 +130,12 @@ const VelocityEstimate& VelocityEstimator::update(const FlowInput& flow, const R
   const bool measured_z = config_.estimate_vertical && e.measured_x_C && e.measured_y_C;
 
   Eigen::Vector3d v_raw_C = Eigen::Vector3d::Zero();
-  if (e.measured_x_C) v_raw_C.x() = edgeflow::velocity_from_flow(e.flow_trans_px.x(), h, cam.fov_x_rad, cam.width_px, dt);
-  if (e.measured_y_C) v_raw_C.y() = edgeflow::velocity_from_flow(e.flow_trans_px.y(), h, cam.fov_y_rad, cam.height_px, dt);
+  if (e.measured_x_C) {
+    v_raw_C.x() = config_.flow_scale_x * edgeflow::velocity_from_flow(e.flow_trans_px.x(), h, cam.fov_x_rad, cam.width_px, dt);
+  }
+  if (e.measured_y_C) {
+    v_raw_C.y() = config_.flow_scale_y * edgeflow::velocity_from_flow(e.flow_trans_px.y(), h, cam.fov_y_rad, cam.height_px, dt);
+  }
   if (measured_z) v_raw_C.z() = h * 0.5 * (static_cast<double>(flow.div_x) + static_cast<double>(flow.div_y)) / dt;
   // Body-origin velocity expressed in C (the lever arm is a body-frame effect).
   const Eigen::Vector3d lever_C = camera_.R_BC().transpose() * rotation.w_B_rad_s.cross(camera_.p_BC_m());

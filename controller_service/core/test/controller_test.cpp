@@ -340,6 +340,54 @@ TEST(Controller, NanAndOutOfOrderInputsAreRejectedAndNeverPropagate) {
   EXPECT_EQ(r.c->mode(), Mode::kVelocity);
 }
 
+TEST(Controller, FlowResultWaitsForTheImuToCoverItsFrame) {
+  ctl::Controller c(ctl::ControllerConfig{});  // gyro.max_wait_s 0.03
+  const std::uint64_t t0 = 5'000 * kMs;
+  auto imu_at = [&](std::uint64_t t) {
+    ctl::ImuInput imu;
+    imu.stamp_ns = t;
+    imu.w_B_rad_s = Vector3d(0.5, 0, 0);
+    return c.on_imu(imu, t);
+  };
+  auto flow_at = [&](std::uint64_t stamp, std::uint64_t now) {
+    ctl::FlowInput f;
+    f.source_stamp_ns = stamp;
+    f.quality_x = f.quality_y = 0.9f;
+    f.height_valid = true;
+    f.height_m = 1.f;
+    f.dt_s = 0.04;
+    return c.on_flow(f, now);
+  };
+  for (std::uint64_t t = t0; t <= t0 + 100 * kMs; t += 2 * kMs) imu_at(t);
+  // Frame at +120 ms arrives when the IMU has only reached +100 ms: it waits.
+  EXPECT_EQ(flow_at(t0 + 120 * kMs, t0 + 121 * kMs), ctl::InputStatus::kAccepted);
+  EXPECT_TRUE(c.flow_pending());
+  EXPECT_EQ(c.estimate_count(), 0u);
+  for (std::uint64_t t = t0 + 102 * kMs; t < t0 + 120 * kMs; t += 2 * kMs) imu_at(t);
+  EXPECT_EQ(c.estimate_count(), 0u);
+  imu_at(t0 + 120 * kMs);  // covered now
+  EXPECT_FALSE(c.flow_pending());
+  EXPECT_EQ(c.estimate_count(), 1u);
+  EXPECT_TRUE(c.estimate().rotation_valid);
+  // Roll 0.5 rad/s over 40 ms -> content toward +x by k_x * 0.02.
+  EXPECT_NEAR(c.estimate().flow_rot_px.x(), 0.02 * 128 / c.config().camera.fov_x_rad, 1e-6);
+  // The IMU stops: the next frame waits max_wait_s, then goes without de-rotation (too far
+  // beyond the newest sample to hold its rate).
+  EXPECT_EQ(flow_at(t0 + 160 * kMs, t0 + 161 * kMs), ctl::InputStatus::kAccepted);
+  c.step(t0 + 180 * kMs);
+  EXPECT_EQ(c.estimate_count(), 1u);
+  c.step(t0 + 192 * kMs);
+  EXPECT_EQ(c.estimate_count(), 2u);
+  EXPECT_FALSE(c.estimate().rotation_valid);
+  EXPECT_EQ(c.counters().rotation_invalid, 1u);
+  // A newer frame releases a waiting one at once, in order.
+  EXPECT_EQ(flow_at(t0 + 200 * kMs, t0 + 201 * kMs), ctl::InputStatus::kAccepted);
+  EXPECT_EQ(flow_at(t0 + 240 * kMs, t0 + 202 * kMs), ctl::InputStatus::kAccepted);
+  EXPECT_EQ(c.estimate_count(), 3u);
+  EXPECT_EQ(c.estimate().source_stamp_ns, t0 + 200 * kMs);
+  EXPECT_TRUE(c.flow_pending());
+}
+
 TEST(Controller, ConfigValidationRejectsBadValues) {
   ctl::ControllerConfig cfg;
   cfg.guidance.hover_height_m = 10.0;  // above max_height_ref_m

@@ -55,6 +55,17 @@ TEST_F(Fixture, RawVelocityNumericCheckAndAxisMapping) {
   EXPECT_EQ(e.v_B_m_s, e.v_raw_B_m_s);  // first measurement initialises the filter
 }
 
+TEST_F(Fixture, FlowScaleCalibratesEachImageAxis) {
+  config.flow_scale_x = 1.1;
+  config.flow_scale_y = 0.9;
+  ctl::VelocityEstimator scaled(config, cam);
+  ctl::VelocityEstimator plain(ctl::EstimatorConfig{}, cam);
+  const auto a = scaled.update(flow_at(0, -2.f, 1.f), no_rotation(), 1.0, Vector3d::Zero(), counters);
+  const auto b = plain.update(flow_at(0, -2.f, 1.f), no_rotation(), 1.0, Vector3d::Zero(), counters);
+  EXPECT_NEAR(a.v_raw_B_m_s.y(), 1.1 * b.v_raw_B_m_s.y(), 1e-12);  // image x = body y
+  EXPECT_NEAR(a.v_raw_B_m_s.x(), 0.9 * b.v_raw_B_m_s.x(), 1e-12);
+}
+
 TEST_F(Fixture, DerotationRemovesGyroRotationOverTheHorizon) {
   ctl::VelocityEstimator est(config, cam);
   // Roll of 0.01 rad per frame over a horizon of 3 frames on x: rotational flow per frame

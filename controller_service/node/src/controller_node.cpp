@@ -48,6 +48,7 @@ void load_config(rt::YamlOverrides& y, ctl::ControllerConfig& c, NodeConfig& n) 
   auto& g = c.gyro;
   y.get("controller.gyro.buffer_size", g.buffer_size);
   y.get("controller.gyro.max_gap_s", g.max_gap_s);
+  y.get("controller.gyro.max_wait_s", g.max_wait_s);
   y.get("controller.gyro.max_extrapolation_s", g.max_extrapolation_s);
   auto& e = c.estimator;
   y.get("controller.estimator.min_quality", e.min_quality);
@@ -56,6 +57,8 @@ void load_config(rt::YamlOverrides& y, ctl::ControllerConfig& c, NodeConfig& n) 
   y.get("controller.estimator.height_hold_s", e.height_hold_s);
   y.get("controller.estimator.max_flow_px", e.max_flow_px);
   y.get("controller.estimator.max_dt_s", e.max_dt_s);
+  y.get("controller.estimator.flow_scale_x", e.flow_scale_x);
+  y.get("controller.estimator.flow_scale_y", e.flow_scale_y);
   y.get("controller.estimator.use_tilt_model", e.use_tilt_model);
   y.get("controller.estimator.drag_per_s", e.drag_per_s);
   y.get("controller.estimator.accel_std_m_s2", e.accel_std_m_s2);
@@ -158,23 +161,30 @@ void ControllerNode::on_flow(const msg::EdgeFlowResult& m, const rt::SampleMeta&
   f.horizon_x = m.horizon_x();
   f.horizon_y = m.horizon_y();
   f.dt_s = m.dt_s();
-  const auto s = core_.on_flow(f, now);
-  count(s, "flow result", flow_log_, now);
-  if (s == ctl::InputStatus::kAccepted) {
-    const auto& e = core_.estimate();
-    velocity_msg_.stamp_ns(rt::realtime_ns());
-    velocity_msg_.seq(velocity_seq_++);
-    velocity_msg_.source_stamp_ns(e.source_stamp_ns);
-    for (int i = 0; i < 3; ++i) {
-      velocity_msg_.v_B_m_s()[static_cast<std::size_t>(i)] = e.v_B_m_s[i];
-      velocity_msg_.v_raw_B_m_s()[static_cast<std::size_t>(i)] = e.v_raw_B_m_s[i];
-    }
-    velocity_msg_.height_m(e.height_m);
-    velocity_msg_.quality(e.quality);
-    velocity_msg_.valid(e.valid);
-    velocity_pub_.publish(velocity_msg_);
+  count(core_.on_flow(f, now), "flow result", flow_log_, now);
+  if (!publish_estimate_if_new()) publish_status_if_changed(now);
+}
+
+bool ControllerNode::publish_estimate_if_new() {
+  if (core_.estimate_count() == published_estimates_) return false;
+  step_and_publish(rt::monotonic_ns());  // a set-point per frame, with the newest estimate
+  return true;
+}
+
+void ControllerNode::publish_velocity() {
+  published_estimates_ = core_.estimate_count();
+  const auto& e = core_.estimate();
+  velocity_msg_.stamp_ns(rt::realtime_ns());
+  velocity_msg_.seq(velocity_seq_++);
+  velocity_msg_.source_stamp_ns(e.source_stamp_ns);
+  for (int i = 0; i < 3; ++i) {
+    velocity_msg_.v_B_m_s()[static_cast<std::size_t>(i)] = e.v_B_m_s[i];
+    velocity_msg_.v_raw_B_m_s()[static_cast<std::size_t>(i)] = e.v_raw_B_m_s[i];
   }
-  step_and_publish(now);
+  velocity_msg_.height_m(e.height_m);
+  velocity_msg_.quality(e.quality);
+  velocity_msg_.valid(e.valid);
+  velocity_pub_.publish(velocity_msg_);
 }
 
 void ControllerNode::on_imu(const msg::ImuSample& m, const rt::SampleMeta&) {
@@ -185,6 +195,7 @@ void ControllerNode::on_imu(const msg::ImuSample& m, const rt::SampleMeta&) {
   in.accel_B_m_s2 = Eigen::Vector3d(m.accel_m_s2()[0], m.accel_m_s2()[1], m.accel_m_s2()[2]);
   in.accel_valid = m.accel_valid();
   count(core_.on_imu(in, now), "IMU sample", imu_log_, now);
+  publish_estimate_if_new();  // a flow result may have been waiting for this sample
 }
 
 void ControllerNode::on_reference(const msg::VelocityReference& m, const rt::SampleMeta&) {
@@ -230,7 +241,8 @@ void ControllerNode::on_command(const msg::Command& m, const rt::SampleMeta&) {
 
 void ControllerNode::step_and_publish(std::uint64_t now_ns) {
   const ctl::Mode before = core_.mode();
-  const auto& sp = core_.step(now_ns);
+  const auto& sp = core_.step(now_ns);  // may process a flow result that waited for the IMU
+  if (core_.estimate_count() != published_estimates_) publish_velocity();
   setpoint_msg_.stamp_ns(rt::realtime_ns());
   setpoint_msg_.seq(setpoint_seq_++);
   setpoint_msg_.source_stamp_ns(sp.source_stamp_ns);

@@ -34,8 +34,10 @@ struct CameraConfig {
 struct GyroConfig {
   int buffer_size = 512;            // samples kept (>= 1 s at 500 Hz, horizon 10 at 25 Hz needs 0.4 s)
   double max_gap_s = 0.02;          // larger spacing between samples inside an interval -> invalid
-  // Interval ends may lie this far outside the buffered samples (the newest rate is held): a flow
-  // result can arrive before the IMU samples up to its frame stamp.
+  // A flow result that arrives before the IMU samples up to its frame stamp waits for them this
+  // long (reception time); after that it is processed with the newest rate held, if the interval
+  // end is at most max_extrapolation_s beyond the newest sample, else without de-rotation.
+  double max_wait_s = 0.03;
   double max_extrapolation_s = 0.02;
 
   void validate() const;
@@ -48,6 +50,11 @@ struct EstimatorConfig {
   double height_hold_s = 0.5;       // last valid stereo height reused this long, then the set-point height
   double max_flow_px = 30.0;        // |flow| per frame above this is not a measurement (matching failed)
   double max_dt_s = 0.5;            // per-frame interval outside (0, max]: frame rejected
+  // Calibration factors on the flow velocity per image axis (like PX4's SENS_FLOW_SCALE). 1 = the
+  // paper's V = h tan(p FOV / w) / dt as is; on an ideal pinhole camera that reads low by
+  // fx FOV / w (0.915 along x, 0.951 along y at 128x96, 57.4 x 44.5 deg), see README.
+  double flow_scale_x = 1.0;
+  double flow_scale_y = 1.0;
   // Per-axis Kalman filter on velocity: v_k+1 = v_k + (a_model - drag v_k) dt.
   bool use_tilt_model = true;       // a_model from the tilt set-point (a_x = -g tan(pitch), a_y = g tan(roll))
   double drag_per_s = 0.0;          // linear drag of the model [1/s]
@@ -62,8 +69,8 @@ struct EstimatorConfig {
 };
 
 struct GuidanceConfig {
-  double kp_per_s = 2.0;            // a_cmd = kp (v_ref - v) + ki * integral [m/s^2 per m/s]
-  double ki_per_s2 = 0.5;
+  double kp_per_s = 3.0;            // a_cmd = kp (v_ref - v) + ki * integral [m/s^2 per m/s]
+  double ki_per_s2 = 1.0;
   double max_integral_m_s2 = 2.0;   // integrator clamp
   double max_tilt_rad = 20.0 * kPi / 180.0;  // per axis
   double max_speed_m_s = 1.0;       // references are clamped per horizontal axis

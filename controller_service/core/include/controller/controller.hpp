@@ -3,6 +3,10 @@
 // logging or clocks. The node calls
 //   on_imu / on_flow / on_reference / on_command  as inputs arrive (each returns why it was or
 //                                                  was not used; rejected inputs change nothing),
+//                                                  a flow result whose frame stamp the IMU does not
+//                                                  cover yet waits (gyro.max_wait_s) for it;
+//   estimate_count()                               grows by one per processed flow result (the
+//                                                  node publishes the estimate when it changes),
 //   step(now)                                      on every flow result and at a fixed rate, so
 //                                                  failsafes act even when inputs stop,
 //   status(now), estimate(), counters()            for publication.
@@ -37,6 +41,8 @@ class Controller {
   Status status(std::uint64_t now_ns) const;
   Health health(std::uint64_t now_ns) const;
   const VelocityEstimate& estimate() const { return estimator_.estimate(); }
+  std::uint64_t estimate_count() const { return estimates_; }
+  bool flow_pending() const { return pending_; }
   const AttitudeSetpoint& setpoint() const { return setpoint_; }
   const Counters& counters() const;
   Mode mode() const { return modes_.mode(); }
@@ -45,6 +51,8 @@ class Controller {
   const CameraModel& camera() const { return camera_; }
 
  private:
+  void process_flow(const FlowInput& f, std::uint64_t now_ns);
+  void process_pending(std::uint64_t now_ns, bool deadline);
   Eigen::Vector3d reference_in_force(std::uint64_t now_ns) const;
   bool landed(std::uint64_t now_ns) const;
   static double age_s(std::uint64_t now_ns, std::uint64_t then_ns, bool ever);
@@ -61,6 +69,10 @@ class Controller {
   bool have_imu_ = false, have_flow_ = false, have_good_flow_ = false, have_stereo_ = false;
   std::uint64_t imu_rx_ns_ = 0, flow_rx_ns_ = 0, good_flow_rx_ns_ = 0, stereo_rx_ns_ = 0;
   std::uint64_t last_flow_stamp_ns_ = 0;
+  bool pending_ = false;               // a flow result waiting for the IMU to cover its stamp
+  FlowInput pending_flow_;
+  std::uint64_t pending_rx_ns_ = 0;
+  std::uint64_t estimates_ = 0;
   bool have_reference_ = false;
   std::uint64_t reference_rx_ns_ = 0;
   std::uint32_t reference_seq_ = 0;

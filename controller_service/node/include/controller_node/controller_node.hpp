@@ -5,8 +5,10 @@
 //          <vehicle>/hw/imu (sensor)                     ImuSample
 //          <vehicle>/ground/velocity_reference (command) VelocityReference (TTL from its stamp)
 //          <vehicle>/ground/command (command)            Command (acknowledged by seq in the status)
-// Outputs: <vehicle>/control/velocity (sensor)           VelocityEstimate, one per accepted flow result
-//          <vehicle>/control/attitude_setpoint (command) on every flow result and at setpoint_rate_hz,
+// Outputs: <vehicle>/control/velocity (sensor)           VelocityEstimate, one per processed flow result
+//          <vehicle>/control/attitude_setpoint (command) on every processed flow result (a result
+//                                                        may wait up to gyro.max_wait_s for the IMU
+//                                                        to cover its frame) and at setpoint_rate_hz,
 //                                                        so failsafes act when the flow stops
 //          <vehicle>/control/status (state)              at status_rate_hz and on every change of
 //                                                        mode, reason or acknowledged command
@@ -55,6 +57,8 @@ class ControllerNode {
 
  private:
   void count(controller::InputStatus s, const char* what, rt::RateLimitedLog& log, std::uint64_t now_ns);
+  bool publish_estimate_if_new();  // velocity + set-point when the core produced an estimate
+  void publish_velocity();
   void step_and_publish(std::uint64_t now_ns);
   void publish_status(std::uint64_t now_ns);
   void publish_status_if_changed(std::uint64_t now_ns);
@@ -76,6 +80,7 @@ class ControllerNode {
   controller::FailsafeReason published_reason_ = controller::FailsafeReason::kNone;
   std::uint32_t published_command_seq_ = 0;
   bool published_any_ = false;
+  std::uint64_t published_estimates_ = 0;
 };
 
 }  // namespace edgeflight::controller_node

@@ -1,0 +1,176 @@
+// Closed loop across components, in one process and simulated time: the pocket-drone simulator's
+// frames go through the real EdgeFlow core, the controller de-rotates and estimates velocity from
+// them and its set-points fly the simulated vehicle. Checks the whole chain of frame and sign
+// conventions (sim camera mount -> EdgeFlow flow -> de-rotation -> V -> guidance -> tilt -> motion):
+// the true velocity follows the reference and the estimate follows the truth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <algorithm>
+#include <cstdio>
+#include <vector>
+
+#include "controller/controller.hpp"
+#include "edgeflow/edgeflow.hpp"
+#include "sim/simulator.hpp"
+
+namespace ctl = edgeflight::controller;
+namespace sim = edgeflight::sim;
+namespace ef = edgeflight::edgeflow;
+using Eigen::Vector3d;
+
+namespace {
+
+struct Loop : sim::SimulatorSink {
+  sim::Simulator& simulator;
+  ef::EdgeFlow& flow;
+  ctl::Controller& controller;
+  sim::GroundTruth truth;
+  struct Row {
+    double t_s;
+    Vector3d v_true_B;
+    Vector3d v_est_B;
+    bool valid;
+  };
+  std::vector<Row> rows;
+
+  Loop(sim::Simulator& s, ef::EdgeFlow& f, ctl::Controller& c) : simulator(s), flow(f), controller(c) {}
+
+  void on_imu(const sim::ImuSample& s) override {
+    ctl::ImuInput in;
+    in.stamp_ns = s.stamp_ns;
+    in.w_B_rad_s = Vector3d(s.gyro_rad_s[0], s.gyro_rad_s[1], s.gyro_rad_s[2]);
+    in.accel_B_m_s2 = Vector3d(s.accel_m_s2[0], s.accel_m_s2[1], s.accel_m_s2[2]);
+    in.accel_valid = true;
+    controller.on_imu(in, s.stamp_ns);
+  }
+  void on_ground_truth(const sim::GroundTruth& g) override { truth = g; }
+  void on_frame(const sim::StereoFrameView& f) override {
+    const ef::ImageView left{f.left, f.width_px, f.height_px, f.width_px};
+    const ef::ImageView right{f.right, f.width_px, f.height_px, f.width_px};
+    const ef::FlowResult r = flow.update(left, right, ef::Shift{}, static_cast<double>(f.stamp_ns) * 1e-9);
+    ctl::FlowInput in;
+    in.source_stamp_ns = f.stamp_ns;
+    in.flow_x_px = r.flow_x_px;
+    in.flow_y_px = r.flow_y_px;
+    in.div_x = r.div_x;
+    in.div_y = r.div_y;
+    in.height_valid = r.height_valid;
+    in.height_m = r.height_valid ? r.height_m : 0.f;
+    in.quality_x = r.flow_x_valid ? r.quality_x : 0.f;
+    in.quality_y = r.flow_y_valid ? r.quality_y : 0.f;
+    in.horizon_x = r.horizon_x;
+    in.horizon_y = r.horizon_y;
+    in.dt_s = r.dt_s;
+    // Delivered at stamp + exposure/2: "now" is the simulator's time.
+    controller.on_flow(in, simulator.time_ns());
+    apply(controller.step(simulator.time_ns()));
+    const auto& e = controller.estimate();
+    rows.push_back({static_cast<double>(f.stamp_ns) * 1e-9, Vector3d(truth.v_B_m_s[0], truth.v_B_m_s[1], truth.v_B_m_s[2]),
+                    e.v_B_m_s, e.valid});
+  }
+  void apply(const ctl::AttitudeSetpoint& sp) {
+    sim::AttitudeSetpoint s;
+    s.stamp_ns = simulator.time_ns();
+    s.roll_rad = sp.roll_rad;
+    s.pitch_rad = sp.pitch_rad;
+    s.yaw_rate_rad_s = sp.yaw_rate_rad_s;
+    s.height_ref_m = sp.height_ref_m;
+    simulator.set_attitude_setpoint(s);
+  }
+};
+
+// Flies the phases below; checks tracking of the truth and the estimate's RMS error, and returns
+// the largest relative scale error of the estimate (|mean est - mean true| / |v_ref|).
+double fly_phases(const ctl::ControllerConfig& config) {
+  sim::SimConfig sc;
+  sc.wind.gust_std_m_s = 0.05;
+  sim::Simulator simulator(sc);
+  ef::EdgeFlow flow(ef::Config{});
+  ctl::Controller controller(config);
+  Loop loop(simulator, flow, controller);
+
+  std::uint32_t seq = 0;
+  auto command = [&](ctl::CommandKind k) {
+    ctl::CommandInput c;
+    c.seq = ++seq;
+    c.stamp_ns = simulator.time_ns();
+    c.kind = static_cast<int>(k);
+    return controller.on_command(c, simulator.time_ns());
+  };
+  struct Phase {
+    double until_s;
+    Vector3d v_ref;
+  };
+  const std::vector<Phase> phases = {{1.0, Vector3d::Zero()},
+                                     {6.0, Vector3d(0.0, 0.4, 0.0)},
+                                     {11.0, Vector3d(0.0, -0.3, 0.0)},
+                                     {16.0, Vector3d(0.3, 0.0, 0.0)}};
+  double t = 0.0;
+  bool engaged = false;
+  double worst_scale_error = 0.0;
+  for (const auto& ph : phases) {
+    while (t < ph.until_s - 1e-9) {
+      t += 0.02;
+      simulator.step_until(t, loop);
+      if (!engaged && t >= 0.6) {
+        EXPECT_EQ(command(ctl::CommandKind::kArm), ctl::CommandResult::kAccepted);
+        EXPECT_EQ(command(ctl::CommandKind::kEngage), ctl::CommandResult::kAccepted);
+        engaged = true;
+      }
+      ctl::ReferenceInput r;
+      r.seq = ++seq;
+      r.stamp_ns = simulator.time_ns();
+      r.v_B_m_s = ph.v_ref;
+      r.ttl_s = 0.5;
+      controller.on_reference(r, simulator.time_ns());
+      loop.apply(controller.step(simulator.time_ns()));
+    }
+    if (ph.until_s <= 1.0) continue;
+    EXPECT_EQ(controller.mode(), ctl::Mode::kVelocity) << ctl::to_string(controller.reason());
+    // Last 1.5 s of the phase: tracking and estimation errors.
+    double n = 0;
+    Vector3d mean_true = Vector3d::Zero();
+    Vector3d mean_est = Vector3d::Zero();
+    double sq_est = 0;
+    for (const auto& row : loop.rows) {
+      if (row.t_s < ph.until_s - 1.5 || row.t_s > ph.until_s) continue;
+      ++n;
+      mean_true += row.v_true_B;
+      mean_est += row.v_est_B;
+      sq_est += (row.v_est_B.head<2>() - row.v_true_B.head<2>()).squaredNorm();
+    }
+    EXPECT_GT(n, 20);
+    if (n < 1) return 1.0;
+    mean_true /= n;
+    mean_est /= n;
+    std::printf("phase until %.0f s: v_ref (%.2f, %.2f) true mean (%.3f, %.3f) estimate mean (%.3f, %.3f), RMS error %.3f m/s\n",
+                ph.until_s, ph.v_ref.x(), ph.v_ref.y(), mean_true.x(), mean_true.y(), mean_est.x(), mean_est.y(),
+                std::sqrt(sq_est / n));
+    EXPECT_NEAR(mean_true.x(), ph.v_ref.x(), 0.1) << "phase until " << ph.until_s;
+    EXPECT_NEAR(mean_true.y(), ph.v_ref.y(), 0.1) << "phase until " << ph.until_s;
+    EXPECT_LT(std::sqrt(sq_est / n), 0.15) << "estimate RMS error, phase until " << ph.until_s;
+    worst_scale_error = std::max(worst_scale_error, (mean_est - mean_true).head<2>().norm() / ph.v_ref.norm());
+  }
+  EXPECT_EQ(controller.counters().failsafes, 0u);
+  EXPECT_GT(controller.counters().flow_accepted, 300u);
+  return worst_scale_error;
+}
+
+TEST(ClosedLoopSim, VelocityFollowsReferenceThroughEdgeFlowAndController) {
+  const double scale_error = fly_phases(ctl::ControllerConfig{});
+  // The paper's px -> angle mapping (p FOV / w) reads a pinhole camera's flow up to 8.5 % low.
+  EXPECT_LT(scale_error, 0.12);
+}
+
+TEST(ClosedLoopSim, PinholeCalibratedFlowScaleRemovesTheBias) {
+  ctl::ControllerConfig c;
+  const auto& cam = c.camera;
+  const double fx = (cam.width_px / 2.0) / std::tan(cam.fov_x_rad / 2.0);
+  const double fy = (cam.height_px / 2.0) / std::tan(cam.fov_y_rad / 2.0);
+  c.estimator.flow_scale_x = cam.width_px / (fx * cam.fov_x_rad);
+  c.estimator.flow_scale_y = cam.height_px / (fy * cam.fov_y_rad);
+  EXPECT_LT(fly_phases(c), 0.05);
+}
+
+}  // namespace
