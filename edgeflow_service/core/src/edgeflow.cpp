@@ -250,10 +250,13 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_
     fit = refine_line(prev_buf_.data(), cur_buf_.data(), length, valid_.data(), fit, config_.refine_iterations);
   }
 
-  double contrast_sum = 0.0;
+  // Branch-free, four partial sums (a single float accumulator is a serial add chain).
+  float cs[4] = {0.f, 0.f, 0.f, 0.f};
   for (int x = 0; x < length; ++x) {
-    if (valid_[static_cast<std::size_t>(x)] != 0) contrast_sum += contrast_[static_cast<std::size_t>(x)];
+    const auto i = static_cast<std::size_t>(x);
+    cs[x & 3] += valid_[i] != 0 ? contrast_[i] : 0.f;
   }
+  const double contrast_sum = static_cast<double>(cs[0] + cs[1]) + static_cast<double>(cs[2] + cs[3]);
   const HistValue* full = x_axis ? cur_x_.data() : cur_y_.data();
   std::int64_t hist_sum = 0;
   for (int x = 0; x < length; ++x) hist_sum += full[x];

@@ -20,12 +20,31 @@ struct Sums {
   }
 };
 
+// Four interleaved partial sums: the adds of one accumulator form a serial chain (FP add
+// latency), four chains run in parallel.
 Sums accumulate(const float* values, const std::uint8_t* valid, int length, double xc) {
-  Sums s;
-  for (int x = 0; x < length; ++x) {
+  Sums p[4];
+  int x = 0;
+  for (; x + 4 <= length; x += 4) {
+    for (int k = 0; k < 4; ++k) {
+      if (valid[x + k] == 0) continue;
+      p[k].add(x + k - xc, values[x + k], 1.0);
+      ++p[k].n;
+    }
+  }
+  for (; x < length; ++x) {
     if (valid[x] == 0) continue;
-    s.add(x - xc, values[x], 1.0);
-    ++s.n;
+    p[0].add(x - xc, values[x], 1.0);
+    ++p[0].n;
+  }
+  Sums s;
+  for (const Sums& q : p) {
+    s.su += q.su;
+    s.sv += q.sv;
+    s.suu += q.suu;
+    s.suv += q.suv;
+    s.svv += q.svv;
+    s.n += q.n;
   }
   return s;
 }
