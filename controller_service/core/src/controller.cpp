@@ -38,15 +38,10 @@ InputStatus Controller::on_imu(const ImuInput& imu, std::uint64_t now_ns) {
   InputStatus s = InputStatus::kAccepted;
   if (imu.accel_valid && !imu.accel_B_m_s2.allFinite()) s = InputStatus::kNonFinite;
   else s = gyro_.push(imu.stamp_ns, imu.w_B_rad_s);
-  if (s == InputStatus::kAccepted) {
-    ++counters_.imu_accepted;
+  if (counters_.imu.add(s)) {
     have_imu_ = true;
     imu_rx_ns_ = now_ns;
     process_pending(now_ns, false);
-  } else if (is_malformed(s)) {
-    ++counters_.imu_malformed;
-  } else {
-    ++counters_.imu_dropped;
   }
   return s;
 }
@@ -63,12 +58,7 @@ InputStatus Controller::on_flow(const FlowInput& f, std::uint64_t now_ns) {
   } else if (have_flow_ && f.source_stamp_ns <= last_flow_stamp_ns_) {
     s = InputStatus::kOutOfOrder;
   }
-  if (s != InputStatus::kAccepted) {
-    if (is_malformed(s)) ++counters_.flow_malformed;
-    else ++counters_.flow_dropped;
-    return s;
-  }
-  ++counters_.flow_accepted;
+  if (!counters_.flow.add(s)) return s;
   have_flow_ = true;
   flow_rx_ns_ = now_ns;
   last_flow_stamp_ns_ = f.source_stamp_ns;
@@ -139,12 +129,7 @@ InputStatus Controller::on_reference(const ReferenceInput& r, std::uint64_t now_
   } else if (std::min(r.ttl_s, config_.modes.max_reference_ttl_s) - std::max(r.age_s, 0.0) <= 0.0) {
     s = InputStatus::kExpired;
   }
-  if (s != InputStatus::kAccepted) {
-    if (is_malformed(s)) ++counters_.reference_malformed;
-    else ++counters_.reference_dropped;
-    return s;
-  }
-  ++counters_.reference_accepted;
+  if (!counters_.reference.add(s)) return s;
   have_reference_ = true;
   reference_rx_ns_ = now_ns;
   reference_seq_ = r.seq;

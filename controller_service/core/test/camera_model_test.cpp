@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "controller/camera_model.hpp"
+#include "expect_invalid.hpp"
 
 namespace ctl = edgeflight::controller;
 using Eigen::Matrix3d;
@@ -95,12 +96,7 @@ TEST(CameraModel, ConfigValidationNamesTheKey) {
   EXPECT_THROW(c.validate(), std::invalid_argument);
   c = ctl::CameraConfig{};
   c.width_px = 2;
-  try {
-    c.validate();
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("controller.camera.width_px: value 2"), std::string::npos) << e.what();
-  }
+  expect_invalid_naming([&] { c.validate(); }, "controller.camera.width_px: value 2");
 }
 
 }  // namespace

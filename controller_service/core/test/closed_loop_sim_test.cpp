@@ -153,7 +153,7 @@ double fly_phases(const ctl::ControllerConfig& config) {
     worst_scale_error = std::max(worst_scale_error, (mean_est - mean_true).head<2>().norm() / ph.v_ref.norm());
   }
   EXPECT_EQ(controller.counters().failsafes, 0u);
-  EXPECT_GT(controller.counters().flow_accepted, 300u);
+  EXPECT_GT(controller.counters().flow.accepted, 300u);
   return worst_scale_error;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "controller/controller.hpp"
+#include "expect_invalid.hpp"
 
 namespace ctl = edgeflight::controller;
 using Eigen::Vector3d;
@@ -168,7 +169,7 @@ TEST(Controller, ExpiredReferencesAreIgnored) {
   EXPECT_EQ(r.c->on_reference(ref, r.now), ctl::InputStatus::kExpired);
   r.run(0.05);
   EXPECT_EQ(r.c->status(r.now).v_ref_B_m_s, Vector3d::Zero());
-  EXPECT_EQ(r.c->counters().reference_dropped, 1u);
+  EXPECT_EQ(r.c->counters().reference.dropped, 1u);
 }
 
 TEST(Controller, FlowStaleIsFailsafeThatLevelsDescendsAndDisarms) {
@@ -328,11 +329,11 @@ TEST(Controller, NanAndOutOfOrderInputsAreRejectedAndNeverPropagate) {
   ref.ttl_s = -1.0;
   EXPECT_EQ(r.c->on_reference(ref, r.now), ctl::InputStatus::kOutOfRange);
   const auto& after = r.c->counters();
-  EXPECT_EQ(after.flow_malformed - before.flow_malformed, 3u);
-  EXPECT_EQ(after.flow_dropped - before.flow_dropped, 1u);
-  EXPECT_EQ(after.imu_malformed - before.imu_malformed, 1u);
-  EXPECT_EQ(after.imu_dropped - before.imu_dropped, 1u);
-  EXPECT_EQ(after.reference_malformed - before.reference_malformed, 2u);
+  EXPECT_EQ(after.flow.malformed - before.flow.malformed, 3u);
+  EXPECT_EQ(after.flow.dropped - before.flow.dropped, 1u);
+  EXPECT_EQ(after.imu.malformed - before.imu.malformed, 1u);
+  EXPECT_EQ(after.imu.dropped - before.imu.dropped, 1u);
+  EXPECT_EQ(after.reference.malformed - before.reference.malformed, 2u);
   const auto& sp = r.c->step(r.now);
   EXPECT_TRUE(std::isfinite(sp.roll_rad) && std::isfinite(sp.pitch_rad) && std::isfinite(sp.height_ref_m));
   EXPECT_TRUE(r.c->estimate().v_B_m_s.allFinite());
@@ -394,12 +395,7 @@ TEST(Controller, ConfigValidationRejectsBadValues) {
   EXPECT_THROW(ctl::Controller c(cfg), std::invalid_argument);
   cfg = {};
   cfg.modes.flow_timeout_s = -1.0;
-  try {
-    cfg.validate();
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("controller.modes.flow_timeout_s: value -1"), std::string::npos) << e.what();
-  }
+  expect_invalid_naming([&] { cfg.validate(); }, "controller.modes.flow_timeout_s: value -1");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "controller/gyro_integrator.hpp"
+#include "expect_invalid.hpp"
 
 namespace ctl = edgeflight::controller;
 using Eigen::Vector3d;
@@ -113,12 +114,7 @@ TEST(GyroIntegrator, RingOverflowKeepsTheNewestSamples) {
 TEST(GyroIntegrator, ConfigValidationNamesTheKey) {
   ctl::GyroConfig c;
   c.buffer_size = 0;
-  try {
-    c.validate();
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("controller.gyro.buffer_size"), std::string::npos) << e.what();
-  }
+  expect_invalid_naming([&] { c.validate(); }, "controller.gyro.buffer_size");
 }
 
 }  // namespace

@@ -124,10 +124,19 @@ struct Status {
   Eigen::Vector3d v_ref_B_m_s = Eigen::Vector3d::Zero();  // reference in force (0 outside VELOCITY)
 };
 
+// Per input kind: accepted, malformed (non-finite / out of range), dropped (the rest).
+struct InputTally {
+  std::uint64_t accepted = 0, malformed = 0, dropped = 0;
+  bool add(InputStatus s) {
+    if (s == InputStatus::kAccepted) ++accepted;
+    else if (is_malformed(s)) ++malformed;
+    else ++dropped;
+    return s == InputStatus::kAccepted;
+  }
+};
+
 struct Counters {
-  std::uint64_t imu_accepted = 0, imu_malformed = 0, imu_dropped = 0;
-  std::uint64_t flow_accepted = 0, flow_malformed = 0, flow_dropped = 0;
-  std::uint64_t reference_accepted = 0, reference_malformed = 0, reference_dropped = 0;
+  InputTally imu, flow, reference;
   std::uint64_t command_accepted = 0, command_rejected = 0, command_invalid = 0;
   std::uint64_t rotation_invalid = 0;      // frames the gyro could not de-rotate (not measured)
   std::uint64_t axis_low_quality = 0;      // axis measurements skipped for quality / range
