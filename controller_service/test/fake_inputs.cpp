@@ -6,7 +6,9 @@
 //   Command ARM at --arm-at, ENGAGE at --engage-at (each sent 3 times with the same seq/stamp:
 //     re-deliveries must be ignored);
 //   VelocityReference (--ref-vx, --ref-vy, TTL --ttl) at 10 Hz from --ref-from to --ref-until;
-// flow stops at --flow-until (< 0: never). Times in seconds after all four writers matched.
+// flow stops at --flow-until (< 0: never); at --nan-flow-at one extra flow result with NaN flow
+// and an out-of-order stamp are sent (both must be rejected). Times in seconds after all four
+// writers matched.
 // Runs until SIGTERM / SIGINT.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -32,7 +34,8 @@ int main(int argc, char** argv) {
   rt::CommonOptions common;
   rt::add_common_options(app, common, false);
   double flow_x_px = 0.0, roll_amp = 0.0, roll_hz = 2.0, arm_at = 1.0, engage_at = 1.5, ref_from = 1.5,
-         ref_until = 4.0, flow_until = 6.0, ttl = 0.5, ref_vx = 0.0, ref_vy = 0.5, wait_match = 20.0;
+         ref_until = 4.0, flow_until = 6.0, ttl = 0.5, ref_vx = 0.0, ref_vy = 0.5, wait_match = 20.0,
+         nan_flow_at = -1.0;
   double fov_x = 57.4 * kPi / 180.0;
   app.add_option("--flow-x-px", flow_x_px);
   app.add_option("--roll-rate-amp", roll_amp, "rad/s");
@@ -46,6 +49,7 @@ int main(int argc, char** argv) {
   app.add_option("--ref-vx", ref_vx);
   app.add_option("--ref-vy", ref_vy);
   app.add_option("--wait-match", wait_match);
+  app.add_option("--nan-flow-at", nan_flow_at);
   return rt::run_main("controller_test_inputs", argc, argv, app, common, [&] {
     auto opts = rt::node_options(common, "controller_test_inputs");
     opts.heartbeat_period_s = 0;
@@ -70,7 +74,7 @@ int main(int argc, char** argv) {
     const std::uint64_t t0_sensor = rt::realtime_ns();
     std::uint64_t tick = 0;
     std::uint32_t flow_seq = 0, ref_seq = 0, cmd_seq = 0;
-    bool armed_sent = false, engaged_sent = false;
+    bool armed_sent = false, engaged_sent = false, nan_sent = false;
     double next_ref_s = ref_from;
     msg::ImuSample imu;
     msg::EdgeFlowResult flow;
@@ -115,6 +119,15 @@ int main(int argc, char** argv) {
         flow.horizon_y(1);
         flow.dt_s(static_cast<float>(dt));
         flow_pub.publish(flow);
+        if (!nan_sent && nan_flow_at >= 0 && elapsed >= nan_flow_at) {
+          nan_sent = true;
+          flow.seq(flow_seq++);
+          flow.flow_x_px(std::nanf(""));
+          flow_pub.publish(flow);  // malformed
+          flow.flow_x_px(0.f);
+          flow.source_stamp_ns(stamp - 1'000'000);
+          flow_pub.publish(flow);  // out of order
+        }
       }
       if (!armed_sent && elapsed >= arm_at) {
         armed_sent = true;

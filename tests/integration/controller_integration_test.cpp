@@ -61,6 +61,14 @@ TEST(ControllerIntegration, ArmEngageHoverOnTtlFailsafeOnFlowLossAndCleanExit) {
   std::vector<Received<msg::ControllerStatus>> statuses;
   std::vector<Received<msg::AttitudeSetpoint>> setpoints;
   std::vector<Received<msg::VelocityEstimate>> velocities;
+  msg::Heartbeat last_heartbeat;
+  bool have_heartbeat = false;
+  node.subscribe<msg::Heartbeat>(std::string(rt::topic::kHeartbeat), rt::QosPreset::kState,
+                                 [&](const msg::Heartbeat& h, const rt::SampleMeta&) {
+                                   if (h.node() != "controller") return;
+                                   last_heartbeat = h;
+                                   have_heartbeat = true;
+                                 });
   node.subscribe<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState,
                                         [&](const msg::ControllerStatus& s, const rt::SampleMeta&) {
                                           statuses.push_back({s, rt::monotonic_ns()});
@@ -79,7 +87,8 @@ TEST(ControllerIntegration, ArmEngageHoverOnTtlFailsafeOnFlowLossAndCleanExit) {
   // ARM at 1 s, ENGAGE at 2.5 s, reference 0.5 m/s right until 5 s (TTL 1 s), flow stops at 8 s.
   ts::Process inputs({ts::bin("controller_test_inputs"), "--domain", std::to_string(dom), "--roll-rate-amp", "1.0",
                       "--roll-rate-hz", "2", "--ref-vy", "0.5", "--ttl", "1.0", "--arm-at", "1.0",
-                      "--engage-at", "2.5", "--ref-from", "2.5", "--ref-until", "5.0", "--flow-until", "8.0"});
+                      "--engage-at", "2.5", "--ref-from", "2.5", "--ref-until", "5.0", "--flow-until", "8.0",
+                      "--nan-flow-at", "3.0"});
 
   const std::uint64_t start = rt::monotonic_ns();
   std::uint64_t failsafe_seen = 0;
@@ -159,6 +168,19 @@ TEST(ControllerIntegration, ArmEngageHoverOnTtlFailsafeOnFlowLossAndCleanExit) {
   }
   EXPECT_GT(after_failsafe, 30) << "set-points must not stop with the flow";
   EXPECT_LT(last_h, first_h - 0.1);
+
+  // The NaN and the out-of-order flow result were counted, and nothing non-finite came out.
+  ASSERT_TRUE(have_heartbeat);
+  EXPECT_GE(last_heartbeat.malformed(), 1u);
+  EXPECT_GE(last_heartbeat.dropped(), 1u);
+  EXPECT_GT(last_heartbeat.received(), 1000u);
+  for (const auto& sp : setpoints) {
+    ASSERT_TRUE(std::isfinite(sp.sample.roll_rad()) && std::isfinite(sp.sample.pitch_rad()) &&
+                std::isfinite(sp.sample.height_ref_m()));
+  }
+  for (const auto& v : velocities) {
+    for (int i = 0; i < 3; ++i) ASSERT_TRUE(std::isfinite(v.sample.v_B_m_s()[static_cast<std::size_t>(i)]));
+  }
 }
 
 TEST(ControllerIntegration, BadConfigKeyFailsAtStartup) {
