@@ -1,9 +1,12 @@
 #include "screen.hpp"
 
 #include <curses.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
 
 #include "console/render.hpp"
 
@@ -36,7 +39,17 @@ void put(int row, int col, const std::string& text, int attr = A_NORMAL) {
 }  // namespace
 
 Screen::Screen() {
-  initscr();
+  // initscr() would exit the process on a bad terminal; say what to do instead.
+  if (isatty(STDIN_FILENO) == 0 || isatty(STDOUT_FILENO) == 0) {
+    throw std::runtime_error("the console needs a terminal on stdin and stdout (use --headless otherwise)");
+  }
+  const char* term = std::getenv("TERM");
+  screen_ = newterm(nullptr, stdout, stdin);
+  if (screen_ == nullptr) {
+    throw std::runtime_error(std::string("cannot use terminal type '") + (term != nullptr ? term : "") +
+                             "' (set TERM, or use --headless)");
+  }
+  set_term(screen_);
   cbreak();
   noecho();
   keypad(stdscr, TRUE);
@@ -54,7 +67,10 @@ Screen::Screen() {
   }
 }
 
-Screen::~Screen() { endwin(); }
+Screen::~Screen() {
+  endwin();
+  delscreen(screen_);
+}
 
 std::vector<int> Screen::read_keys() {
   std::vector<int> keys;

@@ -7,11 +7,13 @@
 
 #include "console/console.hpp"
 
+struct screen;  // curses' SCREEN, without including curses (its macros) everywhere
+
 namespace edgeflight::console {
 
 class Screen {
  public:
-  Screen();   // takes over the terminal
+  Screen();   // takes over the terminal; throws std::runtime_error without a usable one
   ~Screen();  // gives it back
   Screen(const Screen&) = delete;
   Screen& operator=(const Screen&) = delete;
@@ -23,6 +25,7 @@ class Screen {
 
  private:
   bool colors_ = false;
+  ::screen* screen_ = nullptr;
 };
 
 }  // namespace edgeflight::console
