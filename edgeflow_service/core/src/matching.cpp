@@ -31,26 +31,21 @@ __attribute__((target("avx2,fma"))) inline __m256i ld(const HistValue* p) {
   return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
 }
 
-// The common case D <= 11 (2D+1 <= 24 shifts) with the 24 costs in three AVX2 registers for the
-// whole scan: no cost traffic through memory, min / argmin by compare masks. Same results as the
-// generic loop below, which serves D > 11 and CPUs without AVX2 (matching_test compares the two
-// through D = 11 vs D = 12 on the same data).
-__attribute__((target("avx2,fma"))) int match_scan_avx2_24(const HistValue* prev, const HistValue* curp, int w,
-                                                           int d, int c, int x_lo, int x_hi, const MatchParams& params,
-                                                           float* displacement, std::uint8_t* valid, float* contrast) {
+__attribute__((target("avx2,fma"))) inline __m256i gather_col(const std::int32_t* blk, int j, __m256i row) {
+  return _mm256_i32gather_epi32(blk + j, row, 4);
+}
+
+// The common case D <= 11 (2D+1 <= 24 shifts). Phase 1 slides the 24 costs of one position in
+// three AVX2 registers (two absolute differences per shift per position) and stores them, 8
+// positions per block; phase 2 does min / argmin (in the tie order), sub-pixel and contrast for
+// the 8 positions at once, reading the block column-wise with gathers, so the reductions and
+// divisions are 8-wide instead of per position. Same results as the generic loop below, which
+// serves D > 11 and CPUs without AVX2 (matching_test compares both with the literal formula).
+__attribute__((target("avx2,fma"))) int match_scan_avx2_24_blocked(const HistValue* prev, const HistValue* curp,
+                                                                   int w, int d, int c, int x_lo, int x_hi,
+                                                                   const MatchParams& params, float* displacement,
+                                                                   std::uint8_t* valid, float* contrast) {
   const int n_shift = 2 * d + 1;
-  alignas(32) std::int32_t pad_or[24];
-  alignas(32) std::int32_t keep[24];
-  for (int j = 0; j < 24; ++j) {
-    pad_or[j] = j < n_shift ? 0 : (1 << 30);  // every real cost is < 2^30
-    keep[j] = j < n_shift ? -1 : 0;
-  }
-  const __m256i po0 = _mm256_load_si256(reinterpret_cast<const __m256i*>(pad_or));
-  const __m256i po1 = _mm256_load_si256(reinterpret_cast<const __m256i*>(pad_or + 8));
-  const __m256i po2 = _mm256_load_si256(reinterpret_cast<const __m256i*>(pad_or + 16));
-  const __m256 k0 = _mm256_castsi256_ps(_mm256_load_si256(reinterpret_cast<const __m256i*>(keep)));
-  const __m256 k1 = _mm256_castsi256_ps(_mm256_load_si256(reinterpret_cast<const __m256i*>(keep + 8)));
-  const __m256 k2 = _mm256_castsi256_ps(_mm256_load_si256(reinterpret_cast<const __m256i*>(keep + 16)));
   __m256i c0 = _mm256_setzero_si256(), c1 = c0, c2 = c0;
   {
     const HistValue* base = curp + (x_lo + c - d);
@@ -61,58 +56,86 @@ __attribute__((target("avx2,fma"))) int match_scan_avx2_24(const HistValue* prev
       c2 = _mm256_add_epi32(c2, _mm256_abs_epi32(_mm256_sub_epi32(pk, ld(base + k + 16))));
     }
   }
-  alignas(32) std::int32_t cost[24];
+  alignas(32) std::int32_t blk[8 * 24];
+  const __m256i row = _mm256_setr_epi32(0, 24, 48, 72, 96, 120, 144, 168);
+  const __m256 n_f = _mm256_set1_ps(static_cast<float>(n_shift));
+  const __m256 zero_f = _mm256_setzero_ps();
+  const __m256 half_f = _mm256_set1_ps(0.5f);
+  const __m256 one_f = _mm256_set1_ps(1.f);
+  const bool equiangular = params.method == SubpixelMethod::kEquiangular;
   int count = 0;
-  for (int x = x_lo; x <= x_hi; ++x) {
-    if (x > x_lo) {
-      const __m256i add = _mm256_set1_epi32(prev[x + w]);
-      const __m256i sub = _mm256_set1_epi32(prev[x - w - 1]);
-      const HistValue* qa = curp + (x + w + c - d);
-      const HistValue* qs = curp + (x - w - 1 + c - d);
-      c0 = _mm256_add_epi32(c0, _mm256_sub_epi32(_mm256_abs_epi32(_mm256_sub_epi32(add, ld(qa))),
-                                                 _mm256_abs_epi32(_mm256_sub_epi32(sub, ld(qs)))));
-      c1 = _mm256_add_epi32(c1, _mm256_sub_epi32(_mm256_abs_epi32(_mm256_sub_epi32(add, ld(qa + 8))),
-                                                 _mm256_abs_epi32(_mm256_sub_epi32(sub, ld(qs + 8)))));
-      c2 = _mm256_add_epi32(c2, _mm256_sub_epi32(_mm256_abs_epi32(_mm256_sub_epi32(add, ld(qa + 16))),
-                                                 _mm256_abs_epi32(_mm256_sub_epi32(sub, ld(qs + 16)))));
+  for (int x0 = x_lo; x0 <= x_hi; x0 += 8) {
+    const int nb = x_hi - x0 + 1 < 8 ? x_hi - x0 + 1 : 8;
+    // Phase 1.
+    for (int i = 0; i < nb; ++i) {
+      const int x = x0 + i;
+      if (x > x_lo) {
+        const __m256i add = _mm256_set1_epi32(prev[x + w]);
+        const __m256i sub = _mm256_set1_epi32(prev[x - w - 1]);
+        const HistValue* qa = curp + (x + w + c - d);
+        const HistValue* qs = curp + (x - w - 1 + c - d);
+        c0 = _mm256_add_epi32(c0, _mm256_sub_epi32(_mm256_abs_epi32(_mm256_sub_epi32(add, ld(qa))),
+                                                   _mm256_abs_epi32(_mm256_sub_epi32(sub, ld(qs)))));
+        c1 = _mm256_add_epi32(c1, _mm256_sub_epi32(_mm256_abs_epi32(_mm256_sub_epi32(add, ld(qa + 8))),
+                                                   _mm256_abs_epi32(_mm256_sub_epi32(sub, ld(qs + 8)))));
+        c2 = _mm256_add_epi32(c2, _mm256_sub_epi32(_mm256_abs_epi32(_mm256_sub_epi32(add, ld(qa + 16))),
+                                                   _mm256_abs_epi32(_mm256_sub_epi32(sub, ld(qs + 16)))));
+      }
+      _mm256_store_si256(reinterpret_cast<__m256i*>(blk + i * 24), c0);
+      _mm256_store_si256(reinterpret_cast<__m256i*>(blk + i * 24 + 8), c1);
+      _mm256_store_si256(reinterpret_cast<__m256i*>(blk + i * 24 + 16), c2);
     }
-    const __m256i m0 = _mm256_or_si256(c0, po0);
-    const __m256i m1 = _mm256_or_si256(c1, po1);
-    const __m256i m2 = _mm256_or_si256(c2, po2);
-    __m256i m = _mm256_min_epi32(_mm256_min_epi32(m0, m1), m2);
-    m = _mm256_min_epi32(m, _mm256_permute2x128_si256(m, m, 1));
-    m = _mm256_min_epi32(m, _mm256_shuffle_epi32(m, 0x4E));
-    m = _mm256_min_epi32(m, _mm256_shuffle_epi32(m, 0xB1));  // every lane holds the minimum
-    const std::int32_t min_cost = _mm256_cvtsi256_si32(m);
-    const unsigned bits =
-        static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(m0, m)))) |
-        (static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(m1, m)))) << 8) |
-        (static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(m2, m)))) << 16);
-    // Ties to the smallest |s|, -s before +s (as argmin_smallest_shift).
-    const unsigned pos = bits >> d;                       // bit b: s = +b
-    const unsigned neg = bits & ((1u << d) - 1u);         // bit b: s = b - d < 0
-    const int dist_pos = pos != 0 ? __builtin_ctz(pos) : 1 << 20;
-    const int dist_neg = neg != 0 ? d - (31 - __builtin_clz(neg)) : 1 << 20;
-    const int best = dist_pos == 0 ? d : (dist_neg <= dist_pos ? d - dist_neg : d + dist_pos);
-    float disp = static_cast<float>(c + best - d);
-    if (params.subpixel && best > 0 && best < n_shift - 1) {
-      _mm256_store_si256(reinterpret_cast<__m256i*>(cost), c0);
-      _mm256_store_si256(reinterpret_cast<__m256i*>(cost + 8), c1);
-      _mm256_store_si256(reinterpret_cast<__m256i*>(cost + 16), c2);
-      disp += subpixel_offset(cost[best - 1], cost[best], cost[best + 1], params.method);
+    for (int i = nb; i < 8; ++i) {  // unused lanes: copies of the last row (never stored)
+      for (int j = 0; j < 24; ++j) blk[i * 24 + j] = blk[(nb - 1) * 24 + j];
     }
-    displacement[x] = disp;
-    valid[x] = 1;
-    ++count;
+    // Phase 2: shifts in the tie order s = 0, -1, +1, -2, +2, ...; strict "<" keeps the earlier.
+    __m256i best = gather_col(blk, d, row);
+    __m256i bj = _mm256_set1_epi32(d);
+    __m256 sum = _mm256_cvtepi32_ps(best);
+    for (int m = 1; m <= d; ++m) {
+      for (const int j : {d - m, d + m}) {
+        const __m256i cj = gather_col(blk, j, row);
+        const __m256i lt = _mm256_cmpgt_epi32(best, cj);
+        best = _mm256_min_epi32(best, cj);
+        bj = _mm256_blendv_epi8(bj, _mm256_set1_epi32(j), lt);
+        sum = _mm256_add_ps(sum, _mm256_cvtepi32_ps(cj));
+      }
+    }
+    // Neighbours of the minimum (index clamped into the row; masked below when at +-D).
+    const __m256i jm = _mm256_max_epi32(_mm256_sub_epi32(bj, _mm256_set1_epi32(1)), _mm256_setzero_si256());
+    const __m256i jp = _mm256_min_epi32(_mm256_add_epi32(bj, _mm256_set1_epi32(1)), _mm256_set1_epi32(23));
+    const __m256i cm = _mm256_i32gather_epi32(blk, _mm256_add_epi32(row, jm), 4);
+    const __m256i cp = _mm256_i32gather_epi32(blk, _mm256_add_epi32(row, jp), 4);
+    __m256 disp = _mm256_cvtepi32_ps(_mm256_add_epi32(bj, _mm256_set1_epi32(c - d)));
+    if (params.subpixel) {
+      const __m256 fm = _mm256_cvtepi32_ps(cm), f0 = _mm256_cvtepi32_ps(best), fp = _mm256_cvtepi32_ps(cp);
+      const __m256 num = _mm256_sub_ps(fm, fp);
+      const __m256 den = equiangular ? _mm256_mul_ps(_mm256_set1_ps(2.f), _mm256_sub_ps(_mm256_max_ps(fm, fp), f0))
+                                     : _mm256_mul_ps(_mm256_set1_ps(2.f), _mm256_add_ps(_mm256_sub_ps(fm, f0),
+                                                                                         _mm256_sub_ps(fp, f0)));
+      const __m256i interior = _mm256_and_si256(_mm256_cmpgt_epi32(bj, _mm256_setzero_si256()),
+                                                _mm256_cmpgt_epi32(_mm256_set1_epi32(n_shift - 1), bj));
+      const __m256 ok = _mm256_and_ps(_mm256_castsi256_ps(interior), _mm256_cmp_ps(den, zero_f, _CMP_GT_OQ));
+      const __m256 safe_den = _mm256_blendv_ps(one_f, den, ok);
+      __m256 off = _mm256_div_ps(num, safe_den);
+      off = _mm256_min_ps(_mm256_max_ps(off, _mm256_sub_ps(zero_f, half_f)), half_f);
+      disp = _mm256_add_ps(disp, _mm256_and_ps(off, ok));
+    }
+    alignas(32) float dv[8];
+    alignas(32) float cv[8];
+    _mm256_store_ps(dv, disp);
     if (contrast != nullptr) {
-      __m256 sv = _mm256_add_ps(_mm256_and_ps(_mm256_cvtepi32_ps(c0), k0), _mm256_and_ps(_mm256_cvtepi32_ps(c1), k1));
-      sv = _mm256_add_ps(sv, _mm256_and_ps(_mm256_cvtepi32_ps(c2), k2));
-      __m128 h = _mm_add_ps(_mm256_castps256_ps128(sv), _mm256_extractf128_ps(sv, 1));
-      h = _mm_add_ps(h, _mm_movehl_ps(h, h));
-      h = _mm_add_ss(h, _mm_shuffle_ps(h, h, 1));
-      const float sum = _mm_cvtss_f32(h);
-      contrast[x] = sum > 0.f ? std::max(0.f, 1.f - static_cast<float>(min_cost) * static_cast<float>(n_shift) / sum) : 0.f;
+      const __m256 ratio = _mm256_div_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(best), n_f),
+                                         _mm256_blendv_ps(one_f, sum, _mm256_cmp_ps(sum, zero_f, _CMP_GT_OQ)));
+      const __m256 con = _mm256_max_ps(zero_f, _mm256_sub_ps(one_f, ratio));
+      _mm256_store_ps(cv, _mm256_and_ps(con, _mm256_cmp_ps(sum, zero_f, _CMP_GT_OQ)));
     }
+    for (int i = 0; i < nb; ++i) {
+      displacement[x0 + i] = dv[i];
+      valid[x0 + i] = 1;
+      if (contrast != nullptr) contrast[x0 + i] = cv[i];
+    }
+    count += nb;
   }
   return count;
 }
@@ -150,7 +173,7 @@ int match_local(const HistValue* prev, const HistValue* cur, int length, const M
   for (int i = length; i < length + 32; ++i) curp[i] = 0;
 #if defined(EF_HAVE_AVX2_PATH)
   if (n_shift <= 24 && detail::cpu_has_avx2_fma()) {
-    return match_scan_avx2_24(prev, curp, w, d, c, x_lo, x_hi, params, displacement, valid, contrast);
+    return match_scan_avx2_24_blocked(prev, curp, w, d, c, x_lo, x_hi, params, displacement, valid, contrast);
   }
 #endif
   alignas(32) std::int32_t cost[kMaxShiftLanes];
