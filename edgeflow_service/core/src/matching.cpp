@@ -31,14 +31,38 @@ __attribute__((target("avx2,fma"))) inline __m256i ld(const HistValue* p) {
   return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
 }
 
-__attribute__((target("avx2,fma"))) inline __m256i gather_col(const std::int32_t* blk, int j, __m256i row) {
-  return _mm256_i32gather_epi32(blk + j, row, 4);
+// 8x8 transpose of 32-bit lanes: row-major blk (row stride 24) columns [j0, j0+8) -> col[j0..j0+7]
+// (each an 8-lane vector over the block's positions).
+__attribute__((target("avx2,fma"))) inline void transpose8(const std::int32_t* blk, int j0, std::int32_t* col) {
+  __m256i r[8];
+  for (int i = 0; i < 8; ++i) r[i] = _mm256_load_si256(reinterpret_cast<const __m256i*>(blk + i * 24 + j0));
+  const __m256i t0 = _mm256_unpacklo_epi32(r[0], r[1]), t1 = _mm256_unpackhi_epi32(r[0], r[1]);
+  const __m256i t2 = _mm256_unpacklo_epi32(r[2], r[3]), t3 = _mm256_unpackhi_epi32(r[2], r[3]);
+  const __m256i t4 = _mm256_unpacklo_epi32(r[4], r[5]), t5 = _mm256_unpackhi_epi32(r[4], r[5]);
+  const __m256i t6 = _mm256_unpacklo_epi32(r[6], r[7]), t7 = _mm256_unpackhi_epi32(r[6], r[7]);
+  const __m256i u0 = _mm256_unpacklo_epi64(t0, t2), u1 = _mm256_unpackhi_epi64(t0, t2);
+  const __m256i u2 = _mm256_unpacklo_epi64(t1, t3), u3 = _mm256_unpackhi_epi64(t1, t3);
+  const __m256i u4 = _mm256_unpacklo_epi64(t4, t6), u5 = _mm256_unpackhi_epi64(t4, t6);
+  const __m256i u6 = _mm256_unpacklo_epi64(t5, t7), u7 = _mm256_unpackhi_epi64(t5, t7);
+  __m256i* out = reinterpret_cast<__m256i*>(col + j0 * 8);
+  _mm256_store_si256(out + 0, _mm256_permute2x128_si256(u0, u4, 0x20));
+  _mm256_store_si256(out + 1, _mm256_permute2x128_si256(u1, u5, 0x20));
+  _mm256_store_si256(out + 2, _mm256_permute2x128_si256(u2, u6, 0x20));
+  _mm256_store_si256(out + 3, _mm256_permute2x128_si256(u3, u7, 0x20));
+  _mm256_store_si256(out + 4, _mm256_permute2x128_si256(u0, u4, 0x31));
+  _mm256_store_si256(out + 5, _mm256_permute2x128_si256(u1, u5, 0x31));
+  _mm256_store_si256(out + 6, _mm256_permute2x128_si256(u2, u6, 0x31));
+  _mm256_store_si256(out + 7, _mm256_permute2x128_si256(u3, u7, 0x31));
+}
+
+__attribute__((target("avx2,fma"))) inline __m256i col_at(const std::int32_t* col, int j) {
+  return _mm256_load_si256(reinterpret_cast<const __m256i*>(col + j * 8));
 }
 
 // The common case D <= 11 (2D+1 <= 24 shifts). Phase 1 slides the 24 costs of one position in
 // three AVX2 registers (two absolute differences per shift per position) and stores them, 8
 // positions per block; phase 2 does min / argmin (in the tie order), sub-pixel and contrast for
-// the 8 positions at once, reading the block column-wise with gathers, so the reductions and
+// the 8 positions at once, reading the block column-wise after 8x8 transposes, so the reductions and
 // divisions are 8-wide instead of per position. Same results as the generic loop below, which
 // serves D > 11 and CPUs without AVX2 (matching_test compares both with the literal formula).
 __attribute__((target("avx2,fma"))) int match_scan_avx2_24_blocked(const HistValue* prev, const HistValue* curp,
@@ -57,7 +81,8 @@ __attribute__((target("avx2,fma"))) int match_scan_avx2_24_blocked(const HistVal
     }
   }
   alignas(32) std::int32_t blk[8 * 24];
-  const __m256i row = _mm256_setr_epi32(0, 24, 48, 72, 96, 120, 144, 168);
+  alignas(32) std::int32_t col[24 * 8];  // col[j * 8 + i]: shift j, position i of the block
+  const __m256i lane8 = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256 n_f = _mm256_set1_ps(static_cast<float>(n_shift));
   const __m256 zero_f = _mm256_setzero_ps();
   const __m256 half_f = _mm256_set1_ps(0.5f);
@@ -88,13 +113,14 @@ __attribute__((target("avx2,fma"))) int match_scan_avx2_24_blocked(const HistVal
     for (int i = nb; i < 8; ++i) {  // unused lanes: copies of the last row (never stored)
       for (int j = 0; j < 24; ++j) blk[i * 24 + j] = blk[(nb - 1) * 24 + j];
     }
+    for (int j0 = 0; j0 < n_shift; j0 += 8) transpose8(blk, j0, col);
     // Phase 2: shifts in the tie order s = 0, -1, +1, -2, +2, ...; strict "<" keeps the earlier.
-    __m256i best = gather_col(blk, d, row);
+    __m256i best = col_at(col, d);
     __m256i bj = _mm256_set1_epi32(d);
     __m256 sum = _mm256_cvtepi32_ps(best);
     for (int m = 1; m <= d; ++m) {
       for (const int j : {d - m, d + m}) {
-        const __m256i cj = gather_col(blk, j, row);
+        const __m256i cj = col_at(col, j);
         const __m256i lt = _mm256_cmpgt_epi32(best, cj);
         best = _mm256_min_epi32(best, cj);
         bj = _mm256_blendv_epi8(bj, _mm256_set1_epi32(j), lt);
@@ -104,8 +130,8 @@ __attribute__((target("avx2,fma"))) int match_scan_avx2_24_blocked(const HistVal
     // Neighbours of the minimum (index clamped into the row; masked below when at +-D).
     const __m256i jm = _mm256_max_epi32(_mm256_sub_epi32(bj, _mm256_set1_epi32(1)), _mm256_setzero_si256());
     const __m256i jp = _mm256_min_epi32(_mm256_add_epi32(bj, _mm256_set1_epi32(1)), _mm256_set1_epi32(23));
-    const __m256i cm = _mm256_i32gather_epi32(blk, _mm256_add_epi32(row, jm), 4);
-    const __m256i cp = _mm256_i32gather_epi32(blk, _mm256_add_epi32(row, jp), 4);
+    const __m256i cm = _mm256_i32gather_epi32(col, _mm256_add_epi32(_mm256_slli_epi32(jm, 3), lane8), 4);
+    const __m256i cp = _mm256_i32gather_epi32(col, _mm256_add_epi32(_mm256_slli_epi32(jp, 3), lane8), 4);
     __m256 disp = _mm256_cvtepi32_ps(_mm256_add_epi32(bj, _mm256_set1_epi32(c - d)));
     if (params.subpixel) {
       const __m256 fm = _mm256_cvtepi32_ps(cm), f0 = _mm256_cvtepi32_ps(best), fp = _mm256_cvtepi32_ps(cp);
