@@ -203,16 +203,20 @@ void Console::set_script(Script script) {
   script_state_ = ScriptState::kWaiting;
   script_wait_start_ns_ = 0;
   script_ready_since_ns_ = 0;
+  script_t0_ns_ = 0;
+  script_end_ns_ = 0;
   event("script '" + name + "' loaded: " + std::to_string(n) + " steps, waiting for " + config_.vehicle);
 }
 
 double Console::script_time_s(std::uint64_t now_ns) const {
-  if (script_state_ != ScriptState::kRunning && script_state_ != ScriptState::kDone) return 0.0;
+  if (script_t0_ns_ == 0) return 0.0;
+  if (script_end_ns_ != 0) now_ns = std::min(now_ns, script_end_ns_);  // the clock stops with the script
   return now_ns > script_t0_ns_ ? static_cast<double>(now_ns - script_t0_ns_) * 1e-9 : 0.0;
 }
 
 void Console::abort_script(std::string_view why) {
   script_state_ = ScriptState::kAborted;
+  script_end_ns_ = now_ns_;
   event("script aborted: " + std::string(why));
 }
 
@@ -249,6 +253,7 @@ void Console::run_script(std::uint64_t now_ns) {
   }
   if (runner_->finished() && c.idle()) {
     script_state_ = ScriptState::kDone;
+    script_end_ns_ = now_ns;
     event("script finished");
   }
 }

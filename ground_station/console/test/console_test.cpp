@@ -198,6 +198,9 @@ TEST_F(ConsoleFixture, ScriptWaitsForTheVehicleThenRunsInOrder) {
     }
   }
   EXPECT_EQ(c.script_state(), ScriptState::kDone);
+  const double at_end = c.script_time_s(t);
+  EXPECT_GE(at_end, 2.5);
+  EXPECT_DOUBLE_EQ(c.script_time_s(t + 5000 * kMs), at_end);  // the clock stopped with the script
   // Land zeroes the reference, as the land key does.
   const std::vector<std::string> expect = {"ARM", "0.0,0.0", "ENGAGE", "0.0,0.3", "0.1,0.0", "LAND", "0.0,0.0"};
   EXPECT_EQ(log, expect);

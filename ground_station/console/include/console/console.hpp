@@ -101,6 +101,7 @@ class Console {
   std::uint64_t script_wait_start_ns_ = 0;
   std::uint64_t script_ready_since_ns_ = 0;
   std::uint64_t script_t0_ns_ = 0;
+  std::uint64_t script_end_ns_ = 0;
   std::vector<std::string> new_events_;
   std::deque<std::string> recent_;
   std::uint64_t epoch_ns_;
