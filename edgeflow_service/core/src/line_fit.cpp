@@ -3,6 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cpu.hpp"
+#if defined(EF_HAVE_AVX2_PATH)
+#include <immintrin.h>
+#endif
+
 namespace edgeflight::edgeflow {
 namespace {
 
@@ -20,9 +25,63 @@ struct Sums {
   }
 };
 
+#if defined(EF_HAVE_AVX2_PATH)
+__attribute__((target("avx2,fma"))) inline double hsum4(__m256d v) {
+  const __m128d s = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
+  return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
+}
+
+// Branch-free, 4 positions per step in double (invalid positions weigh 0 and their values are
+// masked to 0 before squaring, whatever they hold).
+__attribute__((target("avx2,fma"))) Sums accumulate_avx2(const float* values, const std::uint8_t* valid, int length,
+                                                         double xc, int& done) {
+  __m256d sw = _mm256_setzero_pd(), su = sw, sv = sw, suu = sw, suv = sw, svv = sw;
+  const __m256d step = _mm256_setr_pd(0.0, 1.0, 2.0, 3.0);
+  const __m256d one = _mm256_set1_pd(1.0);
+  int x = 0;
+  for (; x + 4 <= length; x += 4) {
+    std::uint32_t v4 = 0;
+    __builtin_memcpy(&v4, valid + x, 4);
+    const __m128i vb = _mm_cvtepu8_epi32(_mm_cvtsi32_si128(static_cast<int>(v4)));
+    const __m256d m = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_cmpgt_epi32(vb, _mm_setzero_si128())));
+    const __m256d u = _mm256_add_pd(_mm256_set1_pd(x - xc), step);
+    const __m256d v = _mm256_and_pd(_mm256_cvtps_pd(_mm_loadu_ps(values + x)), m);
+    const __m256d w = _mm256_and_pd(one, m);
+    const __m256d wu = _mm256_mul_pd(w, u);
+    sw = _mm256_add_pd(sw, w);
+    su = _mm256_add_pd(su, wu);
+    sv = _mm256_add_pd(sv, v);
+    suu = _mm256_fmadd_pd(wu, u, suu);
+    suv = _mm256_fmadd_pd(u, v, suv);
+    svv = _mm256_fmadd_pd(v, v, svv);
+  }
+  Sums s;
+  s.n = static_cast<int>(hsum4(sw) + 0.5);
+  s.su = hsum4(su);
+  s.sv = hsum4(sv);
+  s.suu = hsum4(suu);
+  s.suv = hsum4(suv);
+  s.svv = hsum4(svv);
+  done = x;
+  return s;
+}
+#endif
+
 // Four interleaved partial sums: the adds of one accumulator form a serial chain (FP add
 // latency), four chains run in parallel.
 Sums accumulate(const float* values, const std::uint8_t* valid, int length, double xc) {
+#if defined(EF_HAVE_AVX2_PATH)
+  if (detail::cpu_has_avx2_fma()) {
+    int done = 0;
+    Sums s = accumulate_avx2(values, valid, length, xc, done);
+    for (int x = done; x < length; ++x) {
+      if (valid[x] == 0) continue;
+      s.add(x - xc, values[x], 1.0);
+      ++s.n;
+    }
+    return s;
+  }
+#endif
   Sums p[4];
   int x = 0;
   for (; x + 4 <= length; x += 4) {
