@@ -26,3 +26,25 @@ ef_test(controller_integration_test
   DEPS ef_testsupport ef_runtime
   LABELS integration TIMEOUT 300)
 add_dependencies(controller_integration_test controller_service controller_test_inputs)
+
+# hw_bridge sim / dataset / v4l2 as real processes, with edgeflow_service and efctl flow (domains 40-49).
+ef_test(hw_bridge_test
+  SOURCES hw_bridge_test.cpp
+  DEPS ef_testsupport ef_runtime ef_dataset
+  LABELS integration TIMEOUT 600)
+add_dependencies(hw_bridge_test hw_bridge edgeflow_service efctl)
+
+ef_test(e2e_test
+  SOURCES e2e_test.cpp
+  DEPS ef_testsupport ef_runtime
+  LABELS integration TIMEOUT 300)
+add_dependencies(e2e_test hw_bridge edgeflow_service controller_service ground_station)
+
+# efctl record / info / recover / play / export against real processes (domains 80-89), interop
+# with the official MCAP reader (tests/interop), crash safety, replay determinism via edgeflow_service.
+ef_executable(recording_test_pub SOURCES recording_test_pub.cpp DEPS ef_runtime ef_introspection)
+ef_test(recording_test
+  SOURCES recording_test.cpp
+  DEPS ef_testsupport ef_mcap ef_introspection
+  LABELS integration TIMEOUT 600)
+add_dependencies(recording_test recording_test_pub efctl ef_testnode edgeflow_service hw_bridge)

@@ -31,7 +31,11 @@ SimNode::SimNode(rt::Node& node, const sim::SimConfig& config, const SimBridgeCo
   auto texture = std::make_shared<const sim::Texture>(sim::Texture::from_config(c.texture));
   start_time_ns_ = rt::realtime_ns();
   start_mono_ns_ = rt::monotonic_ns();
-  c.start_time_ns = start_time_ns_;
+  // The simulator runs on its own clock from 0 and the epoch is added to every stamp here:
+  // ef_sim's frames depend on the absolute start_time_ns (an epoch-sized start changes a few
+  // frames in 200 compared with 0, and two epoch starts 0.8 ms apart differ too), which would
+  // break "same seed, same frames" between runs started at different times.
+  c.start_time_ns = 0;
   sim_ = std::make_unique<sim::Simulator>(c, std::move(texture));
   max_steps_per_tick_ = static_cast<std::uint64_t>(
       std::max(1.0, std::floor(bridge_.max_step_per_tick_s * c.physics_rate_hz)));
@@ -46,6 +50,8 @@ SimNode::SimNode(rt::Node& node, const sim::SimConfig& config, const SimBridgeCo
   imu_msg_.accel_valid(true);
   imu_msg_.derived(false);
   truth_msg_.velocity_valid(true);
+  truth_hold_ns_ = static_cast<std::uint64_t>(std::llround(c.camera.exposure_s * 1e9)) + 2 * sim_->step_ns();
+  truth_queue_.reserve(64);
 
   node.subscribe<msg::AttitudeSetpoint>(node.topic(rt::topic::kAttitudeSetpoint), rt::QosPreset::kCommand,
                                         [this](const msg::AttitudeSetpoint& s, const rt::SampleMeta&) {
@@ -61,8 +67,10 @@ SimNode::SimNode(rt::Node& node, const sim::SimConfig& config, const SimBridgeCo
 }
 
 void SimNode::tick() {
-  const std::uint64_t target = start_time_ns_ + (rt::monotonic_ns() - start_mono_ns_);
+  const std::uint64_t target = rt::monotonic_ns() - start_mono_ns_;  // simulator clock (epoch added on output)
   sim_->step_until_ns(target, *this, max_steps_per_tick_);
+  const std::uint64_t now_sim = sim_->time_ns();
+  if (now_sim > truth_hold_ns_) release_truth(now_sim - truth_hold_ns_);
   // step_until_ns stops at the last physics step at or before the target, so up to one step of
   // "lag" is normal.
   const std::uint64_t t = sim_->time_ns();
@@ -101,7 +109,7 @@ void SimNode::on_setpoint(const msg::AttitudeSetpoint& s) {
 }
 
 void SimNode::on_imu(const sim::ImuSample& s) {
-  imu_msg_.stamp_ns(s.stamp_ns);
+  imu_msg_.stamp_ns(start_time_ns_ + s.stamp_ns);
   imu_msg_.seq(s.seq);
   imu_msg_.gyro_rad_s(s.gyro_rad_s);
   imu_msg_.accel_m_s2(s.accel_m_s2);
@@ -113,8 +121,41 @@ void SimNode::on_imu(const sim::ImuSample& s) {
 }
 
 void SimNode::on_ground_truth(const sim::GroundTruth& t) {
-  truth_msg_.stamp_ns(t.stamp_ns);
-  truth_msg_.seq(t.seq);
+  if (any_truth_ && t.stamp_ns <= last_truth_stamp_ns_) {
+    if (t.stamp_ns == last_truth_stamp_ns_) {
+      ++stats_.truth_coincident;
+    } else {
+      ++stats_.truth_late;
+    }
+    return;
+  }
+  // Insert in stamp order (new truths are almost always the newest: a short walk from the back).
+  auto it = truth_queue_.end();
+  while (it != truth_queue_.begin() && (it - 1)->stamp_ns > t.stamp_ns) --it;
+  if (it != truth_queue_.begin() && (it - 1)->stamp_ns == t.stamp_ns) {
+    ++stats_.truth_coincident;
+    return;
+  }
+  if (truth_queue_.size() == truth_queue_.capacity()) {  // never at the configured rates; stay bounded
+    publish_truth(truth_queue_.front());
+    truth_queue_.erase(truth_queue_.begin());
+    it = truth_queue_.end();
+    while (it != truth_queue_.begin() && (it - 1)->stamp_ns > t.stamp_ns) --it;
+  }
+  truth_queue_.insert(it, t);
+}
+
+void SimNode::release_truth(std::uint64_t up_to_ns) {
+  std::size_t n = 0;
+  while (n < truth_queue_.size() && truth_queue_[n].stamp_ns <= up_to_ns) publish_truth(truth_queue_[n++]);
+  truth_queue_.erase(truth_queue_.begin(), truth_queue_.begin() + static_cast<std::ptrdiff_t>(n));
+}
+
+void SimNode::publish_truth(const sim::GroundTruth& t) {
+  any_truth_ = true;
+  last_truth_stamp_ns_ = t.stamp_ns;
+  truth_msg_.stamp_ns(start_time_ns_ + t.stamp_ns);
+  truth_msg_.seq(truth_seq_++);  // own count: coincident truths are not gaps
   truth_msg_.p_W_m(t.p_W_m);
   truth_msg_.v_W_m_s(t.v_W_m_s);
   truth_msg_.v_B_m_s(t.v_B_m_s);
@@ -131,7 +172,7 @@ void SimNode::on_ground_truth(const sim::GroundTruth& t) {
 
 void SimNode::on_frame(const sim::StereoFrameView& f) {
   const std::size_t n = static_cast<std::size_t>(f.width_px) * static_cast<std::size_t>(f.height_px);
-  frame_msg_.stamp_ns(f.stamp_ns);
+  frame_msg_.stamp_ns(start_time_ns_ + f.stamp_ns);
   frame_msg_.seq(f.seq);
   frame_msg_.left().assign(f.left, f.left + n);  // same size every frame: no reallocation
   frame_msg_.right().assign(f.right, f.right + n);
@@ -154,6 +195,7 @@ void SimNode::update_detail() {
       static_cast<double>(stats_.max_lag_ns) * 1e-6, stats_.late_ticks, c.setpoints_accepted, c.setpoints_rejected,
       hovering ? "hovering" : "following set-points");
   if (stats_.publish_failed > 0) d += fmt::format(", publish failed {}", stats_.publish_failed);
+  if (stats_.truth_late > 0) d += fmt::format(", truth out of order {}", stats_.truth_late);
   node_.set_state(lagging_ ? rt::NodeState::kDegraded : rt::NodeState::kActive, d);
 }
 
