@@ -1,4 +1,91 @@
+// efctl export: one topic of a recording flattened to CSV (log_time_ns, publish_time_ns, then the
+// type's columns as introspection derives them).
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "introspection/cdr.hpp"
+#include "introspection/print.hpp"
 #include "recording.hpp"
+
 namespace edgeflight::efctl::recording {
-void add_export_command(CLI::App&) {}
+
+namespace intro = edgeflight::introspection;
+
+namespace {
+
+struct ExportArgs {
+  std::string file;
+  std::string topic;
+  std::string csv;
+};
+
+int run_export(const ExportArgs& a) {
+  mcap::Reader reader;
+  std::string error;
+  if (!reader.open(a.file, error)) {
+    std::cerr << "efctl export: " << a.file << ": " << error << "\n";
+    return 1;
+  }
+  std::ofstream file;
+  if (!a.csv.empty()) {
+    file.open(a.csv, std::ios::binary | std::ios::trunc);
+    if (!file) {
+      std::cerr << "efctl export: cannot write " << a.csv << "\n";
+      return 1;
+    }
+  }
+  std::ostream& out = a.csv.empty() ? std::cout : file;
+  const auto& registry = intro::builtin_registry();
+  std::string type;
+  std::uint64_t rows = 0, undecodable = 0;
+  std::vector<std::string> cells;
+  const bool ok = read_messages(reader, [&](const mcap::MessageView& m) {
+    if (m.channel == nullptr || m.schema == nullptr || !topic_is(a.topic, m.channel->topic)) return true;
+    if (type.empty()) {
+      type = m.schema->name;
+      cells = {"log_time_ns", "publish_time_ns"};
+      for (auto& c : intro::csv_columns(registry, type)) cells.push_back(std::move(c));
+      out << intro::csv_line(cells) << "\n";
+    } else if (m.schema->name != type) {
+      return true;  // a second type on the same topic name cannot share the columns
+    }
+    const auto r = intro::decode_cdr(registry, type, m.data);
+    if (!r.ok) {
+      ++undecodable;
+      return true;
+    }
+    cells = {std::to_string(m.log_time_ns), std::to_string(m.publish_time_ns)};
+    for (auto& c : intro::csv_cells(registry, type, r.value)) cells.push_back(std::move(c));
+    out << intro::csv_line(cells) << "\n";
+    ++rows;
+    return true;
+  }, error);
+  out.flush();
+  if (!ok) std::cerr << "efctl export: " << a.file << ": " << error << " (exported what was readable)\n";
+  if (type.empty()) {
+    std::cerr << "efctl export: no topic '" << a.topic << "' in " << a.file << "\n";
+    return 1;
+  }
+  if (undecodable > 0) std::cerr << "efctl export: " << undecodable << " messages not decodable as " << type << "\n";
+  if (!a.csv.empty()) {
+    std::printf("exported %llu rows of %s [%s] to %s\n", static_cast<unsigned long long>(rows), a.topic.c_str(),
+                type.c_str(), a.csv.c_str());
+  }
+  return ok && undecodable == 0 && out.good() ? 0 : 1;
 }
+
+}  // namespace
+
+void add_export_command(CLI::App& app) {
+  auto a = std::make_shared<ExportArgs>();
+  auto* c = app.add_subcommand("export", "one topic of an MCAP recording as CSV");
+  c->add_option("file", a->file, "MCAP file")->required();
+  c->add_option("--topic", a->topic, "topic, with or without the vehicle prefix")->required();
+  c->add_option("--csv", a->csv, "CSV file to write (default: stdout)");
+  c->final_callback([a] { exit_status() = run_export(*a); });
+}
+
+}  // namespace edgeflight::efctl::recording

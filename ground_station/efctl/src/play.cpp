@@ -1,4 +1,222 @@
+// efctl play: republish a recording with its recorded timing, interleaving and QoS.
+//
+// Messages are sent in log-time order (the order the recorder received them, across topics), at
+// t0 + (log_time - first) / rate on the monotonic clock: sleep until ~200 us before, then spin, so
+// the send time error is set by the scheduler's wake-up only rarely. The sending runs on its own
+// thread while the main thread spins the node, which is how SIGINT/SIGTERM reach us.
+#include <time.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <thread>
+
+#include "commands.hpp"
 #include "recording.hpp"
+#include "runtime/clock.hpp"
+#include "runtime/logging.hpp"
+#include "runtime/qos.hpp"
+#include "tool_node.hpp"
+
 namespace edgeflight::efctl::recording {
-void add_play_command(CLI::App&) {}
+
+namespace dds = eprosima::fastdds::dds;
+
+namespace {
+
+struct PlayArgs {
+  rt::CommonOptions common;
+  std::string file;
+  double rate = 1.0;
+  bool loop = false;
+  double start_offset_s = 0.0;
+  std::vector<std::string> topics;
+  double wait_subscribers_s = 5.0;
+  double settle_s = 0.5;
+};
+
+struct Message {
+  std::size_t publisher = 0;
+  std::uint64_t log_ns = 0;
+  rt::RawSample sample;
+};
+
+dds::DataWriterQos qos_from_metadata(const mcap::Metadata& meta) {
+  auto find = [&](const char* key, const char* fallback) {
+    auto it = meta.find(key);
+    return it == meta.end() ? std::string(fallback) : it->second;
+  };
+  dds::DataWriterQos q = rt::builtin_writer_qos(rt::QosPreset::kSensor);
+  if (find(kMetaReliability, "best_effort") == "reliable") {
+    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+    q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 100'000'000);
+  }
+  if (find(kMetaDurability, "volatile") == "transient_local") q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  int depth = 5;
+  try {
+    depth = std::stoi(find(kMetaHistoryDepth, "5"));
+  } catch (const std::exception&) {
+  }
+  // A reliable volatile writer with the preset's depth 1 would replace unacknowledged samples when
+  // a burst is replayed faster than it was recorded; only transient-local keeps the recorded depth
+  // (it decides what late joiners get).
+  if (q.reliability().kind == dds::RELIABLE_RELIABILITY_QOS && q.durability().kind == dds::VOLATILE_DURABILITY_QOS) {
+    depth = std::max(depth, 200);
+  }
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = std::clamp(depth, 1, 10000);
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  return q;
 }
+
+void sleep_until_ns(std::uint64_t t_ns) {
+  timespec ts{static_cast<time_t>(t_ns / 1'000'000'000ull), static_cast<long>(t_ns % 1'000'000'000ull)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
+  }
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double idx = p / 100.0 * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(idx));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
+}
+
+int run_play(const PlayArgs& a) {
+  mcap::Reader reader;
+  std::string error;
+  if (!reader.open(a.file, error)) {
+    std::cerr << "efctl play: " << a.file << ": " << error << "\n";
+    return 1;
+  }
+  ToolNode tool(a.common, "efctl_play");
+  std::vector<rt::Publisher<rt::RawSample>*> pubs;
+  std::map<std::uint16_t, std::size_t> pub_of_channel;
+  std::vector<Message> messages;
+  std::uint64_t first_ns = UINT64_MAX;
+  bool indexed = false;
+  const bool ok = read_messages(reader, [&](const mcap::MessageView& m) {
+    if (m.channel == nullptr || m.schema == nullptr || m.data.size() < 4) return true;
+    if (!topic_matches(a.topics, m.channel->topic, a.common.vehicle)) return true;
+    auto it = pub_of_channel.find(m.channel->id);
+    if (it == pub_of_channel.end()) {
+      auto type_it = m.channel->metadata.find(kMetaDdsType);
+      const std::string type = type_it != m.channel->metadata.end() ? type_it->second : m.schema->name;
+      const auto* known = rt::find_known_type(type);
+      const std::uint32_t max_bytes = known != nullptr ? known->max_serialized_bytes : 1u << 20;
+      pubs.push_back(&tool.node().advertise_raw(m.channel->topic, type, max_bytes, qos_from_metadata(m.channel->metadata)));
+      it = pub_of_channel.emplace(m.channel->id, pubs.size() - 1).first;
+    }
+    first_ns = std::min(first_ns, m.log_time_ns);
+    Message msg;
+    msg.publisher = it->second;
+    msg.log_ns = m.log_time_ns;
+    msg.sample.bytes.assign(m.data.begin(), m.data.end());
+    messages.push_back(std::move(msg));
+    return true;
+  }, error, &indexed);
+  if (!ok && messages.empty()) {
+    std::cerr << "efctl play: " << a.file << ": " << error << "\n";
+    return 1;
+  }
+  if (!indexed) {
+    spdlog::warn("play: {} has no index (unfinished recording?): playing in file order", a.file);
+    std::stable_sort(messages.begin(), messages.end(), [](const Message& x, const Message& y) { return x.log_ns < y.log_ns; });
+  }
+  const std::uint64_t start_ns = first_ns + static_cast<std::uint64_t>(a.start_offset_s * 1e9);
+  messages.erase(std::remove_if(messages.begin(), messages.end(), [&](const Message& m) { return m.log_ns < start_ns; }),
+                 messages.end());
+  if (messages.empty()) {
+    std::cerr << "efctl play: no messages to play in " << a.file << "\n";
+    return 1;
+  }
+
+  std::atomic<bool> done{false};
+  std::vector<double> errors_us;
+  errors_us.reserve(messages.size());
+  std::vector<double> write_us;  // time inside DataWriter::write, to tell blocking writes from late wake-ups
+  write_us.reserve(messages.size());
+  std::uint64_t sent = 0, failed = 0, loops = 0;
+  std::thread sender([&] {
+    auto& ex = tool.node().executor();
+    // Wait for a reader on every topic (up to the limit), then a little longer: a writer sees the
+    // match before the reader has finished matching the writer.
+    const std::uint64_t wait_end = rt::monotonic_ns() + static_cast<std::uint64_t>(a.wait_subscribers_s * 1e9);
+    while (rt::monotonic_ns() < wait_end && !ex.stopping()) {
+      if (std::all_of(pubs.begin(), pubs.end(), [](auto* p) { return p->matched() > 0; })) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    for (auto* p : pubs) {
+      if (p->matched() == 0) spdlog::warn("play: no subscriber on {}", p->topic_name());
+    }
+    sleep_until_ns(rt::monotonic_ns() + static_cast<std::uint64_t>(a.settle_s * 1e9));
+    constexpr std::uint64_t kSpinNs = 200'000;
+    const std::uint64_t base_log = messages.front().log_ns;
+    const std::uint64_t span = messages.back().log_ns - base_log;
+    std::uint64_t t0 = rt::monotonic_ns();
+    do {
+      for (const auto& m : messages) {
+        if (ex.stopping()) break;
+        const auto due = t0 + static_cast<std::uint64_t>(static_cast<double>(m.log_ns - base_log) / a.rate);
+        std::uint64_t now = rt::monotonic_ns();
+        if (due > now + kSpinNs) sleep_until_ns(due - kSpinNs);
+        while ((now = rt::monotonic_ns()) < due) {
+        }
+        errors_us.push_back(static_cast<double>(now - due) * 1e-3);
+        if (pubs[m.publisher]->publish(m.sample)) ++sent;
+        else ++failed;
+        write_us.push_back(static_cast<double>(rt::monotonic_ns() - now) * 1e-3);
+      }
+      ++loops;
+      // The next loop starts one mean message interval after the last message.
+      t0 += static_cast<std::uint64_t>(static_cast<double>(span) / a.rate) +
+            static_cast<std::uint64_t>(static_cast<double>(span) / a.rate / static_cast<double>(messages.size()));
+    } while (a.loop && !ex.stopping());
+    // Reliable readers get the tail before the writers go away.
+    for (auto* p : pubs) p->writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    done = true;
+    tool.node().request_stop();
+  });
+  tool.node().spin();
+  tool.node().request_stop();
+  sender.join();
+
+  std::printf("played %llu messages on %zu topics from %s (%llu failed, %llu loop(s), rate %g)\n",
+              static_cast<unsigned long long>(sent), pubs.size(), a.file.c_str(),
+              static_cast<unsigned long long>(failed), static_cast<unsigned long long>(loops), a.rate);
+  std::printf("send time error |actual - scheduled|: p50 %.1f us  p99 %.1f us  max %.1f us\n",
+              percentile(errors_us, 50), percentile(errors_us, 99),
+              errors_us.empty() ? 0.0 : *std::max_element(errors_us.begin(), errors_us.end()));
+  std::printf("write call duration: p50 %.1f us  p99 %.1f us\n", percentile(write_us, 50), percentile(write_us, 99));
+  std::fflush(stdout);
+  return done && failed == 0 ? 0 : (done ? 1 : 0);
+}
+
+}  // namespace
+
+void add_play_command(CLI::App& app) {
+  auto a = std::make_shared<PlayArgs>();
+  auto* c = app.add_subcommand("play", "republish an MCAP recording with its recorded timing and QoS");
+  rt::add_common_options(*c, a->common, false);
+  a->common.log_level = "warn";
+  c->add_option("file", a->file, "MCAP file")->required();
+  c->add_option("--rate", a->rate, "speed factor (2 = twice as fast)")->capture_default_str()
+      ->check(CLI::Range(0.001, 1000.0));
+  c->add_flag("--loop", a->loop, "start again at the end (until Ctrl-C)");
+  c->add_option("--start-offset", a->start_offset_s, "skip the first S seconds of log time")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--topics", a->topics, "glob patterns of topics to play (default: all)");
+  c->add_option("--wait-subscribers", a->wait_subscribers_s, "seconds to wait for a reader on every topic")
+      ->capture_default_str()->check(CLI::Range(0.0, 600.0));
+  c->add_option("--settle", a->settle_s, "seconds to wait after matching, before the first message")
+      ->capture_default_str()->check(CLI::Range(0.0, 60.0));
+  c->final_callback([a] { exit_status() = run_logged(a->common, "play", [a] { return run_play(*a); }); });
+}
+
+}  // namespace edgeflight::efctl::recording

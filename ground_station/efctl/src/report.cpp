@@ -1,4 +1,294 @@
+// efctl report: how well a recorded flight went.
+//
+// - Velocity estimate (control/velocity v_B_m_s, at its source_stamp_ns = the frame's stamp) against
+//   ground truth (hw/ground_truth v_B_m_s at stamp_ns, linearly interpolated to the estimate's
+//   source stamp; only where both bracketing truth samples are valid and at most 0.2 s apart):
+//   per-axis MSE and NMXM (ef_offline's metrics, as in the paper's off-line evaluation).
+// - Tracking error: RMS of estimate - reference per axis, the reference (ground/velocity_reference)
+//   held from its log time until a newer one arrives or its TTL (ttl_s after its log time) ends;
+//   estimates without a live reference are not counted. Both times are the recorder's log times,
+//   so the ground station's clock does not need to agree with the vehicle's.
+// - Frame -> set-point latency: log time of control/attitude_setpoint minus the log time of the
+//   recorded hw/stereo_frame whose stamp_ns equals the set-point's source_stamp_ns (both stamped
+//   by the recorder's clock, so this is the pipeline's delay as an observer on the recording host
+//   saw it, transport included). Set-points whose frame is not in the recording fall back to
+//   log time - source_stamp_ns (needs the vehicle's and recorder's clocks to agree) and are counted
+//   separately.
+// - --plot: one panel per axis of estimate, truth and reference over time, like the paper's Figs. 6-9.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <unordered_map>
+
+#include "commands.hpp"
+#include "introspection/cdr.hpp"
+#include "offline/metrics.hpp"
+#include "plot/plot.hpp"
 #include "recording.hpp"
+
 namespace edgeflight::efctl::recording {
-void add_report_command(CLI::App&) {}
+
+namespace intro = edgeflight::introspection;
+
+namespace {
+
+struct ReportArgs {
+  std::string file;
+  std::string plot;
+  int axes = 2;
+};
+
+struct Vec3Sample {
+  double t_s = 0.0;       // source stamp [s]
+  double log_s = 0.0;     // log time [s]
+  double v[3] = {0, 0, 0};
+  bool valid = true;
+  double ttl_s = 0.0;
+};
+
+double number(const intro::Value* v) {
+  if (v == nullptr) return std::nan("");
+  switch (v->kind) {
+    case intro::Value::Kind::kFloat: return v->f;
+    case intro::Value::Kind::kInt: return static_cast<double>(v->i);
+    case intro::Value::Kind::kUInt: return static_cast<double>(v->u);
+    case intro::Value::Kind::kBool: return v->b ? 1.0 : 0.0;
+    default: return std::nan("");
+  }
 }
+
+std::uint64_t unsigned_of(const intro::Value* v) { return v != nullptr && v->kind == intro::Value::Kind::kUInt ? v->u : 0; }
+
+bool vec3(const intro::Value& root, const char* field, double out[3]) {
+  for (int k = 0; k < 3; ++k) {
+    out[k] = number(root.find(std::string(field) + "." + std::to_string(k)));
+    if (!std::isfinite(out[k])) return false;
+  }
+  return true;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double idx = p / 100.0 * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(idx));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
+}
+
+// Truth at time t by linear interpolation; false outside the data or across gaps/invalid samples.
+bool truth_at(const std::vector<Vec3Sample>& truth, double t, double out[3]) {
+  auto it = std::lower_bound(truth.begin(), truth.end(), t, [](const Vec3Sample& s, double x) { return s.t_s < x; });
+  if (it == truth.end() || it == truth.begin()) {
+    if (it != truth.end() && it->t_s == t && it->valid) {
+      std::copy(it->v, it->v + 3, out);
+      return true;
+    }
+    return false;
+  }
+  const auto& b = *it;
+  const auto& a = *(it - 1);
+  if (!a.valid || !b.valid || b.t_s - a.t_s > 0.2 || b.t_s <= a.t_s) return false;
+  const double w = (t - a.t_s) / (b.t_s - a.t_s);
+  for (int k = 0; k < 3; ++k) out[k] = a.v[k] + w * (b.v[k] - a.v[k]);
+  return true;
+}
+
+int run_report(const ReportArgs& a) {
+  mcap::Reader reader;
+  std::string error;
+  if (!reader.open(a.file, error)) {
+    std::cerr << "efctl report: " << a.file << ": " << error << "\n";
+    return 1;
+  }
+  const auto& registry = intro::builtin_registry();
+  std::vector<Vec3Sample> est, truth, ref;
+  std::unordered_map<std::uint64_t, std::uint64_t> frame_log_ns;  // frame stamp -> log time
+  struct Setpoint {
+    std::uint64_t source_ns, log_ns;
+  };
+  std::vector<Setpoint> setpoints;
+  std::uint64_t undecodable = 0;
+  std::uint64_t t0_ns = 0;
+  const bool ok = read_messages(reader, [&](const mcap::MessageView& m) {
+    if (m.channel == nullptr || m.schema == nullptr) return true;
+    const std::string& topic = m.channel->topic;
+    const bool is_est = topic_is("control/velocity", topic), is_truth = topic_is("hw/ground_truth", topic),
+               is_ref = topic_is("ground/velocity_reference", topic),
+               is_sp = topic_is("control/attitude_setpoint", topic), is_frame = topic_is("hw/stereo_frame", topic);
+    if (!(is_est || is_truth || is_ref || is_sp || is_frame)) return true;
+    const auto r = intro::decode_cdr(registry, m.schema->name, m.data);
+    if (!r.ok) {
+      ++undecodable;
+      return true;
+    }
+    const auto& v = r.value;
+    if (is_frame) {
+      frame_log_ns[unsigned_of(v.find("stamp_ns"))] = m.log_time_ns;
+      return true;
+    }
+    if (is_sp) {
+      setpoints.push_back({unsigned_of(v.find("source_stamp_ns")), m.log_time_ns});
+      return true;
+    }
+    Vec3Sample s;
+    s.log_s = static_cast<double>(m.log_time_ns) * 1e-9;
+    if (!vec3(v, "v_B_m_s", s.v)) return true;
+    if (is_est) {
+      s.t_s = static_cast<double>(unsigned_of(v.find("source_stamp_ns"))) * 1e-9;
+      s.valid = number(v.find("valid")) != 0.0;
+      if (s.valid) est.push_back(s);
+    } else if (is_truth) {
+      s.t_s = static_cast<double>(unsigned_of(v.find("stamp_ns"))) * 1e-9;
+      s.valid = number(v.find("velocity_valid")) != 0.0;
+      truth.push_back(s);
+    } else {
+      s.t_s = static_cast<double>(unsigned_of(v.find("stamp_ns"))) * 1e-9;
+      s.ttl_s = number(v.find("ttl_s"));
+      ref.push_back(s);
+    }
+    if (t0_ns == 0) t0_ns = m.log_time_ns;
+    return true;
+  }, error);
+  if (!ok) std::cerr << "efctl report: " << a.file << ": " << error << " (reporting what was readable)\n";
+  auto by_t = [](const Vec3Sample& x, const Vec3Sample& y) { return x.t_s < y.t_s; };
+  std::stable_sort(est.begin(), est.end(), by_t);
+  std::stable_sort(truth.begin(), truth.end(), by_t);
+  auto by_log = [](const Vec3Sample& x, const Vec3Sample& y) { return x.log_s < y.log_s; };
+  std::stable_sort(ref.begin(), ref.end(), by_log);
+
+  std::printf("report %s: %zu estimates, %zu truth samples, %zu references, %zu set-points%s\n", a.file.c_str(),
+              est.size(), truth.size(), ref.size(), setpoints.size(),
+              undecodable ? (" (" + std::to_string(undecodable) + " undecodable)").c_str() : "");
+  const char* axis_name[3] = {"x", "y", "z"};
+
+  // Estimate vs truth.
+  std::vector<double> pe[3], pt[3];
+  for (const auto& e : est) {
+    double g[3];
+    if (!truth_at(truth, e.t_s, g)) continue;
+    for (int k = 0; k < 3; ++k) {
+      pe[k].push_back(e.v[k]);
+      pt[k].push_back(g[k]);
+    }
+  }
+  if (pe[0].empty()) {
+    std::printf("estimate vs truth: no estimate with ground truth around its source stamp\n");
+  } else {
+    std::printf("estimate vs truth (%zu pairs):\n", pe[0].size());
+    for (int k = 0; k < a.axes; ++k) {
+      int lag = 0;
+      const double n = offline::nmxm(pe[k], pt[k], &lag);
+      std::printf("  v%s: MSE %.5f (m/s)^2  NMXM %.3f (best lag %d samples)\n", axis_name[k], offline::mse(pe[k], pt[k]),
+                  n, lag);
+    }
+  }
+
+  // Estimate vs reference (zero-order hold with TTL, on log time).
+  std::vector<double> te[3];
+  std::size_t ri = 0;
+  std::vector<Vec3Sample> est_by_log = est;
+  std::stable_sort(est_by_log.begin(), est_by_log.end(), by_log);
+  for (const auto& e : est_by_log) {
+    while (ri + 1 < ref.size() && ref[ri + 1].log_s <= e.log_s) ++ri;
+    if (ref.empty() || ref[ri].log_s > e.log_s) continue;
+    if (!(ref[ri].ttl_s > 0.0) || e.log_s > ref[ri].log_s + ref[ri].ttl_s) continue;
+    for (int k = 0; k < 3; ++k) te[k].push_back(e.v[k] - ref[ri].v[k]);
+  }
+  if (te[0].empty()) {
+    std::printf("tracking: no estimate while a reference was live\n");
+  } else {
+    std::printf("tracking error vs reference (%zu estimates with a live reference):\n", te[0].size());
+    for (int k = 0; k < a.axes; ++k) {
+      double sq = 0;
+      for (double d : te[k]) sq += d * d;
+      std::printf("  v%s: RMS %.4f m/s\n", axis_name[k], std::sqrt(sq / static_cast<double>(te[k].size())));
+    }
+  }
+
+  // Frame -> set-point latency.
+  std::vector<double> lat_ms, lat_fallback_ms;
+  for (const auto& s : setpoints) {
+    if (s.source_ns == 0) continue;
+    auto it = frame_log_ns.find(s.source_ns);
+    if (it != frame_log_ns.end()) {
+      lat_ms.push_back((static_cast<double>(s.log_ns) - static_cast<double>(it->second)) * 1e-6);
+    } else {
+      lat_fallback_ms.push_back((static_cast<double>(s.log_ns) - static_cast<double>(s.source_ns)) * 1e-6);
+    }
+  }
+  auto print_lat = [](const char* what, const std::vector<double>& v) {
+    if (v.empty()) return;
+    std::printf("  %s (%zu): p50 %.2f ms  p90 %.2f ms  p99 %.2f ms  max %.2f ms\n", what, v.size(), percentile(v, 50),
+                percentile(v, 90), percentile(v, 99), *std::max_element(v.begin(), v.end()));
+  };
+  if (lat_ms.empty() && lat_fallback_ms.empty()) {
+    std::printf("frame -> set-point latency: no set-point with a source stamp\n");
+  } else {
+    std::printf("frame -> set-point latency:\n");
+    print_lat("set-point log time - frame log time", lat_ms);
+    print_lat("set-point log time - frame stamp (frame not recorded)", lat_fallback_ms);
+  }
+
+  if (!a.plot.empty()) {
+    plot::Figure fig;
+    fig.title = a.file;
+    const double t0 = static_cast<double>(t0_ns) * 1e-9;
+    for (int k = 0; k < a.axes; ++k) {
+      plot::Panel& p = fig.panels.emplace_back();
+      p.y_label = std::string("v") + axis_name[k] + " [m/s]";
+      p.x_label = "t [s]";
+      plot::Series se{"estimate", {}, {}, plot::kBlue, 1};
+      plot::Series st{"ground truth", {}, {}, plot::kOrange, 1};
+      plot::Series sr{"reference", {}, {}, plot::kGreen, 1};
+      for (const auto& e : est) {
+        se.x.push_back(e.t_s - t0);
+        se.y.push_back(e.v[k]);
+      }
+      for (const auto& g : truth) {
+        st.x.push_back(g.t_s - t0);
+        st.y.push_back(g.valid ? g.v[k] : std::nan(""));
+      }
+      // The reference as the controller saw it: steps at its log time, gaps after the TTL.
+      for (std::size_t i = 0; i < ref.size(); ++i) {
+        const double start = ref[i].log_s - t0;
+        const double expire = ref[i].log_s + ref[i].ttl_s - t0;
+        const double next = i + 1 < ref.size() ? ref[i + 1].log_s - t0 : expire;
+        sr.x.push_back(start);
+        sr.y.push_back(ref[i].v[k]);
+        sr.x.push_back(std::min(next, expire));
+        sr.y.push_back(ref[i].v[k]);
+        if (expire < next) {
+          sr.x.push_back(expire);
+          sr.y.push_back(std::nan(""));
+        }
+      }
+      p.series.push_back(std::move(st));
+      p.series.push_back(std::move(sr));
+      p.series.push_back(std::move(se));
+    }
+    if (!plot::write_figure_png(a.plot, fig, error)) {
+      std::cerr << "efctl report: cannot write plot " << a.plot << ": " << error << "\n";
+      return 1;
+    }
+    std::printf("plot written to %s\n", a.plot.c_str());
+  }
+  std::fflush(stdout);
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+
+void add_report_command(CLI::App& app) {
+  auto a = std::make_shared<ReportArgs>();
+  auto* c = app.add_subcommand("report", "velocity estimate vs truth and reference, latency, plots of a recorded flight");
+  c->add_option("file", a->file, "MCAP file")->required();
+  c->add_option("--plot", a->plot, "PNG with estimate, truth and reference over time per axis");
+  c->add_option("--axes", a->axes, "axes to report (2 = x, y; 3 = with z)")->capture_default_str()->check(CLI::Range(1, 3));
+  c->final_callback([a] { exit_status() = run_report(*a); });
+}
+
+}  // namespace edgeflight::efctl::recording
