@@ -2,7 +2,7 @@
 //
 //   cost_x(s) = sum_{k=-W..W} |prev[x+k] - cur[x+c+s+k]|,  s = -D..D,  c = search centre
 // The window is anchored on the EARLIER histogram `prev`. Displacement at x = c + argmin_s cost
-// (ties resolved to the smallest |s|), positive = content moved toward +x. A position is valid
+// (ties resolved to the smallest |s|, then -s before +s), positive = content moved toward +x. A position is valid
 // only where the window and the whole search fit inside [0, length-1]:
 //   x-W >= 0, x+W <= L-1, x+c-D-W >= 0, x+c+D+W <= L-1.
 // Sub-pixel: offset from the minimum and its two neighbours (when the minimum is not at +-D).
