@@ -91,7 +91,7 @@ TEST(EdgeFlowService, CountsBadInputAndKeepsWorking) {
   EXPECT_NE(err.find("exceed the configured maximum"), std::string::npos) << err;
   EXPECT_NE(err.find("not after the previous frame"), std::string::npos) << err;
   EXPECT_NE(err.find("frame size changed from 128x96 to 64x48"), std::string::npos) << err;
-  EXPECT_NE(err.find("non-finite rate"), std::string::npos) << err;
+  EXPECT_NE(err.find("IMU sample seq 24 rejected: non_finite"), std::string::npos) << err;
 }
 
 TEST(EdgeFlowService, BadConfigIsOneLineError) {

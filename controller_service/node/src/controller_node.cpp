@@ -22,34 +22,33 @@ static_assert(static_cast<int>(msg::FAILSAFE_COMMANDED) == static_cast<int>(ctl:
 static_assert(static_cast<int>(msg::FAILSAFE_REFERENCE_STALE) == static_cast<int>(ctl::FailsafeReason::kReferenceStale));
 
 void NodeConfig::validate() const {
-  auto require = [](const char* key, double v, double lo, double hi) {
-    if (!(v >= lo && v <= hi)) {
-      std::ostringstream os;
-      os << key << ": value " << v << " outside allowed range [" << lo << ", " << hi << "]";
-      throw std::invalid_argument(os.str());
-    }
-  };
-  require("controller.node.setpoint_rate_hz", setpoint_rate_hz, 1.0, 1000.0);
-  require("controller.node.status_rate_hz", status_rate_hz, 0.1, 100.0);
+  rt::require_range("controller.node.setpoint_rate_hz", setpoint_rate_hz, 1.0, 1000.0);
+  rt::require_range("controller.node.status_rate_hz", status_rate_hz, 0.1, 100.0);
+}
+
+void load_camera_config(rt::YamlOverrides& y, const std::string& prefix, ctl::CameraConfig& cam) {
+  y.get(prefix + "width_px", cam.width_px);
+  y.get(prefix + "height_px", cam.height_px);
+  y.get(prefix + "fov_x_rad", cam.fov_x_rad);
+  y.get(prefix + "fov_y_rad", cam.fov_y_rad);
+  y.get(prefix + "mount_roll_rad", cam.mount_roll_rad);
+  y.get(prefix + "mount_pitch_rad", cam.mount_pitch_rad);
+  y.get(prefix + "mount_yaw_rad", cam.mount_yaw_rad);
+  y.get(prefix + "lever_x_m", cam.lever_x_m);
+  y.get(prefix + "lever_y_m", cam.lever_y_m);
+  y.get(prefix + "lever_z_m", cam.lever_z_m);
+}
+
+void load_gyro_config(rt::YamlOverrides& y, const std::string& prefix, ctl::GyroConfig& g) {
+  y.get(prefix + "buffer_size", g.buffer_size);
+  y.get(prefix + "max_gap_s", g.max_gap_s);
+  y.get(prefix + "max_wait_s", g.max_wait_s);
+  y.get(prefix + "max_extrapolation_s", g.max_extrapolation_s);
 }
 
 void load_config(rt::YamlOverrides& y, ctl::ControllerConfig& c, NodeConfig& n) {
-  auto& cam = c.camera;
-  y.get("controller.camera.width_px", cam.width_px);
-  y.get("controller.camera.height_px", cam.height_px);
-  y.get("controller.camera.fov_x_rad", cam.fov_x_rad);
-  y.get("controller.camera.fov_y_rad", cam.fov_y_rad);
-  y.get("controller.camera.mount_roll_rad", cam.mount_roll_rad);
-  y.get("controller.camera.mount_pitch_rad", cam.mount_pitch_rad);
-  y.get("controller.camera.mount_yaw_rad", cam.mount_yaw_rad);
-  y.get("controller.camera.lever_x_m", cam.lever_x_m);
-  y.get("controller.camera.lever_y_m", cam.lever_y_m);
-  y.get("controller.camera.lever_z_m", cam.lever_z_m);
-  auto& g = c.gyro;
-  y.get("controller.gyro.buffer_size", g.buffer_size);
-  y.get("controller.gyro.max_gap_s", g.max_gap_s);
-  y.get("controller.gyro.max_wait_s", g.max_wait_s);
-  y.get("controller.gyro.max_extrapolation_s", g.max_extrapolation_s);
+  load_camera_config(y, "controller.camera.", c.camera);
+  load_gyro_config(y, "controller.gyro.", c.gyro);
   auto& e = c.estimator;
   y.get("controller.estimator.min_quality", e.min_quality);
   y.get("controller.estimator.min_height_m", e.min_height_m);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "controller_node/controller_node.hpp"
 #include "offline/config_file.hpp"
 #include "runtime/clock.hpp"
 #include "runtime/topics.hpp"
@@ -11,12 +12,9 @@
 namespace edgeflight::edgeflow_node {
 
 void NodeConfig::validate() const {
-  rt::require_range("node.max_imu_gap_s", max_imu_gap_s, 1e-4, 1.0);
-  for (int i = 0; i < 3; ++i) {
-    rt::require_range("node.mount_rpy_rad." + std::to_string(i), mount_rpy_rad[static_cast<std::size_t>(i)], -6.3, 6.3);
-  }
-  rt::require_range<std::size_t>("node.imu_buffer", imu_buffer, 16, 1u << 20);
   rt::require_range("node.imu_queue_depth", imu_queue_depth, 1, 10000);
+  camera.validate();
+  gyro.validate();
 }
 
 edgeflow::Config service_core_config() {
@@ -28,12 +26,9 @@ edgeflow::Config service_core_config() {
 
 void load_config(rt::YamlOverrides& y, NodeConfig& c, edgeflow::Config& core) {
   y.get("node.use_gyro", c.use_gyro);
-  y.get("node.max_imu_gap_s", c.max_imu_gap_s);
-  y.get("node.mount_rpy_rad.0", c.mount_rpy_rad[0]);
-  y.get("node.mount_rpy_rad.1", c.mount_rpy_rad[1]);
-  y.get("node.mount_rpy_rad.2", c.mount_rpy_rad[2]);
-  y.get("node.imu_buffer", c.imu_buffer);
   y.get("node.imu_queue_depth", c.imu_queue_depth);
+  controller_node::load_camera_config(y, "node.camera.", c.camera);
+  controller_node::load_gyro_config(y, "node.gyro.", c.gyro);
   offline::apply_config_overrides(y, "edgeflow.", core);
   y.reject_unknown();
   c.validate();
@@ -44,8 +39,8 @@ EdgeFlowNode::EdgeFlowNode(rt::Node& node, const NodeConfig& config, const edgef
     : node_(node),
       config_(config),
       core_(core),
-      gyro_(config.imu_buffer),
-      R_BC_(rotation_from_rpy(config.mount_rpy_rad[0], config.mount_rpy_rad[1], config.mount_rpy_rad[2])),
+      gyro_(config.gyro),
+      camera_(config.camera),
       pub_(node.advertise<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor)) {
   config_.validate();
   node.subscribe<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor,
@@ -84,16 +79,15 @@ EdgeFlowNode::Malformed EdgeFlowNode::check(const msg::StereoFrame& f, std::stri
 
 void EdgeFlowNode::on_imu(const msg::ImuSample& s, const rt::SampleMeta&) {
   const Eigen::Vector3d w(s.gyro_rad_s()[0], s.gyro_rad_s()[1], s.gyro_rad_s()[2]);
-  const auto r = gyro_.add(s.stamp_ns(), w);
-  if (r != GyroShift::AddResult::kOk) {
+  const auto r = gyro_.push(s.stamp_ns(), w);
+  if (r != controller::InputStatus::kAccepted) {
     ++stats_.imu_rejected;
-    if (r == GyroShift::AddResult::kNonFinite) {
+    if (r == controller::InputStatus::kNonFinite) {
       node_.counters().malformed.fetch_add(1);
     } else {
       node_.counters().dropped.fetch_add(1);
     }
-    imu_log_.warn(rt::monotonic_ns(), "IMU sample seq {} rejected: {}", s.seq(),
-                  r == GyroShift::AddResult::kNonFinite ? "non-finite rate" : "stamp not after the previous one");
+    imu_log_.warn(rt::monotonic_ns(), "IMU sample seq {} rejected: {}", s.seq(), controller::to_string(r));
   }
 }
 
@@ -121,17 +115,22 @@ void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const rt::SampleMeta&) {
                  f.height_px());
     core_.reset();
   }
+  if (f.width_px() != camera_.config().width_px || f.height_px() != camera_.config().height_px) {
+    controller::CameraConfig cam = camera_.config();
+    cam.width_px = f.width_px();
+    cam.height_px = f.height_px();
+    camera_ = controller::CameraModel(cam);  // sizes were checked above, so this cannot throw
+  }
   const int w = f.width_px();
   const int h = f.height_px();
 
   edgeflow::Shift rot;
   if (config_.use_gyro && have_frame_) {
-    Eigen::Vector3d dtheta_B;
-    if (gyro_.integrate(last_frame_stamp_ns_, f.stamp_ns(), static_cast<std::uint64_t>(config_.max_imu_gap_s * 1e9),
-                        dtheta_B)) {
-      const double fx = core_.focal_x_px(w);
-      const double fy = (h / 2.0) / std::tan(core_.config().fov_y_rad / 2.0);
-      rot = rotation_shift_px(dtheta_B, R_BC_, fx, fy);
+    const auto turn = gyro_.integrate(last_frame_stamp_ns_, f.stamp_ns());
+    if (turn.valid()) {
+      const Eigen::Vector2d px = camera_.rotational_flow_px(turn.dtheta_B_rad);
+      rot.x_px = static_cast<float>(px.x());
+      rot.y_px = static_cast<float>(px.y());
     } else {
       ++stats_.no_gyro_offset;
     }

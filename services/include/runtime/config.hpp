@@ -14,9 +14,9 @@
 
 namespace edgeflight::rt {
 
-class ConfigError : public std::runtime_error {
+class ConfigError : public std::invalid_argument {
  public:
-  using std::runtime_error::runtime_error;
+  using std::invalid_argument::invalid_argument;
 };
 
 // Throws ConfigError "key: value V outside [lo, hi]" — the format every validate() uses.

@@ -42,6 +42,10 @@ struct NodeConfig {
 // Reads every `controller.*` key (see README.md for the list) into `core` and `node`, then
 // validates both. Unknown keys are left for YamlOverrides::reject_unknown().
 void load_config(rt::YamlOverrides& y, controller::ControllerConfig& core, NodeConfig& node);
+// The camera and gyro sections under `prefix` (e.g. "controller.camera."); edgeflow_service reads
+// the same sections under "node.camera." / "node.gyro.".
+void load_camera_config(rt::YamlOverrides& y, const std::string& prefix, controller::CameraConfig& camera);
+void load_gyro_config(rt::YamlOverrides& y, const std::string& prefix, controller::GyroConfig& gyro);
 
 class ControllerNode {
  public:

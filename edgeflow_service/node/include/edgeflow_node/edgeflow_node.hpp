@@ -7,6 +7,7 @@
 // length != width*height, zero or oversized dimensions), non-increasing frame stamps, non-finite
 // or out-of-order IMU samples. A size change resets the core (logged).
 #include <array>
+#include <optional>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -16,21 +17,21 @@
 #include "ImuSample.h"
 #include "StereoFrame.h"
 #include "edgeflow/edgeflow.hpp"
-#include "edgeflow_node/gyro_shift.hpp"
+#include "controller/camera_model.hpp"
+#include "controller/gyro_integrator.hpp"
 #include "runtime/config.hpp"
 #include "runtime/logging.hpp"
 #include "runtime/node.hpp"
 
 namespace edgeflight::edgeflow_node {
 
+// The search centre uses the controller's own gyro integration and camera model, so that the
+// rotation EdgeFlow centres on is exactly the rotation the controller later removes.
 struct NodeConfig {
   bool use_gyro = true;                    // centre the search on the gyro-predicted rotation shift
-  double max_imu_gap_s = 0.05;             // larger gaps between IMU samples -> no offset for that frame
   int imu_queue_depth = 100;               // IMU samples the reader may queue while a frame is processed
-  // Mounting of the camera in the body, roll/pitch/yaw (ZYX) of C in B; the default is the
-  // simulator's: image +x = body right, image +y = body backward, optical axis = body down.
-  std::array<double, 3> mount_rpy_rad{0.0, 0.0, 1.5707963267948966};
-  std::size_t imu_buffer = 2048;           // IMU samples kept (4 s at 500 Hz)
+  controller::CameraConfig camera;         // mounting R_BC and FOV (width/height follow the frames)
+  controller::GyroConfig gyro;
 
   void validate() const;
 };
@@ -39,7 +40,8 @@ struct NodeConfig {
 // (640x480): the core's own default is sized for the 128x96 reference camera.
 edgeflow::Config service_core_config();
 
-// Reads `node.*` keys into `c` and the core's keys (`edgeflow.*`) into `core`.
+// Reads `node.*` keys (node.use_gyro, node.imu_queue_depth, node.camera.*, node.gyro.*) into `c`
+// and the core's keys (`edgeflow.*`) into `core`.
 void load_config(rt::YamlOverrides& y, NodeConfig& c, edgeflow::Config& core);
 
 struct NodeStats {
@@ -69,8 +71,8 @@ class EdgeFlowNode {
   rt::Node& node_;
   NodeConfig config_;
   edgeflow::EdgeFlow core_;
-  GyroShift gyro_;
-  Eigen::Matrix3d R_BC_;
+  controller::GyroIntegrator gyro_;
+  controller::CameraModel camera_;  // rebuilt when the frame size changes
   rt::Publisher<msg::EdgeFlowResult>& pub_;
   msg::EdgeFlowResult out_;
   NodeStats stats_;
