@@ -3,3 +3,5 @@
 ef_library(ef_hw_bridge_node
   SOURCES src/sim_config.cpp src/sim_node.cpp src/dataset_node.cpp src/v4l2_node.cpp src/commands.cpp
   PUBLIC_DEPS ef_runtime ef_sim ef_dataset ef_v4l2 CLI11::CLI11)
+
+ef_test(hw_bridge_node_test SOURCES test/sim_config_test.cpp DEPS ef_hw_bridge_node LABELS unit)

@@ -477,6 +477,48 @@ TEST(HwBridgeDataset, ReplaysTakeAsRecordedAndEdgeFlowMatchesEfctlFlow) {
   EXPECT_GE(compared, static_cast<int>(expected.size() - 1) * 9 / 10);
 }
 
+TEST(HwBridgeDataset, LoopKeepsStampsIncreasing) {
+  // A three-image generic folder (mono), replayed fast with --loop.
+  const std::string dir = "/tmp/hw_bridge_test_" + std::to_string(::getpid()) + "_loop";
+  ASSERT_EQ(std::system(("mkdir -p " + dir).c_str()), 0);
+  ds::GrayImage g;
+  g.width = 32;
+  g.height = 24;
+  std::string err;
+  for (int i = 0; i < 3; ++i) {
+    g.pixels.assign(32 * 24, static_cast<std::uint8_t>(40 + 50 * i));
+    ASSERT_TRUE(ds::write_pgm(dir + "/" + std::to_string(i) + ".pgm", g, err)) << err;
+  }
+  std::ofstream(dir + "/stamps.txt") << "10.0\n10.1\n10.2\n";
+  const int dom = ts::unique_domain(40);
+  auto obs = observer(dom);
+  std::vector<msg::StereoFrame> frames;
+  obs->subscribe<msg::StereoFrame>(obs->topic(rt::topic::kStereoFrame), deep_sensor(*obs),
+                                   [&](const msg::StereoFrame& f, const rt::SampleMeta&) { frames.push_back(f); });
+  ts::Process player({ts::bin("hw_bridge"), "dataset", dir, "--rate", "5", "--loop", "--domain", std::to_string(dom),
+                      "--wait-subscribers", "1"});
+  ASSERT_TRUE(spin_until({obs.get()}, 60, [&] { return frames.size() >= 10; })) << player.err();
+  player.signal(SIGTERM);
+  EXPECT_EQ(player.wait(20), 0) << player.err();
+  ASSERT_EQ(std::system(("rm -rf " + dir).c_str()), 0);
+  // Loop period = recorded duration 0.2 s + the median interval 0.1 s.
+  const double expect_rel[] = {0.0, 0.1, 0.2};
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const auto& f = frames[k];
+    EXPECT_TRUE(f.right().empty());
+    ASSERT_EQ(f.left().size(), 32u * 24u);
+    EXPECT_EQ(f.left()[0], 40 + 50 * (f.seq() % 3));
+    if (k > 0) {
+      EXPECT_GT(f.seq(), frames[k - 1].seq());
+      EXPECT_GT(f.stamp_ns(), frames[k - 1].stamp_ns());
+    }
+    const double rel = static_cast<double>(f.stamp_ns() - frames[0].stamp_ns()) * 1e-9;
+    const std::uint32_t loop = f.seq() / 3, first_loop = frames[0].seq() / 3;
+    const double want = (loop - first_loop) * 0.3 + expect_rel[f.seq() % 3] - expect_rel[frames[0].seq() % 3];
+    EXPECT_NEAR(rel, want, 2e-9) << "seq " << f.seq();
+  }
+}
+
 TEST(HwBridgeDataset, MissingFolderIsAOneLineError) {
   std::string out, err;
   EXPECT_EQ(ts::run({ts::bin("hw_bridge"), "dataset", "/nonexistent/take", "--domain", "49"}, 30, &out, &err), 2);
