@@ -14,6 +14,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dataset/image_io.hpp"
@@ -248,6 +249,38 @@ TEST(HwBridgeSim, PitchSetpointAcceleratesBackwardAndNoSetpointHovers) {
   EXPECT_NEAR(gh.height_m(), 1.0, 0.02);
   EXPECT_NEAR(gh.rpy_rad()[1], 0.0, 1e-3);
   std::remove(cfg.c_str());
+}
+
+TEST(HwBridgeSim, FallingBehindIsReportedAndStampsStayExact) {
+  // SIGSTOP the simulator for a second: it must then say so (late ticks, max lag >= the stop in
+  // its heartbeat) and catch up without stretching or skipping simulated time.
+  const int dom = ts::unique_domain(40);
+  SimCapture c(dom);
+  std::string detail;
+  c.node->subscribe<msg::Heartbeat>(std::string(rt::topic::kHeartbeat), rt::QosPreset::kState,
+                                    [&](const msg::Heartbeat& h, const rt::SampleMeta&) {
+    if (h.node() == "hw_bridge_sim") detail = h.detail();
+  });
+  ts::Process p({ts::bin("hw_bridge"), "sim", "--domain", std::to_string(dom)});
+  ASSERT_TRUE(spin_until({c.node.get()}, 30, [&] { return c.frames.size() >= 5; })) << p.err();
+  p.signal(SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  p.signal(SIGCONT);
+  const std::size_t before = c.frames.size();
+  spin_all({c.node.get()}, 2.5);
+  p.signal(SIGTERM);
+  EXPECT_EQ(p.wait(20), 0) << p.err();
+  std::printf("heartbeat after the stop: %s\n", detail.c_str());
+  EXPECT_GT(c.frames.size(), before);
+  expect_increasing_stamps(c);  // exactly 40 ms per frame seq across the stall
+  const auto late = detail.find("late ticks ");
+  ASSERT_NE(late, std::string::npos) << detail;
+  EXPECT_GT(std::stoi(detail.substr(late + 11)), 0) << detail;
+  const auto max = detail.find("(max ");
+  ASSERT_NE(max, std::string::npos) << detail;
+  // Measured after each tick's step, which may already have caught up 50 ms of the 1000.
+  EXPECT_GE(std::stod(detail.substr(max + 5)), 800.0) << detail;
+  EXPECT_NE(p.err().find("behind the wall clock"), std::string::npos) << p.err();
 }
 
 // ---------------------------------------------------------------------------------------------
