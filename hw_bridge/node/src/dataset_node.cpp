@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "hw_bridge/qos.hpp"
 #include "runtime/clock.hpp"
 #include "runtime/topics.hpp"
 
@@ -26,8 +27,8 @@ DatasetPlayer::DatasetPlayer(rt::Node& node, const DatasetArgs& args)
     : node_(node),
       args_(args),
       frame_pub_(node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor)),
-      imu_pub_(node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), rt::QosPreset::kSensor)),
-      truth_pub_(node.advertise<msg::GroundTruth>(node.topic(rt::topic::kGroundTruth), rt::QosPreset::kSensor)) {
+      imu_pub_(node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), deep_sensor_writer(node))),
+      truth_pub_(node.advertise<msg::GroundTruth>(node.topic(rt::topic::kGroundTruth), deep_sensor_writer(node))) {
   dataset::Sequence seq;
   std::string err;
   if (!dataset::open_sequence(args.dir, {}, seq, err)) throw std::runtime_error(err);

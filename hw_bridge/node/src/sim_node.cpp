@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "hw_bridge/qos.hpp"
 #include "runtime/clock.hpp"
 #include "runtime/topics.hpp"
 
@@ -22,8 +23,8 @@ SimNode::SimNode(rt::Node& node, const sim::SimConfig& config, const SimBridgeCo
     : node_(node),
       bridge_(bridge),
       frame_pub_(node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor)),
-      imu_pub_(node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), rt::QosPreset::kSensor)),
-      truth_pub_(node.advertise<msg::GroundTruth>(node.topic(rt::topic::kGroundTruth), rt::QosPreset::kSensor)) {
+      imu_pub_(node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), deep_sensor_writer(node))),
+      truth_pub_(node.advertise<msg::GroundTruth>(node.topic(rt::topic::kGroundTruth), deep_sensor_writer(node))) {
   bridge_.validate();
   sim::SimConfig c = validated(config);
   // The texture takes a while to build or load; the clock starts only once it is ready, so the
