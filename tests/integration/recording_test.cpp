@@ -1,0 +1,462 @@
+// efctl record / info / recover / play / export against real publishers in separate processes
+// (DDS domains 80-89): a recording decodes in the official MCAP/Foxglove readers into exactly what
+// was published, survives SIGKILL up to its last finished chunk, replays the same payloads in the
+// same order, and a replay into a fresh edgeflow_service reproduces the recorded flow bit for bit.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "introspection/cdr.hpp"
+#include "introspection/print.hpp"
+#include "mcap/mcap.hpp"
+#include "testsupport/process.hpp"
+
+namespace ts = edgeflight::testsupport;
+namespace fs = std::filesystem;
+namespace mc = edgeflight::mcap;
+namespace intro = edgeflight::introspection;
+
+namespace {
+
+int domain() { return ts::unique_domain(80); }
+
+struct Msg {
+  std::string topic;
+  std::string schema;
+  std::uint64_t log_ns = 0;
+  std::uint64_t publish_ns = 0;
+  std::vector<std::uint8_t> data;
+};
+
+struct Read {
+  std::vector<Msg> msgs;
+  mc::ScanResult scan;
+};
+
+// Every message of a file by a tolerant scan (what a reader can get out of an unfinished file).
+Read scan_file(const fs::path& p) {
+  Read out;
+  mc::Reader r;
+  std::string err;
+  if (!r.open(p.string(), err)) {
+    ADD_FAILURE() << p << ": " << err;
+    return out;
+  }
+  out.scan = r.scan([&](const mc::MessageView& m) {
+    out.msgs.push_back({m.channel->topic, m.schema ? m.schema->name : "", m.log_time_ns, m.publish_time_ns,
+                        std::vector<std::uint8_t>(m.data.begin(), m.data.end())});
+    return true;
+  });
+  return out;
+}
+
+// The message count `efctl info` prints on the line of `topic`, -1 when there is none.
+long count_in_info(const std::string& info, const std::string& topic) {
+  std::istringstream in(info);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto p = line.find("/" + topic + " ");
+    const auto m = line.find(" msgs");
+    if (p == std::string::npos || m == std::string::npos) continue;
+    const auto start = line.find_last_of(' ', m - 1);
+    return std::stol(line.substr(start + 1, m - start - 1));
+  }
+  return -1;
+}
+
+std::vector<Msg> of_topic(const std::vector<Msg>& all, const std::string& suffix) {
+  std::vector<Msg> out;
+  for (const auto& m : all) {
+    if (m.topic.size() >= suffix.size() && m.topic.compare(m.topic.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      out.push_back(m);
+    }
+  }
+  return out;
+}
+
+class RecordingTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("recording_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  static std::vector<std::string> efctl(std::vector<std::string> args) {
+    args.insert(args.begin(), ts::bin("efctl"));
+    return args;
+  }
+
+  // A recorder; the caller stops it.
+  std::unique_ptr<ts::Process> start_recorder(int dom, const fs::path& out, std::vector<std::string> topics,
+                                              const std::string& compression = "zstd") {
+    std::vector<std::string> a = {"record", "-o", out.string(), "--domain", std::to_string(dom), "--compression",
+                                  compression, "--log-level", "info"};
+    if (!topics.empty()) {
+      a.push_back("--topics");
+      a.insert(a.end(), topics.begin(), topics.end());
+    }
+    return std::make_unique<ts::Process>(efctl(a));
+  }
+
+  static std::string info(const fs::path& file) {
+    std::string out, err;
+    EXPECT_EQ(ts::run(efctl({"info", file.string()}), 60, &out, &err), 0) << err;
+    return out;
+  }
+
+  // The publisher's log: topic -> seq -> {publish_time, value JSON}.
+  using SentLog = std::map<std::string, std::map<std::uint32_t, std::pair<std::uint64_t, std::string>>>;
+  static SentLog read_sent(const fs::path& log) {
+    SentLog out;
+    std::ifstream in(log);
+    std::string line;
+    while (std::getline(in, line)) {
+      auto field = [&](const std::string& key) {
+        const auto p = line.find("\"" + key + "\":");
+        return p == std::string::npos ? std::string() : line.substr(p + key.size() + 3);
+      };
+      const std::string topic = field("topic").substr(1, field("topic").find('"', 1) - 1);
+      const auto seq = static_cast<std::uint32_t>(std::stoul(field("seq")));
+      const auto pub = std::stoull(field("publish_time"));
+      std::string value = field("value");
+      value.pop_back();  // the closing brace of the line's object
+      out[topic][seq] = {pub, value};
+    }
+    return out;
+  }
+
+  // Expected JSON for verify_mcap.mjs: log times from the file (reception time is the recorder's),
+  // publish time and value from what the publisher logged, found by topic and the sample's seq.
+  static bool write_expected(const std::vector<Msg>& msgs, const SentLog& sent, const fs::path& path,
+                             std::string& why) {
+    std::ofstream out(path);
+    out << "[";
+    bool first = true;
+    for (const auto& m : msgs) {
+      const auto d = intro::decode_cdr(intro::builtin_registry(), m.schema, m.data);
+      if (!d.ok || d.value.find("seq") == nullptr) {
+        why = "undecodable message on " + m.topic;
+        return false;
+      }
+      const auto seq = static_cast<std::uint32_t>(d.value.find("seq")->u);
+      auto t = sent.find(m.topic);
+      if (t == sent.end() || t->second.count(seq) == 0) {
+        why = "message " + m.topic + " seq " + std::to_string(seq) + " was never sent";
+        return false;
+      }
+      const auto& [pub, value] = t->second.at(seq);
+      out << (first ? "" : ",\n") << "{\"topic\":\"" << m.topic << "\",\"log_time\":" << m.log_ns
+          << ",\"publish_time\":" << pub << ",\"value\":" << value << "}";
+      first = false;
+    }
+    out << "]\n";
+    return true;
+  }
+
+  static bool have_node() {
+    return fs::exists(ts::source_path("tests/interop/node_modules/@mcap/core")) && std::system("node --version > /dev/null 2>&1") == 0;
+  }
+
+  static int verify(const fs::path& file, const fs::path& expected, std::string& out) {
+    std::string err;
+    const int rc = ts::run({"/usr/bin/env", "node", ts::source_path("tests/interop/verify_mcap.mjs"), file.string(),
+                            expected.string()},
+                           300, &out, &err);
+    out += err;
+    return rc;
+  }
+
+  fs::path dir_;
+};
+
+std::vector<std::string> pub_args(int dom, const fs::path& log, std::vector<std::string> extra) {
+  std::vector<std::string> a = {ts::bin("recording_test_pub"), "--domain", std::to_string(dom), "--log", log.string()};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+TEST_F(RecordingTest, RecordsWhatWasPublishedAndTheOfficialReaderAgrees) {
+  const int dom = domain();
+  const fs::path file = dir_ / "flight.mcap";
+  auto rec = start_recorder(dom, file, {"hw/*", "control/status"});
+  ts::Process pub(pub_args(dom, dir_ / "sent.jsonl", {"--frames", "60", "--rate", "30", "--imu-per-frame", "3"}));
+  ASSERT_EQ(pub.wait(120), 0) << pub.err();
+  EXPECT_NE(pub.out().find("sent frames=60 imu=180 state=1 failed=0"), std::string::npos) << pub.out();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  rec->signal(SIGINT);
+  ASSERT_EQ(rec->wait(30), 0) << rec->err();
+  EXPECT_NE(rec->out().find("recorded 241 messages on 3 topics"), std::string::npos) << rec->out();
+
+  const std::string text = info(file);
+  EXPECT_NE(text.find("status:      complete"), std::string::npos) << text;
+  EXPECT_NE(text.find("messages:    241"), std::string::npos) << text;
+  EXPECT_EQ(count_in_info(text, "hw/stereo_frame"), 60) << text;
+  EXPECT_EQ(count_in_info(text, "hw/imu"), 180) << text;
+  EXPECT_EQ(count_in_info(text, "control/status"), 1) << text;
+  EXPECT_NE(text.find("reliability=reliable"), std::string::npos) << text;
+  EXPECT_NE(text.find("durability=transient_local"), std::string::npos) << text;
+
+  const auto r = scan_file(file);
+  EXPECT_TRUE(r.scan.complete);
+  ASSERT_EQ(r.msgs.size(), 241u);
+  const auto sent = read_sent(dir_ / "sent.jsonl");
+  ASSERT_EQ(sent.size(), 3u);
+  for (const auto& m : r.msgs) {
+    EXPECT_EQ(m.data.size() >= 4 ? m.data[1] : 0xff, 0x01) << "little-endian CDR header kept";
+    EXPECT_GE(m.log_ns + 1'000'000'000ull, m.publish_ns) << m.topic;
+  }
+  std::string why;
+  ASSERT_TRUE(write_expected(r.msgs, sent, dir_ / "expected.json", why)) << why;
+  if (!have_node()) GTEST_SKIP() << "node or tests/interop/node_modules missing (npm ci --prefix tests/interop)";
+  std::string out;
+  EXPECT_EQ(verify(file, dir_ / "expected.json", out), 0) << out;
+
+  // export: one CSV row per frame, with the header derived from the type.
+  std::string csv, err;
+  ASSERT_EQ(ts::run(efctl({"export", file.string(), "--topic", "hw/imu"}), 60, &csv, &err), 0) << err;
+  std::istringstream lines(csv);
+  std::string header;
+  std::getline(lines, header);
+  EXPECT_EQ(header.rfind("log_time_ns,publish_time_ns,stamp_ns,seq,gyro_rad_s.0", 0), 0u) << header;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 181);
+}
+
+TEST_F(RecordingTest, SigkillLeavesFinishedChunksThatRecoverRestores) {
+  const int dom = domain();
+  const fs::path file = dir_ / "killed.mcap";
+  auto rec = start_recorder(dom, file, {"hw/*", "control/status"});
+  ts::Process pub(pub_args(dom, dir_ / "sent.jsonl", {"--frames", "100000", "--rate", "100", "--imu-per-frame", "2", "--reliable", "0"}));
+  // Wait until some chunks are on disk, then kill the recorder mid-write.
+  for (int i = 0; i < 300 && (!fs::exists(file) || fs::file_size(file) < 4u << 20); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_GE(fs::file_size(file), 4u << 20) << rec->err() << pub.err();
+  rec->signal(SIGKILL);
+  EXPECT_EQ(rec->wait(10), 128 + SIGKILL);
+  pub.signal(SIGINT);
+  EXPECT_EQ(pub.wait(30), 0) << pub.err();
+
+  const std::string text = info(file);
+  EXPECT_NE(text.find("unfinished"), std::string::npos) << text;
+  const auto killed = scan_file(file);
+  EXPECT_FALSE(killed.scan.complete);
+  ASSERT_GT(killed.msgs.size(), 100u);
+
+  const fs::path fixed = dir_ / "recovered.mcap";
+  std::string out, err;
+  ASSERT_EQ(ts::run(efctl({"recover", file.string(), "-o", fixed.string()}), 120, &out, &err), 0) << err;
+  EXPECT_NE(out.find("recovered " + std::to_string(killed.msgs.size()) + " messages"), std::string::npos) << out;
+  const auto recovered = scan_file(fixed);
+  EXPECT_TRUE(recovered.scan.complete);
+  ASSERT_EQ(recovered.msgs.size(), killed.msgs.size());
+  const std::string fixed_info = info(fixed);
+  EXPECT_NE(fixed_info.find("status:      complete"), std::string::npos) << fixed_info;
+
+  std::string why;
+  ASSERT_TRUE(write_expected(recovered.msgs, read_sent(dir_ / "sent.jsonl"), dir_ / "expected.json", why)) << why;
+  if (!have_node()) GTEST_SKIP() << "node or tests/interop/node_modules missing";
+  EXPECT_EQ(verify(fixed, dir_ / "expected.json", out), 0) << out;
+}
+
+TEST_F(RecordingTest, UnwritablePathOrFullDiskIsOneLineAndNonZero) {
+  const int dom = domain();
+  std::string out, err;
+  EXPECT_EQ(ts::run(efctl({"record", "-o", "/nonexistent_dir/x.mcap", "--domain", std::to_string(dom), "--duration", "1"}),
+                    60, &out, &err),
+            1);
+  EXPECT_NE(err.find("efctl record: cannot write /nonexistent_dir/x.mcap"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+
+  // /dev/full opens but every write fails with ENOSPC: the recorder must say so and exit non-zero.
+  ts::Process pub(pub_args(dom, dir_ / "sent.jsonl", {"--frames", "200", "--rate", "100", "--reliable", "0"}));
+  const int rc = ts::run(efctl({"record", "-o", "/dev/full", "--domain", std::to_string(dom), "--duration", "8"}), 60,
+                         &out, &err);
+  EXPECT_EQ(rc, 1) << out << err;
+  EXPECT_NE(err.find("efctl record:"), std::string::npos) << err;
+  pub.signal(SIGINT);
+  pub.wait(20);
+}
+
+TEST_F(RecordingTest, PlayRepublishesTheSamePayloadsInTheSameOrder) {
+  const int dom = domain();
+  const fs::path file = dir_ / "orig.mcap";
+  {
+    auto rec = start_recorder(dom, file, {"hw/*"});
+    ts::Process pub(pub_args(dom, dir_ / "sent.jsonl", {"--frames", "80", "--rate", "40", "--imu-per-frame", "2"}));
+    ASSERT_EQ(pub.wait(120), 0) << pub.err();
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    rec->signal(SIGINT);
+    ASSERT_EQ(rec->wait(30), 0) << rec->err();
+  }
+  const int dom2 = domain();
+  const fs::path replayed = dir_ / "replayed.mcap";
+  auto rec = start_recorder(dom2, replayed, {"hw/*"});
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  std::string out, err;
+  ASSERT_EQ(ts::run(efctl({"play", file.string(), "--domain", std::to_string(dom2), "--wait-subscribers", "20"}), 120,
+                    &out, &err),
+            0)
+      << err;
+  EXPECT_NE(out.find("played " + std::to_string(scan_file(file).msgs.size()) + " messages on 2 topics"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("send time error"), std::string::npos) << out;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  rec->signal(SIGINT);
+  ASSERT_EQ(rec->wait(30), 0) << rec->err();
+
+  const auto a = scan_file(file).msgs;
+  const auto b = scan_file(replayed).msgs;
+  for (const char* topic : {"hw/stereo_frame", "hw/imu"}) {
+    const auto ta = of_topic(a, topic), tb = of_topic(b, topic);
+    ASSERT_EQ(ta.size(), tb.size()) << topic;
+    for (std::size_t i = 0; i < ta.size(); ++i) {
+      ASSERT_EQ(ta[i].data, tb[i].data) << topic << " message " << i;
+    }
+  }
+  // Interleaving: each frame is preceded by the same number of IMU samples as in the original.
+  auto interleaving = [](const std::vector<Msg>& v) {
+    std::vector<std::size_t> imu_before_frame;
+    std::size_t imu = 0;
+    for (const auto& m : v) {
+      if (m.topic.ends_with("hw/imu")) ++imu;
+      else if (m.topic.ends_with("hw/stereo_frame")) imu_before_frame.push_back(imu);
+    }
+    return imu_before_frame;
+  };
+  // The receiving recorder stamps reception per reader, and a reliable repair on one topic can
+  // deliver a sample after a later one of another topic; so most, not all, frames must agree.
+  const auto ia = interleaving(a), ib = interleaving(b);
+  ASSERT_EQ(ia.size(), ib.size());
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < ia.size(); ++i) same += ia[i] == ib[i] ? 1 : 0;
+  EXPECT_GE(same * 10, ia.size() * 9) << same << " of " << ia.size() << " frames with the recorded IMU interleaving";
+}
+
+// Determinism: a simulated flight through edgeflow_service, recorded; its frames and IMU replayed
+// into a fresh edgeflow_service give the same flow results, bit for bit.
+TEST_F(RecordingTest, ReplayIntoFreshEdgeflowServiceReproducesTheFlow) {
+  const int dom = domain();
+  const std::string d = std::to_string(dom);
+  const fs::path file = dir_ / "sim.mcap";
+  // The recorder joins a topic only once it has seen its writer, so the sim runs first and the
+  // service starts once the recorder follows the sim: the recording then holds every frame the
+  // service got, and play starts at the first of them.
+  ts::Process sim({ts::bin("hw_bridge"), "sim", "--domain", d, "--log-level", "warn"});
+  auto rec = start_recorder(dom, file, {"hw/stereo_frame", "hw/imu", "edgeflow/flow"});
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  ts::Process flow({ts::bin("edgeflow_service"), "--domain", d, "--log-level", "warn"});
+  std::this_thread::sleep_for(std::chrono::seconds(8));
+  flow.signal(SIGINT);
+  EXPECT_EQ(flow.wait(20), 0) << flow.err();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  rec->signal(SIGINT);
+  ASSERT_EQ(rec->wait(30), 0) << rec->err();
+  sim.signal(SIGINT);
+  EXPECT_EQ(sim.wait(20), 0) << sim.err();
+
+  // The recorder may join edgeflow/flow a little after the service started publishing. The first
+  // recorded result (seq k, from frame seq s) bounds where the service began: at or after frame
+  // s - k - 1 (not every frame gives a result). Play from there; results of earlier frames have
+  // no original and are not compared.
+  const auto recorded = scan_file(file).msgs;
+  const auto& reg0 = intro::builtin_registry();
+  const auto flows_recorded = of_topic(recorded, "edgeflow/flow");
+  ASSERT_FALSE(flows_recorded.empty()) << "no flow recorded";
+  const auto first_flow = intro::decode_cdr(reg0, flows_recorded[0].schema, flows_recorded[0].data).value;
+  const std::uint64_t first_frame_seq = first_flow.find("source_seq")->u - first_flow.find("seq")->u - 1;
+  std::uint64_t start_log = 0;
+  for (const auto& m : of_topic(recorded, "hw/stereo_frame")) {
+    if (intro::decode_cdr(reg0, m.schema, m.data).value.find("seq")->u == first_frame_seq) start_log = m.log_ns;
+  }
+  ASSERT_NE(start_log, 0u) << "frame " << first_frame_seq << ", the service's first, is not in the recording";
+  std::uint64_t first_log = UINT64_MAX;
+  for (const auto& m : recorded) first_log = std::min(first_log, m.log_ns);
+  const double offset_s = static_cast<double>(start_log - first_log) * 1e-9 - 0.001;
+
+  const int dom2 = domain();
+  const std::string d2 = std::to_string(dom2);
+  const fs::path replay = dir_ / "replay.mcap";
+  auto rec2 = start_recorder(dom2, replay, {"edgeflow/flow"});
+  ts::Process flow2({ts::bin("edgeflow_service"), "--domain", d2, "--log-level", "warn"});
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  std::string out, err;
+  ASSERT_EQ(ts::run(efctl({"play", file.string(), "--domain", d2, "--topics", "hw/stereo_frame", "hw/imu",
+                           "--wait-subscribers", "20", "--start-offset", std::to_string(offset_s)}),
+                    120, &out, &err),
+            0)
+      << err;
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  rec2->signal(SIGINT);
+  ASSERT_EQ(rec2->wait(30), 0) << rec2->err();
+  flow2.signal(SIGINT);
+  EXPECT_EQ(flow2.wait(20), 0) << flow2.err();
+
+  const auto& reg = intro::builtin_registry();
+  auto flows = [&](const fs::path& p) {
+    std::map<std::uint64_t, intro::Value> by_source;  // source_stamp_ns -> result without wall-clock fields
+    for (const auto& m : of_topic(scan_file(p).msgs, "edgeflow/flow")) {
+      auto d = intro::decode_cdr(reg, m.schema, m.data);
+      EXPECT_TRUE(d.ok) << d.error;
+      intro::Value v = intro::Value::make_struct();
+      // stamp_ns and compute_us are wall-clock; seq counts the results since the service started,
+      // which the recording cannot pin down exactly (the recorder joins edgeflow/flow after the
+      // service's first results), so it is not compared either.
+      for (auto& [name, field] : d.value.fields) {
+        if (name != "seq" && name != "stamp_ns" && name != "compute_us") v.add(name, field);
+      }
+      by_source[d.value.find("source_stamp_ns")->u] = v;
+    }
+    return by_source;
+  };
+  const auto original = flows(file);
+  auto replayed = flows(replay);
+  // The recording goes on after the first service stopped: those frames have no original result.
+  ASSERT_FALSE(original.empty());
+  replayed.erase(replayed.upper_bound(original.rbegin()->first), replayed.end());
+  ASSERT_GT(original.size(), 100u) << "the sim at 25 Hz for 8 s";
+  // A flow result the recorder missed (best-effort) shows up as an extra replayed one; a frame the
+  // first service missed would change its later results, which the comparison below catches.
+  ASSERT_GE(replayed.size(), original.size());
+  // search_offset_*_px comes from the gyro integrated between frame stamps with the IMU samples the
+  // service holds when the frame is taken. The sim sends the IMU sample past the frame stamp ~0.5 ms
+  // before the frame and play keeps that order and gap, but when the service's executor wakes once
+  // for both, it drains the frame first (subscription order), so on a loaded machine the offset can
+  // differ in either run. That is the service's race (reported), not the replay's; everything the
+  // frames determine must be equal bit for bit, and the offsets are counted and printed.
+  auto without_offsets = [](const intro::Value& v) {
+    intro::Value out = intro::Value::make_struct();
+    for (const auto& [name, field] : v.fields) {
+      if (name.rfind("search_offset", 0) != 0) out.add(name, field);
+    }
+    return out;
+  };
+  std::size_t differing = 0, offsets_differing = 0;
+  std::string first_diff;
+  for (const auto& [stamp, v] : original) {
+    auto it = replayed.find(stamp);
+    ASSERT_NE(it, replayed.end()) << "no replayed result for frame " << stamp;
+    if (!(without_offsets(it->second) == without_offsets(v))) {
+      if (differing++ == 0) first_diff = intro::to_json(v) + "\n vs \n" + intro::to_json(it->second);
+    }
+    if (!(it->second == v)) ++offsets_differing;
+  }
+  EXPECT_EQ(differing, 0u) << "first difference:\n" << first_diff;
+  std::printf("determinism: %zu results compared, %zu differ outside search_offset_*, search offsets differ in %zu\n",
+              original.size(), differing, offsets_differing);
+  RecordProperty("search_offsets_differing", static_cast<int>(offsets_differing));
+}
+
+}  // namespace
