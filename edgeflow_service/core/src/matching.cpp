@@ -114,19 +114,33 @@ __attribute__((target("avx2,fma"))) int match_scan_avx2_24_blocked(const HistVal
       for (int j = 0; j < 24; ++j) blk[i * 24 + j] = blk[(nb - 1) * 24 + j];
     }
     for (int j0 = 0; j0 < n_shift; j0 += 8) transpose8(blk, j0, col);
-    // Phase 2: shifts in the tie order s = 0, -1, +1, -2, +2, ...; strict "<" keeps the earlier.
-    __m256i best = col_at(col, d);
-    __m256i bj = _mm256_set1_epi32(d);
-    __m256 sum = _mm256_cvtepi32_ps(best);
+    // Phase 2: min / argmin in the tie order s = 0, -1, +1, -2, +2, ... as ONE integer min of
+    // key = cost << 5 | rank (rank = position in that order, < 32): the smallest key has the
+    // smallest cost and, among equal costs, the earliest rank. Costs are < 2^24 ((2W+1) bins of
+    // < 2^16), so keys fit int32. The cost sum is exact in int32 (< 24 * 2^24).
+    // Two independent min chains (-s and +s side) and two sums, merged at the end.
+    __m256i kl = _mm256_slli_epi32(col_at(col, d), 5);
+    __m256i kr = kl;
+    __m256i sl = col_at(col, d);
+    __m256i sr = _mm256_setzero_si256();
     for (int m = 1; m <= d; ++m) {
-      for (const int j : {d - m, d + m}) {
-        const __m256i cj = col_at(col, j);
-        const __m256i lt = _mm256_cmpgt_epi32(best, cj);
-        best = _mm256_min_epi32(best, cj);
-        bj = _mm256_blendv_epi8(bj, _mm256_set1_epi32(j), lt);
-        sum = _mm256_add_ps(sum, _mm256_cvtepi32_ps(cj));
-      }
+      const __m256i cl = col_at(col, d - m);
+      const __m256i cr = col_at(col, d + m);
+      kl = _mm256_min_epi32(kl, _mm256_or_si256(_mm256_slli_epi32(cl, 5), _mm256_set1_epi32(2 * m - 1)));
+      kr = _mm256_min_epi32(kr, _mm256_or_si256(_mm256_slli_epi32(cr, 5), _mm256_set1_epi32(2 * m)));
+      sl = _mm256_add_epi32(sl, cl);
+      sr = _mm256_add_epi32(sr, cr);
     }
+    const __m256i kbest = _mm256_min_epi32(kl, kr);
+    const __m256i isum = _mm256_add_epi32(sl, sr);
+    const __m256i best = _mm256_srai_epi32(kbest, 5);
+    const __m256i rank = _mm256_and_si256(kbest, _mm256_set1_epi32(31));
+    // rank 0 -> j = d; odd 2m-1 -> d - m; even 2m -> d + m.
+    const __m256i mm = _mm256_srli_epi32(_mm256_add_epi32(rank, _mm256_set1_epi32(1)), 1);
+    const __m256i odd = _mm256_sub_epi32(_mm256_setzero_si256(), _mm256_and_si256(rank, _mm256_set1_epi32(1)));
+    // odd: d - m = d + ((m ^ -1) + 1); even: d + m.
+    const __m256i bj = _mm256_add_epi32(_mm256_set1_epi32(d), _mm256_sub_epi32(_mm256_xor_si256(mm, odd), odd));
+    const __m256 sum = _mm256_cvtepi32_ps(isum);
     // Neighbours of the minimum (index clamped into the row; masked below when at +-D).
     const __m256i jm = _mm256_max_epi32(_mm256_sub_epi32(bj, _mm256_set1_epi32(1)), _mm256_setzero_si256());
     const __m256i jp = _mm256_min_epi32(_mm256_add_epi32(bj, _mm256_set1_epi32(1)), _mm256_set1_epi32(23));
@@ -147,19 +161,28 @@ __attribute__((target("avx2,fma"))) int match_scan_avx2_24_blocked(const HistVal
       off = _mm256_min_ps(_mm256_max_ps(off, _mm256_sub_ps(zero_f, half_f)), half_f);
       disp = _mm256_add_ps(disp, _mm256_and_ps(off, ok));
     }
-    alignas(32) float dv[8];
-    alignas(32) float cv[8];
-    _mm256_store_ps(dv, disp);
+    __m256 con_v = zero_f;
     if (contrast != nullptr) {
       const __m256 ratio = _mm256_div_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(best), n_f),
                                          _mm256_blendv_ps(one_f, sum, _mm256_cmp_ps(sum, zero_f, _CMP_GT_OQ)));
       const __m256 con = _mm256_max_ps(zero_f, _mm256_sub_ps(one_f, ratio));
-      _mm256_store_ps(cv, _mm256_and_ps(con, _mm256_cmp_ps(sum, zero_f, _CMP_GT_OQ)));
+      con_v = _mm256_and_ps(con, _mm256_cmp_ps(sum, zero_f, _CMP_GT_OQ));
     }
-    for (int i = 0; i < nb; ++i) {
-      displacement[x0 + i] = dv[i];
-      valid[x0 + i] = 1;
-      if (contrast != nullptr) contrast[x0 + i] = cv[i];
+    if (nb == 8) {  // full block: vector stores (8 scalar stores per array cost ~2k instructions per update)
+      _mm256_storeu_ps(displacement + x0, disp);
+      if (contrast != nullptr) _mm256_storeu_ps(contrast + x0, con_v);
+      const std::uint64_t ones = 0x0101010101010101ull;
+      __builtin_memcpy(valid + x0, &ones, 8);
+    } else {
+      alignas(32) float dv[8];
+      alignas(32) float cv[8];
+      _mm256_store_ps(dv, disp);
+      _mm256_store_ps(cv, con_v);
+      for (int i = 0; i < nb; ++i) {
+        displacement[x0 + i] = dv[i];
+        valid[x0 + i] = 1;
+        if (contrast != nullptr) contrast[x0 + i] = cv[i];
+      }
     }
     count += nb;
   }
@@ -195,10 +218,17 @@ int match_local(const HistValue* prev, const HistValue* cur, int length, const M
   // extra lanes read a zero-padded copy of `cur` and are masked out of the min and the sum.
   const int n_pad = (n_shift + 7) & ~7;
   alignas(32) HistValue curp[kMaxImageWidth + 32];
-  for (int i = 0; i < length; ++i) curp[i] = cur[i];
+  HistValue lo = 0, hi = 0;
+  for (int i = 0; i < length; ++i) {
+    curp[i] = cur[i];
+    lo = std::min(lo, std::min(cur[i], prev[i]));
+    hi = std::max(hi, std::max(cur[i], prev[i]));
+  }
   for (int i = length; i < length + 32; ++i) curp[i] = 0;
 #if defined(EF_HAVE_AVX2_PATH)
-  if (n_shift <= 24 && detail::cpu_has_avx2_fma()) {
+  // The blocked scan packs cost << 5 into int32: every cost must stay below 2^26.
+  const bool small_costs = static_cast<std::int64_t>(hi) - lo < (std::int64_t{1} << 26) / (2 * w + 1);
+  if (n_shift <= 24 && small_costs && detail::cpu_has_avx2_fma()) {
     return match_scan_avx2_24_blocked(prev, curp, w, d, c, x_lo, x_hi, params, displacement, valid, contrast);
   }
 #endif
