@@ -11,3 +11,8 @@ if(OpenCV_FOUND)
   target_include_directories(edgeflow_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_compile_definitions(edgeflow_bench PRIVATE EF_HAVE_OPENCV)
 endif()
+
+# Recording 24.6 KB frames at 1 kHz for 10 s (loss) and replay timing (p99) with real processes.
+ef_benchmark(recording_bench SOURCES recording_bench.cpp DEPS ef_testsupport ef_mcap ef_introspection)
+target_compile_definitions(recording_bench PRIVATE EF_DEFAULT_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+add_dependencies(recording_bench efctl ef_testnode)
