@@ -4,12 +4,15 @@
 // t0 + (log_time - first) / rate on the monotonic clock: sleep until ~200 us before, then spin, so
 // the send time error is set by the scheduler's wake-up only rarely. The sending runs on its own
 // thread while the main thread spins the node, which is how SIGINT/SIGTERM reach us.
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -37,6 +40,7 @@ struct PlayArgs {
   std::vector<std::string> topics;
   double wait_subscribers_s = 5.0;
   double settle_s = 0.5;
+  int realtime_priority = 0;  // SCHED_FIFO priority of the sending thread, 0 = normal scheduling
 };
 
 struct Message {
@@ -145,6 +149,16 @@ int run_play(const PlayArgs& a) {
   std::uint64_t sent = 0, failed = 0, loops = 0;
   std::thread sender([&] {
     auto& ex = tool.node().executor();
+    if (a.realtime_priority > 0) {
+      // Opt-in: on a busy machine a normal thread can be kept off the CPU for tens of ms, and
+      // every message due meanwhile goes out late. The spin before each message is short (200 us).
+      sched_param sp{};
+      sp.sched_priority = a.realtime_priority;
+      if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); rc != 0) {
+        spdlog::warn("play: SCHED_FIFO priority {} refused ({}): normal scheduling", a.realtime_priority,
+                     std::strerror(rc));
+      }
+    }
     // Wait for a reader on every topic (up to the limit), then a little longer: a writer sees the
     // match before the reader has finished matching the writer.
     const std::uint64_t wait_end = rt::monotonic_ns() + static_cast<std::uint64_t>(a.wait_subscribers_s * 1e9);
@@ -193,7 +207,10 @@ int run_play(const PlayArgs& a) {
   std::printf("send time error |actual - scheduled|: p50 %.1f us  p99 %.1f us  max %.1f us\n",
               percentile(errors_us, 50), percentile(errors_us, 99),
               errors_us.empty() ? 0.0 : *std::max_element(errors_us.begin(), errors_us.end()));
-  std::printf("write call duration: p50 %.1f us  p99 %.1f us\n", percentile(write_us, 50), percentile(write_us, 99));
+  std::printf("write call duration: p50 %.1f us  p99 %.1f us  max %.1f us; %zu messages sent > 1 ms late\n",
+              percentile(write_us, 50), percentile(write_us, 99),
+              write_us.empty() ? 0.0 : *std::max_element(write_us.begin(), write_us.end()),
+              static_cast<std::size_t>(std::count_if(errors_us.begin(), errors_us.end(), [](double e) { return e > 1000.0; })));
   std::fflush(stdout);
   return done && failed == 0 ? 0 : (done ? 1 : 0);
 }
@@ -216,6 +233,8 @@ void add_play_command(CLI::App& app) {
       ->capture_default_str()->check(CLI::Range(0.0, 600.0));
   c->add_option("--settle", a->settle_s, "seconds to wait after matching, before the first message")
       ->capture_default_str()->check(CLI::Range(0.0, 60.0));
+  c->add_option("--realtime", a->realtime_priority, "SCHED_FIFO priority of the sending thread (0 = off)")
+      ->capture_default_str()->check(CLI::Range(0, 99));
   c->final_callback([a] { exit_status() = run_logged(a->common, "play", [a] { return run_play(*a); }); });
 }
 

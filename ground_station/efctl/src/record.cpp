@@ -5,6 +5,9 @@
 // copied into a queue and written by a writer thread, so chunk compression never delays taking
 // samples out of DDS (best-effort readers lose samples when their history overflows).
 #include <fnmatch.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <condition_variable>
@@ -201,6 +204,10 @@ class RecordSink {
   }
 
   void run() {
+    // Compression can wait (the queue holds it), taking samples out of DDS cannot: a best-effort
+    // sample whose shared-memory buffer the publisher needs again is lost. So this thread yields
+    // the CPU to the DDS and executor threads on a busy machine.
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
     std::deque<Item> batch;
     std::uint64_t last_flush_ns = rt::monotonic_ns();
     bool dirty = false;  // messages in the open chunk
