@@ -189,6 +189,27 @@ void EdgeFlow::compute_strips(const ImageView& img, int set, int rows_depth, int
   }
 }
 
+int EdgeFlow::horizon_for(bool x_axis, int available) const {
+  if (!config_.adaptive_horizon) return 1;
+  HorizonInput hi;
+  hi.own_valid = x_axis ? prev_valid_x_ : prev_valid_y_;
+  hi.own_flow_px = x_axis ? prev_flow_x_ : prev_flow_y_;
+  hi.other_valid = x_axis ? prev_valid_y_ : prev_valid_x_;
+  hi.other_flow_px = x_axis ? prev_flow_y_ : prev_flow_x_;
+  hi.other_extent_px = x_axis ? height_ : width_;
+  hi.cross_axis_fraction = config_.cross_axis_fraction;
+  hi.horizon_max = config_.horizon_max;
+  hi.available = available;
+  return choose_horizon(hi);
+}
+
+// Deep enough for the shift predicted from the other axis's latest flow (margin for acceleration).
+int EdgeFlow::strip_depth_for(bool valid, float flow_px) const {
+  const float mag = std::abs(flow_px);
+  if (!valid || !(mag >= 0.5f * config_.cross_compensation_min_px)) return 0;
+  return std::min(strip_depth_, static_cast<int>(std::ceil(1.5f * mag)) + 1);
+}
+
 EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_px) {
   AxisResult out;
   out.horizon = n;
@@ -326,18 +347,19 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
   ring_t_s_[static_cast<std::size_t>(head_)] = t_s;
   const bool rot_ok = std::isfinite(rotation_shift_px.x_px) && std::isfinite(rotation_shift_px.y_px);
   ring_rot_[static_cast<std::size_t>(head_)] = rot_ok ? rotation_shift_px : Shift{};
-  // Strips only while the other axis moves fast enough to need them (motion is continuous, so
-  // the previous flow predicts it); row strips serve hist_x (y motion), column strips hist_y.
+  // Edge strips of this frame serve cross-axis compensation, which only runs at horizon 1: now
+  // (this frame as the later one) or at the next frame (as the earlier one). They are computed
+  // only for an axis whose horizon is 1 now or will be 1 next frame (both follow from the flows
+  // known at that point), and only while the other axis moves fast enough to need them.
+  // Row strips serve hist_x (y motion), column strips hist_y.
   strip_cur_ = 1 - strip_cur_;
-  if (strip_depth_ > 0) {
-    // Deep enough for the shift predicted from the previous flow (with margin for acceleration).
-    const float min_px = 0.5f * config_.cross_compensation_min_px;
-    const auto depth_for = [&](bool valid, float flow) {
-      const float mag = std::abs(flow);
-      if (!valid || !(mag >= min_px)) return 0;
-      return std::min(strip_depth_, static_cast<int>(std::ceil(1.5f * mag)) + 1);
-    };
-    compute_strips(left, strip_cur_, depth_for(prev_valid_y_, prev_flow_y_), depth_for(prev_valid_x_, prev_flow_x_));
+  strip_rows_depth_[strip_cur_] = 0;
+  strip_cols_depth_[strip_cur_] = 0;
+  const int n_x = frames_ > 1 ? horizon_for(true, frames_ - 1) : 1;
+  const int n_y = frames_ > 1 ? horizon_for(false, frames_ - 1) : 1;
+  if (strip_depth_ > 0 && (n_x == 1 || n_y == 1)) {
+    compute_strips(left, strip_cur_, n_x == 1 ? strip_depth_for(prev_valid_y_, prev_flow_y_) : 0,
+                   n_y == 1 ? strip_depth_for(prev_valid_x_, prev_flow_x_) : 0);
   }
 
   // Stereo needs no history.
@@ -362,22 +384,8 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
     return r;
   }
 
-  const int available = frames_ - 1;
-  const auto horizon = [&](bool x_axis) {
-    if (!config_.adaptive_horizon) return 1;
-    HorizonInput hi;
-    hi.own_valid = x_axis ? prev_valid_x_ : prev_valid_y_;
-    hi.own_flow_px = x_axis ? prev_flow_x_ : prev_flow_y_;
-    hi.other_valid = x_axis ? prev_valid_y_ : prev_valid_x_;
-    hi.other_flow_px = x_axis ? prev_flow_y_ : prev_flow_x_;
-    hi.other_extent_px = x_axis ? height_ : width_;
-    hi.cross_axis_fraction = config_.cross_axis_fraction;
-    hi.horizon_max = config_.horizon_max;
-    hi.available = available;
-    return choose_horizon(hi);
-  };
   const auto run = [&](bool x_axis, float other_shift) {
-    const int n = horizon(x_axis);
+    const int n = x_axis ? n_x : n_y;
     AxisResult a = match_axis(x_axis, n, other_shift);
     // A long horizon can fail after a sudden acceleration: the previous frame is the fallback.
     if (!a.valid && n > 1) a = match_axis(x_axis, 1, other_shift);
@@ -409,10 +417,25 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
   r.valid = ax[0].valid && ax[1].valid;
   r.status = (ax[0].valid || ax[1].valid) ? Status::kOk : Status::kNoFlow;
 
+  // Strip depths follow the flows this frame STARTED with (measured: sizing them from this
+  // frame's flows compensates more often after accelerations and raised take 1/3/4 MSE x ~5 %).
+  const int rows_depth = strip_depth_for(prev_valid_y_, prev_flow_y_);
+  const int cols_depth = strip_depth_for(prev_valid_x_, prev_flow_x_);
   prev_valid_x_ = ax[0].valid;
   prev_valid_y_ = ax[1].valid;
   prev_flow_x_ = ax[0].flow_px;
   prev_flow_y_ = ax[1].flow_px;
+
+  // This frame's strips for the next comparison (horizon 1 next frame, not computed above).
+  if (strip_depth_ > 0) {
+    const int next_available = std::min(frames_ + 1, ring_capacity_) - 1;
+    const int rows = strip_rows_depth_[strip_cur_] == 0 && horizon_for(true, next_available) == 1 ? rows_depth : 0;
+    const int cols = strip_cols_depth_[strip_cur_] == 0 && horizon_for(false, next_available) == 1 ? cols_depth : 0;
+    if (rows > 0 || cols > 0) {
+      compute_strips(left, strip_cur_, rows > 0 ? rows : strip_rows_depth_[strip_cur_],
+                     cols > 0 ? cols : strip_cols_depth_[strip_cur_]);
+    }
+  }
   return r;
 }
 

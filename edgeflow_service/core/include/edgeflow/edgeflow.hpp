@@ -169,6 +169,8 @@ class EdgeFlow {
   struct AxisResult;
   struct Strips;
   AxisResult match_axis(bool x_axis, int n, float other_shift_px);
+  int horizon_for(bool x_axis, int available) const;  // from the latest flows (prev_*)
+  int strip_depth_for(bool valid, float flow_px) const;
   int slot_back(int k) const { return (head_ - k + ring_capacity_) % ring_capacity_; }
   std::uint16_t* ring_hist(bool x_axis, int slot);
   std::uint16_t* strip(int set, int side, int k);  // side: 0 top, 1 bottom, 2 left, 3 right; k >= 1
