@@ -210,9 +210,12 @@ int run_report(const ReportArgs& a) {
   }
 
   // Frame -> set-point latency.
+  // The controller re-sends set-points at its own rate from the newest estimate: only the first
+  // set-point carrying a frame's stamp measures that frame's latency.
   std::vector<double> lat_ms, lat_fallback_ms;
+  std::unordered_map<std::uint64_t, bool> seen_source;
   for (const auto& s : setpoints) {
-    if (s.source_ns == 0) continue;
+    if (s.source_ns == 0 || !seen_source.emplace(s.source_ns, true).second) continue;
     auto it = frame_log_ns.find(s.source_ns);
     if (it != frame_log_ns.end()) {
       lat_ms.push_back((static_cast<double>(s.log_ns) - static_cast<double>(it->second)) * 1e-6);
