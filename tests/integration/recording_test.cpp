@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -457,6 +458,121 @@ TEST_F(RecordingTest, ReplayIntoFreshEdgeflowServiceReproducesTheFlow) {
   std::printf("determinism: %zu results compared, %zu differ outside search_offset_*, search offsets differ in %zu\n",
               original.size(), differing, offsets_differing);
   RecordProperty("search_offsets_differing", static_cast<int>(offsets_differing));
+}
+
+// report on a synthetic flight written with ef_mcap: every figure is known in closed form.
+TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
+  const auto& reg = intro::builtin_registry();
+  const fs::path file = dir_ / "synthetic.mcap";
+  mc::Writer w;
+  ASSERT_TRUE(w.open(file.string(), {}));
+  std::map<std::string, std::uint16_t> ch;
+  for (const auto& [topic, type] : std::vector<std::pair<std::string, std::string>>{
+           {"pocket1/control/velocity", "edgeflight::msg::VelocityEstimate"},
+           {"pocket1/hw/ground_truth", "edgeflight::msg::GroundTruth"},
+           {"pocket1/ground/velocity_reference", "edgeflight::msg::VelocityReference"},
+           {"pocket1/control/attitude_setpoint", "edgeflight::msg::AttitudeSetpoint"},
+           {"pocket1/hw/stereo_frame", "edgeflight::msg::StereoFrame"}}) {
+    const auto schema = w.add_schema(type, "omgidl", *reg.schema_text(type));
+    ch[topic] = w.add_channel(schema, topic, "cdr", {});
+  }
+  using V = intro::Value;
+  auto vec = [](double x, double y, double z) {
+    return V::make_list({V::make_float(x), V::make_float(y), V::make_float(z)});
+  };
+  std::vector<std::uint8_t> buf;
+  std::string err;
+  // A complete value of `type` with the fields of `v` set: the rest decoded from an all-zero payload.
+  auto complete = [&](const std::string& type, const V& v) {
+    std::vector<std::uint8_t> zero(1024, 0);
+    zero[1] = 1;
+    std::size_t used = 4;
+    for (std::size_t n = 8; n <= zero.size(); ++n) {
+      if (intro::decode_cdr(reg, type, std::span<const std::uint8_t>(zero.data(), n)).ok) {
+        used = n;
+        break;
+      }
+    }
+    V full = intro::decode_cdr(reg, type, std::span<const std::uint8_t>(zero.data(), used)).value;
+    for (auto& [name, field] : full.fields) {
+      for (const auto& [n2, f2] : v.fields) {
+        if (n2 == name) field = f2;
+      }
+    }
+    return full;
+  };
+  auto put = [&](const std::string& topic, const std::string& type, const V& v, std::uint64_t log_ns) {
+    ASSERT_TRUE(intro::encode_cdr(reg, type, complete(type, v), buf, err)) << err;
+    ASSERT_TRUE(w.write(ch[topic], 0, log_ns, log_ns, buf));
+  };
+  const std::uint64_t t0 = 1'000'000'000'000ull;
+  // Truth at 500 Hz: v = (sin t, cos t, 0).
+  for (int i = 0; i <= 2000; ++i) {
+    const std::uint64_t t = t0 + static_cast<std::uint64_t>(i) * 2'000'000ull;
+    const double ts = static_cast<double>(i) * 0.002;
+    V g = V::make_struct();
+    g.add("stamp_ns", V::make_uint(t));
+    g.add("v_B_m_s", vec(std::sin(ts), std::cos(ts), 0.0));
+    g.add("velocity_valid", V::make_bool(true));
+    put("pocket1/hw/ground_truth", "edgeflight::msg::GroundTruth", g, t);
+  }
+  // Frames at 25 Hz (log time = stamp + 1 ms); estimate = truth + (0.1, -0.2) at the frame stamp;
+  // set-point 3 ms after the frame arrived, repeated 20 ms later with the same source stamp.
+  double sq_track_x = 0.0, sq_track_y = 0.0;
+  int tracked = 0;
+  for (int k = 1; k < 100; ++k) {
+    const std::uint64_t stamp = t0 + static_cast<std::uint64_t>(k) * 40'000'000ull;
+    const double ts = static_cast<double>(k) * 0.04;
+    V f = V::make_struct();
+    f.add("stamp_ns", V::make_uint(stamp));
+    put("pocket1/hw/stereo_frame", "edgeflight::msg::StereoFrame", f, stamp + 1'000'000);
+    const double ex = std::sin(ts) + 0.1, ey = std::cos(ts) - 0.2;
+    V e = V::make_struct();
+    e.add("source_stamp_ns", V::make_uint(stamp));
+    e.add("v_B_m_s", vec(ex, ey, 0.0));
+    e.add("valid", V::make_bool(true));
+    const std::uint64_t est_log = stamp + 2'000'000;
+    put("pocket1/control/velocity", "edgeflight::msg::VelocityEstimate", e, est_log);
+    for (int r = 0; r < 2; ++r) {
+      V sp = V::make_struct();
+      sp.add("source_stamp_ns", V::make_uint(stamp));
+      put("pocket1/control/attitude_setpoint", "edgeflight::msg::AttitudeSetpoint", sp,
+          stamp + 4'000'000 + static_cast<std::uint64_t>(r) * 20'000'000);
+    }
+    // References (0.5, -0.25) every 100 ms up to t = 2 s with a 0.5 s TTL: live until 2.5 s.
+    if (k % 5 == 0 && ts < 2.0) {
+      V ref = V::make_struct();
+      ref.add("v_B_m_s", vec(0.5, -0.25, 0.0));
+      ref.add("ttl_s", V::make_float(0.5));
+      put("pocket1/ground/velocity_reference", "edgeflight::msg::VelocityReference", ref, stamp + 2'500'000);
+    }
+    // Live at the estimate's log time: a reference sent at or before it, within its TTL.
+    const double est_s = ts + 0.002;
+    if (est_s >= 0.2 + 0.0025 && est_s <= 1.8 + 0.0025 + 0.5) {
+      sq_track_x += (ex - 0.5) * (ex - 0.5);
+      sq_track_y += (ey + 0.25) * (ey + 0.25);
+      ++tracked;
+    }
+  }
+  ASSERT_TRUE(w.close()) << w.error();
+
+  std::string out;
+  ASSERT_EQ(ts::run(efctl({"report", file.string(), "--plot", (dir_ / "plot.png").string()}), 60, &out, &err), 0)
+      << err;
+  EXPECT_NE(out.find("estimate vs truth (99 pairs)"), std::string::npos) << out;
+  EXPECT_NE(out.find("vx: MSE 0.01000"), std::string::npos) << out;
+  EXPECT_NE(out.find("vy: MSE 0.04000"), std::string::npos) << out;
+  char line[128];
+  std::snprintf(line, sizeof line, "(%d estimates with a live reference)", tracked);
+  EXPECT_NE(out.find(line), std::string::npos) << out;
+  std::snprintf(line, sizeof line, "vx: RMS %.4f m/s", std::sqrt(sq_track_x / tracked));
+  EXPECT_NE(out.find(line), std::string::npos) << line << "\n" << out;
+  std::snprintf(line, sizeof line, "vy: RMS %.4f m/s", std::sqrt(sq_track_y / tracked));
+  EXPECT_NE(out.find(line), std::string::npos) << line << "\n" << out;
+  EXPECT_NE(out.find("set-point log time - frame log time (99): p50 3.00 ms  p90 3.00 ms  p99 3.00 ms  max 3.00 ms"),
+            std::string::npos)
+      << out;
+  EXPECT_GT(fs::file_size(dir_ / "plot.png"), 1000u);
 }
 
 }  // namespace
