@@ -9,7 +9,9 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
@@ -65,6 +67,15 @@ bool topic_is(const std::string& wanted, const std::string& topic) {
   if (wanted == topic) return true;
   const auto slash = topic.find('/');
   return slash != std::string::npos && topic.compare(slash + 1, std::string::npos, wanted) == 0;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double idx = p / 100.0 * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(idx));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
 }
 
 bool read_messages(const mcap::Reader& reader, const mcap::MessageCallback& cb, std::string& error, bool* used_index) {

@@ -35,6 +35,9 @@ bool read_messages(const mcap::Reader& reader, const mcap::MessageCallback& cb, 
 inline constexpr const char* kMetaReliability = "reliability";    // "reliable" | "best_effort"
 inline constexpr const char* kMetaDurability = "durability";      // "transient_local" | "volatile"
 inline constexpr const char* kMetaHistoryDepth = "history_depth"; // writer depth of the preset the QoS matches
+// Linear-interpolated percentile p in [0, 100] of `v` (NaN when empty).
+double percentile(std::vector<double> v, double p);
+
 // Registration of each command (record.cpp, play.cpp, export.cpp, report.cpp).
 void add_record_commands(CLI::App& app);  // record, info, recover
 void add_play_command(CLI::App& app);

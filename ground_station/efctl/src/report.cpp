@@ -70,15 +70,6 @@ bool vec3(const intro::Value& root, const char* field, double out[3]) {
   return true;
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const double idx = p / 100.0 * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(idx));
-  const auto hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
-}
-
 // Truth at time t by linear interpolation; false outside the data or across gaps/invalid samples.
 bool truth_at(const std::vector<Vec3Sample>& truth, double t, double out[3]) {
   auto it = std::lower_bound(truth.begin(), truth.end(), t, [](const Vec3Sample& s, double x) { return s.t_s < x; });
