@@ -63,6 +63,12 @@ function(ef_test name)
   set_tests_properties(${name} PROPERTIES
     LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT}
     ENVIRONMENT "SKIP_DEFAULT_XML_FILE=1;EF_SOURCE_DIR=${CMAKE_SOURCE_DIR};EF_BIN_DIR=${CMAKE_BINARY_DIR}/bin;${A_ENV}")
+  if("integration" IN_LIST A_LABELS)
+    # Multi-process tests run real-time pipelines (25 Hz frames, 500 Hz IMU, 1 kHz recording):
+    # two of them at once on a 2-core machine starve each other, so they take turns while the
+    # unit tests run beside them.
+    set_tests_properties(${name} PROPERTIES RESOURCE_LOCK realtime_processes)
+  endif()
 endfunction()
 
 # ef_benchmark(NAME SOURCES ... [DEPS ...])  Google Benchmark binary, not a test.

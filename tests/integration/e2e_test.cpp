@@ -74,7 +74,7 @@ TEST(EndToEnd, ClosedLoopVelocityControlOnSimulatedCamera) {
   // The console is gone: its references expire and the controller must hover.
   node.executor().spin_for(2'000'000'000);
   ASSERT_TRUE(have_status);
-  EXPECT_EQ(status.mode(), msg::MODE_HOVER);
+  EXPECT_EQ(status.mode(), msg::MODE_HOVER) << "failsafe reason " << static_cast<int>(status.failsafe_reason());
 
   for (auto* p : {&sim, &flow, &ctrl}) {
     p->signal(SIGTERM);
