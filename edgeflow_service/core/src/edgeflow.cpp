@@ -62,6 +62,8 @@ void Config::validate() const {
   require_open("cross_axis_fraction", cross_axis_fraction, 0.0, 1.0);
   require_int("cross_compensation_px", cross_compensation_px, 0, std::min(kMaxSearch, std::min(max_width, max_height) / 4));
   require_open("cross_compensation_min_px", cross_compensation_min_px, 0.0, 1000.0);
+  if (band_compensation_fraction != 0.f) require_open("band_compensation_fraction", band_compensation_fraction, 0.0, 0.5);
+  require_open("band_compensation_min_px", band_compensation_min_px, 0.0, 1000.0);
   require_open("baseline_m", baseline_m, 0.0, 10.0);
   require_open("fov_x_rad", fov_x_rad, 0.0, M_PI);
   require_open("fov_y_rad", fov_y_rad, 0.0, M_PI);
@@ -124,6 +126,13 @@ EdgeFlow::EdgeFlow(const Config& config) : config_(config) {
   disp_.assign(longest, 0.f);
   valid_.assign(longest, 0);
   contrast_.assign(longest, 0.f);
+  band_x_.assign(cap * lx, 0);
+  band_y_.assign(cap * ly, 0);
+  band_side_.assign(2 * cap, 0);
+  band_depth_.assign(2 * cap, 0);
+  ring_flow_.assign(cap, Shift{});
+  band_tmp_.assign(longest, 0);
+  band_tmp2_.assign(longest, 0);
   reset();
 }
 
@@ -137,6 +146,7 @@ void EdgeFlow::reset() {
   strip_rows_depth_[0] = strip_rows_depth_[1] = 0;
   strip_cols_depth_[0] = strip_cols_depth_[1] = 0;
   strip_cur_ = 0;
+  std::fill(band_side_.begin(), band_side_.end(), std::int8_t{0});
 }
 
 double EdgeFlow::focal_x_px(int width_px) const {
@@ -146,7 +156,9 @@ double EdgeFlow::focal_x_px(int width_px) const {
 std::size_t EdgeFlow::state_bytes() const {
   const std::size_t one_strip_set = strips_.size() / 2 * sizeof(std::uint16_t);
   return (ring_x_.size() + ring_y_.size()) * sizeof(std::uint16_t) + ring_t_s_.size() * sizeof(double) +
-         ring_rot_.size() * sizeof(Shift) + one_strip_set + 4 * sizeof(bool) + 5 * sizeof(int) +
+         ring_rot_.size() * sizeof(Shift) + one_strip_set +
+         (band_x_.size() + band_y_.size()) * sizeof(std::uint16_t) + band_side_.size() + band_depth_.size() +
+         ring_flow_.size() * sizeof(Shift) + 4 * sizeof(bool) + 5 * sizeof(int) +
          2 * sizeof(float) + 2 * sizeof(bool);
 }
 
@@ -154,7 +166,8 @@ std::size_t EdgeFlow::scratch_bytes() const {
   const std::size_t one_strip_set = strips_.size() / 2 * sizeof(std::uint16_t);
   return one_strip_set +
          (cur_x_.size() + cur_y_.size() + right_x_.size() + prev_buf_.size() + cur_buf_.size()) * sizeof(HistValue) +
-         (disp_.size() + contrast_.size()) * sizeof(float) + valid_.size();
+         (disp_.size() + contrast_.size()) * sizeof(float) + valid_.size() +
+         (band_tmp_.size() + band_tmp2_.size()) * sizeof(HistValue);
 }
 
 std::uint16_t* EdgeFlow::ring_hist(bool x_axis, int slot) {
@@ -204,13 +217,80 @@ int EdgeFlow::horizon_for(bool x_axis, int available) const {
 }
 
 // Deep enough for the shift predicted from the other axis's latest flow (margin for acceleration).
+// None where band compensation takes over (clearly above its threshold).
 int EdgeFlow::strip_depth_for(bool valid, float flow_px) const {
   const float mag = std::abs(flow_px);
   if (!valid || !(mag >= 0.5f * config_.cross_compensation_min_px)) return 0;
+  if (config_.band_compensation_fraction > 0.f && mag >= 1.25f * config_.band_compensation_min_px) return 0;
   return std::min(strip_depth_, static_cast<int>(std::ceil(1.5f * mag)) + 1);
 }
 
-EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_px) {
+// The band of the current frame (head_) for a later long-horizon comparison: only while this axis
+// is slow (it will want n >= 2) and the other axis fast; deep enough for the other axis's
+// predicted shift over the horizon this axis will want (25 % margin), capped.
+void EdgeFlow::store_band(const ImageView& img, bool x_axis) {
+  const std::size_t k = static_cast<std::size_t>(head_) * 2 + (x_axis ? 0 : 1);
+  band_side_[k] = 0;
+  if (!(config_.band_compensation_fraction > 0.f) || !config_.adaptive_horizon) return;
+  const bool own_valid = x_axis ? prev_valid_x_ : prev_valid_y_;
+  const bool other_valid = x_axis ? prev_valid_y_ : prev_valid_x_;
+  const float own = std::abs(x_axis ? prev_flow_x_ : prev_flow_y_);
+  const float other = x_axis ? prev_flow_y_ : prev_flow_x_;
+  if (!own_valid || !other_valid || !std::isfinite(own) || !(std::abs(other) >= config_.band_compensation_min_px)) return;
+  const int extent = x_axis ? height_ : width_;
+  const int max_depth = std::min(255, static_cast<int>(config_.band_compensation_fraction * static_cast<float>(extent)));
+  const int n_own = own * static_cast<float>(config_.horizon_max) > 1.f ? static_cast<int>(std::ceil(1.0f / own))
+                                                                       : config_.horizon_max;
+  const int depth = std::min(max_depth, static_cast<int>(std::ceil(1.25f * std::abs(other) * static_cast<float>(n_own))) + 2);
+  if (depth < 2) return;
+  // Content moving toward +other: the last lines leave the view.
+  const int side = other > 0.f ? 1 : -1;
+  const int b0 = side > 0 ? extent - depth : 0;
+  HistValue* tmp = band_tmp_.data();
+  if (x_axis) {
+    edge_band_x(img, config_.gradient, b0, b0 + depth, tmp);
+  } else {
+    edge_band_y(img, config_.gradient, b0, b0 + depth, tmp);
+  }
+  std::uint16_t* out = x_axis ? band_x_.data() + static_cast<std::size_t>(head_) * max_len_x_
+                              : band_y_.data() + static_cast<std::size_t>(head_) * max_len_y_;
+  const int length = x_axis ? width_ : height_;
+  for (int i = 0; i < length; ++i) out[i] = static_cast<std::uint16_t>(tmp[i] >> hist_shift_);
+  band_side_[k] = static_cast<std::int8_t>(side);
+  band_depth_[k] = static_cast<std::uint8_t>(depth);
+}
+
+// Longest horizon n >= 2 (up to the paper rule's) whose earlier frame kept a band on the side the
+// other axis's total shift S over the n frames points to, deep enough for |S| (+1 for the
+// fractional line). 0 if none. S sums the per-frame flows of the frames in between (other_now_px
+// for the current frame).
+int EdgeFlow::band_horizon(bool x_axis, float other_now_px, float& total_shift_px) const {
+  if (!(config_.band_compensation_fraction > 0.f) || !config_.adaptive_horizon) return 0;
+  const bool own_valid = x_axis ? prev_valid_x_ : prev_valid_y_;
+  const float own = std::abs(x_axis ? prev_flow_x_ : prev_flow_y_);
+  if (!own_valid || !std::isfinite(own) || !std::isfinite(other_now_px)) return 0;
+  const int n_max = std::min(config_.horizon_max, frames_ - 1);
+  const int n_own = own * static_cast<float>(n_max) > 1.f ? static_cast<int>(std::ceil(1.0f / own)) : n_max;
+  float s = other_now_px;
+  int best = 0;
+  for (int n = 1; n <= n_own; ++n) {
+    if (n >= 2) {
+      const Shift& f = ring_flow_[static_cast<std::size_t>(slot_back(n - 1))];
+      const float fo = x_axis ? f.y_px : f.x_px;
+      if (!std::isfinite(fo)) break;
+      s += fo;
+    }
+    const std::size_t k = static_cast<std::size_t>(slot_back(n)) * 2 + (x_axis ? 0 : 1);
+    const int side = band_side_[k];
+    if (side == 0 || (s > 0.f) != (side > 0) || !(std::abs(s) + 1.f <= static_cast<float>(band_depth_[k]))) continue;
+    best = n;
+    total_shift_px = s;
+  }
+  return best;
+}
+
+EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_px, bool band,
+                                          const ImageView* img) {
   AxisResult out;
   out.horizon = n;
   const int length = x_axis ? width_ : height_;
@@ -220,6 +300,70 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_
     prev_buf_[static_cast<std::size_t>(i)] = prev[i];
     cur_buf_[static_cast<std::size_t>(i)] = cur[i];
   }
+  if (band && img != nullptr) {
+    // Earlier frame: its histogram without its band (lines [0, E-M) for S > 0, [M, E) for S < 0).
+    // Current frame: the same scene lines, shifted by S = k + f: linear interpolation between the
+    // line ranges shifted by k and k + 1, each = full - (lines before) - (lines after).
+    const int slot = slot_back(n);
+    const std::size_t key = static_cast<std::size_t>(slot) * 2 + (x_axis ? 0 : 1);
+    const int depth = band_depth_[key];
+    const int extent = x_axis ? height_ : width_;
+    const std::uint16_t* bnd = x_axis ? band_x_.data() + static_cast<std::size_t>(slot) * max_len_x_
+                                      : band_y_.data() + static_cast<std::size_t>(slot) * max_len_y_;
+    for (int i = 0; i < length; ++i) prev_buf_[static_cast<std::size_t>(i)] -= bnd[i];
+    const float a = std::abs(other_shift_px);
+    const int k = static_cast<int>(a);
+    const float f = a - static_cast<float>(k);
+    // Lines of the current frame kept for shift k: [k, k + E - M) (S > 0) or [M - k, E - k) (S < 0);
+    // for shift k + 1 one line moves in at one end and one out at the other.
+    const int lo = other_shift_px > 0.f ? k : depth - k;
+    const int hi = lo + extent - depth;
+    const int line_in = other_shift_px > 0.f ? hi : lo - 1;   // joins at shift k + 1
+    const int line_out = other_shift_px > 0.f ? lo : hi - 1;  // leaves at shift k + 1
+    const auto band_fn = [&](int b0, int b1, HistValue* o) {
+      if (x_axis) {
+        edge_band_x(*img, config_.gradient, b0, b1, o);
+      } else {
+        edge_band_y(*img, config_.gradient, b0, b1, o);
+      }
+    };
+    const HistValue* full = x_axis ? cur_x_.data() : cur_y_.data();
+    HistValue* t1 = band_tmp_.data();
+    HistValue* t2 = band_tmp2_.data();
+    std::vector<float>& acc = disp_;  // free until matching; reused as float accumulator
+    band_fn(0, lo, t1);
+    band_fn(hi, extent, t2);
+    for (int i = 0; i < length; ++i) {
+      acc[static_cast<std::size_t>(i)] = static_cast<float>(full[i] - t1[i] - t2[i]);
+    }
+    const bool sobel = config_.gradient == GradientKind::kSobel;
+    const auto line_fn = [&](int line, HistValue* o) {  // one row (column): direct, no block overhead
+      if (sobel) {
+        band_fn(line, line + 1, o);
+      } else if (x_axis) {
+        const std::uint8_t* r = img->data + static_cast<std::ptrdiff_t>(line) * img->stride;
+        o[0] = 0;
+        o[length - 1] = 0;
+        for (int i = 1; i < length - 1; ++i) o[i] = std::abs(static_cast<int>(r[i + 1]) - static_cast<int>(r[i - 1]));
+      } else {
+        const std::uint8_t* c = img->data + line;
+        o[0] = 0;
+        o[length - 1] = 0;
+        for (int i = 1; i < length - 1; ++i) {
+          o[i] = std::abs(static_cast<int>(c[(i + 1) * static_cast<std::ptrdiff_t>(img->stride)]) -
+                          static_cast<int>(c[(i - 1) * static_cast<std::ptrdiff_t>(img->stride)]));
+        }
+      }
+    };
+    line_fn(line_in, t1);
+    line_fn(line_out, t2);
+    const float scale = 1.f / static_cast<float>(1 << hist_shift_);
+    for (int i = 0; i < length; ++i) {
+      const float v = acc[static_cast<std::size_t>(i)] + f * static_cast<float>(t1[i] - t2[i]);
+      const float q = v * scale;
+      cur_buf_[static_cast<std::size_t>(i)] = static_cast<HistValue>(q + (q >= 0.f ? 0.5f : -0.5f));  // round
+    }
+  }
   // Cross-axis compensation: content moved S > 0 along the other axis means the previous frame's
   // last S rows (columns) left the view and the current frame's first S entered; both are removed
   // so the compared histograms sum the same scene part.
@@ -227,7 +371,7 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_
   const int depth = x_axis ? std::min(strip_rows_depth_[prev_set], strip_rows_depth_[strip_cur_])
                           : std::min(strip_cols_depth_[prev_set], strip_cols_depth_[strip_cur_]);
   const float mag = std::abs(other_shift_px);
-  if (n == 1 && depth > 0 && std::isfinite(other_shift_px) && mag >= config_.cross_compensation_min_px) {
+  if (!band && n == 1 && depth > 0 && std::isfinite(other_shift_px) && mag >= config_.cross_compensation_min_px) {
     const float k = std::min(mag, static_cast<float>(depth));
     const int k0 = static_cast<int>(k);
     const float f = k - static_cast<float>(k0);
@@ -268,7 +412,9 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_
   LineFit fit = fit_line_trimmed(disp_.data(), valid_.data(), length);
   if (!fit.valid) return out;
   if (config_.refine_iterations > 0) {
-    fit = refine_line(prev_buf_.data(), cur_buf_.data(), length, valid_.data(), fit, config_.refine_iterations);
+    // Over n >= 2 frames the displacement error is divided by n: one step is enough there.
+    fit = refine_line(prev_buf_.data(), cur_buf_.data(), length, valid_.data(), fit,
+                      n >= 2 ? 1 : config_.refine_iterations);
   }
 
   // Branch-free, four partial sums (a single float accumulator is a serial add chain).
@@ -279,7 +425,8 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_
   }
   const double contrast_sum = static_cast<double>(cs[0] + cs[1]) + static_cast<double>(cs[2] + cs[3]);
   const HistValue* full = x_axis ? cur_x_.data() : cur_y_.data();
-  std::int64_t hist_sum = 0;
+  // int32: at most 640 bins of <= 480 * 1020 (Sobel) = 3.1e8 < 2^31; vectorises, int64 does not.
+  std::int32_t hist_sum = 0;
   for (int x = 0; x < length; ++x) hist_sum += full[x];
   const int summed = summed_rows(config_.gradient, x_axis ? height_ : width_);
   QualityInput q;
@@ -347,6 +494,10 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
   ring_t_s_[static_cast<std::size_t>(head_)] = t_s;
   const bool rot_ok = std::isfinite(rotation_shift_px.x_px) && std::isfinite(rotation_shift_px.y_px);
   ring_rot_[static_cast<std::size_t>(head_)] = rot_ok ? rotation_shift_px : Shift{};
+  ring_flow_[static_cast<std::size_t>(head_)] =
+      Shift{std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN()};
+  store_band(left, true);
+  store_band(left, false);
   // Edge strips of this frame serve cross-axis compensation, which only runs at horizon 1: now
   // (this frame as the later one) or at the next frame (as the earlier one). They are computed
   // only for an axis whose horizon is 1 now or will be 1 next frame (both follow from the flows
@@ -385,6 +536,12 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
   }
 
   const auto run = [&](bool x_axis, float other_shift) {
+    float total = 0.f;
+    const int nb = band_horizon(x_axis, other_shift, total);
+    if (nb >= 1) {
+      AxisResult a = match_axis(x_axis, nb, total, true, &left);
+      if (a.valid) return a;
+    }
     const int n = x_axis ? n_x : n_y;
     AxisResult a = match_axis(x_axis, n, other_shift);
     // A long horizon can fail after a sudden acceleration: the previous frame is the fallback.
@@ -425,6 +582,9 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
   prev_valid_y_ = ax[1].valid;
   prev_flow_x_ = ax[0].flow_px;
   prev_flow_y_ = ax[1].flow_px;
+  ring_flow_[static_cast<std::size_t>(head_)] =
+      Shift{ax[0].valid ? ax[0].flow_px : std::numeric_limits<float>::quiet_NaN(),
+            ax[1].valid ? ax[1].flow_px : std::numeric_limits<float>::quiet_NaN()};
 
   // This frame's strips for the next comparison (horizon 1 next frame, not computed above).
   if (strip_depth_ > 0) {

@@ -154,16 +154,29 @@ TEST(EdgeFlow, FastAxisLimitsTheOtherAxisHorizon) {
   m.vx_px = 0.05;
   m.vy_px = 4.0;
   const RenderedSequence seq = render(m);
-  EdgeFlow ef(Config{});
-  FlowResult r;
+  Config no_band;
+  no_band.band_compensation_fraction = 0.f;  // cross-axis limit alone
+  EdgeFlow limited(no_band);
+  EdgeFlow banded(Config{});
+  FlowResult a, b;
   for (std::size_t i = 0; i < seq.left.size(); ++i) {
-    r = ef.update(testing::view(seq.left[i]), ImageView{}, Shift{}, 0.1 * static_cast<double>(i));
+    const double t = 0.1 * static_cast<double>(i);
+    a = limited.update(testing::view(seq.left[i]), ImageView{}, Shift{}, t);
+    b = banded.update(testing::view(seq.left[i]), ImageView{}, Shift{}, t);
   }
-  ASSERT_TRUE(r.valid);
-  EXPECT_EQ(r.horizon_y, 1);
-  EXPECT_EQ(r.horizon_x, 1);  // floor(0.05 * 96 / 4) = 1; alone it would be 10
-  EXPECT_NEAR(r.flow_y_px, 4.0, 0.1);
-  EXPECT_NEAR(r.flow_x_px, 0.05, 0.05);
+  ASSERT_TRUE(a.valid);
+  EXPECT_EQ(a.horizon_y, 1);
+  EXPECT_EQ(a.horizon_x, 1);  // floor(0.05 * 96 / 4) = 1; alone it would be 10
+  EXPECT_NEAR(a.flow_y_px, 4.0, 0.1);
+  EXPECT_NEAR(a.flow_x_px, 0.05, 0.05);
+  // Band compensation: the slow axis keeps a long horizon over the common rows
+  // (band depth <= 0.25 * 96 = 24 rows, i.e. up to 5 frames at 4 px/frame).
+  ASSERT_TRUE(b.valid);
+  EXPECT_EQ(b.horizon_y, 1);
+  EXPECT_GE(b.horizon_x, 2);
+  EXPECT_LE(b.horizon_x, 5);
+  EXPECT_NEAR(b.flow_y_px, 4.0, 0.1);
+  EXPECT_NEAR(b.flow_x_px, 0.05, 0.02);
 }
 
 TEST(EdgeFlow, RotationOffsetLetsShiftsBeyondTheSearchBeFound) {

@@ -116,5 +116,55 @@ TEST(Histogram, StripsAreThePartialSumsOfTheHistograms) {
   }
 }
 
+// Band histograms = the literal sums restricted to a row (column) range, for both gradients and
+// widths on both sides of the AVX2 block size.
+TEST(Histogram, BandsAreTheRestrictedSums) {
+  std::mt19937 rng(7);
+  for (const GradientKind kind : {GradientKind::kCentralDifference, GradientKind::kSobel}) {
+    for (const int w : {20, 34, 65, 128, 131}) {
+      const int h = 40;
+      std::vector<std::uint8_t> img(static_cast<std::size_t>(w * h));
+      for (auto& p : img) p = static_cast<std::uint8_t>(rng() & 0xFF);
+      const ImageView v{img.data(), w, h, w};
+      const auto I = [&](int x, int y) { return static_cast<int>(img[static_cast<std::size_t>(y * w + x)]); };
+      const auto gx = [&](int x, int y) {
+        if (kind == GradientKind::kCentralDifference) return std::abs(I(x + 1, y) - I(x - 1, y));
+        return std::abs((I(x + 1, y - 1) + 2 * I(x + 1, y) + I(x + 1, y + 1)) -
+                        (I(x - 1, y - 1) + 2 * I(x - 1, y) + I(x - 1, y + 1)));
+      };
+      const auto gy = [&](int x, int y) {
+        if (kind == GradientKind::kCentralDifference) return std::abs(I(x, y + 1) - I(x, y - 1));
+        return std::abs((I(x - 1, y + 1) + 2 * I(x, y + 1) + I(x + 1, y + 1)) -
+                        (I(x - 1, y - 1) + 2 * I(x, y - 1) + I(x + 1, y - 1)));
+      };
+      const bool sobel = kind == GradientKind::kSobel;
+      for (const auto& [b0, b1] : std::vector<std::pair<int, int>>{{0, 5}, {3, 17}, {0, 40}, {30, 40}, {7, 7}}) {
+        std::vector<HistValue> bx(static_cast<std::size_t>(w), -1), by(static_cast<std::size_t>(h), -1);
+        edge_band_x(v, kind, b0, b1, bx.data());
+        for (int x = 0; x < w; ++x) {
+          HistValue ref = 0;
+          if (x >= 1 && x <= w - 2) {
+            for (int y = b0; y < b1; ++y) {
+              if (!sobel || (y >= 1 && y <= h - 2)) ref += gx(x, y);
+            }
+          }
+          ASSERT_EQ(bx[static_cast<std::size_t>(x)], ref) << "w=" << w << " x=" << x << " rows " << b0 << ".." << b1;
+        }
+        const int c0 = std::min(b0, w), c1 = std::min(b1, w);
+        edge_band_y(v, kind, c0, c1, by.data());
+        for (int y = 0; y < h; ++y) {
+          HistValue ref = 0;
+          if (y >= 1 && y <= h - 2) {
+            for (int x = c0; x < c1; ++x) {
+              if (!sobel || (x >= 1 && x <= w - 2)) ref += gy(x, y);
+            }
+          }
+          ASSERT_EQ(by[static_cast<std::size_t>(y)], ref) << "w=" << w << " y=" << y << " cols " << c0 << ".." << c1;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace edgeflight::edgeflow

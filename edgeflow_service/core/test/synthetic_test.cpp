@@ -89,10 +89,8 @@ TEST_P(SyntheticFlow, MeanAbsoluteErrorWithinTolerance) {
               e.mean_abs_x, e.mean_abs_y, e.used);
 }
 
-// 0.05-0.3 px/frame: <= 0.03; 1-8 px/frame: <= 0.1 (issue #3). One fast axis: the fast axis
-// <= 0.1; the slow axis <= 0.03 up to 0.1 px/frame (one brick case: 0.035) and <= 0.06 at
-// 0.2-0.25 px/frame (there the cross-axis limit leaves n = 2 with the other axis's 2-frame shift
-// uncompensated; measured worst 0.049, see README).
+// 0.05-0.3 px/frame: <= 0.03; 1-8 px/frame: <= 0.1 (issue #3), also with one fast axis: the fast
+// axis <= 0.1, the slow axis <= 0.03 (long horizon with band compensation, see README).
 INSTANTIATE_TEST_SUITE_P(
     Slow, SyntheticFlow,
     ::testing::Values(Case{"gravel.png", 0.05, 0.0, 0.03, 0.03}, Case{"gravel.png", 0.1, -0.1, 0.03, 0.03},
@@ -110,18 +108,16 @@ INSTANTIATE_TEST_SUITE_P(
 INSTANTIATE_TEST_SUITE_P(
     OneFastAxis, SyntheticFlow,
     ::testing::Values(Case{"gravel.png", 6.0, 0.1, 0.1, 0.03}, Case{"gravel.png", 0.08, -5.0, 0.03, 0.1},
-                      Case{"grass.png", -3.0, 0.2, 0.1, 0.06}, Case{"brick.png", 0.25, 2.0, 0.06, 0.1},
-                      Case{"grass.png", 0.05, 8.0, 0.03, 0.1},
-                      // Known miss of the 0.03 figure: brick's row structure at n = 1 (compensated)
-                      // measures 0.032 on the slow axis; documented in the README.
-                      Case{"brick.png", 6.0, 0.1, 0.1, 0.035}));
+                      Case{"grass.png", -3.0, 0.2, 0.1, 0.03}, Case{"brick.png", 0.25, 2.0, 0.03, 0.1},
+                      Case{"grass.png", 0.05, 8.0, 0.03, 0.1}, Case{"brick.png", 6.0, 0.1, 0.1, 0.03},
+                      Case{"gravel.png", -0.3, 4.0, 0.03, 0.1}, Case{"grass.png", 2.5, -0.15, 0.1, 0.03}));
 
 // The Sobel variant meets the same figures (a few representative cases).
 TEST(SyntheticFlowSobel, SameTolerances) {
   Config cfg;
   cfg.gradient = GradientKind::kSobel;
   for (const Case c : {Case{"gravel.png", 0.1, -0.1, 0.03, 0.03}, Case{"grass.png", 0.3, 0.3, 0.03, 0.03},
-                       Case{"gravel.png", 4.3, -3.7, 0.1, 0.1}, Case{"brick.png", 6.0, 0.1, 0.1, 0.035}}) {
+                       Case{"gravel.png", 4.3, -3.7, 0.1, 0.1}, Case{"brick.png", 6.0, 0.1, 0.1, 0.03}}) {
     Motion m;
     m.vx_px = c.vx;
     m.vy_px = c.vy;

@@ -74,8 +74,16 @@ struct Config {
   // Cross-axis compensation (n = 1 only): when the other axis moved by S >= cross_compensation_min_px
   // since the previous frame, the rows (columns) that entered / left the view are subtracted from
   // both histograms using edge strips up to cross_compensation_px deep. 0 disables.
-  int cross_compensation_px = 10;
+  int cross_compensation_px = 6;
   float cross_compensation_min_px = 0.5f;
+  // Long-horizon cross-axis compensation (n >= 2): while the other axis moves at least
+  // band_compensation_min_px per frame and this axis is slower than 1 px/frame, every frame keeps
+  // the part of its histogram summed over the band of rows (columns) that will leave the view
+  // (up to band_compensation_fraction of the other axis's extent). A later frame is compared
+  // with it over the common scene part only, so the horizon need not obey the cross-axis limit.
+  // 0 disables (then the cross-axis limit applies as described above).
+  float band_compensation_fraction = 0.25f;
+  float band_compensation_min_px = 1.5f;
 
   // Camera / stereo.
   double baseline_m = 0.06;
@@ -168,7 +176,12 @@ class EdgeFlow {
  private:
   struct AxisResult;
   struct Strips;
-  AxisResult match_axis(bool x_axis, int n, float other_shift_px);
+  // band: other_shift_px is the other axis's total shift over the n frames and the comparison
+  // uses the band kept with the earlier frame (long-horizon compensation).
+  AxisResult match_axis(bool x_axis, int n, float other_shift_px, bool band = false,
+                        const ImageView* img = nullptr);
+  int band_horizon(bool x_axis, float other_now_px, float& total_shift_px) const;
+  void store_band(const ImageView& img, bool x_axis);
   int horizon_for(bool x_axis, int available) const;  // from the latest flows (prev_*)
   int strip_depth_for(bool valid, float flow_px) const;
   int slot_back(int k) const { return (head_ - k + ring_capacity_) % ring_capacity_; }
@@ -203,6 +216,15 @@ class EdgeFlow {
   bool prev_valid_x_ = false;
   bool prev_valid_y_ = false;
 
+  // Long-horizon compensation, per ring slot: that frame's band histogram (rows for hist_x,
+  // columns for hist_y, stored >> hist_shift_), the band's side (+1 last lines, -1 first, 0 none)
+  // and depth, and the per-frame flow estimated with that frame (NaN if invalid).
+  std::vector<std::uint16_t> band_x_;
+  std::vector<std::uint16_t> band_y_;
+  std::vector<std::int8_t> band_side_;   // [slot * 2 + axis]
+  std::vector<std::uint8_t> band_depth_;
+  std::vector<Shift> ring_flow_;
+
   // Scratch used within one update (sized once in the constructor).
   std::vector<HistValue> cur_x_;       // full-precision histograms of the new frame
   std::vector<HistValue> cur_y_;
@@ -212,6 +234,8 @@ class EdgeFlow {
   std::vector<float> disp_;
   std::vector<std::uint8_t> valid_;
   std::vector<float> contrast_;
+  std::vector<HistValue> band_tmp_;
+  std::vector<HistValue> band_tmp2_;
 };
 
 // Camera velocity [m/s] along the image axis from a per-frame flow.

@@ -41,4 +41,10 @@ void edge_histogram_x(const ImageView& img, GradientKind kind, HistValue* hist_x
 void edge_strips(const ImageView& img, GradientKind kind, int depth, int shift, std::uint16_t* top,
                  std::uint16_t* bottom, int sx, std::uint16_t* left, std::uint16_t* right, int sy);
 
+// Band histograms (long-horizon cross-axis compensation): out_x[x] = the part of hist_x summed
+// over rows [r0, r1) only, out_y[y] = the part of hist_y summed over columns [c0, c1) only (each
+// intersected with the summed rows / columns). Full precision; ends 0. Empty band -> all 0.
+void edge_band_x(const ImageView& img, GradientKind kind, int r0, int r1, HistValue* out_x);
+void edge_band_y(const ImageView& img, GradientKind kind, int c0, int c1, HistValue* out_y);
+
 }  // namespace edgeflight::edgeflow
