@@ -58,6 +58,11 @@ dds::DataWriterQos qos_from_metadata(const mcap::Metadata& meta) {
   if (find(kMetaReliability, "best_effort") == "reliable") {
     q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
     q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 100'000'000);
+  } else {
+    // A best-effort write waits up to max_blocking_time for a free shared-memory buffer while a
+    // slow reader holds them (100 ms by default), which would hold back every later message; a
+    // sample that cannot go out within 2 ms is dropped instead (counted as failed).
+    q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 2'000'000);
   }
   if (find(kMetaDurability, "volatile") == "transient_local") q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
   int depth = 5;
