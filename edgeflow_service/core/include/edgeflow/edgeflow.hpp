@@ -73,7 +73,10 @@ struct Config {
   float cross_axis_fraction = 0.05f;
   // Cross-axis compensation (n = 1 only): when the other axis moved by S >= cross_compensation_min_px
   // since the previous frame, the rows (columns) that entered / left the view are subtracted from
-  // both histograms using edge strips up to cross_compensation_px deep. 0 disables.
+  // both histograms using edge strips up to cross_compensation_px deep. 0 disables. This is the
+  // fallback when band compensation (below) has no band; strips are not computed where the
+  // other axis moves >= 1.25 * band_compensation_min_px (bands cover that). 6 keeps the state
+  // within 16 KiB next to the band ring (each strip level costs 896 B at 128x96).
   int cross_compensation_px = 6;
   float cross_compensation_min_px = 0.5f;
   // Long-horizon cross-axis compensation (n >= 2): while the other axis moves at least
