@@ -146,15 +146,15 @@ __attribute__((target("avx2"))) void central_avx2_block(const ImageView& img, in
       lo = _mm256_add_epi16(lo, _mm256_unpacklo_epi8(d, zero));
       hi = _mm256_add_epi16(hi, _mm256_unpackhi_epi8(d, zero));
     }
-    // unpack works per 128-bit half: lo = columns 0-7 | 16-23, hi = 8-15 | 24-31.
-    alignas(32) std::uint16_t tl[16], th[16];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(tl), lo);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(th), hi);
-    for (int i = 0; i < 8; ++i) {
-      hist_x[x0 + i] += tl[i];
-      hist_x[x0 + 8 + i] += th[i];
-      hist_x[x0 + 16 + i] += tl[8 + i];
-      hist_x[x0 + 24 + i] += th[8 + i];
+    // unpack works per 128-bit half: lo = columns 0-7 | 16-23, hi = 8-15 | 24-31. Widened to
+    // int32 and added 8 columns at a time (a scalar loop here cost ~100 instructions per block).
+    const __m256i parts[4] = {_mm256_cvtepu16_epi32(_mm256_castsi256_si128(lo)),
+                              _mm256_cvtepu16_epi32(_mm256_castsi256_si128(hi)),
+                              _mm256_cvtepu16_epi32(_mm256_extracti128_si256(lo, 1)),
+                              _mm256_cvtepu16_epi32(_mm256_extracti128_si256(hi, 1))};
+    for (int q = 0; q < 4; ++q) {
+      __m256i* dst = reinterpret_cast<__m256i*>(hist_x + x0 + 8 * q);
+      _mm256_storeu_si256(dst, _mm256_add_epi32(_mm256_loadu_si256(dst), parts[q]));
     }
   }
 }
