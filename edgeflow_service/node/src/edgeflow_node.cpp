@@ -43,11 +43,22 @@ EdgeFlowNode::EdgeFlowNode(rt::Node& node, const NodeConfig& config, const edgef
       camera_(config.camera),
       pub_(node.advertise<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor)) {
   config_.validate();
+  const auto max_bytes = static_cast<std::size_t>(core.max_width) * static_cast<std::size_t>(core.max_height);
+  pending_.left().reserve(max_bytes);
+  pending_.right().reserve(max_bytes);
+  node.executor().add_timer(2'000'000, [this] {
+    if (has_pending_ && rt::monotonic_ns() - pending_since_ns_ >= static_cast<std::uint64_t>(config_.gyro.max_wait_s * 1e9)) {
+      // After a stall the executor runs timers before it drains readers: take the IMU samples
+      // that may already be waiting before declaring them late.
+      imu_sub_->drain();
+      process_pending_if_covered(true);
+    }
+  });
   node.subscribe<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor,
                                    [this](const msg::StereoFrame& f, const rt::SampleMeta& m) { on_frame(f, m); });
   auto imu_qos = rt::reader_qos(rt::QosPreset::kSensor, node.dds_subscriber());
   imu_qos.history().depth = config_.imu_queue_depth;
-  node.subscribe<msg::ImuSample>(node.topic(rt::topic::kImu), imu_qos,
+  imu_sub_ = &node.subscribe<msg::ImuSample>(node.topic(rt::topic::kImu), imu_qos,
                                  [this](const msg::ImuSample& s, const rt::SampleMeta& m) { on_imu(s, m); });
 }
 
@@ -89,6 +100,7 @@ void EdgeFlowNode::on_imu(const msg::ImuSample& s, const rt::SampleMeta&) {
     }
     imu_log_.warn(rt::monotonic_ns(), "IMU sample seq {} rejected: {}", s.seq(), controller::to_string(r));
   }
+  process_pending_if_covered(false);
 }
 
 void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const rt::SampleMeta&) {
@@ -101,14 +113,39 @@ void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const rt::SampleMeta&) {
     update_detail();
     return;
   }
-  if (have_frame_ && f.stamp_ns() <= last_frame_stamp_ns_) {
+  if (have_accepted_ && f.stamp_ns() <= last_accepted_stamp_ns_) {
     ++stats_.bad_stamp;
     node_.counters().dropped.fetch_add(1);
     stamp_log_.warn(rt::monotonic_ns(), "frame seq {} dropped: stamp {} ns not after the previous frame's {} ns",
-                    f.seq(), f.stamp_ns(), last_frame_stamp_ns_);
+                    f.seq(), f.stamp_ns(), last_accepted_stamp_ns_);
     update_detail();
     return;
   }
+  have_accepted_ = true;
+  last_accepted_stamp_ns_ = f.stamp_ns();
+  // A frame whose interval the gyro does not cover yet waits (bounded by gyro.max_wait_s) for the
+  // IMU samples up to its stamp, so the search offset never depends on which reader the executor
+  // happened to drain first: replaying a recording gives the same results bit for bit.
+  if (has_pending_) process(pending_);  // frames stay in order; that one has waited long enough
+  has_pending_ = false;
+  if (config_.use_gyro && have_frame_ && gyro_.size() > 0 && gyro_.newest_stamp_ns() < f.stamp_ns()) {
+    pending_ = f;  // capacity reserved at construction: copies bytes, allocates nothing
+    has_pending_ = true;
+    pending_since_ns_ = rt::monotonic_ns();
+    return;
+  }
+  process(f);
+}
+
+void EdgeFlowNode::process_pending_if_covered(bool timed_out) {
+  if (!has_pending_) return;
+  if (!timed_out && gyro_.newest_stamp_ns() < pending_.stamp_ns()) return;
+  if (timed_out) ++stats_.imu_late;
+  has_pending_ = false;
+  process(pending_);
+}
+
+void EdgeFlowNode::process(const msg::StereoFrame& f) {
   if (have_frame_ && (f.width_px() != width_ || f.height_px() != height_)) {
     ++stats_.size_changes;
     spdlog::info("frame size changed from {}x{} to {}x{}: EdgeFlow state reset", width_, height_, f.width_px(),
@@ -191,7 +228,8 @@ void EdgeFlowNode::update_detail() {
                   "frames " + std::to_string(stats_.frames) + ", published " + std::to_string(stats_.published) +
                       ", malformed " + std::to_string(stats_.malformed) + ", bad stamps " +
                       std::to_string(stats_.bad_stamp) + ", IMU rejected " + std::to_string(stats_.imu_rejected) +
-                      ", size changes " + std::to_string(stats_.size_changes));
+                      ", size changes " + std::to_string(stats_.size_changes) + ", IMU late " +
+                      std::to_string(stats_.imu_late));
 }
 
 }  // namespace edgeflight::edgeflow_node

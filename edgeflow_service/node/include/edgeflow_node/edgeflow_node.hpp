@@ -52,6 +52,7 @@ struct NodeStats {
   std::uint64_t size_changes = 0;
   std::uint64_t imu_rejected = 0;
   std::uint64_t no_gyro_offset = 0;  // frames processed without a rotation offset
+  std::uint64_t imu_late = 0;        // frames that stopped waiting for the IMU (gyro.max_wait_s)
 };
 
 class EdgeFlowNode {
@@ -66,6 +67,8 @@ class EdgeFlowNode {
   // Reasons a frame is malformed; each has its own log limiter so one flood does not hide another.
   enum class Malformed : std::uint8_t { kNone, kTooSmall, kTooLarge, kLength, kCount };
   Malformed check(const msg::StereoFrame& f, std::string& why) const;
+  void process(const msg::StereoFrame& f);
+  void process_pending_if_covered(bool timed_out);
   void update_detail();
 
   rt::Node& node_;
@@ -74,13 +77,19 @@ class EdgeFlowNode {
   controller::GyroIntegrator gyro_;
   controller::CameraModel camera_;  // rebuilt when the frame size changes
   rt::Publisher<msg::EdgeFlowResult>& pub_;
+  rt::Subscription<msg::ImuSample>* imu_sub_ = nullptr;
   msg::EdgeFlowResult out_;
   NodeStats stats_;
   std::array<rt::RateLimitedLog, static_cast<std::size_t>(Malformed::kCount)> malformed_log_;
   rt::RateLimitedLog stamp_log_;
   rt::RateLimitedLog imu_log_;
-  std::uint64_t last_frame_stamp_ns_ = 0;
+  std::uint64_t last_frame_stamp_ns_ = 0;  // last frame given to the core
   bool have_frame_ = false;
+  std::uint64_t last_accepted_stamp_ns_ = 0;  // last frame that passed the checks (maybe pending)
+  bool have_accepted_ = false;
+  msg::StereoFrame pending_;  // a frame waiting for the IMU to cover its interval
+  bool has_pending_ = false;
+  std::uint64_t pending_since_ns_ = 0;
   int width_ = 0;
   int height_ = 0;
   std::uint32_t seq_ = 0;
