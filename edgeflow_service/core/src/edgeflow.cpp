@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -12,6 +13,10 @@
 #include "edgeflow/quality.hpp"
 #include "edgeflow/refine.hpp"
 #include "edgeflow/stereo.hpp"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace edgeflight::edgeflow {
 namespace {
@@ -31,6 +36,61 @@ void require_int(const char* key, int v, int lo, int hi) {
 
 void require_open(const char* key, double v, double lo, double hi) {
   if (!std::isfinite(v) || !(v > lo) || !(v < hi)) bad_key(key, v, '(', lo, hi, ')');
+}
+
+// Sum of v[x] over valid[x] != 0 as four partial sums, lane x % 4 (a single float accumulator is a
+// serial add chain); the SSE2 path adds in the same lane order, so both give identical sums.
+double masked_sum4(const float* v, const std::uint8_t* valid, int length) {
+  float cs[4] = {0.f, 0.f, 0.f, 0.f};
+  int x = 0;
+#if defined(__SSE2__)
+  __m128 acc = _mm_setzero_ps();
+  const __m128i zero = _mm_setzero_si128();
+  for (; x + 4 <= length; x += 4) {
+    std::int32_t bytes;
+    std::memcpy(&bytes, valid + x, sizeof bytes);
+    // 0xFF.. where valid != 0: widen the 4 bytes to 4 lanes of 32 bits.
+    const __m128i b = _mm_cvtsi32_si128(bytes);
+    const __m128i is0 = _mm_cmpeq_epi8(b, zero);
+    const __m128i w = _mm_unpacklo_epi16(_mm_unpacklo_epi8(is0, is0), _mm_unpacklo_epi8(is0, is0));
+    acc = _mm_add_ps(acc, _mm_andnot_ps(_mm_castsi128_ps(w), _mm_loadu_ps(v + x)));
+  }
+  _mm_storeu_ps(cs, acc);
+#endif
+  for (; x < length; ++x) cs[x & 3] += valid[x] != 0 ? v[x] : 0.f;
+  return static_cast<double>(cs[0] + cs[1]) + static_cast<double>(cs[2] + cs[3]);
+}
+
+// int32 histogram -> uint16 ring entry (sum >> shift fits by construction). The common shift 0
+// gets its own loop: a variable shift count keeps the narrowing loop from vectorising well.
+// Widening/narrowing/summing loops are cloned for AVX2 (SSE2 has no packusdw / 8-lane widen).
+__attribute__((target_clones("avx2", "default"))) void narrow_hist(const HistValue* __restrict h, int length,
+                                                                   int shift, std::uint16_t* __restrict out) {
+  if (shift == 0) {
+    for (int i = 0; i < length; ++i) out[i] = static_cast<std::uint16_t>(h[i]);
+  } else {
+    for (int i = 0; i < length; ++i) out[i] = static_cast<std::uint16_t>(h[i] >> shift);
+  }
+}
+
+// The two compared ring histograms widened to int32; returns the sum of the full current histogram
+// (int32: at most 640 bins of <= 480 * 1020 (Sobel) = 3.1e8 < 2^31).
+__attribute__((target_clones("avx2", "default"))) std::int32_t widen_pair(
+    const std::uint16_t* __restrict prev, const std::uint16_t* __restrict cur, const HistValue* __restrict full,
+    int length, HistValue* __restrict prev_out, HistValue* __restrict cur_out) {
+  for (int i = 0; i < length; ++i) prev_out[i] = prev[i];
+  for (int i = 0; i < length; ++i) cur_out[i] = cur[i];
+  std::int32_t sum = 0;
+  for (int i = 0; i < length; ++i) sum += full[i];
+  return sum;
+}
+
+// |central difference| of one image row, ends 0 (one line of the central-difference x histogram).
+__attribute__((target_clones("avx2", "default"))) void row_gradient(const std::uint8_t* __restrict r, int length,
+                                                                    HistValue* __restrict out) {
+  out[0] = 0;
+  out[length - 1] = 0;
+  for (int i = 1; i < length - 1; ++i) out[i] = std::abs(static_cast<int>(r[i + 1]) - static_cast<int>(r[i - 1]));
 }
 
 // Smallest histogram that still leaves two matchable positions for the line fit.
@@ -255,7 +315,7 @@ void EdgeFlow::store_band(const ImageView& img, bool x_axis) {
   std::uint16_t* out = x_axis ? band_x_.data() + static_cast<std::size_t>(head_) * max_len_x_
                               : band_y_.data() + static_cast<std::size_t>(head_) * max_len_y_;
   const int length = x_axis ? width_ : height_;
-  for (int i = 0; i < length; ++i) out[i] = static_cast<std::uint16_t>(tmp[i] >> hist_shift_);
+  narrow_hist(tmp, length, hist_shift_, out);
   band_side_[k] = static_cast<std::int8_t>(side);
   band_depth_[k] = static_cast<std::uint8_t>(depth);
 }
@@ -294,12 +354,9 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_
   AxisResult out;
   out.horizon = n;
   const int length = x_axis ? width_ : height_;
-  const std::uint16_t* cur = ring_hist(x_axis, slot_back(0));
-  const std::uint16_t* prev = ring_hist(x_axis, slot_back(n));
-  for (int i = 0; i < length; ++i) {
-    prev_buf_[static_cast<std::size_t>(i)] = prev[i];
-    cur_buf_[static_cast<std::size_t>(i)] = cur[i];
-  }
+  const std::int32_t hist_sum = widen_pair(ring_hist(x_axis, slot_back(n)), ring_hist(x_axis, slot_back(0)),
+                                            x_axis ? cur_x_.data() : cur_y_.data(), length, prev_buf_.data(),
+                                            cur_buf_.data());
   if (band && img != nullptr) {
     // Earlier frame: its histogram without its band (lines [0, E-M) for S > 0, [M, E) for S < 0).
     // Current frame: the same scene lines, shifted by S = k + f: linear interpolation between the
@@ -341,10 +398,7 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_
       if (sobel) {
         band_fn(line, line + 1, o);
       } else if (x_axis) {
-        const std::uint8_t* r = img->data + static_cast<std::ptrdiff_t>(line) * img->stride;
-        o[0] = 0;
-        o[length - 1] = 0;
-        for (int i = 1; i < length - 1; ++i) o[i] = std::abs(static_cast<int>(r[i + 1]) - static_cast<int>(r[i - 1]));
+        row_gradient(img->data + static_cast<std::ptrdiff_t>(line) * img->stride, length, o);
       } else {
         const std::uint8_t* c = img->data + line;
         o[0] = 0;
@@ -417,17 +471,7 @@ EdgeFlow::AxisResult EdgeFlow::match_axis(bool x_axis, int n, float other_shift_
                       n >= 2 ? 1 : config_.refine_iterations);
   }
 
-  // Branch-free, four partial sums (a single float accumulator is a serial add chain).
-  float cs[4] = {0.f, 0.f, 0.f, 0.f};
-  for (int x = 0; x < length; ++x) {
-    const auto i = static_cast<std::size_t>(x);
-    cs[x & 3] += valid_[i] != 0 ? contrast_[i] : 0.f;
-  }
-  const double contrast_sum = static_cast<double>(cs[0] + cs[1]) + static_cast<double>(cs[2] + cs[3]);
-  const HistValue* full = x_axis ? cur_x_.data() : cur_y_.data();
-  // int32: at most 640 bins of <= 480 * 1020 (Sobel) = 3.1e8 < 2^31; vectorises, int64 does not.
-  std::int32_t hist_sum = 0;
-  for (int x = 0; x < length; ++x) hist_sum += full[x];
+  const double contrast_sum = masked_sum4(contrast_.data(), valid_.data(), length);
   const int summed = summed_rows(config_.gradient, x_axis ? height_ : width_);
   QualityInput q;
   q.contrast = static_cast<float>(contrast_sum / fit.count);
@@ -487,10 +531,8 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
   width_ = left.width;
   height_ = left.height;
   edge_histograms(left, config_.gradient, cur_x_.data(), cur_y_.data());
-  std::uint16_t* rx = ring_hist(true, head_);
-  std::uint16_t* ry = ring_hist(false, head_);
-  for (int i = 0; i < width_; ++i) rx[i] = static_cast<std::uint16_t>(cur_x_[static_cast<std::size_t>(i)] >> hist_shift_);
-  for (int i = 0; i < height_; ++i) ry[i] = static_cast<std::uint16_t>(cur_y_[static_cast<std::size_t>(i)] >> hist_shift_);
+  narrow_hist(cur_x_.data(), width_, hist_shift_, ring_hist(true, head_));
+  narrow_hist(cur_y_.data(), height_, hist_shift_, ring_hist(false, head_));
   ring_t_s_[static_cast<std::size_t>(head_)] = t_s;
   const bool rot_ok = std::isfinite(rotation_shift_px.x_px) && std::isfinite(rotation_shift_px.y_px);
   ring_rot_[static_cast<std::size_t>(head_)] = rot_ok ? rotation_shift_px : Shift{};
