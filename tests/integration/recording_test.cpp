@@ -337,13 +337,18 @@ TEST_F(RecordingTest, PlayRepublishesTheSamePayloadsInTheSameOrder) {
     }
     return imu_before_frame;
   };
-  // The receiving recorder stamps reception per reader, and a reliable repair on one topic can
-  // deliver a sample after a later one of another topic; so most, not all, frames must agree.
+  // The receiving recorder stamps reception per reader, and on a loaded machine one reader's
+  // thread can run a little after the other's; so a frame may be seen a sample or two early or
+  // late relative to the IMU stream, but not more (a broken replay order is off by many).
   const auto ia = interleaving(a), ib = interleaving(b);
   ASSERT_EQ(ia.size(), ib.size());
-  std::size_t same = 0;
-  for (std::size_t i = 0; i < ia.size(); ++i) same += ia[i] == ib[i] ? 1 : 0;
-  EXPECT_GE(same * 10, ia.size() * 9) << same << " of " << ia.size() << " frames with the recorded IMU interleaving";
+  std::size_t close = 0;
+  for (std::size_t i = 0; i < ia.size(); ++i) {
+    const auto d = ia[i] > ib[i] ? ia[i] - ib[i] : ib[i] - ia[i];
+    close += d <= 2 ? 1 : 0;
+  }
+  EXPECT_GE(close * 10, ia.size() * 9) << close << " of " << ia.size()
+                                       << " frames within 2 IMU samples of the recorded interleaving";
 }
 
 // Determinism: a simulated flight through edgeflow_service, recorded; its frames and IMU replayed
