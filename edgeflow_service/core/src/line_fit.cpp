@@ -65,6 +65,38 @@ __attribute__((target("avx2,fma"))) Sums accumulate_avx2(const float* values, co
   done = x;
   return s;
 }
+
+// Trimming pass over [0, 8 * (length / 8)): valid positions whose residual exceeds `limit` are
+// marked 2 and taken out of `sums`. Same float operations in the same order as the scalar test in
+// fit_line_trimmed (separate mul and add, no FMA), so the same decisions; outliers are rare, so
+// only the flagged ones are visited, in x order (the sums see the same subtractions). Returns
+// the first position not examined; adds the removed count to `removed`. Target avx2 WITHOUT fma:
+// GCC would otherwise contract the mul/add (intrinsics included) and the sums into FMAs.
+__attribute__((target("avx2"))) int trim_avx2(const float* values, std::uint8_t* valid, int length, float c,
+                                          float sl, float xcf, float limit, double xc, Sums& sums, int& removed) {
+  const __m256 step = _mm256_setr_ps(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
+  const __m256 cv = _mm256_set1_ps(c), slv = _mm256_set1_ps(sl), xcv = _mm256_set1_ps(xcf);
+  const __m256 lv = _mm256_set1_ps(limit), sign = _mm256_set1_ps(-0.f);
+  int x0 = 0;
+  for (; x0 + 8 <= length; x0 += 8) {
+    const __m256 t = _mm256_sub_ps(_mm256_add_ps(_mm256_set1_ps(static_cast<float>(x0)), step), xcv);
+    const __m256 r = _mm256_sub_ps(_mm256_loadu_ps(values + x0), _mm256_add_ps(cv, _mm256_mul_ps(slv, t)));
+    unsigned m = static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(_mm256_andnot_ps(sign, r), lv, _CMP_GT_OQ)));
+    if (m == 0) continue;
+    std::uint64_t v8 = 0;
+    __builtin_memcpy(&v8, valid + x0, 8);
+    const __m128i zero8 = _mm_cmpeq_epi8(_mm_cvtsi64_si128(static_cast<long long>(v8)), _mm_setzero_si128());
+    m &= ~static_cast<unsigned>(_mm_movemask_epi8(zero8));
+    for (; m != 0; m &= m - 1) {
+      const int x = x0 + __builtin_ctz(m);
+      valid[x] = 2;
+      sums.add(x - xc, values[x], -1.0);
+      --sums.n;
+      ++removed;
+    }
+  }
+  return x0;
+}
 #endif
 
 // Four interleaved partial sums: the adds of one accumulator form a serial chain (FP add
@@ -147,7 +179,11 @@ LineFit fit_line_trimmed(const float* values, std::uint8_t* valid, int length, d
   // Refit by taking the outliers out of the sums (no second pass over all positions). Removed
   // positions are marked 2 first so the rare "fewer than 2 left" case can be undone.
   int removed = 0;
-  for (int x = 0; x < length; ++x) {
+  int x0 = 0;
+#if defined(EF_HAVE_AVX2_PATH)
+  if (detail::cpu_has_avx2_fma()) x0 = trim_avx2(values, valid, length, c, sl, xcf, limit, xc, sums, removed);
+#endif
+  for (int x = x0; x < length; ++x) {
     if (valid[x] != 0 && outlier(x)) {
       valid[x] = 2;
       sums.add(x - xc, values[x], -1.0);
