@@ -446,6 +446,36 @@ void edge_band_y(const ImageView& img, GradientKind kind, int c0, int c1, HistVa
   const int hi = std::min(c1, sobel ? w - 1 : w);
   out_y[0] = 0;
   out_y[h - 1] = 0;
+#if defined(__SSE2__)
+  if (!sobel && w >= 16 && lo < hi) {
+    // psadbw over 16-column chunks of [lo, hi) (exact integer sums, as the scalar loop); the
+    // last chunk is loaded inside the row (at hi - 16, or 0) with the lanes outside the
+    // remaining columns masked. Masks and chunk bounds are the same for every row.
+    const int full_end = lo + 16 * ((hi - lo) / 16);
+    const bool has_tail = full_end < hi;
+    const int tail_x0 = hi >= 16 ? hi - 16 : 0;
+    const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const __m128i tail_mask =
+        _mm_and_si128(_mm_cmpgt_epi8(lane, _mm_set1_epi8(static_cast<char>(full_end - tail_x0 - 1))),
+                      _mm_cmpgt_epi8(_mm_set1_epi8(static_cast<char>(hi - tail_x0)), lane));
+    for (int y = 1; y < h - 1; ++y) {
+      const std::uint8_t* up = img.data + static_cast<std::ptrdiff_t>(y - 1) * img.stride;
+      const std::uint8_t* dn = up + 2 * static_cast<std::ptrdiff_t>(img.stride);
+      __m128i sum = _mm_setzero_si128();
+      for (int x = lo; x < full_end; x += 16) {
+        sum = _mm_add_epi64(sum, _mm_sad_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(up + x)),
+                                              _mm_loadu_si128(reinterpret_cast<const __m128i*>(dn + x))));
+      }
+      if (has_tail) {
+        const __m128i a = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(up + tail_x0)), tail_mask);
+        const __m128i b = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(dn + tail_x0)), tail_mask);
+        sum = _mm_add_epi64(sum, _mm_sad_epu8(a, b));
+      }
+      out_y[y] = static_cast<HistValue>(_mm_cvtsi128_si32(sum) + _mm_cvtsi128_si32(_mm_srli_si128(sum, 8)));
+    }
+    return;
+  }
+#endif
   for (int y = 1; y < h - 1; ++y) {
     HistValue acc = 0;
     if (!sobel) {
