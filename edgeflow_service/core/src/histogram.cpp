@@ -159,6 +159,23 @@ __attribute__((target("avx2"))) void central_avx2_block(const ImageView& img, in
   }
 }
 
+// 4 x uint64 partial sums of |dn - up| over a row of w >= 32 bytes: 32-byte chunks up to `full`,
+// then the last 32 bytes with the lanes before `full` masked (tm).
+__attribute__((target("avx2"))) inline __m256i row_sad_avx2(const std::uint8_t* up, const std::uint8_t* dn, int w,
+                                                            int full, __m256i tm) {
+  __m256i sum = _mm256_setzero_si256();
+  for (int xx = 0; xx < full; xx += 32) {
+    sum = _mm256_add_epi64(sum, _mm256_sad_epu8(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(up + xx)),
+                                                _mm256_loadu_si256(reinterpret_cast<const __m256i*>(dn + xx))));
+  }
+  if (full < w) {
+    const __m256i a = _mm256_and_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(up + w - 32)), tm);
+    const __m256i b = _mm256_and_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(dn + w - 32)), tm);
+    sum = _mm256_add_epi64(sum, _mm256_sad_epu8(a, b));
+  }
+  return sum;
+}
+
 // AVX2 central-difference histograms, column-block order: each 32-column block keeps its column
 // sums in registers over all rows (no accumulator traffic through memory); the last block
 // overlaps the previous one with the already-counted lanes masked. Requires w >= 34.
@@ -167,7 +184,6 @@ __attribute__((target("avx2"))) void central_avx2(const ImageView& img, HistValu
   const int h = img.height;
   const std::ptrdiff_t stride = img.stride;
   for (int x = 0; x < w; ++x) hist_x[x] = 0;
-  const __m256i zero = _mm256_setzero_si256();
   alignas(32) std::uint8_t m[32];
   for (int i = 0; i < 32; ++i) m[i] = 0xFF;
   int x = 1;
@@ -186,19 +202,20 @@ __attribute__((target("avx2"))) void central_avx2(const ImageView& img, HistValu
   const int full = w / 32 * 32;
   for (int i = 0; i < 32; ++i) tail_mask[i] = (w - 32 + i) >= full ? 0xFF : 0;
   const __m256i tm = _mm256_load_si256(reinterpret_cast<const __m256i*>(tail_mask));
-  for (int y = 1; y < h - 1; ++y) {
+  // Two rows per reduction: a row's lane sums are < 2^32 (w * 255), so row y + 1 goes into the
+  // upper 32 bits of each lane and one horizontal add yields hist_y[y] and hist_y[y + 1] as one
+  // 64-bit store (the reduction was most of the per-row cost).
+  int y = 1;
+  for (; y + 1 < h - 1; y += 2) {
+    const std::uint8_t* up = img.data + (y - 1) * stride;  // rows y-1 .. y+2
+    const __m256i both = _mm256_add_epi64(row_sad_avx2(up, up + 2 * stride, w, full, tm),
+                                          _mm256_slli_epi64(row_sad_avx2(up + stride, up + 3 * stride, w, full, tm), 32));
+    const __m128i s2 = _mm_add_epi64(_mm256_castsi256_si128(both), _mm256_extracti128_si256(both, 1));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(hist_y + y), _mm_add_epi64(s2, _mm_srli_si128(s2, 8)));
+  }
+  if (y < h - 1) {
     const std::uint8_t* up = img.data + (y - 1) * stride;
-    const std::uint8_t* dn = up + 2 * stride;
-    __m256i sum = zero;
-    for (int xx = 0; xx < full; xx += 32) {
-      sum = _mm256_add_epi64(sum, _mm256_sad_epu8(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(up + xx)),
-                                                  _mm256_loadu_si256(reinterpret_cast<const __m256i*>(dn + xx))));
-    }
-    if (full < w) {
-      const __m256i a = _mm256_and_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(up + w - 32)), tm);
-      const __m256i b = _mm256_and_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(dn + w - 32)), tm);
-      sum = _mm256_add_epi64(sum, _mm256_sad_epu8(a, b));
-    }
+    const __m256i sum = row_sad_avx2(up, up + 2 * stride, w, full, tm);
     const __m128i s2 = _mm_add_epi64(_mm256_castsi256_si128(sum), _mm256_extracti128_si256(sum, 1));
     hist_y[y] = static_cast<HistValue>(_mm_cvtsi128_si32(s2) + _mm_cvtsi128_si32(_mm_srli_si128(s2, 8)));
   }
