@@ -137,8 +137,27 @@ __attribute__((target("avx2"))) void central_avx2_block(const ImageView& img, in
     const int y1 = y0 + kCentralRowsPerFlush < h ? y0 + kCentralRowsPerFlush : h;
     __m256i lo = zero, hi = zero;
     const std::uint8_t* r = img.data + y0 * stride + x0;
-#pragma GCC unroll 4
-    for (int y = y0; y < y1; ++y, r += stride) {
+    int y = y0;
+    // Two rows per step: interleaving their byte differences and maddubs with ones adds them
+    // per column straight into 16 bits (<= 510, exact), in the same lane layout as the
+    // unpack-with-zero below.
+    const __m256i ones = _mm256_set1_epi8(1);
+#pragma GCC unroll 2
+    for (; y + 1 < y1; y += 2, r += 2 * stride) {
+      const __m256i a0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + 1));
+      const __m256i b0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r - 1));
+      const __m256i a1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + stride + 1));
+      const __m256i b1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + stride - 1));
+      __m256i d0 = _mm256_or_si256(_mm256_subs_epu8(a0, b0), _mm256_subs_epu8(b0, a0));
+      __m256i d1 = _mm256_or_si256(_mm256_subs_epu8(a1, b1), _mm256_subs_epu8(b1, a1));
+      if constexpr (Masked) {
+        d0 = _mm256_and_si256(d0, mask);
+        d1 = _mm256_and_si256(d1, mask);
+      }
+      lo = _mm256_add_epi16(lo, _mm256_maddubs_epi16(_mm256_unpacklo_epi8(d0, d1), ones));
+      hi = _mm256_add_epi16(hi, _mm256_maddubs_epi16(_mm256_unpackhi_epi8(d0, d1), ones));
+    }
+    for (; y < y1; ++y, r += stride) {
       const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r + 1));
       const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r - 1));
       __m256i d = _mm256_or_si256(_mm256_subs_epu8(a, b), _mm256_subs_epu8(b, a));
