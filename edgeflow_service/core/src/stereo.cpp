@@ -48,7 +48,33 @@ __attribute__((target("avx2,fma"))) void stereo_costs_avx2(const HistValue* left
   const __m256i tail = _mm256_load_si256(reinterpret_cast<const __m256i*>(lane_mask));
   const HistValue* l = left_x + x_lo;
   int j = 0;
-  // Two disparities per pass share the left loads; r1 = r0 - 1 (next disparity).
+  // Four (then two) disparities per pass share the left loads; r1 = r0 - 1 (next disparity).
+  for (; j + 4 <= n_disp; j += 4) {
+    const HistValue* r0 = right_x - (dmin + j) + x_lo;
+    __m256i acc0 = _mm256_setzero_si256(), acc1 = acc0, acc2 = acc0, acc3 = acc0;
+    for (int i = 0; i < full; i += 8) {
+      const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(l + i));
+      acc0 = _mm256_add_epi32(acc0, _mm256_abs_epi32(_mm256_sub_epi32(
+                                        a, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r0 + i)))));
+      acc1 = _mm256_add_epi32(acc1, _mm256_abs_epi32(_mm256_sub_epi32(
+                                        a, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r0 - 1 + i)))));
+      acc2 = _mm256_add_epi32(acc2, _mm256_abs_epi32(_mm256_sub_epi32(
+                                        a, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r0 - 2 + i)))));
+      acc3 = _mm256_add_epi32(acc3, _mm256_abs_epi32(_mm256_sub_epi32(
+                                        a, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r0 - 3 + i)))));
+    }
+    if (full < n) {
+      const __m256i a = _mm256_maskload_epi32(l + full, tail);
+      acc0 = _mm256_add_epi32(acc0, _mm256_abs_epi32(_mm256_sub_epi32(a, _mm256_maskload_epi32(r0 + full, tail))));
+      acc1 = _mm256_add_epi32(acc1, _mm256_abs_epi32(_mm256_sub_epi32(a, _mm256_maskload_epi32(r0 - 1 + full, tail))));
+      acc2 = _mm256_add_epi32(acc2, _mm256_abs_epi32(_mm256_sub_epi32(a, _mm256_maskload_epi32(r0 - 2 + full, tail))));
+      acc3 = _mm256_add_epi32(acc3, _mm256_abs_epi32(_mm256_sub_epi32(a, _mm256_maskload_epi32(r0 - 3 + full, tail))));
+    }
+    cost[j] = hsum(acc0);
+    cost[j + 1] = hsum(acc1);
+    cost[j + 2] = hsum(acc2);
+    cost[j + 3] = hsum(acc3);
+  }
   for (; j + 2 <= n_disp; j += 2) {
     const HistValue* r0 = right_x - (dmin + j) + x_lo;
     const HistValue* r1 = r0 - 1;
