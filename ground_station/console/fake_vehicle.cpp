@@ -6,6 +6,7 @@
 //   REF seq=N vx=+0.10 vy=+0.00 ttl=0.50 when the reference value changes (not every resend)
 //   REF_EXPIRED last_seq=N               no reference within its time-to-live
 //   REF_RESUMED seq=N                    references again after an expiry
+//   REF_STALE seq=N                      a reference not newer than the last one (ignored)
 #include <CLI/CLI.hpp>
 
 #include <cmath>
@@ -62,6 +63,7 @@ int run(const Options& o) {
   std::uint64_t last_ref_ns = 0;
   double ttl_s = 0.0;
   std::uint32_t last_ref_seq = 0;
+  std::uint64_t last_ref_stamp_ns = 0;
   bool have_ref = false;
   bool expired = false;
   std::uint32_t status_seq = 0, vel_seq = 0, flow_seq = 0;
@@ -110,6 +112,14 @@ int run(const Options& o) {
   node.subscribe<msg::VelocityReference>(node.topic(rt::topic::kVelocityReference), rt::QosPreset::kCommand,
                                          [&](const msg::VelocityReference& r, const rt::SampleMeta&) {
     ++node.counters().received;
+    // Like the controller, a reference stamped no later than the last one is stale (a late
+    // re-delivery from a writer that is gone) and is not a new reference.
+    if (have_ref && r.stamp_ns() <= last_ref_stamp_ns) {
+      std::snprintf(line, sizeof line, "REF_STALE seq=%u", r.seq());
+      say(line);
+      return;
+    }
+    last_ref_stamp_ns = r.stamp_ns();
     ref[0] = r.v_B_m_s()[0];
     ref[1] = r.v_B_m_s()[1];
     ttl_s = r.ttl_s();

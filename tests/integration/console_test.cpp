@@ -237,7 +237,9 @@ TEST(ConsoleUnderTmux, KeysDriveTheVehiclesAndADeadConsoleLetsReferencesLapse) {
   const auto lines = lines_of(out);
   const std::size_t expired_at = line_index(out, "REF_EXPIRED");
   for (std::size_t i = expired_at + 1; i < lines.size(); ++i) {
-    EXPECT_FALSE(contains(lines[i], "REF")) << "reference after the console died: " << lines[i];
+    // A stale re-delivery of an old sample is ignored by the vehicle; no new reference may come.
+    EXPECT_FALSE(contains(lines[i], "REF") && !contains(lines[i], "REF_STALE"))
+        << "reference after the console died: " << lines[i];
   }
   EXPECT_TRUE(wait_for([&] { return contains(fake2.out(), "REF_EXPIRED"); }, 10)) << fake2.out();
   fake.signal(SIGTERM);
