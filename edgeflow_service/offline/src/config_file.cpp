@@ -3,12 +3,33 @@
 #include <yaml-cpp/yaml.h>
 
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 #include <stdexcept>
 
 #include "runtime/config.hpp"
 
 namespace edgeflight::offline {
+
+namespace {
+// An enum-valued key given by name; the error lists the allowed names ("a|b").
+template <typename E>
+void get_choice(rt::YamlOverrides& y, const std::string& key, const char* label,
+                std::initializer_list<std::pair<const char*, E>> choices, E& value) {
+  std::string text;
+  y.get(key, text);
+  if (text.empty()) return;
+  std::string allowed;
+  for (const auto& [name, v] : choices) {
+    if (text == name) {
+      value = v;
+      return;
+    }
+    allowed += (allowed.empty() ? "" : "|") + std::string(name);
+  }
+  throw std::invalid_argument(y.origin() + ": " + label + ": '" + text + "' is not " + allowed);
+}
+}  // namespace
 
 void apply_config_overrides(rt::YamlOverrides& y, const std::string& prefix, edgeflow::Config& c) {
   const auto k = [&prefix](const char* key) { return prefix + key; };
@@ -17,16 +38,12 @@ void apply_config_overrides(rt::YamlOverrides& y, const std::string& prefix, edg
   y.get(k("half_window"), c.half_window);
   y.get(k("search"), c.search);
   y.get(k("subpixel"), c.subpixel);
-  std::string method;
-  y.get(k("subpixel_method"), method);
-  if (method == "parabola") c.subpixel_method = edgeflow::SubpixelMethod::kParabola;
-  else if (method == "equiangular") c.subpixel_method = edgeflow::SubpixelMethod::kEquiangular;
-  else if (!method.empty()) throw std::invalid_argument(y.origin() + ": subpixel_method: '" + method + "' is not parabola|equiangular");
-  std::string gradient;
-  y.get(k("gradient"), gradient);
-  if (gradient == "central_difference") c.gradient = edgeflow::GradientKind::kCentralDifference;
-  else if (gradient == "sobel") c.gradient = edgeflow::GradientKind::kSobel;
-  else if (!gradient.empty()) throw std::invalid_argument(y.origin() + ": gradient: '" + gradient + "' is not central_difference|sobel");
+  get_choice(y, k("subpixel_method"), "subpixel_method",
+             {{"parabola", edgeflow::SubpixelMethod::kParabola}, {"equiangular", edgeflow::SubpixelMethod::kEquiangular}},
+             c.subpixel_method);
+  get_choice(y, k("gradient"), "gradient",
+             {{"central_difference", edgeflow::GradientKind::kCentralDifference}, {"sobel", edgeflow::GradientKind::kSobel}},
+             c.gradient);
   y.get(k("horizon_max"), c.horizon_max);
   y.get(k("adaptive_horizon"), c.adaptive_horizon);
   y.get(k("cross_axis_fraction"), c.cross_axis_fraction);
