@@ -2,6 +2,8 @@
 #include "edgeflow_node/edgeflow_node.hpp"
 #include "runtime/app.hpp"
 
+#include <spdlog/spdlog.h>
+
 int main(int argc, char** argv) {
   namespace rt = edgeflight::rt;
   CLI::App app{"edgeflow_service: optical flow, divergence and stereo height from edge histograms"};
@@ -14,6 +16,8 @@ int main(int argc, char** argv) {
     edgeflight::edgeflow_node::load_config(overrides, config, core);
     rt::Node node(rt::node_options(common, "edgeflow_service"));
     edgeflight::edgeflow_node::EdgeFlowNode flow(node, config, core);
-    return node.spin();
+    const int rc = node.spin();
+    spdlog::info("edgeflow_service: {}", flow.summary());
+    return rc;
   });
 }

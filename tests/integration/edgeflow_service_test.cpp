@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <map>
+#include <sstream>
 #include <thread>
 
 #include "runtime/node.hpp"
@@ -92,6 +93,86 @@ TEST(EdgeFlowService, CountsBadInputAndKeepsWorking) {
   EXPECT_NE(err.find("not after the previous frame"), std::string::npos) << err;
   EXPECT_NE(err.find("frame size changed from 128x96 to 64x48"), std::string::npos) << err;
   EXPECT_NE(err.find("IMU sample seq 24 rejected: non_finite"), std::string::npos) << err;
+}
+
+// One run of `ef_testnode imu-lag-script` against a fresh service: results by frame seq, when
+// each arrived and when its frame was sent (both CLOCK_MONOTONIC, one host), and the last heartbeat.
+struct LagRun {
+  std::map<std::uint32_t, msg::EdgeFlowResult> results;
+  std::map<std::uint32_t, std::uint64_t> received_ns, sent_ns;
+  std::string detail;
+};
+
+LagRun run_imu_lag_script(double lag_ms, int frames) {
+  LagRun run;
+  const int dom = ts::unique_domain(30);
+  ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom), "--log-level", "warn"});
+  rt::NodeOptions o;
+  o.name = "test_observer";
+  o.domain_id = dom;
+  o.heartbeat_period_s = 0;
+  rt::Node node(o);
+  node.subscribe<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor,
+                                      [&](const msg::EdgeFlowResult& r, const rt::SampleMeta&) {
+    run.results[r.source_seq()] = r;
+    run.received_ns[r.source_seq()] = rt::monotonic_ns();
+  });
+  node.subscribe<msg::Heartbeat>(std::string(rt::topic::kHeartbeat), rt::QosPreset::kState,
+                                 [&](const msg::Heartbeat& h, const rt::SampleMeta&) {
+    if (h.node() == "edgeflow_service") run.detail = h.detail();
+  });
+  ts::Process script({ts::bin("ef_testnode"), "imu-lag-script", "--domain", std::to_string(dom), "--count",
+                      std::to_string(frames), "--imu-lag-ms", std::to_string(lag_ms)});
+  for (int i = 0; i < 600 && script.running(); ++i) node.executor().spin_for(100'000'000);
+  EXPECT_EQ(script.wait(1), 0) << script.err();
+  node.executor().spin_for(1'500'000'000);  // the next heartbeat carries the final counters
+  std::istringstream lines(script.out());
+  std::string line;
+  while (std::getline(lines, line)) {
+    unsigned seq = 0;
+    unsigned long long mono = 0;
+    if (std::sscanf(line.c_str(), "sent seq=%u mono_ns=%llu", &seq, &mono) == 2) run.sent_ns[seq] = mono;
+  }
+  service.signal(SIGTERM);
+  EXPECT_EQ(service.wait(20), 0) << service.err();
+  return run;
+}
+
+// Frames wait for IMU samples that come late (here 60 ms after their stamps), so the lag changes
+// nothing in the results, the gyro search offsets included; when the IMU stops, frames go on
+// without de-rotation after a bounded wait instead of piling up.
+TEST(EdgeFlowService, LateImuChangesNoResultAndADeadImuHoldsFramesBriefly) {
+  constexpr int kFrames = 40;  // the IMU stops after frame 25
+  const LagRun on_time = run_imu_lag_script(0.0, kFrames);
+  const LagRun late = run_imu_lag_script(60.0, kFrames);
+  ASSERT_EQ(on_time.sent_ns.size(), static_cast<std::size_t>(kFrames));
+  ASSERT_EQ(late.sent_ns.size(), static_cast<std::size_t>(kFrames));
+  EXPECT_EQ(on_time.results.size(), static_cast<std::size_t>(kFrames - 1));  // the first frame has no predecessor
+  EXPECT_EQ(late.results.size(), static_cast<std::size_t>(kFrames - 1));
+  int rotated = 0;
+  for (const auto& [seq, a] : on_time.results) {
+    auto it = late.results.find(seq);
+    ASSERT_NE(it, late.results.end()) << "frame " << seq;
+    const auto& b = it->second;
+    EXPECT_EQ(a.flow_x_px(), b.flow_x_px()) << seq;
+    EXPECT_EQ(a.flow_y_px(), b.flow_y_px()) << seq;
+    EXPECT_EQ(a.div_x(), b.div_x()) << seq;
+    EXPECT_EQ(a.quality_x(), b.quality_x()) << seq;
+    EXPECT_EQ(a.horizon_x(), b.horizon_x()) << seq;
+    EXPECT_EQ(a.height_m(), b.height_m()) << seq;
+    EXPECT_EQ(a.search_offset_x_px(), b.search_offset_x_px()) << seq;
+    EXPECT_EQ(a.search_offset_y_px(), b.search_offset_y_px()) << seq;
+    if (seq <= 25 && std::hypot(a.search_offset_x_px(), a.search_offset_y_px()) > 0.05f) ++rotated;
+  }
+  EXPECT_GE(rotated, 23) << "the gyro must move the search centre while the IMU runs";
+  // With the IMU gone a frame waits at most gyro.max_wait_s (0.2 s) or until 4 frames queue
+  // behind it; 0.5 s leaves room for a loaded machine.
+  for (std::uint32_t seq = 27; seq < kFrames; ++seq) {
+    ASSERT_TRUE(late.received_ns.count(seq) && late.sent_ns.count(seq)) << seq;
+    EXPECT_LT(late.received_ns.at(seq) - late.sent_ns.at(seq), 500'000'000u) << "frame " << seq;
+  }
+  EXPECT_NE(late.detail.find("IMU late 14,"), std::string::npos) << late.detail;  // frames 26..39
+  EXPECT_NE(on_time.detail.find("IMU late 14,"), std::string::npos) << on_time.detail;
 }
 
 TEST(EdgeFlowService, BadConfigIsOneLineError) {

@@ -92,7 +92,7 @@ class RecordingTest : public ::testing::Test {
     fs::create_directories(dir_);
   }
   void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
+    if (!HasFailure() && std::getenv("EF_KEEP_TEST_FILES") == nullptr) fs::remove_all(dir_);
   }
 
   static std::vector<std::string> efctl(std::vector<std::string> args) {
@@ -383,14 +383,20 @@ TEST_F(RecordingTest, ReplayIntoFreshEdgeflowServiceReproducesTheFlow) {
   ASSERT_FALSE(flows_recorded.empty()) << "no flow recorded";
   const auto first_flow = intro::decode_cdr(reg0, flows_recorded[0].schema, flows_recorded[0].data).value;
   const std::uint64_t first_frame_seq = first_flow.find("source_seq")->u - first_flow.find("seq")->u - 1;
-  std::uint64_t start_log = 0;
+  // Play starts just after the frame before it, so the IMU samples between the two frames (which
+  // the first service had when it took its first frame) are replayed too.
+  std::uint64_t start_log = 0, previous_log = 0;
   for (const auto& m : of_topic(recorded, "hw/stereo_frame")) {
-    if (intro::decode_cdr(reg0, m.schema, m.data).value.find("seq")->u == first_frame_seq) start_log = m.log_ns;
+    const auto seq = intro::decode_cdr(reg0, m.schema, m.data).value.find("seq")->u;
+    if (seq == first_frame_seq) start_log = m.log_ns;
+    if (seq + 1 == first_frame_seq) previous_log = m.log_ns;
   }
   ASSERT_NE(start_log, 0u) << "frame " << first_frame_seq << ", the service's first, is not in the recording";
   std::uint64_t first_log = UINT64_MAX;
   for (const auto& m : recorded) first_log = std::min(first_log, m.log_ns);
-  const double offset_s = static_cast<double>(start_log - first_log) * 1e-9 - 0.001;
+  const std::uint64_t from_log = previous_log != 0 && previous_log + 1'000'000 < start_log ? previous_log + 1'000'000
+                                                                                          : start_log - 1'000'000;
+  const double offset_s = static_cast<double>(from_log - first_log) * 1e-9;
 
   const int dom2 = domain();
   const std::string d2 = std::to_string(dom2);
@@ -436,12 +442,12 @@ TEST_F(RecordingTest, ReplayIntoFreshEdgeflowServiceReproducesTheFlow) {
   // A flow result the recorder missed (best-effort) shows up as an extra replayed one; a frame the
   // first service missed would change its later results, which the comparison below catches.
   ASSERT_GE(replayed.size(), original.size());
-  // search_offset_*_px comes from the gyro integrated between frame stamps with the IMU samples the
-  // service holds when the frame is taken. The sim sends the IMU sample past the frame stamp ~0.5 ms
-  // before the frame and play keeps that order and gap, but when the service's executor wakes once
-  // for both, it drains the frame first (subscription order), so on a loaded machine the offset can
-  // differ in either run. That is the service's race (reported), not the replay's; everything the
-  // frames determine must be equal bit for bit, and the offsets are counted and printed.
+  // Every field must be equal bit for bit, search_offset_*_px (the gyro integrated between frame
+  // stamps, summed over the adaptive horizon) included, with one exception the recording cannot
+  // pin down: which IMU samples the first service had when it began. Its IMU reader may match a
+  // few ms into its first frame interval, and the first rate is then held back to the frame stamp,
+  // where the replay (which starts just after the previous frame) interpolates. Results whose
+  // horizon reaches back to the first two intervals are compared without their search offsets.
   auto without_offsets = [](const intro::Value& v) {
     intro::Value out = intro::Value::make_struct();
     for (const auto& [name, field] : v.fields) {
@@ -449,20 +455,21 @@ TEST_F(RecordingTest, ReplayIntoFreshEdgeflowServiceReproducesTheFlow) {
     }
     return out;
   };
-  std::size_t differing = 0, offsets_differing = 0;
+  std::size_t differing = 0, start_up = 0;
   std::string first_diff;
   for (const auto& [stamp, v] : original) {
     auto it = replayed.find(stamp);
     ASSERT_NE(it, replayed.end()) << "no replayed result for frame " << stamp;
-    if (!(without_offsets(it->second) == without_offsets(v))) {
-      if (differing++ == 0) first_diff = intro::to_json(v) + "\n vs \n" + intro::to_json(it->second);
-    }
-    if (!(it->second == v)) ++offsets_differing;
+    const auto frames_in = v.find("source_seq")->u - first_frame_seq;
+    const auto horizon = std::max(v.find("horizon_x")->u, v.find("horizon_y")->u);
+    const bool reaches_start = frames_in <= horizon + 1;
+    start_up += reaches_start ? 1 : 0;
+    const bool same = reaches_start ? without_offsets(it->second) == without_offsets(v) : it->second == v;
+    if (!same && differing++ == 0) first_diff = intro::to_json(v) + "\n vs \n" + intro::to_json(it->second);
   }
   EXPECT_EQ(differing, 0u) << "first difference:\n" << first_diff;
-  std::printf("determinism: %zu results compared, %zu differ outside search_offset_*, search offsets differ in %zu\n",
-              original.size(), differing, offsets_differing);
-  RecordProperty("search_offsets_differing", static_cast<int>(offsets_differing));
+  std::printf("determinism: %zu results compared (%zu of them near the start without search offsets), %zu differ\n",
+              original.size(), start_up, differing);
 }
 
 // report on a synthetic flight written with ef_mcap: every figure is known in closed form.

@@ -65,6 +65,7 @@ struct Args {
   double wait_match_s = 15;
   bool reliable = false;
   std::uint32_t value = 42;
+  double imu_lag_ms = 0.0;
 };
 
 int frames_pub(const Args& a) {
@@ -255,6 +256,68 @@ int frame_script(const Args& a) {
   return 0;
 }
 
+// --count frames at 25 Hz over a texture moving 1 px/frame, with a 500 Hz IMU (a varying roll and
+// pitch rate) whose samples are published --imu-lag-ms after their stamps, as from a slow IMU
+// link, from 0.1 s before the first frame; the IMU stops 15 frames before the end. Stamps follow the schedule, never the wall clock,
+// and a late timer catches up on every tick it missed, so two runs send the same samples.
+int imu_lag_script(const Args& a) {
+  rt::Node node(rt::node_options(a.common, "testnode_imu_lag"));
+  auto& frames = node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor);
+  auto imu_qos = rt::writer_qos(rt::QosPreset::kSensor, node.dds_publisher());
+  imu_qos.history().depth = rt::kDeepSensorDepth;
+  auto& imu = node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), imu_qos);
+  const std::uint64_t start = rt::monotonic_ns();
+  while ((frames.matched() == 0 || imu.matched() == 0) &&
+         rt::monotonic_ns() - start < static_cast<std::uint64_t>(a.wait_match_s * 1e9)) {
+    node.executor().spin_for(10'000'000);
+  }
+  if (frames.matched() == 0 || imu.matched() == 0) {
+    std::fprintf(stderr, "imu-lag-script: no subscriber matched\n");
+    return 1;
+  }
+  node.executor().spin_for(1'000'000'000);  // the reader follows the match a little later
+  constexpr int kTex = 512;
+  constexpr std::uint64_t kTickNs = 2'000'000, kBaseNs = 1'000'000'000'000ull;
+  constexpr int kTicksPerFrame = 20;
+  constexpr int kFirstFrameTick = 50;  // the IMU runs 0.1 s before the camera, as on a vehicle
+  const auto tex = make_texture(kTex);
+  const int lag_ticks = static_cast<int>(std::lround(a.imu_lag_ms * 1e6 / static_cast<double>(kTickNs)));
+  const int last_imu_tick = kFirstFrameTick + (a.count - 15) * kTicksPerFrame;
+  msg::StereoFrame f;
+  f.source("test");
+  f.width_px(kWidth);
+  f.height_px(kHeight);
+  msg::ImuSample s;
+  int tick = 0;
+  const std::uint64_t t0 = rt::monotonic_ns();
+  node.executor().add_timer(kTickNs, [&] {
+    const auto due = static_cast<int>((rt::monotonic_ns() - t0) / kTickNs);
+    for (; tick <= due; ++tick) {
+      const int k = tick - lag_ticks;  // the IMU sample sent now
+      if (k >= 0 && k <= last_imu_tick) {
+        const double t = static_cast<double>(k) * 0.002;
+        s.stamp_ns(kBaseNs + static_cast<std::uint64_t>(k) * kTickNs);
+        s.seq(static_cast<std::uint32_t>(k));
+        s.gyro_rad_s({0.1 + 0.05 * std::sin(7.0 * t), 0.03 * std::cos(5.0 * t), 0.0});
+        imu.publish(s);
+      }
+      const int i = (tick - kFirstFrameTick) / kTicksPerFrame;
+      if (tick >= kFirstFrameTick && (tick - kFirstFrameTick) % kTicksPerFrame == 0 && i < a.count) {
+        f.seq(static_cast<std::uint32_t>(i));
+        f.stamp_ns(kBaseNs + static_cast<std::uint64_t>(tick) * kTickNs);
+        crop(tex, kTex, 100 + i, 200, kWidth, kHeight, f.left());
+        crop(tex, kTex, 106 + i, 200, kWidth, kHeight, f.right());
+        frames.publish(f);
+        std::printf("sent seq=%d mono_ns=%llu\n", i, static_cast<unsigned long long>(rt::monotonic_ns()));
+      }
+      if (i >= a.count + 25) node.request_stop();  // 1 s for the last frames to stop waiting
+    }
+  });
+  node.spin();
+  std::fflush(stdout);
+  return 0;
+}
+
 int state_pub(const Args& a) {
   rt::Node node(rt::node_options(a.common, "testnode_state"));
   auto& pub = node.advertise<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState);
@@ -301,6 +364,7 @@ int main(int argc, char** argv) {
     c->add_option("--wait-match", a->wait_match_s);
     c->add_option("--value", a->value);
     c->add_flag("--reliable", a->reliable);
+    c->add_option("--imu-lag-ms", a->imu_lag_ms);
     c->final_callback([&run, fn] { run = fn; });
   };
   add("frames-pub", frames_pub);
@@ -308,5 +372,6 @@ int main(int argc, char** argv) {
   add("state-pub", state_pub);
   add("state-sub", state_sub);
   add("frame-script", frame_script);
+  add("imu-lag-script", imu_lag_script);
   return rt::run_main("ef_testnode", argc, argv, app, a->common, [&] { return run(*a); });
 }

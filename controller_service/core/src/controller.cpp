@@ -20,6 +20,9 @@ Controller::Controller(const ControllerConfig& config)
       modes_(config_.modes) {
   height_ref_m_ = config_.guidance.hover_height_m;
   setpoint_.height_ref_m = height_ref_m_;
+  // The controller looks at a waiting result only at its set-point rate when the IMU is silent,
+  // too seldom to tell a stall from its own period: any gap counts, up to the whole wait.
+  wait_ = CoverageWait(ns_from_s(config_.gyro.max_wait_s), ns_from_s(config_.gyro.max_wait_s));
 }
 
 const Counters& Controller::counters() const {
@@ -66,7 +69,7 @@ InputStatus Controller::on_flow(const FlowInput& f, std::uint64_t now_ns) {
   if (gyro_.size() > 0 && gyro_.newest_stamp_ns() < f.source_stamp_ns && config_.gyro.max_wait_s > 0.0) {
     pending_ = true;
     pending_flow_ = f;
-    pending_rx_ns_ = now_ns;
+    wait_.start(now_ns);
   } else {
     process_flow(f, now_ns);
   }
@@ -76,7 +79,7 @@ InputStatus Controller::on_flow(const FlowInput& f, std::uint64_t now_ns) {
 void Controller::process_pending(std::uint64_t now_ns, bool deadline) {
   if (!pending_) return;
   const bool covered = gyro_.newest_stamp_ns() >= pending_flow_.source_stamp_ns;
-  const bool waited = now_ns >= pending_rx_ns_ + ns_from_s(config_.gyro.max_wait_s);
+  const bool waited = wait_.expired(now_ns);
   if (!covered && !waited && !deadline) return;
   pending_ = false;
   process_flow(pending_flow_, now_ns);

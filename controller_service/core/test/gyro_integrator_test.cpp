@@ -117,4 +117,26 @@ TEST(GyroIntegrator, ConfigValidationNamesTheKey) {
   expect_invalid_naming([&] { c.validate(); }, "controller.gyro.buffer_size");
 }
 
+TEST(CoverageWait, CountsRunningTimeAndAtMostOneStepPerStall) {
+  constexpr std::uint64_t kMs = 1'000'000;
+  ctl::CoverageWait w(30 * kMs, 4 * kMs);  // 30 ms, looks every 2 ms, a longer gap is a stall
+  EXPECT_FALSE(w.expired(kT0));            // not waiting
+  w.start(kT0);
+  std::uint64_t t = kT0;
+  for (int i = 0; i < 14; ++i) EXPECT_FALSE(w.expired(t += 2 * kMs)) << i;  // 28 ms
+  EXPECT_TRUE(w.expired(t += 2 * kMs));                                     // 30 ms
+  // A 100 ms stall right after the start counts as one 4 ms step: 13 more looks are needed.
+  w.start(t);
+  EXPECT_FALSE(w.expired(t += 100 * kMs));
+  for (int i = 0; i < 12; ++i) EXPECT_FALSE(w.expired(t += 2 * kMs)) << i;  // 4 + 24 ms
+  EXPECT_TRUE(w.expired(t += 2 * kMs));
+  // Looks in between (every IMU sample) do not count twice, and a clock that goes back adds nothing.
+  w.start(t);
+  for (int i = 0; i < 29; ++i) EXPECT_FALSE(w.expired(t += kMs / 2 + kMs / 2)) << i;
+  EXPECT_FALSE(w.expired(t - 5 * kMs));
+  EXPECT_TRUE(w.expired(t + kMs));
+  w.stop();
+  EXPECT_FALSE(w.expired(t + 100 * kMs));
+}
+
 }  // namespace

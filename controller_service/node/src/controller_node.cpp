@@ -114,10 +114,10 @@ ControllerNode::ControllerNode(rt::Node& node, const ctl::ControllerConfig& core
       status_pub_(node.advertise<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState)) {
   node.subscribe<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor,
                                       [this](const msg::EdgeFlowResult& m, const rt::SampleMeta& meta) { on_flow(m, meta); });
-  // 500 Hz IMU: a preset depth of 5 is 10 ms, less than one stall of a loaded host; lost samples
-  // leave gaps that invalidate de-rotation and, after a second, trip the low-quality failsafe.
+  // Lost IMU samples leave gaps that invalidate de-rotation and, after a second, trip the
+  // low-quality failsafe.
   auto imu_qos = rt::reader_qos(rt::QosPreset::kSensor, node.dds_subscriber());
-  imu_qos.history().depth = 100;
+  imu_qos.history().depth = std::max(imu_qos.history().depth, rt::kDeepSensorDepth);
   node.subscribe<msg::ImuSample>(node.topic(rt::topic::kImu), imu_qos,
                                  [this](const msg::ImuSample& m, const rt::SampleMeta& meta) { on_imu(m, meta); });
   node.subscribe<msg::VelocityReference>(node.topic(rt::topic::kVelocityReference), rt::QosPreset::kCommand,

@@ -13,6 +13,7 @@ namespace edgeflight::edgeflow_node {
 
 void NodeConfig::validate() const {
   rt::require_range("node.imu_queue_depth", imu_queue_depth, 1, 10000);
+  rt::require_range("node.max_waiting_frames", max_waiting_frames, 1, 16);
   camera.validate();
   gyro.validate();
 }
@@ -27,6 +28,7 @@ edgeflow::Config service_core_config() {
 void load_config(rt::YamlOverrides& y, NodeConfig& c, edgeflow::Config& core) {
   y.get("node.use_gyro", c.use_gyro);
   y.get("node.imu_queue_depth", c.imu_queue_depth);
+  y.get("node.max_waiting_frames", c.max_waiting_frames);
   controller_node::load_camera_config(y, "node.camera.", c.camera);
   controller_node::load_gyro_config(y, "node.gyro.", c.gyro);
   offline::apply_config_overrides(y, "edgeflow.", core);
@@ -44,22 +46,28 @@ EdgeFlowNode::EdgeFlowNode(rt::Node& node, const NodeConfig& config, const edgef
       pub_(node.advertise<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor)) {
   config_.validate();
   const auto max_bytes = static_cast<std::size_t>(core.max_width) * static_cast<std::size_t>(core.max_height);
-  pending_.left().reserve(max_bytes);
-  pending_.right().reserve(max_bytes);
-  node.executor().add_timer(2'000'000, [this] {
-    if (has_pending_ && rt::monotonic_ns() - pending_since_ns_ >= static_cast<std::uint64_t>(config_.gyro.max_wait_s * 1e9)) {
-      // After a stall the executor runs timers before it drains readers: take the IMU samples
-      // that may already be waiting before declaring them late.
-      imu_sub_->drain();
-      process_pending_if_covered(true);
-    }
-  });
-  node.subscribe<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor,
-                                   [this](const msg::StereoFrame& f, const rt::SampleMeta& m) { on_frame(f, m); });
+  pending_.resize(static_cast<std::size_t>(config_.max_waiting_frames));
+  for (auto& p : pending_) {
+    p.frame.left().reserve(max_bytes);
+    p.frame.right().reserve(max_bytes);
+    // A tick more than twice late is a stall: it counts as two ticks (see CoverageWait).
+    p.wait = controller::CoverageWait(static_cast<std::uint64_t>(config_.gyro.max_wait_s * 1e9), 2 * kWaitTickNs);
+  }
+  // The IMU reader is registered first, so the executor drains it before the frames when both are
+  // ready: a frame is judged with every IMU sample that had arrived by then.
   auto imu_qos = rt::reader_qos(rt::QosPreset::kSensor, node.dds_subscriber());
   imu_qos.history().depth = config_.imu_queue_depth;
   imu_sub_ = &node.subscribe<msg::ImuSample>(node.topic(rt::topic::kImu), imu_qos,
                                  [this](const msg::ImuSample& s, const rt::SampleMeta& m) { on_imu(s, m); });
+  node.subscribe<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor,
+                                   [this](const msg::StereoFrame& f, const rt::SampleMeta& m) { on_frame(f, m); });
+  node.executor().add_timer(kWaitTickNs, [this] {
+    if (pending_count_ == 0) return;
+    // After a stall the executor runs timers before it drains readers: take the IMU samples that
+    // may already be waiting before declaring them late.
+    imu_sub_->drain();
+    release_pending(rt::monotonic_ns(), false);
+  });
 }
 
 EdgeFlowNode::Malformed EdgeFlowNode::check(const msg::StereoFrame& f, std::string& why) const {
@@ -100,7 +108,7 @@ void EdgeFlowNode::on_imu(const msg::ImuSample& s, const rt::SampleMeta&) {
     }
     imu_log_.warn(rt::monotonic_ns(), "IMU sample seq {} rejected: {}", s.seq(), controller::to_string(r));
   }
-  process_pending_if_covered(false);
+  if (pending_count_ > 0) release_pending(rt::monotonic_ns(), false);
 }
 
 void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const rt::SampleMeta&) {
@@ -123,26 +131,38 @@ void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const rt::SampleMeta&) {
   }
   have_accepted_ = true;
   last_accepted_stamp_ns_ = f.stamp_ns();
-  // A frame whose interval the gyro does not cover yet waits (bounded by gyro.max_wait_s) for the
-  // IMU samples up to its stamp, so the search offset never depends on which reader the executor
-  // happened to drain first: replaying a recording gives the same results bit for bit.
-  if (has_pending_) process(pending_);  // frames stay in order; that one has waited long enough
-  has_pending_ = false;
-  if (config_.use_gyro && have_frame_ && gyro_.size() > 0 && gyro_.newest_stamp_ns() < f.stamp_ns()) {
-    pending_ = f;  // capacity reserved at construction: copies bytes, allocates nothing
-    has_pending_ = true;
-    pending_since_ns_ = rt::monotonic_ns();
+  // A frame whose interval the gyro does not cover yet waits for the IMU samples up to its stamp
+  // (NodeConfig::gyro), and later frames queue behind it, so the search offset does not depend on
+  // which reader the executor happened to drain first: a replayed recording gives the same results
+  // bit for bit.
+  const std::uint64_t now = rt::monotonic_ns();
+  imu_sub_->drain();
+  release_pending(now, true);
+  const bool wait = config_.use_gyro && have_frame_ && gyro_.size() > 0 && gyro_.newest_stamp_ns() < f.stamp_ns();
+  if (pending_count_ == 0 && !wait) {
+    process(f);
     return;
   }
-  process(f);
+  Pending& p = slot(pending_count_);
+  p.frame = f;  // capacity reserved at construction: copies bytes, allocates nothing
+  p.wait.start(now);
+  ++pending_count_;
+  release_pending(now, false);  // it may be covered, behind nothing
 }
 
-void EdgeFlowNode::process_pending_if_covered(bool timed_out) {
-  if (!has_pending_) return;
-  if (!timed_out && gyro_.newest_stamp_ns() < pending_.stamp_ns()) return;
-  if (timed_out) ++stats_.imu_late;
-  has_pending_ = false;
-  process(pending_);
+void EdgeFlowNode::release_pending(std::uint64_t now_ns, bool make_room) {
+  for (int i = 0; i < pending_count_; ++i) slot(i).wait.expired(now_ns);
+  while (pending_count_ > 0) {
+    Pending& p = slot(0);
+    const bool covered = gyro_.newest_stamp_ns() >= p.frame.stamp_ns();
+    const bool full = make_room && pending_count_ == static_cast<int>(pending_.size());
+    if (!covered && !p.wait.expired(now_ns) && !full) break;
+    if (!covered) ++stats_.imu_late;
+    p.wait.stop();
+    pending_head_ = (pending_head_ + 1) % static_cast<int>(pending_.size());
+    --pending_count_;
+    process(p.frame);
+  }
 }
 
 void EdgeFlowNode::process(const msg::StereoFrame& f) {
@@ -224,12 +244,15 @@ void EdgeFlowNode::update_detail() {
     last_bad_ns_ = now;
   }
   const bool degraded = bad > 0 && now - last_bad_ns_ < 5'000'000'000ull;
-  node_.set_state(degraded ? rt::NodeState::kDegraded : rt::NodeState::kActive,
-                  "frames " + std::to_string(stats_.frames) + ", published " + std::to_string(stats_.published) +
-                      ", malformed " + std::to_string(stats_.malformed) + ", bad stamps " +
-                      std::to_string(stats_.bad_stamp) + ", IMU rejected " + std::to_string(stats_.imu_rejected) +
-                      ", size changes " + std::to_string(stats_.size_changes) + ", IMU late " +
-                      std::to_string(stats_.imu_late));
+  node_.set_state(degraded ? rt::NodeState::kDegraded : rt::NodeState::kActive, summary());
+}
+
+std::string EdgeFlowNode::summary() const {
+  return "frames " + std::to_string(stats_.frames) + ", published " + std::to_string(stats_.published) +
+         ", malformed " + std::to_string(stats_.malformed) + ", bad stamps " + std::to_string(stats_.bad_stamp) +
+         ", IMU rejected " + std::to_string(stats_.imu_rejected) + ", size changes " +
+         std::to_string(stats_.size_changes) + ", IMU late " + std::to_string(stats_.imu_late) +
+         ", without gyro offset " + std::to_string(stats_.no_gyro_offset);
 }
 
 }  // namespace edgeflight::edgeflow_node

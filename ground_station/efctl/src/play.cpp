@@ -49,7 +49,8 @@ struct Message {
   rt::RawSample sample;
 };
 
-dds::DataWriterQos qos_from_metadata(const mcap::Metadata& meta) {
+// min_depth: history a best-effort writer keeps at least (see run_play).
+dds::DataWriterQos qos_from_metadata(const mcap::Metadata& meta, int min_depth) {
   auto find = [&](const char* key, const char* fallback) {
     auto it = meta.find(key);
     return it == meta.end() ? std::string(fallback) : it->second;
@@ -76,6 +77,7 @@ dds::DataWriterQos qos_from_metadata(const mcap::Metadata& meta) {
   if (q.reliability().kind == dds::RELIABLE_RELIABILITY_QOS && q.durability().kind == dds::VOLATILE_DURABILITY_QOS) {
     depth = std::max(depth, 200);
   }
+  if (q.reliability().kind == dds::BEST_EFFORT_RELIABILITY_QOS) depth = std::max(depth, min_depth);
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = std::clamp(depth, 1, 10000);
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
@@ -96,7 +98,13 @@ int run_play(const PlayArgs& a) {
     return 1;
   }
   ToolNode tool(a.common, "efctl_play");
-  std::vector<rt::Publisher<rt::RawSample>*> pubs;
+  struct Channel {
+    std::string topic, type;
+    std::uint32_t max_bytes = 0;
+    mcap::Metadata metadata;
+    std::uint64_t count = 0, first_ns = UINT64_MAX, last_ns = 0;
+  };
+  std::vector<Channel> channels;
   std::map<std::uint16_t, std::size_t> pub_of_channel;
   std::vector<Message> messages;
   std::uint64_t first_ns = UINT64_MAX;
@@ -107,12 +115,19 @@ int run_play(const PlayArgs& a) {
     auto it = pub_of_channel.find(m.channel->id);
     if (it == pub_of_channel.end()) {
       auto type_it = m.channel->metadata.find(kMetaDdsType);
-      const std::string type = type_it != m.channel->metadata.end() ? type_it->second : m.schema->name;
-      const auto* known = rt::find_known_type(type);
-      const std::uint32_t max_bytes = known != nullptr ? known->max_serialized_bytes : 1u << 20;
-      pubs.push_back(&tool.node().advertise_raw(m.channel->topic, type, max_bytes, qos_from_metadata(m.channel->metadata)));
-      it = pub_of_channel.emplace(m.channel->id, pubs.size() - 1).first;
+      Channel c;
+      c.topic = m.channel->topic;
+      c.type = type_it != m.channel->metadata.end() ? type_it->second : m.schema->name;
+      const auto* known = rt::find_known_type(c.type);
+      c.max_bytes = known != nullptr ? known->max_serialized_bytes : 1u << 20;
+      c.metadata = m.channel->metadata;
+      channels.push_back(std::move(c));
+      it = pub_of_channel.emplace(m.channel->id, channels.size() - 1).first;
     }
+    Channel& c = channels[it->second];
+    ++c.count;
+    c.first_ns = std::min(c.first_ns, m.log_time_ns);
+    c.last_ns = std::max(c.last_ns, m.log_time_ns);
     first_ns = std::min(first_ns, m.log_time_ns);
     Message msg;
     msg.publisher = it->second;
@@ -121,6 +136,19 @@ int run_play(const PlayArgs& a) {
     messages.push_back(std::move(msg));
     return true;
   }, error, &indexed);
+  // A best-effort writer keeps a quarter of a second of its topic (at the recorded rate, within
+  // 64 MiB of samples of the type's maximum size): a reader that the machine holds off the CPU for
+  // a moment, and the burst play sends after a stall of its own, would otherwise overrun the
+  // writer's few data-sharing buffers and lose samples the recording has.
+  std::vector<rt::Publisher<rt::RawSample>*> pubs;
+  for (const Channel& c : channels) {
+    const double span_s = static_cast<double>(c.last_ns - c.first_ns) * 1e-9;
+    const double rate_hz = span_s > 0.0 ? static_cast<double>(c.count - 1) / span_s : 1.0;
+    const int by_rate = static_cast<int>(std::ceil(rate_hz * 0.25 * std::max(a.rate, 1.0)));
+    const int by_memory = static_cast<int>(std::max<std::uint64_t>(1, (64ull << 20) / std::max<std::uint32_t>(c.max_bytes, 1)));
+    pubs.push_back(&tool.node().advertise_raw(c.topic, c.type, c.max_bytes,
+                                              qos_from_metadata(c.metadata, std::clamp(by_rate, 1, std::min(by_memory, 10000)))));
+  }
   if (!ok && messages.empty()) {
     std::cerr << "efctl play: " << a.file << ": " << error << "\n";
     return 1;

@@ -17,6 +17,12 @@ enum class QosPreset {
   kState,    // reliable, keep-last 1, transient-local: late joiners get the current state
 };
 
+// History of the high-rate sensor streams (IMU, ground truth) on both ends. With data-sharing a
+// reader takes samples straight from the writer's history, so the preset's keep-last 5 at 500 Hz
+// loses whatever a reader has not taken within 10 ms; 500 samples are 1 s, longer than any stall
+// seen on a loaded shared VM (about 0.2 s), and a few tens of kB.
+inline constexpr int kDeepSensorDepth = 500;
+
 std::string_view preset_name(QosPreset preset);
 // Throws std::invalid_argument naming the text and the allowed names.
 QosPreset parse_preset(std::string_view name);

@@ -71,7 +71,7 @@ class Controller {
   std::uint64_t last_flow_stamp_ns_ = 0;
   bool pending_ = false;               // a flow result waiting for the IMU to cover its stamp
   FlowInput pending_flow_;
-  std::uint64_t pending_rx_ns_ = 0;
+  CoverageWait wait_{0, 0};            // how long it has waited (set from gyro.max_wait_s)
   std::uint64_t estimates_ = 0;
   bool have_reference_ = false;
   std::uint64_t reference_rx_ns_ = 0;

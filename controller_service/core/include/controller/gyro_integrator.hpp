@@ -56,4 +56,38 @@ class GyroIntegrator {
 
 const char* to_string(GyroIntegrator::Status s);
 
+// How long an input (a frame, a flow result) has waited for the gyro to cover its stamp. A gap
+// between two looks longer than max_step_ns counts as max_step_ns: the process, or the whole
+// machine, was stalled, and the IMU's publisher most likely with it. Counting the stall in full
+// would give up on samples still on their way, so the same inputs would be de-rotated or not
+// depending on when the machine hiccupped, and a replayed recording would not reproduce.
+class CoverageWait {
+ public:
+  CoverageWait() = default;
+  CoverageWait(std::uint64_t max_wait_ns, std::uint64_t max_step_ns) : max_wait_ns_(max_wait_ns), max_step_ns_(max_step_ns) {}
+
+  void start(std::uint64_t now_ns) {
+    active_ = true;
+    waited_ns_ = 0;
+    last_look_ns_ = now_ns;
+  }
+  void stop() { active_ = false; }
+  bool active() const { return active_; }
+  // Counts the time since the previous look (at most max_step_ns); true once max_wait_ns is reached.
+  bool expired(std::uint64_t now_ns) {
+    if (!active_) return false;
+    if (now_ns > last_look_ns_) waited_ns_ += now_ns - last_look_ns_ < max_step_ns_ ? now_ns - last_look_ns_ : max_step_ns_;
+    last_look_ns_ = now_ns > last_look_ns_ ? now_ns : last_look_ns_;
+    return waited_ns_ >= max_wait_ns_;
+  }
+
+ private:
+  std::uint64_t max_wait_ns_ = 0;
+  std::uint64_t max_step_ns_ = 0;
+  std::uint64_t waited_ns_ = 0;
+  std::uint64_t last_look_ns_ = 0;
+  bool active_ = false;
+};
+
+
 }  // namespace edgeflight::controller

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "AttitudeSetpoint.h"
 #include "EdgeFlowResult.h"
@@ -29,9 +30,18 @@ namespace edgeflight::edgeflow_node {
 // rotation EdgeFlow centres on is exactly the rotation the controller later removes.
 struct NodeConfig {
   bool use_gyro = true;                    // centre the search on the gyro-predicted rotation shift
-  int imu_queue_depth = 100;               // IMU samples the reader may queue while a frame is processed
+  int imu_queue_depth = rt::kDeepSensorDepth;  // IMU samples the reader may queue (stalls, frames waiting)
   controller::CameraConfig camera;         // mounting R_BC and FOV (width/height follow the frames)
-  controller::GyroConfig gyro;
+  // Frames wait for the IMU samples up to their stamp for gyro.max_wait_s (stalls discounted), at
+  // most max_waiting_frames deep. Longer than the controller's 0.03 s: a computer that holds one
+  // core off for 0.1 s (seen on shared VMs) would otherwise give up on samples already on their
+  // way, and the search offset would depend on the machine's hiccups, not on the inputs.
+  controller::GyroConfig gyro = [] {
+    controller::GyroConfig g;
+    g.max_wait_s = 0.2;
+    return g;
+  }();
+  int max_waiting_frames = 4;  // each holds a copy of a frame of the largest size (2 x 640 x 480 B)
 
   void validate() const;
 };
@@ -40,7 +50,8 @@ struct NodeConfig {
 // (640x480): the core's own default is sized for the 128x96 reference camera.
 edgeflow::Config service_core_config();
 
-// Reads `node.*` keys (node.use_gyro, node.imu_queue_depth, node.camera.*, node.gyro.*) into `c`
+// Reads `node.*` keys (node.use_gyro, node.imu_queue_depth, node.max_waiting_frames, node.camera.*,
+// node.gyro.*) into `c`
 // and the core's keys (`edgeflow.*`) into `core`.
 void load_config(rt::YamlOverrides& y, NodeConfig& c, edgeflow::Config& core);
 
@@ -62,14 +73,19 @@ class EdgeFlowNode {
   void on_frame(const msg::StereoFrame& f, const rt::SampleMeta& meta);
   void on_imu(const msg::ImuSample& s, const rt::SampleMeta& meta);
   const NodeStats& stats() const { return stats_; }
+  std::string summary() const;  // the counters, as in the heartbeat detail
 
  private:
   // Reasons a frame is malformed; each has its own log limiter so one flood does not hide another.
   enum class Malformed : std::uint8_t { kNone, kTooSmall, kTooLarge, kLength, kCount };
   Malformed check(const msg::StereoFrame& f, std::string& why) const;
   void process(const msg::StereoFrame& f);
-  void process_pending_if_covered(bool timed_out);
+  // Processes waiting frames, oldest first, that the gyro covers or that waited long enough; with
+  // make_room also the oldest when the queue is full.
+  void release_pending(std::uint64_t now_ns, bool make_room);
   void update_detail();
+
+  static constexpr std::uint64_t kWaitTickNs = 2'000'000;  // looks at a waiting frame
 
   rt::Node& node_;
   NodeConfig config_;
@@ -87,9 +103,14 @@ class EdgeFlowNode {
   bool have_frame_ = false;
   std::uint64_t last_accepted_stamp_ns_ = 0;  // last frame that passed the checks (maybe pending)
   bool have_accepted_ = false;
-  msg::StereoFrame pending_;  // a frame waiting for the IMU to cover its interval
-  bool has_pending_ = false;
-  std::uint64_t pending_since_ns_ = 0;
+  struct Pending {
+    msg::StereoFrame frame;         // capacity reserved at construction
+    controller::CoverageWait wait;  // how long it has waited, stalls discounted
+  };
+  std::vector<Pending> pending_;  // frames waiting for the IMU, a ring in arrival order (fixed size)
+  Pending& slot(int i) { return pending_[static_cast<std::size_t>((pending_head_ + i) % static_cast<int>(pending_.size()))]; }
+  int pending_head_ = 0;
+  int pending_count_ = 0;
   int width_ = 0;
   int height_ = 0;
   std::uint32_t seq_ = 0;
