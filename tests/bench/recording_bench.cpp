@@ -2,7 +2,8 @@
 //   1. efctl record (zstd, fastest level) of 24.6 KB stereo frames from `ef_testnode frames-pub
 //      --rate 1100 --count 11000` (its timer skips late ticks; the achieved rate is printed) (best-effort sensor QoS): frames sent, recorded, lost (by seq).
 //   2. efctl play of that recording at rate 1 into a subscriber: p50/p99 of |actual - scheduled|
-//      send time as efctl play measures it.
+//      send time as efctl play measures it, each next to `efctl play --dry-run` (the same schedule
+//      without writing: the machine's own floor) run just before it.
 // usage: recording_bench [--domain D] [--rate HZ] [--count N] [--keep DIR]
 #include <signal.h>
 
@@ -103,21 +104,33 @@ int main(int argc, char** argv) {
   std::printf("recorder             : %s\n", line_with(rec.out(), "recorded ").c_str());
 
   // 2. Replay timing at rate 1, with normal scheduling and with the sending thread SCHED_FIFO.
+  // Each is run twice back to back: --dry-run follows the same schedule without writing, which
+  // is the floor this machine's scheduling allows (on a shared VM both vCPUs pause for 5-110 ms
+  // several times a second, which no process inside can avoid); then the real play into a
+  // subscriber that verifies every byte.
   int play_rc = 0;
+  std::printf("== play: efctl play --rate 1 of the recording above (p50 / p99 / max of |actual - scheduled| send time)\n");
   for (const char* prio : {"0", "10"}) {
     const std::string d2 = std::to_string(domain - 1);
-    ts::Process sub({ts::bin("ef_testnode"), "frames-sub", "--domain", d2, "--count", "0"});
+    std::string dry_out, dry_err;
+    play_rc |= ts::run({ts::bin("efctl"), "play", file.string(), "--domain", d2, "--dry-run", "--settle", "0.5",
+                        "--realtime", prio},
+                       600, &dry_out, &dry_err);
+    // The reader keeps 0.25 s of frames, as play's writer does: a reader of depth 5 held off the
+    // CPU for 50 ms loses frames that play sent on time.
+    ts::Process sub({ts::bin("ef_testnode"), "frames-sub", "--domain", d2, "--count", "0", "--depth", "250"});
     std::string play_out, play_err;
     play_rc |= ts::run({ts::bin("efctl"), "play", file.string(), "--domain", d2, "--wait-subscribers", "20",
                         "--realtime", prio},
                        600, &play_out, &play_err);
     sub.signal(SIGINT);
     sub.wait(20);
-    std::printf("== play: efctl play --rate 1 --realtime %s (recording above) -> ef_testnode frames-sub\n", prio);
-    std::printf("play                 : %s (exit %d)\n", line_with(play_out, "played ").c_str(), play_rc);
-    std::printf("timing               : %s\n", line_with(play_out, "send time error").c_str());
-    std::printf("write call           : %s\n", line_with(play_out, "write call").c_str());
-    std::printf("subscriber           : %s\n", line_with(sub.out(), "received=").c_str());
+    std::printf("--realtime %-3s dry run : %s\n", prio, line_with(dry_out, "send time error").c_str());
+    std::printf("               dry run : %s\n", line_with(dry_out, "write call").c_str());
+    std::printf("               play    : %s\n", line_with(play_out, "send time error").c_str());
+    std::printf("               play    : %s\n", line_with(play_out, "write call").c_str());
+    std::printf("               play    : %s (exit %d)\n", line_with(play_out, "played ").c_str(), play_rc);
+    std::printf("               reader  : %s\n", line_with(sub.out(), "received=").c_str());
     if (!play_err.empty()) std::printf("play stderr          : %s\n", play_err.c_str());
   }
   if (keep.empty()) fs::remove_all(dir);

@@ -66,6 +66,7 @@ struct Args {
   bool reliable = false;
   std::uint32_t value = 42;
   double imu_lag_ms = 0.0;
+  int depth = 0;  // frames-sub: reader history depth (0 = the preset's)
 };
 
 int frames_pub(const Args& a) {
@@ -116,7 +117,9 @@ int frames_sub(const Args& a) {
   std::uint64_t received = 0, bad = 0, gaps = 0, reordered = 0;
   std::int64_t last_seq = -1;
   std::vector<std::uint8_t> expect;
-  node.subscribe<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), frame_reader_qos(a.reliable),
+  auto qos = frame_reader_qos(a.reliable);
+  if (a.depth > 0 && !a.reliable) qos.history().depth = a.depth;
+  node.subscribe<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), qos,
                                    [&](const msg::StereoFrame& f, const rt::SampleMeta&) {
     ++received;
     bool ok = f.width_px() == kWidth && f.height_px() == kHeight;
@@ -365,6 +368,7 @@ int main(int argc, char** argv) {
     c->add_option("--value", a->value);
     c->add_flag("--reliable", a->reliable);
     c->add_option("--imu-lag-ms", a->imu_lag_ms);
+    c->add_option("--depth", a->depth);
     c->final_callback([&run, fn] { run = fn; });
   };
   add("frames-pub", frames_pub);

@@ -41,6 +41,7 @@ struct PlayArgs {
   double wait_subscribers_s = 5.0;
   double settle_s = 0.5;
   int realtime_priority = 0;  // SCHED_FIFO priority of the sending thread, 0 = normal scheduling
+  bool dry_run = false;       // follow the timing without writing: what this machine's scheduling allows
 };
 
 struct Message {
@@ -186,12 +187,12 @@ int run_play(const PlayArgs& a) {
     // Wait for a reader on every topic (up to the limit), then a little longer: a writer sees the
     // match before the reader has finished matching the writer.
     const std::uint64_t wait_end = rt::monotonic_ns() + static_cast<std::uint64_t>(a.wait_subscribers_s * 1e9);
-    while (rt::monotonic_ns() < wait_end && !ex.stopping()) {
+    while (!a.dry_run && rt::monotonic_ns() < wait_end && !ex.stopping()) {
       if (std::all_of(pubs.begin(), pubs.end(), [](auto* p) { return p->matched() > 0; })) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     for (auto* p : pubs) {
-      if (p->matched() == 0) spdlog::warn("play: no subscriber on {}", p->topic_name());
+      if (!a.dry_run && p->matched() == 0) spdlog::warn("play: no subscriber on {}", p->topic_name());
     }
     sleep_until_ns(rt::monotonic_ns() + static_cast<std::uint64_t>(a.settle_s * 1e9));
     constexpr std::uint64_t kSpinNs = 200'000;
@@ -207,7 +208,7 @@ int run_play(const PlayArgs& a) {
         while ((now = rt::monotonic_ns()) < due) {
         }
         errors_us.push_back(static_cast<double>(now - due) * 1e-3);
-        if (pubs[m.publisher]->publish(m.sample)) ++sent;
+        if (a.dry_run || pubs[m.publisher]->publish(m.sample)) ++sent;
         else ++failed;
         write_us.push_back(static_cast<double>(rt::monotonic_ns() - now) * 1e-3);
       }
@@ -225,8 +226,8 @@ int run_play(const PlayArgs& a) {
   tool.node().request_stop();
   sender.join();
 
-  std::printf("played %llu messages on %zu topics from %s (%llu failed, %llu loop(s), rate %g)\n",
-              static_cast<unsigned long long>(sent), pubs.size(), a.file.c_str(),
+  std::printf("%s %llu messages on %zu topics from %s (%llu failed, %llu loop(s), rate %g)\n",
+              a.dry_run ? "dry run, not written:" : "played", static_cast<unsigned long long>(sent), pubs.size(), a.file.c_str(),
               static_cast<unsigned long long>(failed), static_cast<unsigned long long>(loops), a.rate);
   std::printf("send time error |actual - scheduled|: p50 %.1f us  p99 %.1f us  max %.1f us\n",
               percentile(errors_us, 50), percentile(errors_us, 99),
@@ -257,6 +258,7 @@ void add_play_command(CLI::App& app) {
       ->capture_default_str()->check(CLI::Range(0.0, 600.0));
   c->add_option("--settle", a->settle_s, "seconds to wait after matching, before the first message")
       ->capture_default_str()->check(CLI::Range(0.0, 60.0));
+  c->add_flag("--dry-run", a->dry_run, "follow the recorded timing without writing (the timing this machine allows)");
   c->add_option("--realtime", a->realtime_priority, "SCHED_FIFO priority of the sending thread (0 = off)")
       ->capture_default_str()->check(CLI::Range(0, 99));
   c->final_callback([a] { exit_status() = run_logged(a->common, "play", [a] { return run_play(*a); }); });
