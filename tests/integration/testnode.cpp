@@ -261,7 +261,8 @@ int frame_script(const Args& a) {
 
 // --count frames at 25 Hz over a texture moving 1 px/frame, with a 500 Hz IMU (a varying roll and
 // pitch rate) whose samples are published --imu-lag-ms after their stamps, as from a slow IMU
-// link, from 0.1 s before the first frame; the IMU stops 15 frames before the end. Stamps follow the schedule, never the wall clock,
+// link, from 0.5 s before the first frame (a reader that joins late still has it by then); the
+// IMU stops 15 frames before the end. Stamps follow the schedule, never the wall clock,
 // and a late timer catches up on every tick it missed, so two runs send the same samples.
 int imu_lag_script(const Args& a) {
   rt::Node node(rt::node_options(a.common, "testnode_imu_lag"));
@@ -282,7 +283,7 @@ int imu_lag_script(const Args& a) {
   constexpr int kTex = 512;
   constexpr std::uint64_t kTickNs = 2'000'000, kBaseNs = 1'000'000'000'000ull;
   constexpr int kTicksPerFrame = 20;
-  constexpr int kFirstFrameTick = 50;  // the IMU runs 0.1 s before the camera, as on a vehicle
+  constexpr int kFirstFrameTick = 250;  // the IMU runs 0.5 s before the camera, as on a vehicle
   const auto tex = make_texture(kTex);
   const int lag_ticks = static_cast<int>(std::lround(a.imu_lag_ms * 1e6 / static_cast<double>(kTickNs)));
   const int last_imu_tick = kFirstFrameTick + (a.count - 15) * kTicksPerFrame;
