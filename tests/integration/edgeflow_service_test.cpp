@@ -143,8 +143,20 @@ LagRun run_imu_lag_script(double lag_ms, int frames) {
 // without de-rotation after a bounded wait instead of piling up.
 TEST(EdgeFlowService, LateImuChangesNoResultAndADeadImuHoldsFramesBriefly) {
   constexpr int kFrames = 40;  // the IMU stops after frame 25
-  const LagRun on_time = run_imu_lag_script(0.0, kFrames);
-  const LagRun late = run_imu_lag_script(60.0, kFrames);
+  // Frames are best-effort: on a loaded machine a run now and then loses one before the service
+  // takes it (its heartbeat then counts fewer frames), and every later result differs because the
+  // inputs did. Such a pair compares nothing; it is run again (at most three times).
+  const std::string all_frames = "frames " + std::to_string(kFrames) + ",";
+  LagRun on_time, late;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    on_time = run_imu_lag_script(0.0, kFrames);
+    late = run_imu_lag_script(60.0, kFrames);
+    std::printf("attempt %d: on time: %s\n           60 ms late: %s\n", attempt + 1, on_time.detail.c_str(),
+                late.detail.c_str());
+    if (on_time.detail.find(all_frames) == 0 && late.detail.find(all_frames) == 0) break;
+  }
+  ASSERT_EQ(on_time.detail.find(all_frames), 0u) << on_time.detail;
+  ASSERT_EQ(late.detail.find(all_frames), 0u) << late.detail;
   ASSERT_EQ(on_time.sent_ns.size(), static_cast<std::size_t>(kFrames));
   ASSERT_EQ(late.sent_ns.size(), static_cast<std::size_t>(kFrames));
   EXPECT_EQ(on_time.results.size(), static_cast<std::size_t>(kFrames - 1));  // the first frame has no predecessor
