@@ -398,23 +398,38 @@ TEST_F(RecordingTest, ReplayIntoFreshEdgeflowServiceReproducesTheFlow) {
                                                                                           : start_log - 1'000'000;
   const double offset_s = static_cast<double>(from_log - first_log) * 1e-9;
 
-  const int dom2 = domain();
-  const std::string d2 = std::to_string(dom2);
-  const fs::path replay = dir_ / "replay.mcap";
-  auto rec2 = start_recorder(dom2, replay, {"edgeflow/flow"});
-  ts::Process flow2({ts::bin("edgeflow_service"), "--domain", d2, "--log-level", "warn"});
-  std::this_thread::sleep_for(std::chrono::seconds(2));
-  std::string out, err;
-  ASSERT_EQ(ts::run(efctl({"play", file.string(), "--domain", d2, "--topics", "hw/stereo_frame", "hw/imu",
-                           "--wait-subscribers", "20", "--start-offset", std::to_string(offset_s)}),
-                    120, &out, &err),
-            0)
-      << err;
-  std::this_thread::sleep_for(std::chrono::seconds(1));
-  rec2->signal(SIGINT);
-  ASSERT_EQ(rec2->wait(30), 0) << rec2->err();
-  flow2.signal(SIGINT);
-  EXPECT_EQ(flow2.wait(20), 0) << flow2.err();
+  // Frames are best-effort: on a loaded machine the replayed service now and then loses one (its
+  // exit summary then counts fewer frames than play sent), and every later result differs because
+  // its inputs did. Such a replay compares nothing; it is run again (at most three times).
+  std::size_t frames_played = 0;
+  for (const auto& m : of_topic(recorded, "hw/stereo_frame")) frames_played += m.log_ns >= from_log ? 1 : 0;
+  const std::string all_frames = "edgeflow_service: frames " + std::to_string(frames_played) + ",";
+  fs::path replay;
+  std::string summary;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    replay = dir_ / ("replay_" + std::to_string(attempt + 1) + ".mcap");
+    const std::string d2 = std::to_string(domain());
+    auto rec2 = start_recorder(std::stoi(d2), replay, {"edgeflow/flow"});
+    ts::Process flow2({ts::bin("edgeflow_service"), "--domain", d2, "--log-level", "info"});
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    std::string out, err;
+    ASSERT_EQ(ts::run(efctl({"play", file.string(), "--domain", d2, "--topics", "hw/stereo_frame", "hw/imu",
+                             "--wait-subscribers", "20", "--start-offset", std::to_string(offset_s)}),
+                      120, &out, &err),
+              0)
+        << err;
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    rec2->signal(SIGINT);
+    ASSERT_EQ(rec2->wait(30), 0) << rec2->err();
+    flow2.signal(SIGINT);
+    EXPECT_EQ(flow2.wait(20), 0) << flow2.err();
+    const std::string log = flow2.err();
+    const auto at = log.find("edgeflow_service: frames");
+    summary = at == std::string::npos ? "(no summary) " + log : log.substr(at, log.find('\n', at) - at);
+    std::printf("replay %d: %zu frames played; %s\n", attempt + 1, frames_played, summary.c_str());
+    if (summary.rfind(all_frames, 0) == 0) break;
+  }
+  ASSERT_EQ(summary.rfind(all_frames, 0), 0u) << "the replayed service did not get every frame: " << summary;
 
   const auto& reg = intro::builtin_registry();
   auto flows = [&](const fs::path& p) {
