@@ -78,6 +78,7 @@ Node::Node(NodeOptions options) : options_(std::move(options)) {
 Node::~Node() {
   if (participant_ != nullptr) {
     if (heartbeat_ != nullptr) {
+      state_source_ = nullptr;  // its owner may be gone already, and "stopping" is the state now
       set_state(NodeState::kStopping);
       publish_heartbeat_now();
     }
@@ -167,6 +168,17 @@ void Node::set_state(NodeState state, std::string detail) {
 
 void Node::publish_heartbeat_now() {
   if (heartbeat_ == nullptr) return;
+  if (state_source_) {
+    NodeState state;
+    std::string detail;
+    {
+      std::lock_guard lock(state_mutex_);
+      state = state_;
+      detail = detail_;
+    }
+    state_source_(state, detail);
+    set_state(state, std::move(detail));
+  }
   {
     std::lock_guard lock(state_mutex_);
     heartbeat_msg_.state(static_cast<msg::NodeState>(state_));

@@ -61,6 +61,7 @@ EdgeFlowNode::EdgeFlowNode(rt::Node& node, const NodeConfig& config, const edgef
                                  [this](const msg::ImuSample& s, const rt::SampleMeta& m) { on_imu(s, m); });
   node.subscribe<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor,
                                    [this](const msg::StereoFrame& f, const rt::SampleMeta& m) { on_frame(f, m); });
+  node.set_state_source([this](rt::NodeState& state, std::string& detail) { heartbeat_state(state, detail); });
   node.executor().add_timer(kWaitTickNs, [this] {
     if (pending_count_ == 0) return;
     // After a stall the executor runs timers before it drains readers: take the IMU samples that
@@ -118,7 +119,6 @@ void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const rt::SampleMeta&) {
     ++stats_.malformed;
     node_.counters().malformed.fetch_add(1);
     malformed_log_[static_cast<std::size_t>(m)].warn(rt::monotonic_ns(), "frame seq {} dropped: {}", f.seq(), why);
-    update_detail();
     return;
   }
   if (have_accepted_ && f.stamp_ns() <= last_accepted_stamp_ns_) {
@@ -126,7 +126,6 @@ void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const rt::SampleMeta&) {
     node_.counters().dropped.fetch_add(1);
     stamp_log_.warn(rt::monotonic_ns(), "frame seq {} dropped: stamp {} ns not after the previous frame's {} ns",
                     f.seq(), f.stamp_ns(), last_accepted_stamp_ns_);
-    update_detail();
     return;
   }
   have_accepted_ = true;
@@ -205,7 +204,6 @@ void EdgeFlowNode::process(const msg::StereoFrame& f) {
   height_ = h;
   node_.counters().received.fetch_add(1);
   if (r.status != edgeflow::Status::kOk && r.status != edgeflow::Status::kNoFlow) {
-    update_detail();
     return;  // first frame after (re)start: nothing to compare with yet
   }
 
@@ -232,11 +230,10 @@ void EdgeFlowNode::process(const msg::StereoFrame& f) {
   out_.search_offset_y_px(finite_or_zero(r.search_offset_y_px));
   out_.compute_us(static_cast<float>(static_cast<double>(t1 - t0) * 1e-3));
   if (pub_.publish(out_)) ++stats_.published;
-  update_detail();
 }
 
-void EdgeFlowNode::update_detail() {
-  // Degraded while rejects keep coming; back to active after a few seconds without any.
+void EdgeFlowNode::heartbeat_state(rt::NodeState& state, std::string& detail) {
+  // Degraded while rejects keep coming; back to active a few seconds after the last one.
   const std::uint64_t bad = stats_.malformed + stats_.bad_stamp + stats_.imu_rejected;
   const std::uint64_t now = rt::monotonic_ns();
   if (bad != last_bad_count_) {
@@ -244,7 +241,8 @@ void EdgeFlowNode::update_detail() {
     last_bad_ns_ = now;
   }
   const bool degraded = bad > 0 && now - last_bad_ns_ < 5'000'000'000ull;
-  node_.set_state(degraded ? rt::NodeState::kDegraded : rt::NodeState::kActive, summary());
+  state = degraded ? rt::NodeState::kDegraded : rt::NodeState::kActive;
+  detail = summary();
 }
 
 std::string EdgeFlowNode::summary() const {

@@ -200,6 +200,10 @@ class Node {
 
   InputCounters& counters() { return counters_; }
   void set_state(NodeState state, std::string detail = {});
+  // Called on the executor thread just before each heartbeat to set state and detail, for nodes
+  // whose detail changes with every sample: building it per sample would allocate per sample.
+  using StateSource = std::function<void(NodeState& state, std::string& detail)>;
+  void set_state_source(StateSource source) { state_source_ = std::move(source); }
   void publish_heartbeat_now();
 
   eprosima::fastdds::dds::DomainParticipant* participant() { return participant_; }
@@ -265,6 +269,7 @@ class Node {
   std::mutex state_mutex_;
   NodeState state_ = NodeState::kStarting;
   std::string detail_;
+  StateSource state_source_;
   std::uint64_t start_ns_ = 0;
   std::string host_;
 };

@@ -83,7 +83,7 @@ class EdgeFlowNode {
   // Processes waiting frames, oldest first, that the gyro covers or that waited long enough; with
   // make_room also the oldest when the queue is full.
   void release_pending(std::uint64_t now_ns, bool make_room);
-  void update_detail();
+  void heartbeat_state(rt::NodeState& state, std::string& detail);  // the node's StateSource
 
   static constexpr std::uint64_t kWaitTickNs = 2'000'000;  // looks at a waiting frame
 
