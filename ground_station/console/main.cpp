@@ -53,6 +53,7 @@ con::ConsoleConfig load_config(const Options& o) {
   y.get("fleet.status_fresh_s", c.fleet.status_fresh_s);
   y.get("console.script_settle_s", c.script_settle_s);
   y.get("console.script_wait_s", c.script_wait_s);
+  y.get("console.script_input_age_s", c.script_input_age_s);
   y.reject_unknown();
   if (o.ttl_s > 0) c.op.ttl_s = o.ttl_s;
   c.validate();

@@ -30,6 +30,8 @@ void ConsoleConfig::validate() const {
           "console.script_settle_s", script_settle_s, "[0, 60]");
   require(std::isfinite(script_wait_s) && script_wait_s > 0 && script_wait_s <= 3600, "console.script_wait_s",
           script_wait_s, "(0, 3600]");
+  require(std::isfinite(script_input_age_s) && script_input_age_s > 0 && script_input_age_s <= 60,
+          "console.script_input_age_s", script_input_age_s, "(0, 60]");
   require(event_log_size >= 1 && event_log_size <= 10000, "console.event_log_size", event_log_size,
           "[1, 10000]");
 }
@@ -225,13 +227,16 @@ void Console::run_script(std::uint64_t now_ns) {
     if (script_wait_start_ns_ == 0) script_wait_start_ns_ = now_ns;
     const VehicleState* v = fleet_.find(config_.vehicle);
     const auto m = matched_.find(config_.vehicle);
-    const bool ready = v != nullptr && fleet_.link(*v, now_ns) == LinkState::kOk && m != matched_.end() && m->second;
-    if (!ready) {
+    const bool found = v != nullptr && fleet_.link(*v, now_ns) == LinkState::kOk && m != matched_.end() && m->second;
+    const bool inputs = found && v->has_status && v->status.flow_age_s <= config_.script_input_age_s &&
+                        v->status.imu_age_s <= config_.script_input_age_s;
+    if (!inputs) {
       script_ready_since_ns_ = 0;
       if (static_cast<double>(now_ns - script_wait_start_ns_) * 1e-9 > config_.script_wait_s) {
         script_state_ = ScriptState::kFailed;
-        event("script failed: vehicle " + config_.vehicle + " not found (heartbeat and command readers) within " +
-              std::to_string(static_cast<int>(config_.script_wait_s)) + " s");
+        event("script failed: vehicle " + config_.vehicle +
+              (found ? "'s controller reports no fresh flow and IMU" : " not found (heartbeat and command readers)") +
+              " within " + std::to_string(static_cast<int>(config_.script_wait_s)) + " s");
       }
       return;
     }

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace edgeflight::console {
 namespace {
 
@@ -211,10 +213,46 @@ TEST_F(ConsoleFixture, OperatorActionAbortsTheScript) {
   c.set_script(parse_script("- {t: 0, command: arm}\n- {t: 100, command: land}\n", "s.yaml", ScriptLimits{}));
   c.on_heartbeat(hb("v1"), t);
   c.set_matched("v1", true);
+  c.on_status("v1", StatusSample{}, t);  // inputs fresh
   for (int i = 0; i < 40; ++i) tick(c);
   EXPECT_EQ(c.script_state(), ScriptState::kRunning);
   key(c, ' ');
   EXPECT_EQ(c.script_state(), ScriptState::kAborted);
+}
+
+TEST_F(ConsoleFixture, ScriptWaitsUntilTheControllerHasFreshInputs) {
+  cfg.script_wait_s = 2.0;
+  Console c(cfg, t);
+  c.set_script(parse_script("- {t: 0, command: arm}\n", "s.yaml", ScriptLimits{}));
+  c.on_heartbeat(hb("v1"), t);
+  c.set_matched("v1", true);
+  StatusSample s;
+  s.flow_age_s = std::numeric_limits<double>::infinity();  // EdgeFlow not running yet
+  s.imu_age_s = 0.002;
+  for (int i = 0; i < 40; ++i) {
+    c.on_status("v1", s, t);
+    tick(c);
+  }
+  EXPECT_EQ(c.script_state(), ScriptState::kWaiting);
+  EXPECT_TRUE(out.commands.empty());  // no arm the controller would refuse
+  s.flow_age_s = 0.02;
+  for (int i = 0; i < 40 && c.script_state() == ScriptState::kWaiting; ++i) {
+    c.on_heartbeat(hb("v1"), t);
+    c.on_status("v1", s, t);
+    tick(c);
+  }
+  EXPECT_EQ(c.script_state(), ScriptState::kRunning);
+  // Inputs that never come fail the script, and say so.
+  Console d(cfg, t);
+  d.set_script(parse_script("- {t: 0, command: arm}\n", "s.yaml", ScriptLimits{}));
+  s.imu_age_s = 3.0;
+  for (int i = 0; i < 150; ++i) {
+    if (i % 20 == 0) d.on_heartbeat(hb("v1"), t);
+    d.set_matched("v1", true);
+    d.on_status("v1", s, t);
+    tick(d);
+  }
+  EXPECT_EQ(d.script_state(), ScriptState::kFailed);
 }
 
 TEST_F(ConsoleFixture, ScriptFailsWhenTheVehicleNeverAppears) {

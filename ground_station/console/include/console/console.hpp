@@ -25,6 +25,10 @@ struct ConsoleConfig {
   std::vector<std::string> ignore_nodes = {"ground_station"};  // ground tools' heartbeats make no vehicle
   double script_settle_s = 0.5;  // vehicle found and endpoints matched for this long before t = 0
   double script_wait_s = 30.0;   // give up when the vehicle is not found within this
+  // ...and its controller reports flow and IMU inputs at most this old: a controller refuses to
+  // arm on inputs that have not started yet, and a script started right after the stack would
+  // then fly nothing.
+  double script_input_age_s = 0.25;
   int event_log_size = 50;
   void validate() const;         // throws std::invalid_argument naming the key
 };
