@@ -24,11 +24,8 @@ struct ExportArgs {
 
 int run_export(const ExportArgs& a) {
   mcap::Reader reader;
+  if (!open_recording(reader, a.file, "export")) return 1;
   std::string error;
-  if (!reader.open(a.file, error)) {
-    std::cerr << "efctl export: " << a.file << ": " << error << "\n";
-    return 1;
-  }
   std::ofstream file;
   if (!a.csv.empty()) {
     file.open(a.csv, std::ios::binary | std::ios::trunc);

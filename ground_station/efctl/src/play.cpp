@@ -93,11 +93,8 @@ void sleep_until_ns(std::uint64_t t_ns) {
 
 int run_play(const PlayArgs& a) {
   mcap::Reader reader;
+  if (!open_recording(reader, a.file, "play")) return 1;
   std::string error;
-  if (!reader.open(a.file, error)) {
-    std::cerr << "efctl play: " << a.file << ": " << error << "\n";
-    return 1;
-  }
   ToolNode tool(a.common, "efctl_play");
   struct Channel {
     std::string topic, type;
@@ -137,6 +134,10 @@ int run_play(const PlayArgs& a) {
     messages.push_back(std::move(msg));
     return true;
   }, error, &indexed);
+  if (!ok && messages.empty()) {
+    std::cerr << "efctl play: " << a.file << ": " << error << "\n";
+    return 1;
+  }
   // A best-effort writer keeps a quarter of a second of its topic (at the recorded rate, within
   // 64 MiB of samples of the type's maximum size): a reader that the machine holds off the CPU for
   // a moment, and the burst play sends after a stall of its own, would otherwise overrun the
@@ -149,10 +150,6 @@ int run_play(const PlayArgs& a) {
     const int by_memory = static_cast<int>(std::max<std::uint64_t>(1, (64ull << 20) / std::max<std::uint32_t>(c.max_bytes, 1)));
     pubs.push_back(&tool.node().advertise_raw(c.topic, c.type, c.max_bytes,
                                               qos_from_metadata(c.metadata, std::clamp(by_rate, 1, std::min(by_memory, 10000)))));
-  }
-  if (!ok && messages.empty()) {
-    std::cerr << "efctl play: " << a.file << ": " << error << "\n";
-    return 1;
   }
   if (!indexed) {
     spdlog::warn("play: {} has no index (unfinished recording?): playing in file order", a.file);

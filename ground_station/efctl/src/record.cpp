@@ -78,6 +78,13 @@ double percentile(std::vector<double> v, double p) {
   return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
 }
 
+bool open_recording(mcap::Reader& reader, const std::string& file, const char* command) {
+  std::string error;
+  if (reader.open(file, error)) return true;
+  std::cerr << "efctl " << command << ": " << file << ": " << error << "\n";
+  return false;
+}
+
 bool read_messages(const mcap::Reader& reader, const mcap::MessageCallback& cb, std::string& error, bool* used_index) {
   if (used_index != nullptr) *used_index = reader.has_index();
   if (reader.has_index()) return reader.read_indexed(cb, error);

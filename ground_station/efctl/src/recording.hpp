@@ -26,6 +26,9 @@ bool topic_matches(const std::vector<std::string>& patterns, const std::string& 
 // Same idea for the offline commands: T equals the channel's topic or its part after the first '/'.
 bool topic_is(const std::string& wanted, const std::string& topic);
 
+// Opens `file` for `command` (e.g. "export"); on failure prints "efctl <command>: <file>: <why>".
+bool open_recording(mcap::Reader& reader, const std::string& file, const char* command);
+
 // Messages in log-time order: through the index when the file has one, else by a tolerant scan
 // (an unfinished recording), which is in file order. Returns false with `error` if unreadable.
 bool read_messages(const mcap::Reader& reader, const mcap::MessageCallback& cb, std::string& error,

@@ -90,11 +90,8 @@ bool truth_at(const std::vector<Vec3Sample>& truth, double t, double out[3]) {
 
 int run_report(const ReportArgs& a) {
   mcap::Reader reader;
+  if (!open_recording(reader, a.file, "report")) return 1;
   std::string error;
-  if (!reader.open(a.file, error)) {
-    std::cerr << "efctl report: " << a.file << ": " << error << "\n";
-    return 1;
-  }
   const auto& registry = intro::builtin_registry();
   std::vector<Vec3Sample> est, truth, ref;
   std::unordered_map<std::uint64_t, std::uint64_t> frame_log_ns;  // frame stamp -> log time

@@ -72,7 +72,6 @@ class CoverageWait {
     last_look_ns_ = now_ns;
   }
   void stop() { active_ = false; }
-  bool active() const { return active_; }
   // Counts the time since the previous look (at most max_step_ns); true once max_wait_ns is reached.
   bool expired(std::uint64_t now_ns) {
     if (!active_) return false;
