@@ -131,8 +131,12 @@ void SimNode::on_ground_truth(const sim::GroundTruth& t) {
     return;
   }
   // Insert in stamp order (new truths are almost always the newest: a short walk from the back).
-  auto it = truth_queue_.end();
-  while (it != truth_queue_.begin() && (it - 1)->stamp_ns > t.stamp_ns) --it;
+  auto position = [&] {
+    auto i = truth_queue_.end();
+    while (i != truth_queue_.begin() && (i - 1)->stamp_ns > t.stamp_ns) --i;
+    return i;
+  };
+  auto it = position();
   if (it != truth_queue_.begin() && (it - 1)->stamp_ns == t.stamp_ns) {
     ++stats_.truth_coincident;
     return;
@@ -140,8 +144,7 @@ void SimNode::on_ground_truth(const sim::GroundTruth& t) {
   if (truth_queue_.size() == truth_queue_.capacity()) {  // never at the configured rates; stay bounded
     publish_truth(truth_queue_.front());
     truth_queue_.erase(truth_queue_.begin());
-    it = truth_queue_.end();
-    while (it != truth_queue_.begin() && (it - 1)->stamp_ns > t.stamp_ns) --it;
+    it = position();
   }
   truth_queue_.insert(it, t);
 }
