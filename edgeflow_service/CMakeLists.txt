@@ -1,4 +1,3 @@
 add_subdirectory(core)
-add_subdirectory(offline)
 add_subdirectory(node)
 ef_executable(edgeflow_service SOURCES main.cpp DEPS ef_edgeflow_node)

@@ -3,19 +3,16 @@ ef_library(ef_controller_core
   SOURCES
     src/config.cpp
     src/types.cpp
-    src/gyro_integrator.cpp
-    src/camera_model.cpp
     src/velocity_estimator.cpp
     src/guidance.cpp
     src/mode_machine.cpp
     src/controller.cpp
-  PUBLIC_DEPS Eigen3::Eigen
-  DEPS ef_edgeflow_core)
+  PUBLIC_DEPS ef_geometry Eigen3::Eigen)
 
 ef_test(ef_controller_core_test
-  SOURCES test/gyro_integrator_test.cpp test/camera_model_test.cpp test/velocity_estimator_test.cpp
+  SOURCES test/velocity_estimator_test.cpp
           test/guidance_test.cpp test/controller_test.cpp
-  DEPS ef_controller_core LABELS unit)
+  DEPS ef_controller_core ef_testsupport LABELS unit)
 
 # Simulator frames -> EdgeFlow core -> controller -> simulator set-points (cross-component).
 ef_test(ef_controller_closed_loop_test SOURCES test/closed_loop_sim_test.cpp

@@ -16,11 +16,11 @@
 #include <cmath>
 #include <cstdio>
 
-#include "runtime/app.hpp"
-#include "runtime/node.hpp"
-#include "runtime/topics.hpp"
+#include "edgeflight/runtime/app.hpp"
+#include "edgeflight/runtime/node.hpp"
+#include "edgeflight/runtime/topics.hpp"
 
-namespace rt = edgeflight::rt;
+namespace runtime = edgeflight::runtime;
 namespace msg = edgeflight::msg;
 
 namespace {
@@ -31,8 +31,8 @@ constexpr int kImuPerFrame = 20;  // 25 Hz frames
 
 int main(int argc, char** argv) {
   CLI::App app{"controller_test_inputs: scripted inputs for controller_service tests"};
-  rt::CommonOptions common;
-  rt::add_common_options(app, common, false);
+  runtime::CommonOptions common;
+  runtime::add_common_options(app, common, false);
   double flow_x_px = 0.0, roll_amp = 0.0, roll_hz = 2.0, arm_at = 1.0, engage_at = 1.5, ref_from = 1.5,
          ref_until = 4.0, flow_until = 6.0, ttl = 0.5, ref_vx = 0.0, ref_vy = 0.5, wait_match = 20.0,
          nan_flow_at = -1.0;
@@ -50,18 +50,18 @@ int main(int argc, char** argv) {
   app.add_option("--ref-vy", ref_vy);
   app.add_option("--wait-match", wait_match);
   app.add_option("--nan-flow-at", nan_flow_at);
-  return rt::run_main("controller_test_inputs", argc, argv, app, common, [&] {
-    auto opts = rt::node_options(common, "controller_test_inputs");
+  return runtime::run_main("controller_test_inputs", argc, argv, app, common, [&] {
+    auto opts = runtime::node_options(common, "controller_test_inputs");
     opts.heartbeat_period_s = 0;
-    rt::Node node(opts);
-    auto& imu_pub = node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), rt::QosPreset::kSensor);
-    auto& flow_pub = node.advertise<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor);
-    auto& cmd_pub = node.advertise<msg::Command>(node.topic(rt::topic::kCommand), rt::QosPreset::kCommand);
-    auto& ref_pub = node.advertise<msg::VelocityReference>(node.topic(rt::topic::kVelocityReference), rt::QosPreset::kCommand);
-    const std::uint64_t wait_start = rt::monotonic_ns();
+    runtime::Node node(opts);
+    auto& imu_pub = node.advertise<msg::ImuSample>(node.topic(runtime::topic::kImu), runtime::QosPreset::kSensor);
+    auto& flow_pub = node.advertise<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor);
+    auto& cmd_pub = node.advertise<msg::Command>(node.topic(runtime::topic::kCommand), runtime::QosPreset::kCommand);
+    auto& ref_pub = node.advertise<msg::VelocityReference>(node.topic(runtime::topic::kVelocityReference), runtime::QosPreset::kCommand);
+    const std::uint64_t wait_start = runtime::monotonic_ns();
     while (imu_pub.matched() == 0 || flow_pub.matched() == 0 || cmd_pub.matched() == 0 || ref_pub.matched() == 0) {
       if (node.executor().spin_for(10'000'000) != 0 || node.executor().stopping()) return 0;
-      if (rt::monotonic_ns() - wait_start > static_cast<std::uint64_t>(wait_match * 1e9)) {
+      if (runtime::monotonic_ns() - wait_start > static_cast<std::uint64_t>(wait_match * 1e9)) {
         std::fprintf(stderr, "controller_test_inputs: controller did not match\n");
         return 1;
       }
@@ -70,8 +70,8 @@ int main(int argc, char** argv) {
     std::printf("matched\n");
     std::fflush(stdout);
 
-    const std::uint64_t t0_mono = rt::monotonic_ns();
-    const std::uint64_t t0_sensor = rt::realtime_ns();
+    const std::uint64_t t0_mono = runtime::monotonic_ns();
+    const std::uint64_t t0_sensor = runtime::realtime_ns();
     std::uint64_t tick = 0;
     std::uint32_t flow_seq = 0, ref_seq = 0, cmd_seq = 0;
     bool armed_sent = false, engaged_sent = false, nan_sent = false;
@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
     auto send_command = [&](msg::CommandKind kind) {
       msg::Command c;
       c.seq(++cmd_seq);
-      c.stamp_ns(rt::realtime_ns());
+      c.stamp_ns(runtime::realtime_ns());
       c.kind(kind);
       c.issuer("controller_test_inputs");
       for (int i = 0; i < 3; ++i) cmd_pub.publish(c);
@@ -100,12 +100,12 @@ int main(int argc, char** argv) {
       imu.accel_m_s2({0.0, 0.0, -9.81});
       imu.accel_valid(true);
       imu_pub.publish(imu);
-      const double elapsed = static_cast<double>(rt::monotonic_ns() - t0_mono) * 1e-9;
+      const double elapsed = static_cast<double>(runtime::monotonic_ns() - t0_mono) * 1e-9;
       if (tick % kImuPerFrame == 0 && (flow_until < 0 || elapsed < flow_until)) {
         const double dt = kImuPerFrame * kImuPeriodNs * 1e-9;
         // Roll right moves content toward image +x (camera x = body right).
         const double rot_px = w_over_fov * (roll_angle(t) - roll_angle(t - dt));
-        flow.stamp_ns(rt::realtime_ns());
+        flow.stamp_ns(runtime::realtime_ns());
         flow.seq(flow_seq);
         flow.source_stamp_ns(stamp);
         flow.source_seq(flow_seq++);
@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
         next_ref_s += 0.1;
         msg::VelocityReference r;
         r.seq(++ref_seq);
-        r.stamp_ns(rt::realtime_ns());
+        r.stamp_ns(runtime::realtime_ns());
         r.v_B_m_s({ref_vx, ref_vy, 0.0});
         r.ttl_s(ttl);
         ref_pub.publish(r);

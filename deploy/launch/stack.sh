@@ -26,7 +26,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 
-for exe in hw_bridge edgeflow_service controller_service ground_station efctl; do
+for exe in hw_bridge edgeflow_service controller_service ground_console efctl; do
   [[ -x "$BIN/$exe" ]] || { echo "stack.sh: $BIN/$exe not built (run ./edgeflight build)" >&2; exit 1; }
 done
 [[ -f "$SCRIPT" ]] || { echo "stack.sh: script '$SCRIPT' not found" >&2; exit 1; }
@@ -58,12 +58,12 @@ start hw_bridge "$BIN/hw_bridge" sim --config "$SIM_CONFIG" "${COMMON[@]}"
 start edgeflow_service "$BIN/edgeflow_service" "${COMMON[@]}"
 start controller_service "$BIN/controller_service" "${COMMON[@]}"
 sleep 2
-echo "stack: flying $(basename "$SCRIPT") (ground_station --headless)"
-"$BIN/ground_station" --script "$SCRIPT" --headless "${COMMON[@]}" | tee "$OUT/ground_station.log"
+echo "stack: flying $(basename "$SCRIPT") (ground_console --headless)"
+"$BIN/ground_console" --script "$SCRIPT" --headless "${COMMON[@]}" | tee "$OUT/ground_console.log"
 gs_rc=${PIPESTATUS[0]}
 stop_all || { echo "stack: a process did not stop cleanly (see $OUT/*.log)" >&2; exit 1; }
 trap - INT TERM
-[[ $gs_rc == 0 ]] || { echo "stack: ground_station failed ($gs_rc)" >&2; exit 1; }
+[[ $gs_rc == 0 ]] || { echo "stack: ground_console failed ($gs_rc)" >&2; exit 1; }
 
 echo "stack: recording"
 "$BIN/efctl" info "$OUT/flight.mcap" | tee "$OUT/info.txt"

@@ -5,9 +5,9 @@
 # follows its description: step amplitudes of 0.2-0.4 m/s, each sideways step undone by an
 # opposite one so the drone drifts little.
 #
-# Run:   ground_station --vehicle pocket1 --script deploy/scripts/paper_experiment.yaml
-#        ground_station --vehicle pocket1 --script deploy/scripts/paper_experiment.yaml --headless
-# Check: ground_station --script deploy/scripts/paper_experiment.yaml --check
+# Run:   ground_console --vehicle pocket1 --script deploy/scripts/paper_experiment.yaml
+#        ground_console --vehicle pocket1 --script deploy/scripts/paper_experiment.yaml --headless
+# Check: ground_console --script deploy/scripts/paper_experiment.yaml --check
 # Velocity is [vx, vy] in the body frame B: x forward, y right [m/s].
 name: paper experiment (sideways steps)
 description: EdgeFlow closed-loop velocity control, ~370 s, mostly sideways steps

@@ -23,9 +23,9 @@ ef_test(console_node_test
   LABELS unit)
 
 find_package(Curses REQUIRED)
-ef_executable(ground_station
+ef_executable(ground_console
   SOURCES main.cpp src/screen.cpp
   DEPS ef_console_node ${CURSES_LIBRARIES})
-target_include_directories(ground_station PRIVATE ${CURSES_INCLUDE_DIRS})
+target_include_directories(ground_console PRIVATE ${CURSES_INCLUDE_DIRS})
 
 ef_executable(console_fake_vehicle SOURCES fake_vehicle.cpp DEPS ef_runtime)

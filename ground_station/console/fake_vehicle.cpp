@@ -13,18 +13,18 @@
 #include <cstdio>
 #include <limits>
 
-#include "runtime/app.hpp"
-#include "runtime/clock.hpp"
-#include "runtime/node.hpp"
-#include "runtime/topics.hpp"
+#include "edgeflight/runtime/app.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/node.hpp"
+#include "edgeflight/runtime/topics.hpp"
 
-namespace rt = edgeflight::rt;
+namespace runtime = edgeflight::runtime;
 namespace msg = edgeflight::msg;
 
 namespace {
 
 struct Options {
-  rt::CommonOptions common;
+  runtime::CommonOptions common;
   bool truth = false;
   double height_m = 1.0;
 };
@@ -47,12 +47,12 @@ void say(const char* line) {
 }
 
 int run(const Options& o) {
-  rt::Node node(rt::node_options(o.common, "console_fake_vehicle"));
-  auto& status_pub = node.advertise<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState);
-  auto& vel_pub = node.advertise<msg::VelocityEstimate>(node.topic(rt::topic::kVelocity), rt::QosPreset::kSensor);
-  auto& flow_pub = node.advertise<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor);
-  rt::Publisher<msg::GroundTruth>* truth_pub = nullptr;
-  if (o.truth) truth_pub = &node.advertise<msg::GroundTruth>(node.topic(rt::topic::kGroundTruth), rt::QosPreset::kSensor);
+  runtime::Node node(runtime::node_options(o.common, "console_fake_vehicle"));
+  auto& status_pub = node.advertise<msg::ControllerStatus>(node.topic(runtime::topic::kControllerStatus), runtime::QosPreset::kState);
+  auto& vel_pub = node.advertise<msg::VelocityEstimate>(node.topic(runtime::topic::kVelocity), runtime::QosPreset::kSensor);
+  auto& flow_pub = node.advertise<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor);
+  runtime::Publisher<msg::GroundTruth>* truth_pub = nullptr;
+  if (o.truth) truth_pub = &node.advertise<msg::GroundTruth>(node.topic(runtime::topic::kGroundTruth), runtime::QosPreset::kSensor);
 
   msg::FlightMode mode = msg::MODE_DISARMED;
   msg::FailsafeReason reason = msg::FAILSAFE_NONE;
@@ -71,13 +71,13 @@ int run(const Options& o) {
 
   auto publish_status = [&] {
     msg::ControllerStatus s;
-    s.stamp_ns(rt::realtime_ns());
+    s.stamp_ns(runtime::realtime_ns());
     s.seq(++status_seq);
     s.mode(mode);
     s.failsafe_reason(reason);
     s.flow_age_s(0.02);
     s.imu_age_s(0.002);
-    s.reference_age_s(have_ref ? static_cast<double>(rt::monotonic_ns() - last_ref_ns) * 1e-9
+    s.reference_age_s(have_ref ? static_cast<double>(runtime::monotonic_ns() - last_ref_ns) * 1e-9
                                : std::numeric_limits<double>::infinity());
     s.last_command_seq(ack);
     const bool tracking = mode == msg::MODE_VELOCITY;
@@ -85,8 +85,8 @@ int run(const Options& o) {
     status_pub.publish(s);
   };
 
-  node.subscribe<msg::Command>(node.topic(rt::topic::kCommand), rt::QosPreset::kCommand,
-                               [&](const msg::Command& c, const rt::SampleMeta&) {
+  node.subscribe<msg::Command>(node.topic(runtime::topic::kCommand), runtime::QosPreset::kCommand,
+                               [&](const msg::Command& c, const runtime::SampleMeta&) {
     ++node.counters().received;
     if (c.seq() <= ack) {
       std::snprintf(line, sizeof line, "CMD seq=%u kind=%s DUP", c.seq(), kind_name(c.kind()));
@@ -109,8 +109,8 @@ int run(const Options& o) {
     publish_status();
   });
 
-  node.subscribe<msg::VelocityReference>(node.topic(rt::topic::kVelocityReference), rt::QosPreset::kCommand,
-                                         [&](const msg::VelocityReference& r, const rt::SampleMeta&) {
+  node.subscribe<msg::VelocityReference>(node.topic(runtime::topic::kVelocityReference), runtime::QosPreset::kCommand,
+                                         [&](const msg::VelocityReference& r, const runtime::SampleMeta&) {
     ++node.counters().received;
     // Like the controller, a reference stamped no later than the last one is stale (a late
     // re-delivery from a writer that is gone) and is not a new reference.
@@ -123,7 +123,7 @@ int run(const Options& o) {
     ref[0] = r.v_B_m_s()[0];
     ref[1] = r.v_B_m_s()[1];
     ttl_s = r.ttl_s();
-    last_ref_ns = rt::monotonic_ns();
+    last_ref_ns = runtime::monotonic_ns();
     last_ref_seq = r.seq();
     have_ref = true;
     if (expired) {
@@ -142,7 +142,7 @@ int run(const Options& o) {
   // 25 Hz: the "flight": expiry check, first-order velocity response, outputs.
   std::uint64_t tick = 0;
   node.executor().add_timer(40'000'000, [&] {
-    const std::uint64_t now = rt::monotonic_ns();
+    const std::uint64_t now = runtime::monotonic_ns();
     if (have_ref && !expired && static_cast<double>(now - last_ref_ns) * 1e-9 > ttl_s) {
       expired = true;
       std::snprintf(line, sizeof line, "REF_EXPIRED last_seq=%u", last_ref_seq);
@@ -155,7 +155,7 @@ int run(const Options& o) {
     const bool tracking = mode == msg::MODE_VELOCITY && !expired;
     for (int i = 0; i < 2; ++i) v[i] += ((tracking ? ref[i] : 0.0) - v[i]) * 0.04 / 0.3;
     msg::VelocityEstimate e;
-    e.stamp_ns(rt::realtime_ns());
+    e.stamp_ns(runtime::realtime_ns());
     e.seq(++vel_seq);
     e.source_stamp_ns(e.stamp_ns());
     e.v_B_m_s({v[0], v[1], 0.0});
@@ -185,7 +185,7 @@ int run(const Options& o) {
     if (++tick % 3 == 0) publish_status();
   });
   publish_status();
-  node.set_state(rt::NodeState::kActive);
+  node.set_state(runtime::NodeState::kActive);
   say("FAKE_VEHICLE_READY");
   return node.spin();
 }
@@ -195,8 +195,8 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   CLI::App app{"console_fake_vehicle: stand-in vehicle for ground_station tests"};
   Options o;
-  rt::add_common_options(app, o.common, false);
+  runtime::add_common_options(app, o.common, false);
   app.add_flag("--truth", o.truth, "also publish GroundTruth");
   app.add_option("--height", o.height_m, "height to report [m]");
-  return rt::run_main("console_fake_vehicle", argc, argv, app, o.common, [&] { return run(o); });
+  return runtime::run_main("console_fake_vehicle", argc, argv, app, o.common, [&] { return run(o); });
 }

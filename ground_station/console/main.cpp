@@ -8,22 +8,22 @@
 #include <cstdio>
 #include <memory>
 
-#include "console/console.hpp"
-#include "console/render.hpp"
-#include "console/script.hpp"
-#include "console_node/console_node.hpp"
-#include "runtime/app.hpp"
-#include "runtime/clock.hpp"
-#include "runtime/node.hpp"
+#include "edgeflight/console/console.hpp"
+#include "edgeflight/console/render.hpp"
+#include "edgeflight/console/script.hpp"
+#include "edgeflight/console_node/console_node.hpp"
+#include "edgeflight/runtime/app.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/node.hpp"
 #include "src/screen.hpp"
 
-namespace rt = edgeflight::rt;
+namespace runtime = edgeflight::runtime;
 namespace con = edgeflight::console;
 
 namespace {
 
 struct Options {
-  rt::CommonOptions common;
+  runtime::CommonOptions common;
   std::string script;
   bool headless = false;
   bool check = false;
@@ -35,7 +35,7 @@ struct Options {
 con::ConsoleConfig load_config(const Options& o) {
   con::ConsoleConfig c;
   c.vehicle = o.common.vehicle;
-  auto y = rt::load_overrides(o.common);
+  auto y = runtime::load_overrides(o.common);
   y.get("operator.step_m_s", c.op.step_m_s);
   y.get("operator.max_vx_m_s", c.op.max_vx_m_s);
   y.get("operator.max_vy_m_s", c.op.max_vy_m_s);
@@ -85,18 +85,18 @@ int run(const Options& o) {
   std::shared_ptr<spdlog::sinks::ringbuffer_sink_mt> ring;
   if (!o.headless) {
     ring = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(8);
-    auto logger = std::make_shared<spdlog::logger>("ground_station", ring);
+    auto logger = std::make_shared<spdlog::logger>("ground_console", ring);
     logger->set_level(spdlog::default_logger()->level());
     logger->set_pattern("%H:%M:%S %l %v");
     spdlog::set_default_logger(logger);
   }
 
-  rt::Node node(rt::node_options(o.common, "ground_station"));
-  const std::uint64_t start_ns = rt::monotonic_ns();
+  runtime::Node node(runtime::node_options(o.common, "ground_console"));
+  const std::uint64_t start_ns = runtime::monotonic_ns();
   con::Console console(cfg, start_ns);
-  con::ConsoleNode dds(node, console, "ground_station@" + std::to_string(getpid()));
+  con::ConsoleNode dds(node, console, "ground_console@" + std::to_string(getpid()));
   if (script) console.set_script(std::move(*script));
-  node.set_state(rt::NodeState::kActive);
+  node.set_state(runtime::NodeState::kActive);
 
   std::unique_ptr<con::Screen> screen;
   if (!o.headless) screen = std::make_unique<con::Screen>();
@@ -120,7 +120,7 @@ int run(const Options& o) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "  script %s t=%.1f/%.1f s step %zu/%zu",
                     std::string(con::to_string(console.script_state())).c_str(),
-                    console.script_time_s(rt::monotonic_ns()), console.script()->script().duration_s(),
+                    console.script_time_s(runtime::monotonic_ns()), console.script()->script().duration_s(),
                     console.script()->next_index(), console.script()->script().steps.size());
       h += buf;
     }
@@ -129,7 +129,7 @@ int run(const Options& o) {
 
   // 50 Hz: keys, script, commands, references. The screen redraws at 5 Hz or after a key.
   node.executor().add_timer(20'000'000, [&] {
-    const std::uint64_t now = rt::monotonic_ns();
+    const std::uint64_t now = runtime::monotonic_ns();
     bool pressed = false;
     if (screen) {
       for (int k : screen->read_keys()) {
@@ -179,7 +179,7 @@ int run(const Options& o) {
   });
   if (o.headless) {
     node.executor().add_timer(1'000'000'000, [&] {
-      const std::uint64_t now = rt::monotonic_ns();
+      const std::uint64_t now = runtime::monotonic_ns();
       const double t = static_cast<double>(now - start_ns) * 1e-9;
       for (const con::VehicleState* v : console.fleet().vehicles()) {
         std::printf("t=%.1f %s\n", t, con::telemetry_line(console, *v, now).c_str());
@@ -201,9 +201,9 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"ground_station: EdgeFlight operator console (ncurses), headless telemetry, flight scripts"};
+  CLI::App app{"ground_console: EdgeFlight operator console (ncurses), headless telemetry, flight scripts"};
   Options o;
-  rt::add_common_options(app, o.common);
+  runtime::add_common_options(app, o.common);
   app.add_option("--script", o.script, "run a flight script (YAML: timed commands and velocity references)")
       ->check(CLI::ExistingFile);
   app.add_flag("--headless", o.headless, "no screen: print one telemetry line per vehicle per second");
@@ -214,5 +214,5 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 3600.0));
   app.add_option("--ttl", o.ttl_s, "time-to-live of velocity references [s] (default: operator.ttl_s = 0.5)")
       ->check(CLI::Range(0.0, 10.0));
-  return rt::run_main("ground_station", argc, argv, app, o.common, [&] { return run(o); });
+  return runtime::run_main("ground_console", argc, argv, app, o.common, [&] { return run(o); });
 }

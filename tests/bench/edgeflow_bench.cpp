@@ -14,13 +14,13 @@
 #include <string>
 #include <vector>
 
-#include "dataset/stereoboard.hpp"
-#include "edgeflow/edgeflow.hpp"
-#include "edgeflow/histogram.hpp"
-#include "edgeflow/line_fit.hpp"
-#include "edgeflow/matching.hpp"
-#include "edgeflow/refine.hpp"
-#include "edgeflow/stereo.hpp"
+#include "edgeflight/dataset/stereoboard.hpp"
+#include "edgeflight/edgeflow/edgeflow.hpp"
+#include "edgeflight/edgeflow/histogram.hpp"
+#include "edgeflight/edgeflow/line_fit.hpp"
+#include "edgeflight/edgeflow/matching.hpp"
+#include "edgeflight/edgeflow/refine.hpp"
+#include "edgeflight/edgeflow/stereo.hpp"
 
 #ifdef EF_HAVE_OPENCV
 #include <opencv2/core.hpp>

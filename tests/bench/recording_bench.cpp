@@ -13,9 +13,9 @@
 #include <string>
 #include <thread>
 
-#include "introspection/cdr.hpp"
-#include "mcap/mcap.hpp"
-#include "testsupport/process.hpp"
+#include "edgeflight/introspection/cdr.hpp"
+#include "edgeflight/mcap/mcap.hpp"
+#include "edgeflight/testsupport/process.hpp"
 
 namespace ts = edgeflight::testsupport;
 namespace fs = std::filesystem;

@@ -10,8 +10,8 @@
 #include <memory>
 #include <vector>
 
-#include "sim/renderer.hpp"
-#include "sim/simulator.hpp"
+#include "edgeflight/sim/renderer.hpp"
+#include "edgeflight/sim/simulator.hpp"
 
 namespace {
 

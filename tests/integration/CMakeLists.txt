@@ -13,12 +13,12 @@ ef_test(edgeflow_service_test
   LABELS integration TIMEOUT 300)
 add_dependencies(edgeflow_service_test ef_testnode edgeflow_service)
 
-# ground_station under tmux and in --script --headless mode against a fake vehicle (domains 60-69).
+# ground_console under tmux and in --script --headless mode against a fake vehicle (domains 60-69).
 ef_test(console_test
   SOURCES console_test.cpp
   DEPS ef_testsupport
   LABELS integration TIMEOUT 300)
-add_dependencies(console_test ground_station console_fake_vehicle)
+add_dependencies(console_test ground_console console_fake_vehicle)
 
 # controller_service against scripted inputs from controller_test_inputs (domains 50-59).
 ef_test(controller_integration_test
@@ -38,7 +38,7 @@ ef_test(e2e_test
   SOURCES e2e_test.cpp
   DEPS ef_testsupport ef_runtime
   LABELS integration TIMEOUT 300)
-add_dependencies(e2e_test hw_bridge edgeflow_service controller_service ground_station)
+add_dependencies(e2e_test hw_bridge edgeflow_service controller_service ground_console)
 
 # efctl record / info / recover / play / export against real processes (domains 80-89), interop
 # with the official MCAP reader (tests/interop), crash safety, replay determinism via edgeflow_service.

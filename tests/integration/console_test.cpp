@@ -1,4 +1,4 @@
-// The real ground_station against a fake vehicle over real Fast DDS: the ncurses console under
+// The real ground_console against a fake vehicle over real Fast DDS: the ncurses console under
 // tmux (send-keys, capture-pane), and --script with --headless. Domains 60..69 belong to this binary.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -12,7 +12,7 @@
 #include <sstream>
 #include <thread>
 
-#include "testsupport/process.hpp"
+#include "edgeflight/testsupport/process.hpp"
 
 namespace ts = edgeflight::testsupport;
 
@@ -164,9 +164,9 @@ TEST(ConsoleUnderTmux, KeysDriveTheVehiclesAndADeadConsoleLetsReferencesLapse) {
   ASSERT_TRUE(wait_for([&] { return contains(fake.out(), "FAKE_VEHICLE_READY"); }, 20)) << fake.err();
 
   Tmux tmux;
-  const std::string err_file = testing::TempDir() + "ground_station_tmux_" + std::to_string(getpid()) + ".err";
-  // exec: the pane's process is ground_station itself, so SIGKILL reaches it and nothing else.
-  const std::string cmd = "exec env SKIP_DEFAULT_XML_FILE=1 TERM=screen " + ts::bin("ground_station") +
+  const std::string err_file = testing::TempDir() + "ground_console_tmux_" + std::to_string(getpid()) + ".err";
+  // exec: the pane's process is ground_console itself, so SIGKILL reaches it and nothing else.
+  const std::string cmd = "exec env SKIP_DEFAULT_XML_FILE=1 TERM=screen " + ts::bin("ground_console") +
                           " --domain " + std::to_string(dom) + " --vehicle " + vehicle + " 2>" + err_file;
   ASSERT_EQ(tmux.start(cmd), 0) << tmux.last_err();
 
@@ -229,7 +229,7 @@ TEST(ConsoleUnderTmux, KeysDriveTheVehiclesAndADeadConsoleLetsReferencesLapse) {
   // SIGKILL the console: references stop, the vehicle sees the time-to-live run out.
   const pid_t pid = tmux.pane_pid();
   ASSERT_GT(pid, 0) << tmux.last_err();
-  ASSERT_TRUE(contains(cmdline_of(pid), "ground_station")) << cmdline_of(pid);
+  ASSERT_TRUE(contains(cmdline_of(pid), "ground_console")) << cmdline_of(pid);
   ASSERT_EQ(kill(pid, SIGKILL), 0);
   ASSERT_TRUE(wait_for([&] { return contains(fake.out(), "REF_EXPIRED"); }, 10)) << fake.out();
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
@@ -267,7 +267,7 @@ TEST(ConsoleScript, HeadlessScriptReachesTheVehicleInOrder) {
          "  - {t: 4.0, command: land}\n";
   }
   std::string out, err;
-  const int rc = ts::run({ts::bin("ground_station"), "--domain", std::to_string(dom), "--vehicle", vehicle,
+  const int rc = ts::run({ts::bin("ground_console"), "--domain", std::to_string(dom), "--vehicle", vehicle,
                           "--headless", "--script", path, "--linger", "1.5"},
                          120, &out, &err);
   ASSERT_EQ(rc, 0) << out << err;
@@ -304,7 +304,7 @@ TEST(ConsoleScript, HeadlessScriptReachesTheVehicleInOrder) {
 
 TEST(ConsoleScript, CheckValidatesWithoutDds) {
   std::string out, err;
-  EXPECT_EQ(ts::run({ts::bin("ground_station"), "--check", "--script",
+  EXPECT_EQ(ts::run({ts::bin("ground_console"), "--check", "--script",
                      ts::source_path("deploy/scripts/paper_experiment.yaml")},
                     30, &out, &err),
             0)
@@ -315,7 +315,7 @@ TEST(ConsoleScript, CheckValidatesWithoutDds) {
     std::ofstream f(bad);
     f << "- {t: 0, command: arm}\n- {t: 1, velocity: [0, 2.0]}\n";
   }
-  EXPECT_NE(ts::run({ts::bin("ground_station"), "--check", "--script", bad}, 30, &out, &err), 0);
+  EXPECT_NE(ts::run({ts::bin("ground_console"), "--check", "--script", bad}, 30, &out, &err), 0);
   EXPECT_TRUE(contains(err, "step 2 (line 2): velocity[1] (vy): value 2 outside allowed range")) << err;
   std::remove(bad.c_str());
 }

@@ -12,13 +12,13 @@
 #include <set>
 #include <vector>
 
-#include "runtime/app.hpp"
-#include "runtime/node.hpp"
-#include "runtime/topics.hpp"
-#include "testsupport/process.hpp"
+#include "edgeflight/runtime/app.hpp"
+#include "edgeflight/runtime/node.hpp"
+#include "edgeflight/runtime/topics.hpp"
+#include "edgeflight/testsupport/process.hpp"
 
 namespace ts = edgeflight::testsupport;
-namespace rt = edgeflight::rt;
+namespace runtime = edgeflight::runtime;
 namespace msg = edgeflight::msg;
 
 namespace {
@@ -53,33 +53,33 @@ TEST(ControllerIntegration, ArmEngageHoverOnTtlFailsafeOnFlowLossAndCleanExit) {
   const std::string config = write_temp("controller_it.yaml",
                                         "controller:\n  modes:\n    imu_timeout_s: 1.0\n    flow_timeout_s: 1.0\n");
   ASSERT_FALSE(config.empty());
-  rt::CommonOptions common;
+  runtime::CommonOptions common;
   common.domain_id = dom;
-  auto opts = rt::node_options(common, "controller_integration_test");
+  auto opts = runtime::node_options(common, "controller_integration_test");
   opts.heartbeat_period_s = 0;
-  rt::Node node(opts);
+  runtime::Node node(opts);
   std::vector<Received<msg::ControllerStatus>> statuses;
   std::vector<Received<msg::AttitudeSetpoint>> setpoints;
   std::vector<Received<msg::VelocityEstimate>> velocities;
   msg::Heartbeat last_heartbeat;
   bool have_heartbeat = false;
-  node.subscribe<msg::Heartbeat>(std::string(rt::topic::kHeartbeat), rt::QosPreset::kState,
-                                 [&](const msg::Heartbeat& h, const rt::SampleMeta&) {
+  node.subscribe<msg::Heartbeat>(std::string(runtime::topic::kHeartbeat), runtime::QosPreset::kState,
+                                 [&](const msg::Heartbeat& h, const runtime::SampleMeta&) {
                                    if (h.node() != "controller") return;
                                    last_heartbeat = h;
                                    have_heartbeat = true;
                                  });
-  node.subscribe<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState,
-                                        [&](const msg::ControllerStatus& s, const rt::SampleMeta&) {
-                                          statuses.push_back({s, rt::monotonic_ns()});
+  node.subscribe<msg::ControllerStatus>(node.topic(runtime::topic::kControllerStatus), runtime::QosPreset::kState,
+                                        [&](const msg::ControllerStatus& s, const runtime::SampleMeta&) {
+                                          statuses.push_back({s, runtime::monotonic_ns()});
                                         });
-  node.subscribe<msg::AttitudeSetpoint>(node.topic(rt::topic::kAttitudeSetpoint), rt::QosPreset::kCommand,
-                                        [&](const msg::AttitudeSetpoint& s, const rt::SampleMeta&) {
-                                          setpoints.push_back({s, rt::monotonic_ns()});
+  node.subscribe<msg::AttitudeSetpoint>(node.topic(runtime::topic::kAttitudeSetpoint), runtime::QosPreset::kCommand,
+                                        [&](const msg::AttitudeSetpoint& s, const runtime::SampleMeta&) {
+                                          setpoints.push_back({s, runtime::monotonic_ns()});
                                         });
-  node.subscribe<msg::VelocityEstimate>(node.topic(rt::topic::kVelocity), rt::QosPreset::kSensor,
-                                        [&](const msg::VelocityEstimate& s, const rt::SampleMeta&) {
-                                          velocities.push_back({s, rt::monotonic_ns()});
+  node.subscribe<msg::VelocityEstimate>(node.topic(runtime::topic::kVelocity), runtime::QosPreset::kSensor,
+                                        [&](const msg::VelocityEstimate& s, const runtime::SampleMeta&) {
+                                          velocities.push_back({s, runtime::monotonic_ns()});
                                         });
 
   ts::Process controller({ts::bin("controller_service"), "--domain", std::to_string(dom), "--config", config});
@@ -90,12 +90,12 @@ TEST(ControllerIntegration, ArmEngageHoverOnTtlFailsafeOnFlowLossAndCleanExit) {
                       "--engage-at", "2.5", "--ref-from", "2.5", "--ref-until", "5.0", "--flow-until", "8.0",
                       "--nan-flow-at", "3.0"});
 
-  const std::uint64_t start = rt::monotonic_ns();
+  const std::uint64_t start = runtime::monotonic_ns();
   std::uint64_t failsafe_seen = 0;
-  while (rt::monotonic_ns() - start < 60'000'000'000ull) {
+  while (runtime::monotonic_ns() - start < 60'000'000'000ull) {
     node.executor().spin_for(50'000'000);
     if (failsafe_seen == 0) failsafe_seen = first_rx(statuses, msg::MODE_FAILSAFE, msg::FAILSAFE_FLOW_STALE);
-    if (failsafe_seen != 0 && rt::monotonic_ns() - failsafe_seen > 1'500'000'000ull) break;
+    if (failsafe_seen != 0 && runtime::monotonic_ns() - failsafe_seen > 1'500'000'000ull) break;
     if (!controller.running() || !inputs.running()) break;
   }
   controller.signal(SIGTERM);

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <thread>
 
-#include "testsupport/process.hpp"
+#include "edgeflight/testsupport/process.hpp"
 
 namespace ts = edgeflight::testsupport;
 

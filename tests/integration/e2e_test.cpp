@@ -8,12 +8,12 @@
 #include <cmath>
 #include <fstream>
 
-#include "runtime/node.hpp"
-#include "runtime/topics.hpp"
-#include "testsupport/process.hpp"
+#include "edgeflight/runtime/node.hpp"
+#include "edgeflight/runtime/topics.hpp"
+#include "edgeflight/testsupport/process.hpp"
 
 namespace ts = edgeflight::testsupport;
-namespace rt = edgeflight::rt;
+namespace runtime = edgeflight::runtime;
 namespace msg = edgeflight::msg;
 
 namespace {
@@ -38,26 +38,26 @@ TEST(EndToEnd, ClosedLoopVelocityControlOnSimulatedCamera) {
          "  - {t: 13, velocity: [-0.25, 0.0]}\n"  // backward
          "  - {t: 19, velocity: [0.0, 0.0]}\n";
   }
-  rt::NodeOptions o;
+  runtime::NodeOptions o;
   o.name = "e2e_observer";
   o.domain_id = dom;
   o.heartbeat_period_s = 0;
-  rt::Node node(o);
+  runtime::Node node(o);
   std::vector<TruthSample> truth;
   std::vector<msg::VelocityEstimate> estimates;
   std::vector<msg::VelocityReference> refs;
   msg::ControllerStatus status;
   bool have_status = false;
-  node.subscribe<msg::GroundTruth>(node.topic(rt::topic::kGroundTruth), rt::QosPreset::kSensor,
-                                   [&](const msg::GroundTruth& g, const rt::SampleMeta&) {
+  node.subscribe<msg::GroundTruth>(node.topic(runtime::topic::kGroundTruth), runtime::QosPreset::kSensor,
+                                   [&](const msg::GroundTruth& g, const runtime::SampleMeta&) {
     truth.push_back({g.stamp_ns(), g.v_B_m_s()[0], g.v_B_m_s()[1]});
   });
-  node.subscribe<msg::VelocityEstimate>(node.topic(rt::topic::kVelocity), rt::QosPreset::kSensor,
-                                        [&](const msg::VelocityEstimate& v, const rt::SampleMeta&) { estimates.push_back(v); });
-  node.subscribe<msg::VelocityReference>(node.topic(rt::topic::kVelocityReference), rt::QosPreset::kCommand,
-                                         [&](const msg::VelocityReference& r, const rt::SampleMeta&) { refs.push_back(r); });
-  node.subscribe<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState,
-                                        [&](const msg::ControllerStatus& s, const rt::SampleMeta&) {
+  node.subscribe<msg::VelocityEstimate>(node.topic(runtime::topic::kVelocity), runtime::QosPreset::kSensor,
+                                        [&](const msg::VelocityEstimate& v, const runtime::SampleMeta&) { estimates.push_back(v); });
+  node.subscribe<msg::VelocityReference>(node.topic(runtime::topic::kVelocityReference), runtime::QosPreset::kCommand,
+                                         [&](const msg::VelocityReference& r, const runtime::SampleMeta&) { refs.push_back(r); });
+  node.subscribe<msg::ControllerStatus>(node.topic(runtime::topic::kControllerStatus), runtime::QosPreset::kState,
+                                        [&](const msg::ControllerStatus& s, const runtime::SampleMeta&) {
     status = s;
     have_status = true;
   });
@@ -66,7 +66,7 @@ TEST(EndToEnd, ClosedLoopVelocityControlOnSimulatedCamera) {
   ts::Process flow({ts::bin("edgeflow_service"), "--domain", d});
   ts::Process ctrl({ts::bin("controller_service"), "--domain", d});
   node.executor().spin_for(2'000'000'000);
-  ts::Process gs({ts::bin("ground_station"), "--script", script, "--headless", "--domain", d});
+  ts::Process gs({ts::bin("ground_console"), "--script", script, "--headless", "--domain", d});
   for (int i = 0; i < 400 && gs.running(); ++i) node.executor().spin_for(100'000'000);
   ASSERT_EQ(gs.wait(1), 0) << gs.out() << gs.err();
   EXPECT_EQ(status.mode(), msg::MODE_VELOCITY) << "mode while the ground station was alive";

@@ -9,12 +9,12 @@
 #include <sstream>
 #include <thread>
 
-#include "runtime/node.hpp"
-#include "runtime/topics.hpp"
-#include "testsupport/process.hpp"
+#include "edgeflight/runtime/node.hpp"
+#include "edgeflight/runtime/topics.hpp"
+#include "edgeflight/testsupport/process.hpp"
 
 namespace ts = edgeflight::testsupport;
-namespace rt = edgeflight::rt;
+namespace runtime = edgeflight::runtime;
 namespace msg = edgeflight::msg;
 
 namespace {
@@ -23,18 +23,18 @@ TEST(EdgeFlowService, CountsBadInputAndKeepsWorking) {
   const int dom = ts::unique_domain(30);
   ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom)});
 
-  rt::NodeOptions o;
+  runtime::NodeOptions o;
   o.name = "test_observer";
   o.domain_id = dom;
   o.heartbeat_period_s = 0;
-  rt::Node node(o);
+  runtime::Node node(o);
   std::vector<msg::EdgeFlowResult> results;
   msg::Heartbeat last_hb;
   bool have_hb = false;
-  node.subscribe<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor,
-                                      [&](const msg::EdgeFlowResult& r, const rt::SampleMeta&) { results.push_back(r); });
-  node.subscribe<msg::Heartbeat>(std::string(rt::topic::kHeartbeat), rt::QosPreset::kState,
-                                 [&](const msg::Heartbeat& h, const rt::SampleMeta&) {
+  node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
+                                      [&](const msg::EdgeFlowResult& r, const runtime::SampleMeta&) { results.push_back(r); });
+  node.subscribe<msg::Heartbeat>(std::string(runtime::topic::kHeartbeat), runtime::QosPreset::kState,
+                                 [&](const msg::Heartbeat& h, const runtime::SampleMeta&) {
     if (h.node() == "edgeflow_service") {
       last_hb = h;
       have_hb = true;
@@ -107,18 +107,18 @@ LagRun run_imu_lag_script(double lag_ms, int frames) {
   LagRun run;
   const int dom = ts::unique_domain(30);
   ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom), "--log-level", "warn"});
-  rt::NodeOptions o;
+  runtime::NodeOptions o;
   o.name = "test_observer";
   o.domain_id = dom;
   o.heartbeat_period_s = 0;
-  rt::Node node(o);
-  node.subscribe<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor,
-                                      [&](const msg::EdgeFlowResult& r, const rt::SampleMeta&) {
+  runtime::Node node(o);
+  node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
+                                      [&](const msg::EdgeFlowResult& r, const runtime::SampleMeta&) {
     run.results[r.source_seq()] = r;
-    run.received_ns[r.source_seq()] = rt::monotonic_ns();
+    run.received_ns[r.source_seq()] = runtime::monotonic_ns();
   });
-  node.subscribe<msg::Heartbeat>(std::string(rt::topic::kHeartbeat), rt::QosPreset::kState,
-                                 [&](const msg::Heartbeat& h, const rt::SampleMeta&) {
+  node.subscribe<msg::Heartbeat>(std::string(runtime::topic::kHeartbeat), runtime::QosPreset::kState,
+                                 [&](const msg::Heartbeat& h, const runtime::SampleMeta&) {
     if (h.node() == "edgeflow_service") run.detail = h.detail();
   });
   ts::Process script({ts::bin("ef_testnode"), "imu-lag-script", "--domain", std::to_string(dom), "--count",

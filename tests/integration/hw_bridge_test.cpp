@@ -17,15 +17,15 @@
 #include <thread>
 #include <vector>
 
-#include "dataset/image_io.hpp"
-#include "dataset/optitrack.hpp"
-#include "runtime/clock.hpp"
-#include "runtime/node.hpp"
-#include "runtime/topics.hpp"
-#include "testsupport/process.hpp"
+#include "edgeflight/dataset/image_io.hpp"
+#include "edgeflight/dataset/optitrack.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/node.hpp"
+#include "edgeflight/runtime/topics.hpp"
+#include "edgeflight/testsupport/process.hpp"
 
 namespace ts = edgeflight::testsupport;
-namespace rt = edgeflight::rt;
+namespace runtime = edgeflight::runtime;
 namespace msg = edgeflight::msg;
 namespace ds = edgeflight::dataset;
 
@@ -33,17 +33,17 @@ namespace {
 
 constexpr const char* kTake = "../shared/datasets/stereoboard_downward/take3";
 
-std::unique_ptr<rt::Node> observer(int domain) {
-  rt::NodeOptions o;
+std::unique_ptr<runtime::Node> observer(int domain) {
+  runtime::NodeOptions o;
   o.name = "hw_bridge_test_observer";
   o.domain_id = domain;
   o.heartbeat_period_s = 0;
-  return std::make_unique<rt::Node>(o);
+  return std::make_unique<runtime::Node>(o);
 }
 
 // Deep reader queues: the test must not lose samples to its own scheduling.
-eprosima::fastdds::dds::DataReaderQos deep_sensor(rt::Node& n) {
-  auto q = rt::reader_qos(rt::QosPreset::kSensor, n.dds_subscriber());
+eprosima::fastdds::dds::DataReaderQos deep_sensor(runtime::Node& n) {
+  auto q = runtime::reader_qos(runtime::QosPreset::kSensor, n.dds_subscriber());
   q.history().depth = 1000;
   return q;
 }
@@ -64,7 +64,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
 
 // Everything one simulator run published, as seen by an in-process reader.
 struct SimCapture {
-  std::unique_ptr<rt::Node> node;
+  std::unique_ptr<runtime::Node> node;
   std::map<std::uint32_t, std::uint64_t> frame_hash;  // seq -> content checksum
   std::vector<msg::StereoFrame> frames;               // headers only (images cleared)
   std::vector<msg::ImuSample> imu;
@@ -73,8 +73,8 @@ struct SimCapture {
 
   explicit SimCapture(int domain) : node(observer(domain)) {
     auto& n = *node;
-    n.subscribe<msg::StereoFrame>(n.topic(rt::topic::kStereoFrame), deep_sensor(n),
-                                  [this](const msg::StereoFrame& f, const rt::SampleMeta&) {
+    n.subscribe<msg::StereoFrame>(n.topic(runtime::topic::kStereoFrame), deep_sensor(n),
+                                  [this](const msg::StereoFrame& f, const runtime::SampleMeta&) {
       const std::size_t px = static_cast<std::size_t>(f.width_px()) * f.height_px();
       if (f.left().size() != px || f.right().size() != px) both_images = false;
       frame_hash[f.seq()] = fnv1a(f.left(), f.right());
@@ -83,28 +83,28 @@ struct SimCapture {
       h.right().clear();
       frames.push_back(h);
     });
-    n.subscribe<msg::ImuSample>(n.topic(rt::topic::kImu), deep_sensor(n),
-                                [this](const msg::ImuSample& s, const rt::SampleMeta&) { imu.push_back(s); });
-    n.subscribe<msg::GroundTruth>(n.topic(rt::topic::kGroundTruth), deep_sensor(n),
-                                  [this](const msg::GroundTruth& g, const rt::SampleMeta&) { truth.push_back(g); });
+    n.subscribe<msg::ImuSample>(n.topic(runtime::topic::kImu), deep_sensor(n),
+                                [this](const msg::ImuSample& s, const runtime::SampleMeta&) { imu.push_back(s); });
+    n.subscribe<msg::GroundTruth>(n.topic(runtime::topic::kGroundTruth), deep_sensor(n),
+                                  [this](const msg::GroundTruth& g, const runtime::SampleMeta&) { truth.push_back(g); });
   }
 };
 
 // Spins every node in turn for `seconds`, calling `each` about every 20 ms.
-void spin_all(const std::vector<rt::Node*>& nodes, double seconds, const std::function<void()>& each = {}) {
-  const std::uint64_t end = rt::monotonic_ns() + static_cast<std::uint64_t>(seconds * 1e9);
-  while (rt::monotonic_ns() < end) {
-    for (rt::Node* n : nodes) n->executor().spin_for(10'000'000ull / nodes.size());
+void spin_all(const std::vector<runtime::Node*>& nodes, double seconds, const std::function<void()>& each = {}) {
+  const std::uint64_t end = runtime::monotonic_ns() + static_cast<std::uint64_t>(seconds * 1e9);
+  while (runtime::monotonic_ns() < end) {
+    for (runtime::Node* n : nodes) n->executor().spin_for(10'000'000ull / nodes.size());
     if (each) each();
   }
 }
 
 // Waits (spinning) until `pred` or `timeout_s`.
-bool spin_until(const std::vector<rt::Node*>& nodes, double timeout_s, const std::function<bool()>& pred) {
-  const std::uint64_t end = rt::monotonic_ns() + static_cast<std::uint64_t>(timeout_s * 1e9);
-  while (rt::monotonic_ns() < end) {
+bool spin_until(const std::vector<runtime::Node*>& nodes, double timeout_s, const std::function<bool()>& pred) {
+  const std::uint64_t end = runtime::monotonic_ns() + static_cast<std::uint64_t>(timeout_s * 1e9);
+  while (runtime::monotonic_ns() < end) {
     if (pred()) return true;
-    for (rt::Node* n : nodes) n->executor().spin_for(10'000'000ull / nodes.size());
+    for (runtime::Node* n : nodes) n->executor().spin_for(10'000'000ull / nodes.size());
   }
   return pred();
 }
@@ -138,15 +138,15 @@ TEST(HwBridgeSim, StreamsRatesAndSameSeedSameFrames) {
   const int dom_a = ts::unique_domain(40);
   const int dom_b = ts::unique_domain(40);
   SimCapture a(dom_a), b(dom_b);
-  const std::uint64_t before_ns = rt::realtime_ns();
+  const std::uint64_t before_ns = runtime::realtime_ns();
   ts::Process pa({ts::bin("hw_bridge"), "sim", "--domain", std::to_string(dom_a), "--seed", "5"});
   ts::Process pb({ts::bin("hw_bridge"), "sim", "--domain", std::to_string(dom_b), "--seed", "5"});
   ASSERT_TRUE(spin_until({a.node.get(), b.node.get()}, 30, [&] { return !a.frames.empty() && !b.frames.empty(); }))
       << pa.err() << pb.err();
-  const std::uint64_t t_first_ns = rt::monotonic_ns();
+  const std::uint64_t t_first_ns = runtime::monotonic_ns();
   const std::size_t f0 = a.frames.size(), i0 = a.imu.size();
   spin_all({a.node.get(), b.node.get()}, 4.0);
-  const double wall_s = static_cast<double>(rt::monotonic_ns() - t_first_ns) * 1e-9;
+  const double wall_s = static_cast<double>(runtime::monotonic_ns() - t_first_ns) * 1e-9;
   pa.signal(SIGTERM);
   pb.signal(SIGTERM);
   EXPECT_EQ(pa.wait(20), 0) << pa.err();
@@ -206,8 +206,8 @@ TEST(HwBridgeSim, PitchSetpointAcceleratesBackwardAndNoSetpointHovers) {
   const int dom_pitch = ts::unique_domain(40);
   const int dom_hover = ts::unique_domain(40);
   SimCapture pitch(dom_pitch), hover(dom_hover);
-  auto& sp_pub = pitch.node->advertise<msg::AttitudeSetpoint>(pitch.node->topic(rt::topic::kAttitudeSetpoint),
-                                                               rt::QosPreset::kCommand);
+  auto& sp_pub = pitch.node->advertise<msg::AttitudeSetpoint>(pitch.node->topic(runtime::topic::kAttitudeSetpoint),
+                                                               runtime::QosPreset::kCommand);
   ts::Process pp({ts::bin("hw_bridge"), "sim", "--domain", std::to_string(dom_pitch), "--config", cfg});
   ts::Process ph({ts::bin("hw_bridge"), "sim", "--domain", std::to_string(dom_hover), "--config", cfg});
   ASSERT_TRUE(spin_until({pitch.node.get(), hover.node.get()}, 30,
@@ -217,7 +217,7 @@ TEST(HwBridgeSim, PitchSetpointAcceleratesBackwardAndNoSetpointHovers) {
   std::uint32_t seq = 0;
   const double theta = 0.15;  // nose up: thrust tilts backward, toward -x_B (= -x_W at yaw 0)
   auto send = [&] {
-    sp.stamp_ns(rt::realtime_ns());
+    sp.stamp_ns(runtime::realtime_ns());
     sp.seq(seq++);
     sp.pitch_rad(theta);
     sp.height_ref_m(1.0);
@@ -257,8 +257,8 @@ TEST(HwBridgeSim, FallingBehindIsReportedAndStampsStayExact) {
   const int dom = ts::unique_domain(40);
   SimCapture c(dom);
   std::string detail;
-  c.node->subscribe<msg::Heartbeat>(std::string(rt::topic::kHeartbeat), rt::QosPreset::kState,
-                                    [&](const msg::Heartbeat& h, const rt::SampleMeta&) {
+  c.node->subscribe<msg::Heartbeat>(std::string(runtime::topic::kHeartbeat), runtime::QosPreset::kState,
+                                    [&](const msg::Heartbeat& h, const runtime::SampleMeta&) {
     if (h.node() == "hw_bridge_sim") detail = h.detail();
   });
   ts::Process p({ts::bin("hw_bridge"), "sim", "--domain", std::to_string(dom)});
@@ -352,8 +352,8 @@ TEST(HwBridgeDataset, ReplaysTakeAsRecordedAndEdgeFlowMatchesEfctlFlow) {
   std::vector<msg::EdgeFlowResult> flow;
   int bad_content = 0;
   ds::GrayImage img;
-  n.subscribe<msg::StereoFrame>(n.topic(rt::topic::kStereoFrame), deep_sensor(n),
-                                [&](const msg::StereoFrame& f, const rt::SampleMeta&) {
+  n.subscribe<msg::StereoFrame>(n.topic(runtime::topic::kStereoFrame), deep_sensor(n),
+                                [&](const msg::StereoFrame& f, const runtime::SampleMeta&) {
     // Content check on the first frames: left = the RIGHT half of the file, right = the left half.
     if (frames.size() < 5 && f.seq() < expected.size()) {
       std::string e;
@@ -377,12 +377,12 @@ TEST(HwBridgeDataset, ReplaysTakeAsRecordedAndEdgeFlowMatchesEfctlFlow) {
     h.right().clear();
     frames.push_back(h);
   });
-  n.subscribe<msg::ImuSample>(n.topic(rt::topic::kImu), deep_sensor(n),
-                              [&](const msg::ImuSample& s, const rt::SampleMeta&) { imu.push_back(s); });
-  n.subscribe<msg::GroundTruth>(n.topic(rt::topic::kGroundTruth), deep_sensor(n),
-                                [&](const msg::GroundTruth& g, const rt::SampleMeta&) { truth.push_back(g); });
-  n.subscribe<msg::EdgeFlowResult>(n.topic(rt::topic::kFlow), deep_sensor(n),
-                                   [&](const msg::EdgeFlowResult& r, const rt::SampleMeta&) { flow.push_back(r); });
+  n.subscribe<msg::ImuSample>(n.topic(runtime::topic::kImu), deep_sensor(n),
+                              [&](const msg::ImuSample& s, const runtime::SampleMeta&) { imu.push_back(s); });
+  n.subscribe<msg::GroundTruth>(n.topic(runtime::topic::kGroundTruth), deep_sensor(n),
+                                [&](const msg::GroundTruth& g, const runtime::SampleMeta&) { truth.push_back(g); });
+  n.subscribe<msg::EdgeFlowResult>(n.topic(runtime::topic::kFlow), deep_sensor(n),
+                                   [&](const msg::EdgeFlowResult& r, const runtime::SampleMeta&) { flow.push_back(r); });
 
   // efctl flow runs the core with no rotation offset and a Config sized to the take (128x96);
   // the service gets the same: gyro off, the same maximum size (the histogram scaling depends on it).
@@ -528,8 +528,8 @@ TEST(HwBridgeDataset, LoopKeepsStampsIncreasing) {
   const int dom = ts::unique_domain(40);
   auto obs = observer(dom);
   std::vector<msg::StereoFrame> frames;
-  obs->subscribe<msg::StereoFrame>(obs->topic(rt::topic::kStereoFrame), deep_sensor(*obs),
-                                   [&](const msg::StereoFrame& f, const rt::SampleMeta&) { frames.push_back(f); });
+  obs->subscribe<msg::StereoFrame>(obs->topic(runtime::topic::kStereoFrame), deep_sensor(*obs),
+                                   [&](const msg::StereoFrame& f, const runtime::SampleMeta&) { frames.push_back(f); });
   ts::Process player({ts::bin("hw_bridge"), "dataset", dir, "--rate", "5", "--loop", "--domain", std::to_string(dom),
                       "--wait-subscribers", "1"});
   ASSERT_TRUE(spin_until({obs.get()}, 60, [&] { return frames.size() >= 10; })) << player.err();

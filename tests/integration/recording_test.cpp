@@ -14,10 +14,10 @@
 #include <sstream>
 #include <thread>
 
-#include "introspection/cdr.hpp"
-#include "introspection/print.hpp"
-#include "mcap/mcap.hpp"
-#include "testsupport/process.hpp"
+#include "edgeflight/introspection/cdr.hpp"
+#include "edgeflight/introspection/print.hpp"
+#include "edgeflight/mcap/mcap.hpp"
+#include "edgeflight/testsupport/process.hpp"
 
 namespace ts = edgeflight::testsupport;
 namespace fs = std::filesystem;

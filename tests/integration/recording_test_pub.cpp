@@ -11,13 +11,13 @@
 #include <memory>
 #include <thread>
 
-#include "introspection/cdr.hpp"
-#include "introspection/print.hpp"
-#include "runtime/app.hpp"
-#include "runtime/node.hpp"
-#include "runtime/topics.hpp"
+#include "edgeflight/introspection/cdr.hpp"
+#include "edgeflight/introspection/print.hpp"
+#include "edgeflight/runtime/app.hpp"
+#include "edgeflight/runtime/node.hpp"
+#include "edgeflight/runtime/topics.hpp"
 
-namespace rt = edgeflight::rt;
+namespace runtime = edgeflight::runtime;
 namespace msg = edgeflight::msg;
 namespace intro = edgeflight::introspection;
 namespace fdds = eprosima::fastdds::dds;
@@ -25,7 +25,7 @@ namespace fdds = eprosima::fastdds::dds;
 namespace {
 
 struct Args {
-  rt::CommonOptions common;
+  runtime::CommonOptions common;
   std::string log;
   int frames = 100;
   double frame_rate_hz = 50;
@@ -37,7 +37,7 @@ struct Args {
 
 template <typename T>
 std::string json_of(const T& sample) {
-  typename rt::MsgTraits<T>::PubSubType support;
+  typename runtime::MsgTraits<T>::PubSubType support;
   eprosima::fastrtps::rtps::SerializedPayload_t payload(support.getSerializedSizeProvider(const_cast<T*>(&sample))());
   if (!support.serialize(const_cast<T*>(&sample), &payload)) return "null";
   const auto r = intro::decode_cdr(intro::builtin_registry(), support.getName(),
@@ -46,7 +46,7 @@ std::string json_of(const T& sample) {
 }
 
 template <typename T>
-bool write_stamped(rt::Publisher<T>& pub, const T& sample, std::uint64_t stamp_ns) {
+bool write_stamped(runtime::Publisher<T>& pub, const T& sample, std::uint64_t stamp_ns) {
   const eprosima::fastrtps::Time_t t(static_cast<std::int32_t>(stamp_ns / 1'000'000'000ull),
                                       static_cast<std::uint32_t>(stamp_ns % 1'000'000'000ull));
   // A reliable keep-all writer refuses a sample while its history is full of unacknowledged ones
@@ -62,8 +62,8 @@ bool write_stamped(rt::Publisher<T>& pub, const T& sample, std::uint64_t stamp_n
 }
 
 int run(const Args& a) {
-  rt::Node node(rt::node_options(a.common, "recording_test_pub"));
-  auto fq = rt::builtin_writer_qos(rt::QosPreset::kSensor);
+  runtime::Node node(runtime::node_options(a.common, "recording_test_pub"));
+  auto fq = runtime::builtin_writer_qos(runtime::QosPreset::kSensor);
   if (a.reliable) {
     fq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
     fq.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(5, 0);
@@ -71,9 +71,9 @@ int run(const Args& a) {
     fq.resource_limits().max_samples = 100;
   }
   auto iq = fq;
-  auto& frames = node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), fq);
-  auto& imu = node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), iq);
-  auto& state = node.advertise<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState);
+  auto& frames = node.advertise<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), fq);
+  auto& imu = node.advertise<msg::ImuSample>(node.topic(runtime::topic::kImu), iq);
+  auto& state = node.advertise<msg::ControllerStatus>(node.topic(runtime::topic::kControllerStatus), runtime::QosPreset::kState);
   std::ofstream log(a.log, std::ios::trunc);
   if (!log) {
     std::fprintf(stderr, "recording_test_pub: cannot write %s\n", a.log.c_str());
@@ -86,7 +86,7 @@ int run(const Args& a) {
 
   // The transient-local state goes out first: the recorder must get it as a late joiner.
   msg::ControllerStatus st;
-  st.stamp_ns(rt::realtime_ns());
+  st.stamp_ns(runtime::realtime_ns());
   st.seq(7);
   st.mode(msg::MODE_HOVER);
   st.flow_age_s(0.04);
@@ -95,9 +95,9 @@ int run(const Args& a) {
   write_stamped(state, st, st.stamp_ns());
   note(state.topic_name(), st.seq(), st.stamp_ns(), json_of(st));
 
-  const std::uint64_t start = rt::monotonic_ns();
+  const std::uint64_t start = runtime::monotonic_ns();
   while ((frames.matched() == 0 || imu.matched() == 0) &&
-         rt::monotonic_ns() - start < static_cast<std::uint64_t>(a.wait_match_s * 1e9)) {
+         runtime::monotonic_ns() - start < static_cast<std::uint64_t>(a.wait_match_s * 1e9)) {
     if (node.executor().spin_for(10'000'000) != 0 || node.executor().stopping()) return 0;
   }
   if (frames.matched() == 0 || imu.matched() == 0) {
@@ -119,7 +119,7 @@ int run(const Args& a) {
       return;
     }
     for (int k = 0; k < a.imu_per_frame; ++k) {
-      s.stamp_ns(rt::realtime_ns());
+      s.stamp_ns(runtime::realtime_ns());
       s.seq(imu_seq);
       s.gyro_rad_s({0.01 * imu_seq, -0.5, std::ldexp(1.0, -30) * imu_seq});
       s.accel_m_s2({0.1f, 0.2, 9.81});
@@ -129,7 +129,7 @@ int run(const Args& a) {
       ++imu_seq;
     }
     f.seq(seq);
-    f.stamp_ns(rt::realtime_ns());
+    f.stamp_ns(runtime::realtime_ns());
     std::uint32_t x = seq * 2654435761u + 1;
     f.left().resize(128 * 96);
     f.right().resize(128 * 96);
@@ -161,7 +161,7 @@ int run(const Args& a) {
 int main(int argc, char** argv) {
   CLI::App app{"recording_test_pub: logged publisher for the recording tests"};
   auto a = std::make_shared<Args>();
-  rt::add_common_options(app, a->common, false);
+  runtime::add_common_options(app, a->common, false);
   app.add_option("--log", a->log)->required();
   app.add_option("--frames", a->frames);
   app.add_option("--rate", a->frame_rate_hz)->check(CLI::Range(1.0, 2000.0));
@@ -169,5 +169,5 @@ int main(int argc, char** argv) {
   app.add_option("--reliable", a->reliable);
   app.add_option("--wait-match", a->wait_match_s);
   app.add_option("--linger", a->linger_s);
-  return rt::run_main("recording_test_pub", argc, argv, app, a->common, [&] { return run(*a); });
+  return runtime::run_main("recording_test_pub", argc, argv, app, a->common, [&] { return run(*a); });
 }

@@ -9,11 +9,11 @@
 #include <cstdio>
 #include <memory>
 
-#include "runtime/app.hpp"
-#include "runtime/node.hpp"
-#include "runtime/topics.hpp"
+#include "edgeflight/runtime/app.hpp"
+#include "edgeflight/runtime/node.hpp"
+#include "edgeflight/runtime/topics.hpp"
 
-namespace rt = edgeflight::rt;
+namespace runtime = edgeflight::runtime;
 namespace msg = edgeflight::msg;
 namespace fdds = eprosima::fastdds::dds;
 
@@ -36,7 +36,7 @@ void fill_pattern(std::uint32_t seq, std::uint32_t camera, std::vector<std::uint
 }
 
 fdds::DataWriterQos frame_writer_qos(bool reliable) {
-  auto q = rt::builtin_writer_qos(rt::QosPreset::kSensor);
+  auto q = runtime::builtin_writer_qos(runtime::QosPreset::kSensor);
   if (reliable) {
     // Every frame must arrive for the byte-exact check: reliable, keep-all.
     q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
@@ -48,7 +48,7 @@ fdds::DataWriterQos frame_writer_qos(bool reliable) {
 }
 
 fdds::DataReaderQos frame_reader_qos(bool reliable) {
-  auto q = rt::builtin_reader_qos(rt::QosPreset::kSensor);
+  auto q = runtime::builtin_reader_qos(runtime::QosPreset::kSensor);
   if (reliable) {
     q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
     q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
@@ -58,7 +58,7 @@ fdds::DataReaderQos frame_reader_qos(bool reliable) {
 }
 
 struct Args {
-  rt::CommonOptions common;
+  runtime::CommonOptions common;
   int count = 1000;
   double rate_hz = 500;
   double timeout_s = 30;
@@ -70,11 +70,11 @@ struct Args {
 };
 
 int frames_pub(const Args& a) {
-  rt::Node node(rt::node_options(a.common, "testnode_pub"));
-  auto& pub = node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), frame_writer_qos(a.reliable));
-  const std::uint64_t start = rt::monotonic_ns();
+  runtime::Node node(runtime::node_options(a.common, "testnode_pub"));
+  auto& pub = node.advertise<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), frame_writer_qos(a.reliable));
+  const std::uint64_t start = runtime::monotonic_ns();
   if (a.count > 0) {  // a bounded run waits for its reader so that no frame is sent into the void
-    while (pub.matched() == 0 && rt::monotonic_ns() - start < static_cast<std::uint64_t>(a.wait_match_s * 1e9)) {
+    while (pub.matched() == 0 && runtime::monotonic_ns() - start < static_cast<std::uint64_t>(a.wait_match_s * 1e9)) {
       if (node.executor().spin_for(10'000'000) != 0 || node.executor().stopping()) return 0;
     }
     if (pub.matched() == 0) {
@@ -97,7 +97,7 @@ int frames_pub(const Args& a) {
       return;
     }
     f.seq(seq);
-    f.stamp_ns(rt::realtime_ns());
+    f.stamp_ns(runtime::realtime_ns());
     fill_pattern(seq, 0, f.left());
     fill_pattern(seq, 1, f.right());
     if (!pub.publish(f)) spdlog::warn("write of frame {} failed", seq);
@@ -113,14 +113,14 @@ int frames_pub(const Args& a) {
 }
 
 int frames_sub(const Args& a) {
-  rt::Node node(rt::node_options(a.common, "testnode_sub"));
+  runtime::Node node(runtime::node_options(a.common, "testnode_sub"));
   std::uint64_t received = 0, bad = 0, gaps = 0, reordered = 0;
   std::int64_t last_seq = -1;
   std::vector<std::uint8_t> expect;
   auto qos = frame_reader_qos(a.reliable);
   if (a.depth > 0 && !a.reliable) qos.history().depth = a.depth;
-  node.subscribe<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), qos,
-                                   [&](const msg::StereoFrame& f, const rt::SampleMeta&) {
+  node.subscribe<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), qos,
+                                   [&](const msg::StereoFrame& f, const runtime::SampleMeta&) {
     ++received;
     bool ok = f.width_px() == kWidth && f.height_px() == kHeight;
     fill_pattern(f.seq(), 0, expect);
@@ -180,11 +180,11 @@ void crop(const std::vector<std::uint8_t>& tex, int size, int x0, int y0, int w,
 // Good frames with known motion mixed with every kind of bad input, for edgeflow_service.
 // Prints one line per frame it sends ("sent seq=.. kind=.. stamp=..") so the test can compare.
 int frame_script(const Args& a) {
-  rt::Node node(rt::node_options(a.common, "testnode_script"));
-  auto& frames = node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor);
-  auto& imu = node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), rt::QosPreset::kSensor);
-  const std::uint64_t start = rt::monotonic_ns();
-  while (frames.matched() == 0 && rt::monotonic_ns() - start < static_cast<std::uint64_t>(a.wait_match_s * 1e9)) {
+  runtime::Node node(runtime::node_options(a.common, "testnode_script"));
+  auto& frames = node.advertise<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), runtime::QosPreset::kSensor);
+  auto& imu = node.advertise<msg::ImuSample>(node.topic(runtime::topic::kImu), runtime::QosPreset::kSensor);
+  const std::uint64_t start = runtime::monotonic_ns();
+  while (frames.matched() == 0 && runtime::monotonic_ns() - start < static_cast<std::uint64_t>(a.wait_match_s * 1e9)) {
     node.executor().spin_for(10'000'000);
   }
   if (frames.matched() == 0) {
@@ -265,14 +265,14 @@ int frame_script(const Args& a) {
 // IMU stops 15 frames before the end. Stamps follow the schedule, never the wall clock,
 // and a late timer catches up on every tick it missed, so two runs send the same samples.
 int imu_lag_script(const Args& a) {
-  rt::Node node(rt::node_options(a.common, "testnode_imu_lag"));
-  auto& frames = node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor);
-  auto imu_qos = rt::writer_qos(rt::QosPreset::kSensor, node.dds_publisher());
-  imu_qos.history().depth = rt::kDeepSensorDepth;
-  auto& imu = node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), imu_qos);
-  const std::uint64_t start = rt::monotonic_ns();
+  runtime::Node node(runtime::node_options(a.common, "testnode_imu_lag"));
+  auto& frames = node.advertise<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), runtime::QosPreset::kSensor);
+  auto imu_qos = runtime::writer_qos(runtime::QosPreset::kSensor, node.dds_publisher());
+  imu_qos.history().depth = runtime::kDeepSensorDepth;
+  auto& imu = node.advertise<msg::ImuSample>(node.topic(runtime::topic::kImu), imu_qos);
+  const std::uint64_t start = runtime::monotonic_ns();
   while ((frames.matched() == 0 || imu.matched() == 0) &&
-         rt::monotonic_ns() - start < static_cast<std::uint64_t>(a.wait_match_s * 1e9)) {
+         runtime::monotonic_ns() - start < static_cast<std::uint64_t>(a.wait_match_s * 1e9)) {
     node.executor().spin_for(10'000'000);
   }
   if (frames.matched() == 0 || imu.matched() == 0) {
@@ -293,9 +293,9 @@ int imu_lag_script(const Args& a) {
   f.height_px(kHeight);
   msg::ImuSample s;
   int tick = 0;
-  const std::uint64_t t0 = rt::monotonic_ns();
+  const std::uint64_t t0 = runtime::monotonic_ns();
   node.executor().add_timer(kTickNs, [&] {
-    const auto due = static_cast<int>((rt::monotonic_ns() - t0) / kTickNs);
+    const auto due = static_cast<int>((runtime::monotonic_ns() - t0) / kTickNs);
     for (; tick <= due; ++tick) {
       const int k = tick - lag_ticks;  // the IMU sample sent now
       if (k >= 0 && k <= last_imu_tick) {
@@ -312,7 +312,7 @@ int imu_lag_script(const Args& a) {
         crop(tex, kTex, 100 + i, 200, kWidth, kHeight, f.left());
         crop(tex, kTex, 106 + i, 200, kWidth, kHeight, f.right());
         frames.publish(f);
-        std::printf("sent seq=%d mono_ns=%llu\n", i, static_cast<unsigned long long>(rt::monotonic_ns()));
+        std::printf("sent seq=%d mono_ns=%llu\n", i, static_cast<unsigned long long>(runtime::monotonic_ns()));
       }
       if (i >= a.count + 25) node.request_stop();  // 1 s for the last frames to stop waiting
     }
@@ -323,11 +323,11 @@ int imu_lag_script(const Args& a) {
 }
 
 int state_pub(const Args& a) {
-  rt::Node node(rt::node_options(a.common, "testnode_state"));
-  auto& pub = node.advertise<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState);
+  runtime::Node node(runtime::node_options(a.common, "testnode_state"));
+  auto& pub = node.advertise<msg::ControllerStatus>(node.topic(runtime::topic::kControllerStatus), runtime::QosPreset::kState);
   msg::ControllerStatus s;
   s.seq(a.value);
-  s.stamp_ns(rt::realtime_ns());
+  s.stamp_ns(runtime::realtime_ns());
   s.mode(msg::MODE_HOVER);
   s.last_command_seq(7);
   pub.publish(s);
@@ -337,10 +337,10 @@ int state_pub(const Args& a) {
 }
 
 int state_sub(const Args& a) {
-  rt::Node node(rt::node_options(a.common, "testnode_state_sub"));
+  runtime::Node node(runtime::node_options(a.common, "testnode_state_sub"));
   bool got = false;
-  node.subscribe<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState,
-                                        [&](const msg::ControllerStatus& s, const rt::SampleMeta&) {
+  node.subscribe<msg::ControllerStatus>(node.topic(runtime::topic::kControllerStatus), runtime::QosPreset::kState,
+                                        [&](const msg::ControllerStatus& s, const runtime::SampleMeta&) {
     std::printf("state received seq=%u mode=%d\n", s.seq(), static_cast<int>(s.mode()));
     if (s.seq() == a.value) {
       got = true;
@@ -361,7 +361,7 @@ int main(int argc, char** argv) {
   int (*run)(const Args&) = nullptr;
   auto add = [&](const char* name, int (*fn)(const Args&)) {
     auto* c = app.add_subcommand(name);
-    rt::add_common_options(*c, a->common, false);
+    runtime::add_common_options(*c, a->common, false);
     c->add_option("--count", a->count);
     c->add_option("--rate", a->rate_hz)->check(CLI::Range(1.0, 100000.0));
     c->add_option("--timeout", a->timeout_s);
@@ -378,5 +378,5 @@ int main(int argc, char** argv) {
   add("state-sub", state_sub);
   add("frame-script", frame_script);
   add("imu-lag-script", imu_lag_script);
-  return rt::run_main("ef_testnode", argc, argv, app, a->common, [&] { return run(*a); });
+  return runtime::run_main("ef_testnode", argc, argv, app, a->common, [&] { return run(*a); });
 }

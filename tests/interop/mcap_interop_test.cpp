@@ -21,9 +21,9 @@
 #include "AttitudeSetpointPubSubTypes.h"
 #include "VelocityEstimatePubSubTypes.h"
 #include "VelocityReferencePubSubTypes.h"
-#include "introspection/cdr.hpp"
-#include "introspection/print.hpp"
-#include "mcap/mcap.hpp"
+#include "edgeflight/introspection/cdr.hpp"
+#include "edgeflight/introspection/print.hpp"
+#include "edgeflight/mcap/mcap.hpp"
 
 namespace ei = edgeflight::introspection;
 namespace em = edgeflight::mcap;

@@ -1,4 +1,4 @@
-#include "testsupport/process.hpp"
+#include "edgeflight/testsupport/process.hpp"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -1,4 +1,4 @@
-#include "controller/config.hpp"
+#include "edgeflight/controller/config.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -21,26 +21,6 @@ void require(const char* key, T value, T lo, T hi) {
 }
 
 }  // namespace
-
-void CameraConfig::validate() const {
-  require("camera.width_px", width_px, 8, 4096);
-  require("camera.height_px", height_px, 8, 4096);
-  require("camera.fov_x_rad", fov_x_rad, 0.01, 3.0);
-  require("camera.fov_y_rad", fov_y_rad, 0.01, 3.0);
-  require("camera.mount_roll_rad", mount_roll_rad, -kPi, kPi);
-  require("camera.mount_pitch_rad", mount_pitch_rad, -kPi, kPi);
-  require("camera.mount_yaw_rad", mount_yaw_rad, -kPi, kPi);
-  require("camera.lever_x_m", lever_x_m, -1.0, 1.0);
-  require("camera.lever_y_m", lever_y_m, -1.0, 1.0);
-  require("camera.lever_z_m", lever_z_m, -1.0, 1.0);
-}
-
-void GyroConfig::validate() const {
-  require("gyro.buffer_size", buffer_size, 2, 100000);
-  require("gyro.max_gap_s", max_gap_s, 1e-4, 1.0);
-  require("gyro.max_wait_s", max_wait_s, 0.0, 0.2);
-  require("gyro.max_extrapolation_s", max_extrapolation_s, 0.0, 0.1);
-}
 
 void EstimatorConfig::validate() const {
   require("estimator.min_quality", min_quality, 0.f, 1.f);

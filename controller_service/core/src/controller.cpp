@@ -1,4 +1,4 @@
-#include "controller/controller.hpp"
+#include "edgeflight/controller/controller.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -22,7 +22,7 @@ Controller::Controller(const ControllerConfig& config)
   setpoint_.height_ref_m = height_ref_m_;
   // The controller looks at a waiting result only at its set-point rate when the IMU is silent,
   // too seldom to tell a stall from its own period: any gap counts, up to the whole wait.
-  wait_ = CoverageWait(ns_from_s(config_.gyro.max_wait_s), ns_from_s(config_.gyro.max_wait_s));
+  wait_ = geometry::CoverageWait(ns_from_s(config_.gyro.max_wait_s), ns_from_s(config_.gyro.max_wait_s));
 }
 
 const Counters& Controller::counters() const {
@@ -40,7 +40,13 @@ double Controller::age_s(std::uint64_t now_ns, std::uint64_t then_ns, bool ever)
 InputStatus Controller::on_imu(const ImuInput& imu, std::uint64_t now_ns) {
   InputStatus s = InputStatus::kAccepted;
   if (imu.accel_valid && !imu.accel_B_m_s2.allFinite()) s = InputStatus::kNonFinite;
-  else s = gyro_.push(imu.stamp_ns, imu.w_B_rad_s);
+  else {
+    switch (gyro_.push(imu.stamp_ns, imu.w_B_rad_s)) {
+      case geometry::GyroIntegrator::PushStatus::kAccepted: s = InputStatus::kAccepted; break;
+      case geometry::GyroIntegrator::PushStatus::kNonFinite: s = InputStatus::kNonFinite; break;
+      case geometry::GyroIntegrator::PushStatus::kOutOfOrder: s = InputStatus::kOutOfOrder; break;
+    }
+  }
   if (counters_.imu.add(s)) {
     have_imu_ = true;
     imu_rx_ns_ = now_ns;
@@ -91,7 +97,7 @@ void Controller::process_flow(const FlowInput& f, std::uint64_t now_ns) {
     const std::uint64_t t1 = f.source_stamp_ns;
     auto over = [&](int horizon) {
       const std::uint64_t span = ns_from_s(std::max(horizon, 1) * f.dt_s);
-      return span < t1 ? gyro_.integrate(t1 - span, t1) : GyroIntegrator::Result{};
+      return span < t1 ? gyro_.integrate(t1 - span, t1) : geometry::GyroIntegrator::Result{};
     };
     const auto rx = over(f.horizon_x);
     const auto ry = over(f.horizon_y);

@@ -1,4 +1,4 @@
-#include "controller/guidance.hpp"
+#include "edgeflight/controller/guidance.hpp"
 
 #include <algorithm>
 #include <cmath>

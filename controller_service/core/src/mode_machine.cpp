@@ -1,4 +1,4 @@
-#include "controller/mode_machine.hpp"
+#include "edgeflight/controller/mode_machine.hpp"
 
 namespace edgeflight::controller {
 

@@ -1,4 +1,4 @@
-#include "controller/types.hpp"
+#include "edgeflight/controller/types.hpp"
 
 namespace edgeflight::controller {
 

@@ -1,11 +1,11 @@
-#include "controller/velocity_estimator.hpp"
+#include "edgeflight/controller/velocity_estimator.hpp"
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
 
-#include "edgeflow/edgeflow.hpp"
+#include "edgeflight/geometry/camera_model.hpp"
 
 namespace edgeflight::controller {
 namespace {
@@ -14,7 +14,7 @@ double seconds(std::uint64_t later_ns, std::uint64_t earlier_ns) {
 }
 }  // namespace
 
-VelocityEstimator::VelocityEstimator(const EstimatorConfig& config, const CameraModel& camera)
+VelocityEstimator::VelocityEstimator(const EstimatorConfig& config, const geometry::CameraModel& camera)
     : config_(config), camera_(camera) {
   config_.validate();
 }
@@ -131,10 +131,10 @@ const VelocityEstimate& VelocityEstimator::update(const FlowInput& flow, const R
 
   Eigen::Vector3d v_raw_C = Eigen::Vector3d::Zero();
   if (e.measured_x_C) {
-    v_raw_C.x() = config_.flow_scale_x * edgeflow::velocity_from_flow(e.flow_trans_px.x(), h, cam.fov_x_rad, cam.width_px, dt);
+    v_raw_C.x() = config_.flow_scale_x * geometry::velocity_from_flow(e.flow_trans_px.x(), h, cam.fov_x_rad, cam.width_px, dt);
   }
   if (e.measured_y_C) {
-    v_raw_C.y() = config_.flow_scale_y * edgeflow::velocity_from_flow(e.flow_trans_px.y(), h, cam.fov_y_rad, cam.height_px, dt);
+    v_raw_C.y() = config_.flow_scale_y * geometry::velocity_from_flow(e.flow_trans_px.y(), h, cam.fov_y_rad, cam.height_px, dt);
   }
   if (measured_z) v_raw_C.z() = h * 0.5 * (static_cast<double>(flow.div_x) + static_cast<double>(flow.div_y)) / dt;
   // Body-origin velocity expressed in C (the lever arm is a body-frame effect).

@@ -10,9 +10,9 @@
 #include <cstdio>
 #include <vector>
 
-#include "controller/controller.hpp"
-#include "edgeflow/edgeflow.hpp"
-#include "sim/simulator.hpp"
+#include "edgeflight/controller/controller.hpp"
+#include "edgeflight/edgeflow/edgeflow.hpp"
+#include "edgeflight/sim/simulator.hpp"
 
 namespace ctl = edgeflight::controller;
 namespace sim = edgeflight::sim;

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "controller/controller.hpp"
-#include "expect_invalid.hpp"
+#include "edgeflight/controller/controller.hpp"
+#include "edgeflight/testsupport/expect_invalid.hpp"
 
 namespace ctl = edgeflight::controller;
 using Eigen::Vector3d;

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "controller/guidance.hpp"
+#include "edgeflight/controller/guidance.hpp"
 
 namespace ctl = edgeflight::controller;
 using Eigen::Vector2d;

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "controller/velocity_estimator.hpp"
+#include "edgeflight/controller/velocity_estimator.hpp"
 
 namespace ctl = edgeflight::controller;
 using Eigen::Vector3d;
@@ -33,7 +33,7 @@ ctl::RotationOverFrame no_rotation() {
 }
 
 struct Fixture : ::testing::Test {
-  ctl::CameraModel cam{ctl::CameraConfig{}};
+  edgeflight::geometry::CameraModel cam{edgeflight::geometry::CameraConfig{}};
   ctl::EstimatorConfig config;
   ctl::Counters counters;
 };

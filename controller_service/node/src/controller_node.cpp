@@ -1,4 +1,4 @@
-#include "controller_node/controller_node.hpp"
+#include "edgeflight/controller_node/controller_node.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -6,8 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "runtime/clock.hpp"
-#include "runtime/topics.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/topics.hpp"
 
 namespace edgeflight::controller_node {
 
@@ -22,11 +22,11 @@ static_assert(static_cast<int>(msg::FAILSAFE_COMMANDED) == static_cast<int>(ctl:
 static_assert(static_cast<int>(msg::FAILSAFE_REFERENCE_STALE) == static_cast<int>(ctl::FailsafeReason::kReferenceStale));
 
 void NodeConfig::validate() const {
-  rt::require_range("controller.node.setpoint_rate_hz", setpoint_rate_hz, 1.0, 1000.0);
-  rt::require_range("controller.node.status_rate_hz", status_rate_hz, 0.1, 100.0);
+  runtime::require_range("controller.node.setpoint_rate_hz", setpoint_rate_hz, 1.0, 1000.0);
+  runtime::require_range("controller.node.status_rate_hz", status_rate_hz, 0.1, 100.0);
 }
 
-void load_camera_config(rt::YamlOverrides& y, const std::string& prefix, ctl::CameraConfig& cam) {
+void load_camera_config(runtime::YamlOverrides& y, const std::string& prefix, edgeflight::geometry::CameraConfig& cam) {
   y.get(prefix + "width_px", cam.width_px);
   y.get(prefix + "height_px", cam.height_px);
   y.get(prefix + "fov_x_rad", cam.fov_x_rad);
@@ -39,14 +39,14 @@ void load_camera_config(rt::YamlOverrides& y, const std::string& prefix, ctl::Ca
   y.get(prefix + "lever_z_m", cam.lever_z_m);
 }
 
-void load_gyro_config(rt::YamlOverrides& y, const std::string& prefix, ctl::GyroConfig& g) {
+void load_gyro_config(runtime::YamlOverrides& y, const std::string& prefix, edgeflight::geometry::GyroConfig& g) {
   y.get(prefix + "buffer_size", g.buffer_size);
   y.get(prefix + "max_gap_s", g.max_gap_s);
   y.get(prefix + "max_wait_s", g.max_wait_s);
   y.get(prefix + "max_extrapolation_s", g.max_extrapolation_s);
 }
 
-void load_config(rt::YamlOverrides& y, ctl::ControllerConfig& c, NodeConfig& n) {
+void load_config(runtime::YamlOverrides& y, ctl::ControllerConfig& c, NodeConfig& n) {
   load_camera_config(y, "controller.camera.", c.camera);
   load_gyro_config(y, "controller.gyro.", c.gyro);
   auto& e = c.estimator;
@@ -99,34 +99,34 @@ void load_config(rt::YamlOverrides& y, ctl::ControllerConfig& c, NodeConfig& n) 
 
 namespace {
 double transit_age_s(std::uint64_t stamp_ns) {
-  const std::uint64_t now = rt::realtime_ns();
+  const std::uint64_t now = runtime::realtime_ns();
   return now >= stamp_ns ? static_cast<double>(now - stamp_ns) * 1e-9 : -static_cast<double>(stamp_ns - now) * 1e-9;
 }
 std::uint64_t period_ns(double hz) { return static_cast<std::uint64_t>(std::llround(1e9 / hz)); }
 }  // namespace
 
-ControllerNode::ControllerNode(rt::Node& node, const ctl::ControllerConfig& core, const NodeConfig& config)
+ControllerNode::ControllerNode(runtime::Node& node, const ctl::ControllerConfig& core, const NodeConfig& config)
     : node_(node),
       config_((config.validate(), config)),
       core_(core),
-      velocity_pub_(node.advertise<msg::VelocityEstimate>(node.topic(rt::topic::kVelocity), rt::QosPreset::kSensor)),
-      setpoint_pub_(node.advertise<msg::AttitudeSetpoint>(node.topic(rt::topic::kAttitudeSetpoint), rt::QosPreset::kCommand)),
-      status_pub_(node.advertise<msg::ControllerStatus>(node.topic(rt::topic::kControllerStatus), rt::QosPreset::kState)) {
-  node.subscribe<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor,
-                                      [this](const msg::EdgeFlowResult& m, const rt::SampleMeta& meta) { on_flow(m, meta); });
+      velocity_pub_(node.advertise<msg::VelocityEstimate>(node.topic(runtime::topic::kVelocity), runtime::QosPreset::kSensor)),
+      setpoint_pub_(node.advertise<msg::AttitudeSetpoint>(node.topic(runtime::topic::kAttitudeSetpoint), runtime::QosPreset::kCommand)),
+      status_pub_(node.advertise<msg::ControllerStatus>(node.topic(runtime::topic::kControllerStatus), runtime::QosPreset::kState)) {
+  node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
+                                      [this](const msg::EdgeFlowResult& m, const runtime::SampleMeta& meta) { on_flow(m, meta); });
   // Lost IMU samples leave gaps that invalidate de-rotation and, after a second, trip the
   // low-quality failsafe.
-  auto imu_qos = rt::reader_qos(rt::QosPreset::kSensor, node.dds_subscriber());
-  imu_qos.history().depth = std::max(imu_qos.history().depth, rt::kDeepSensorDepth);
-  node.subscribe<msg::ImuSample>(node.topic(rt::topic::kImu), imu_qos,
-                                 [this](const msg::ImuSample& m, const rt::SampleMeta& meta) { on_imu(m, meta); });
-  node.subscribe<msg::VelocityReference>(node.topic(rt::topic::kVelocityReference), rt::QosPreset::kCommand,
-                                         [this](const msg::VelocityReference& m, const rt::SampleMeta& meta) { on_reference(m, meta); });
-  node.subscribe<msg::Command>(node.topic(rt::topic::kCommand), rt::QosPreset::kCommand,
-                               [this](const msg::Command& m, const rt::SampleMeta& meta) { on_command(m, meta); });
-  node.executor().add_timer(period_ns(config_.setpoint_rate_hz), [this] { step_and_publish(rt::monotonic_ns()); });
-  node.executor().add_timer(period_ns(config_.status_rate_hz), [this] { publish_status(rt::monotonic_ns()); });
-  const auto now = rt::monotonic_ns();
+  auto imu_qos = runtime::reader_qos(runtime::QosPreset::kSensor, node.dds_subscriber());
+  imu_qos.history().depth = std::max(imu_qos.history().depth, runtime::kDeepSensorDepth);
+  node.subscribe<msg::ImuSample>(node.topic(runtime::topic::kImu), imu_qos,
+                                 [this](const msg::ImuSample& m, const runtime::SampleMeta& meta) { on_imu(m, meta); });
+  node.subscribe<msg::VelocityReference>(node.topic(runtime::topic::kVelocityReference), runtime::QosPreset::kCommand,
+                                         [this](const msg::VelocityReference& m, const runtime::SampleMeta& meta) { on_reference(m, meta); });
+  node.subscribe<msg::Command>(node.topic(runtime::topic::kCommand), runtime::QosPreset::kCommand,
+                               [this](const msg::Command& m, const runtime::SampleMeta& meta) { on_command(m, meta); });
+  node.executor().add_timer(period_ns(config_.setpoint_rate_hz), [this] { step_and_publish(runtime::monotonic_ns()); });
+  node.executor().add_timer(period_ns(config_.status_rate_hz), [this] { publish_status(runtime::monotonic_ns()); });
+  const auto now = runtime::monotonic_ns();
   core_.step(now);
   publish_status(now);  // transient-local: late joiners see DISARMED at once
   update_node_state();
@@ -138,7 +138,7 @@ ControllerNode::ControllerNode(rt::Node& node, const ctl::ControllerConfig& core
                cam.config().height_px, config_.setpoint_rate_hz, config_.status_rate_hz);
 }
 
-void ControllerNode::count(ctl::InputStatus s, const char* what, rt::RateLimitedLog& log, std::uint64_t now_ns) {
+void ControllerNode::count(ctl::InputStatus s, const char* what, runtime::RateLimitedLog& log, std::uint64_t now_ns) {
   auto& c = node_.counters();
   if (s == ctl::InputStatus::kAccepted) {
     ++c.received;
@@ -149,8 +149,8 @@ void ControllerNode::count(ctl::InputStatus s, const char* what, rt::RateLimited
   log.warn(now_ns, "controller: {} rejected: {}", what, ctl::to_string(s));
 }
 
-void ControllerNode::on_flow(const msg::EdgeFlowResult& m, const rt::SampleMeta&) {
-  const auto now = rt::monotonic_ns();
+void ControllerNode::on_flow(const msg::EdgeFlowResult& m, const runtime::SampleMeta&) {
+  const auto now = runtime::monotonic_ns();
   ctl::FlowInput f;
   f.source_stamp_ns = m.source_stamp_ns();
   f.flow_x_px = m.flow_x_px();
@@ -170,14 +170,14 @@ void ControllerNode::on_flow(const msg::EdgeFlowResult& m, const rt::SampleMeta&
 
 bool ControllerNode::publish_estimate_if_new() {
   if (core_.estimate_count() == published_estimates_) return false;
-  step_and_publish(rt::monotonic_ns());  // a set-point per frame, with the newest estimate
+  step_and_publish(runtime::monotonic_ns());  // a set-point per frame, with the newest estimate
   return true;
 }
 
 void ControllerNode::publish_velocity() {
   published_estimates_ = core_.estimate_count();
   const auto& e = core_.estimate();
-  velocity_msg_.stamp_ns(rt::realtime_ns());
+  velocity_msg_.stamp_ns(runtime::realtime_ns());
   velocity_msg_.seq(velocity_seq_++);
   velocity_msg_.source_stamp_ns(e.source_stamp_ns);
   for (int i = 0; i < 3; ++i) {
@@ -190,8 +190,8 @@ void ControllerNode::publish_velocity() {
   velocity_pub_.publish(velocity_msg_);
 }
 
-void ControllerNode::on_imu(const msg::ImuSample& m, const rt::SampleMeta&) {
-  const auto now = rt::monotonic_ns();
+void ControllerNode::on_imu(const msg::ImuSample& m, const runtime::SampleMeta&) {
+  const auto now = runtime::monotonic_ns();
   ctl::ImuInput in;
   in.stamp_ns = m.stamp_ns();
   in.w_B_rad_s = Eigen::Vector3d(m.gyro_rad_s()[0], m.gyro_rad_s()[1], m.gyro_rad_s()[2]);
@@ -201,8 +201,8 @@ void ControllerNode::on_imu(const msg::ImuSample& m, const rt::SampleMeta&) {
   publish_estimate_if_new();  // a flow result may have been waiting for this sample
 }
 
-void ControllerNode::on_reference(const msg::VelocityReference& m, const rt::SampleMeta&) {
-  const auto now = rt::monotonic_ns();
+void ControllerNode::on_reference(const msg::VelocityReference& m, const runtime::SampleMeta&) {
+  const auto now = runtime::monotonic_ns();
   ctl::ReferenceInput r;
   r.seq = m.seq();
   r.stamp_ns = m.stamp_ns();
@@ -213,8 +213,8 @@ void ControllerNode::on_reference(const msg::VelocityReference& m, const rt::Sam
   publish_status_if_changed(now);
 }
 
-void ControllerNode::on_command(const msg::Command& m, const rt::SampleMeta&) {
-  const auto now = rt::monotonic_ns();
+void ControllerNode::on_command(const msg::Command& m, const runtime::SampleMeta&) {
+  const auto now = runtime::monotonic_ns();
   ctl::CommandInput c;
   c.seq = m.seq();
   c.stamp_ns = m.stamp_ns();
@@ -246,7 +246,7 @@ void ControllerNode::step_and_publish(std::uint64_t now_ns) {
   const ctl::Mode before = core_.mode();
   const auto& sp = core_.step(now_ns);  // may process a flow result that waited for the IMU
   if (core_.estimate_count() != published_estimates_) publish_velocity();
-  setpoint_msg_.stamp_ns(rt::realtime_ns());
+  setpoint_msg_.stamp_ns(runtime::realtime_ns());
   setpoint_msg_.seq(setpoint_seq_++);
   setpoint_msg_.source_stamp_ns(sp.source_stamp_ns);
   setpoint_msg_.roll_rad(sp.roll_rad);
@@ -265,7 +265,7 @@ void ControllerNode::step_and_publish(std::uint64_t now_ns) {
 
 void ControllerNode::publish_status(std::uint64_t now_ns) {
   const auto s = core_.status(now_ns);
-  status_msg_.stamp_ns(rt::realtime_ns());
+  status_msg_.stamp_ns(runtime::realtime_ns());
   status_msg_.seq(status_seq_++);
   status_msg_.mode(static_cast<msg::FlightMode>(s.mode));
   status_msg_.failsafe_reason(static_cast<msg::FailsafeReason>(s.reason));
@@ -292,7 +292,7 @@ void ControllerNode::publish_status_if_changed(std::uint64_t now_ns) {
 void ControllerNode::update_node_state() {
   std::string detail = std::string("mode ") + ctl::to_string(core_.mode());
   if (core_.reason() != ctl::FailsafeReason::kNone) detail += std::string(" (") + ctl::to_string(core_.reason()) + ")";
-  node_.set_state(core_.mode() == ctl::Mode::kFailsafe ? rt::NodeState::kDegraded : rt::NodeState::kActive, detail);
+  node_.set_state(core_.mode() == ctl::Mode::kFailsafe ? runtime::NodeState::kDegraded : runtime::NodeState::kActive, detail);
 }
 
 }  // namespace edgeflight::controller_node

@@ -2,16 +2,16 @@
 // unknown keys are errors naming the key.
 #include <gtest/gtest.h>
 
-#include "controller_node/controller_node.hpp"
+#include "edgeflight/controller_node/controller_node.hpp"
 
 namespace ctl = edgeflight::controller;
 namespace cn = edgeflight::controller_node;
-namespace rt = edgeflight::rt;
+namespace runtime = edgeflight::runtime;
 
 namespace {
 
 TEST(ControllerConfig, OverridesReachTheFields) {
-  auto y = rt::YamlOverrides::from_string(R"(
+  auto y = runtime::YamlOverrides::from_string(R"(
 controller:
   camera: {mount_yaw_rad: 0.0, lever_x_m: 0.02}
   gyro: {buffer_size: 1024}
@@ -38,7 +38,7 @@ controller:
 }
 
 TEST(ControllerConfig, UnknownKeyIsRejected) {
-  auto y = rt::YamlOverrides::from_string("controller: {guidance: {kp: 1.0}}");
+  auto y = runtime::YamlOverrides::from_string("controller: {guidance: {kp: 1.0}}");
   ctl::ControllerConfig c;
   cn::NodeConfig n;
   cn::load_config(y, c, n);
@@ -51,7 +51,7 @@ TEST(ControllerConfig, UnknownKeyIsRejected) {
 }
 
 TEST(ControllerConfig, OutOfRangeValueNamesTheKey) {
-  auto y = rt::YamlOverrides::from_string("controller: {modes: {imu_timeout_s: 100}}");
+  auto y = runtime::YamlOverrides::from_string("controller: {modes: {imu_timeout_s: 100}}");
   ctl::ControllerConfig c;
   cn::NodeConfig n;
   try {
@@ -60,9 +60,9 @@ TEST(ControllerConfig, OutOfRangeValueNamesTheKey) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("controller.modes.imu_timeout_s: value 100"), std::string::npos) << e.what();
   }
-  auto y2 = rt::YamlOverrides::from_string("controller: {node: {status_rate_hz: 0}}");
+  auto y2 = runtime::YamlOverrides::from_string("controller: {node: {status_rate_hz: 0}}");
   EXPECT_THROW(cn::load_config(y2, c, n), std::invalid_argument);
-  auto y3 = rt::YamlOverrides::from_string("controller: {guidance: {kp_per_s: fast}}");
+  auto y3 = runtime::YamlOverrides::from_string("controller: {guidance: {kp_per_s: fast}}");
   EXPECT_THROW(cn::load_config(y3, c, n), std::exception);
 }
 

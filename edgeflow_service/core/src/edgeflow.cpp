@@ -1,4 +1,4 @@
-#include "edgeflow/edgeflow.hpp"
+#include "edgeflight/edgeflow/edgeflow.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,13 +6,13 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "edgeflow/histogram.hpp"
-#include "edgeflow/horizon.hpp"
-#include "edgeflow/line_fit.hpp"
-#include "edgeflow/matching.hpp"
-#include "edgeflow/quality.hpp"
-#include "edgeflow/refine.hpp"
-#include "edgeflow/stereo.hpp"
+#include "edgeflight/edgeflow/histogram.hpp"
+#include "edgeflight/edgeflow/horizon.hpp"
+#include "edgeflight/edgeflow/line_fit.hpp"
+#include "edgeflight/edgeflow/matching.hpp"
+#include "edgeflight/edgeflow/quality.hpp"
+#include "edgeflight/edgeflow/refine.hpp"
+#include "edgeflight/edgeflow/stereo.hpp"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -639,14 +639,6 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
     }
   }
   return r;
-}
-
-double velocity_from_flow(double flow_px, double height_m, double fov_rad, int width_px, double dt_s) {
-  if (!std::isfinite(flow_px) || !std::isfinite(height_m) || !std::isfinite(fov_rad) || !std::isfinite(dt_s) ||
-      width_px <= 0 || !(dt_s > 0.0)) {
-    return 0.0;
-  }
-  return -height_m * std::tan(flow_px * fov_rad / width_px) / dt_s;
 }
 
 }  // namespace edgeflight::edgeflow

@@ -1,4 +1,4 @@
-#include "edgeflow/histogram.hpp"
+#include "edgeflight/edgeflow/histogram.hpp"
 
 #include <algorithm>
 #include <cstdint>

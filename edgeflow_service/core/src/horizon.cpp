@@ -1,4 +1,4 @@
-#include "edgeflow/horizon.hpp"
+#include "edgeflight/edgeflow/horizon.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "edgeflow/line_fit.hpp"
+#include "edgeflight/edgeflow/line_fit.hpp"
 
 #include <algorithm>
 #include <cmath>

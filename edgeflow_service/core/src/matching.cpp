@@ -1,11 +1,11 @@
-#include "edgeflow/matching.hpp"
+#include "edgeflight/edgeflow/matching.hpp"
 
 #include <algorithm>
 #include <cstdlib>
 #include <limits>
 
 #include "cpu.hpp"
-#include "edgeflow/histogram.hpp"
+#include "edgeflight/edgeflow/histogram.hpp"
 #if defined(EF_HAVE_AVX2_PATH)
 #include <immintrin.h>
 #endif

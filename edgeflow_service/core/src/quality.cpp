@@ -1,4 +1,4 @@
-#include "edgeflow/quality.hpp"
+#include "edgeflight/edgeflow/quality.hpp"
 
 #include <algorithm>
 #include <cmath>

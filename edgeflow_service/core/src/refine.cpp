@@ -1,4 +1,4 @@
-#include "edgeflow/refine.hpp"
+#include "edgeflight/edgeflow/refine.hpp"
 
 #include <cmath>
 

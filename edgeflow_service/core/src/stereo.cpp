@@ -1,4 +1,4 @@
-#include "edgeflow/stereo.hpp"
+#include "edgeflight/edgeflow/stereo.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,12 +7,12 @@
 #include <vector>
 
 #include "cpu.hpp"
-#include "edgeflow/histogram.hpp"
+#include "edgeflight/edgeflow/histogram.hpp"
 #if defined(EF_HAVE_AVX2_PATH)
 #include <immintrin.h>
 #endif
-#include "edgeflow/matching.hpp"
-#include "edgeflow/refine.hpp"
+#include "edgeflight/edgeflow/matching.hpp"
+#include "edgeflight/edgeflow/refine.hpp"
 
 namespace edgeflight::edgeflow {
 

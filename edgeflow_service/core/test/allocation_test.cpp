@@ -7,8 +7,8 @@
 #include <new>
 #include <string>
 
-#include "edgeflow/edgeflow.hpp"
-#include "edgeflow_test/synthetic.hpp"
+#include "edgeflight/edgeflow/edgeflow.hpp"
+#include "edgeflight/edgeflow_test/synthetic.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};

@@ -1,4 +1,4 @@
-#include "edgeflow/edgeflow.hpp"
+#include "edgeflight/edgeflow/edgeflow.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "edgeflow_test/synthetic.hpp"
+#include "edgeflight/edgeflow_test/synthetic.hpp"
 
 namespace edgeflight::edgeflow {
 namespace {
@@ -262,16 +262,6 @@ TEST(EdgeFlow, LargestFrameSizeAndSobel) {
   }
 }
 
-TEST(Velocity, CameraVelocityHasTheOppositeSignOfContentFlow) {
-  const double fov = 57.4 * M_PI / 180.0;
-  const double v = velocity_from_flow(2.0, 1.3, fov, 128, 0.04);
-  EXPECT_NEAR(v, -1.3 * std::tan(2.0 * fov / 128) / 0.04, 1e-12);
-  EXPECT_LT(v, 0.0);
-  EXPECT_GT(velocity_from_flow(-2.0, 1.3, fov, 128, 0.04), 0.0);
-  EXPECT_EQ(velocity_from_flow(2.0, 1.3, fov, 128, 0.0), 0.0);
-  EXPECT_EQ(velocity_from_flow(2.0, NAN, fov, 128, 0.04), 0.0);
-  EXPECT_EQ(velocity_from_flow(2.0, 1.3, fov, 0, 0.04), 0.0);
-}
 
 TEST(Status, Names) {
   EXPECT_STREQ(to_string(Status::kOk), "ok");

@@ -1,10 +1,10 @@
-#include "edgeflow/line_fit.hpp"
+#include "edgeflight/edgeflow/line_fit.hpp"
 
 #include <gtest/gtest.h>
 
 #include <vector>
 
-#include "edgeflow/horizon.hpp"
+#include "edgeflight/edgeflow/horizon.hpp"
 
 namespace edgeflight::edgeflow {
 namespace {

@@ -1,4 +1,4 @@
-#include "edgeflow/matching.hpp"
+#include "edgeflight/edgeflow/matching.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <random>
 #include <vector>
 
-#include "edgeflow/line_fit.hpp"
-#include "edgeflow/refine.hpp"
+#include "edgeflight/edgeflow/line_fit.hpp"
+#include "edgeflight/edgeflow/refine.hpp"
 
 namespace edgeflight::edgeflow {
 namespace {

@@ -1,4 +1,4 @@
-#include "edgeflow/stereo.hpp"
+#include "edgeflight/edgeflow/stereo.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "edgeflow_test/synthetic.hpp"
+#include "edgeflight/edgeflow_test/synthetic.hpp"
 
 namespace edgeflight::edgeflow {
 namespace {

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "edgeflow/edgeflow.hpp"
-#include "edgeflow_test/synthetic.hpp"
+#include "edgeflight/edgeflow/edgeflow.hpp"
+#include "edgeflight/edgeflow_test/synthetic.hpp"
 
 namespace edgeflight::edgeflow {
 namespace {

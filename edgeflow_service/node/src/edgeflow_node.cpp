@@ -1,19 +1,19 @@
-#include "edgeflow_node/edgeflow_node.hpp"
+#include "edgeflight/edgeflow_node/edgeflow_node.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <cmath>
 
-#include "controller_node/controller_node.hpp"
-#include "offline/config_file.hpp"
-#include "runtime/clock.hpp"
-#include "runtime/topics.hpp"
+#include "edgeflight/controller_node/controller_node.hpp"
+#include "edgeflight/offline/config_file.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/topics.hpp"
 
 namespace edgeflight::edgeflow_node {
 
 void NodeConfig::validate() const {
-  rt::require_range("node.imu_queue_depth", imu_queue_depth, 1, 10000);
-  rt::require_range("node.max_waiting_frames", max_waiting_frames, 1, 16);
+  runtime::require_range("node.imu_queue_depth", imu_queue_depth, 1, 10000);
+  runtime::require_range("node.max_waiting_frames", max_waiting_frames, 1, 16);
   camera.validate();
   gyro.validate();
 }
@@ -25,7 +25,7 @@ edgeflow::Config service_core_config() {
   return c;
 }
 
-void load_config(rt::YamlOverrides& y, NodeConfig& c, edgeflow::Config& core) {
+void load_config(runtime::YamlOverrides& y, NodeConfig& c, edgeflow::Config& core) {
   y.get("node.use_gyro", c.use_gyro);
   y.get("node.imu_queue_depth", c.imu_queue_depth);
   y.get("node.max_waiting_frames", c.max_waiting_frames);
@@ -37,13 +37,13 @@ void load_config(rt::YamlOverrides& y, NodeConfig& c, edgeflow::Config& core) {
   core.validate();
 }
 
-EdgeFlowNode::EdgeFlowNode(rt::Node& node, const NodeConfig& config, const edgeflow::Config& core)
+EdgeFlowNode::EdgeFlowNode(runtime::Node& node, const NodeConfig& config, const edgeflow::Config& core)
     : node_(node),
       config_(config),
       core_(core),
       gyro_(config.gyro),
       camera_(config.camera),
-      pub_(node.advertise<msg::EdgeFlowResult>(node.topic(rt::topic::kFlow), rt::QosPreset::kSensor)) {
+      pub_(node.advertise<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor)) {
   config_.validate();
   const auto max_bytes = static_cast<std::size_t>(core.max_width) * static_cast<std::size_t>(core.max_height);
   pending_.resize(static_cast<std::size_t>(config_.max_waiting_frames));
@@ -51,23 +51,23 @@ EdgeFlowNode::EdgeFlowNode(rt::Node& node, const NodeConfig& config, const edgef
     p.frame.left().reserve(max_bytes);
     p.frame.right().reserve(max_bytes);
     // A tick more than twice late is a stall: it counts as two ticks (see CoverageWait).
-    p.wait = controller::CoverageWait(static_cast<std::uint64_t>(config_.gyro.max_wait_s * 1e9), 2 * kWaitTickNs);
+    p.wait = geometry::CoverageWait(static_cast<std::uint64_t>(config_.gyro.max_wait_s * 1e9), 2 * kWaitTickNs);
   }
   // The IMU reader is registered first, so the executor drains it before the frames when both are
   // ready: a frame is judged with every IMU sample that had arrived by then.
-  auto imu_qos = rt::reader_qos(rt::QosPreset::kSensor, node.dds_subscriber());
+  auto imu_qos = runtime::reader_qos(runtime::QosPreset::kSensor, node.dds_subscriber());
   imu_qos.history().depth = config_.imu_queue_depth;
-  imu_sub_ = &node.subscribe<msg::ImuSample>(node.topic(rt::topic::kImu), imu_qos,
-                                 [this](const msg::ImuSample& s, const rt::SampleMeta& m) { on_imu(s, m); });
-  node.subscribe<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor,
-                                   [this](const msg::StereoFrame& f, const rt::SampleMeta& m) { on_frame(f, m); });
-  node.set_state_source([this](rt::NodeState& state, std::string& detail) { heartbeat_state(state, detail); });
+  imu_sub_ = &node.subscribe<msg::ImuSample>(node.topic(runtime::topic::kImu), imu_qos,
+                                 [this](const msg::ImuSample& s, const runtime::SampleMeta& m) { on_imu(s, m); });
+  node.subscribe<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), runtime::QosPreset::kSensor,
+                                   [this](const msg::StereoFrame& f, const runtime::SampleMeta& m) { on_frame(f, m); });
+  node.set_state_source([this](runtime::NodeState& state, std::string& detail) { heartbeat_state(state, detail); });
   node.executor().add_timer(kWaitTickNs, [this] {
     if (pending_count_ == 0) return;
     // After a stall the executor runs timers before it drains readers: take the IMU samples that
     // may already be waiting before declaring them late.
     imu_sub_->drain();
-    release_pending(rt::monotonic_ns(), false);
+    release_pending(runtime::monotonic_ns(), false);
   });
 }
 
@@ -97,34 +97,34 @@ EdgeFlowNode::Malformed EdgeFlowNode::check(const msg::StereoFrame& f, std::stri
   return Malformed::kNone;
 }
 
-void EdgeFlowNode::on_imu(const msg::ImuSample& s, const rt::SampleMeta&) {
+void EdgeFlowNode::on_imu(const msg::ImuSample& s, const runtime::SampleMeta&) {
   const Eigen::Vector3d w(s.gyro_rad_s()[0], s.gyro_rad_s()[1], s.gyro_rad_s()[2]);
   const auto r = gyro_.push(s.stamp_ns(), w);
-  if (r != controller::InputStatus::kAccepted) {
+  if (r != geometry::GyroIntegrator::PushStatus::kAccepted) {
     ++stats_.imu_rejected;
-    if (r == controller::InputStatus::kNonFinite) {
+    if (r == geometry::GyroIntegrator::PushStatus::kNonFinite) {
       node_.counters().malformed.fetch_add(1);
     } else {
       node_.counters().dropped.fetch_add(1);
     }
-    imu_log_.warn(rt::monotonic_ns(), "IMU sample seq {} rejected: {}", s.seq(), controller::to_string(r));
+    imu_log_.warn(runtime::monotonic_ns(), "IMU sample seq {} rejected: {}", s.seq(), geometry::to_string(r));
   }
-  if (pending_count_ > 0) release_pending(rt::monotonic_ns(), false);
+  if (pending_count_ > 0) release_pending(runtime::monotonic_ns(), false);
 }
 
-void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const rt::SampleMeta&) {
+void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const runtime::SampleMeta&) {
   ++stats_.frames;
   std::string why;
   if (const Malformed m = check(f, why); m != Malformed::kNone) {
     ++stats_.malformed;
     node_.counters().malformed.fetch_add(1);
-    malformed_log_[static_cast<std::size_t>(m)].warn(rt::monotonic_ns(), "frame seq {} dropped: {}", f.seq(), why);
+    malformed_log_[static_cast<std::size_t>(m)].warn(runtime::monotonic_ns(), "frame seq {} dropped: {}", f.seq(), why);
     return;
   }
   if (have_accepted_ && f.stamp_ns() <= last_accepted_stamp_ns_) {
     ++stats_.bad_stamp;
     node_.counters().dropped.fetch_add(1);
-    stamp_log_.warn(rt::monotonic_ns(), "frame seq {} dropped: stamp {} ns not after the previous frame's {} ns",
+    stamp_log_.warn(runtime::monotonic_ns(), "frame seq {} dropped: stamp {} ns not after the previous frame's {} ns",
                     f.seq(), f.stamp_ns(), last_accepted_stamp_ns_);
     return;
   }
@@ -134,7 +134,7 @@ void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const rt::SampleMeta&) {
   // (NodeConfig::gyro), and later frames queue behind it, so the search offset does not depend on
   // which reader the executor happened to drain first: a replayed recording gives the same results
   // bit for bit.
-  const std::uint64_t now = rt::monotonic_ns();
+  const std::uint64_t now = runtime::monotonic_ns();
   imu_sub_->drain();
   release_pending(now, true);
   const bool wait = config_.use_gyro && have_frame_ && gyro_.size() > 0 && gyro_.newest_stamp_ns() < f.stamp_ns();
@@ -172,10 +172,10 @@ void EdgeFlowNode::process(const msg::StereoFrame& f) {
     core_.reset();
   }
   if (f.width_px() != camera_.config().width_px || f.height_px() != camera_.config().height_px) {
-    controller::CameraConfig cam = camera_.config();
+    geometry::CameraConfig cam = camera_.config();
     cam.width_px = f.width_px();
     cam.height_px = f.height_px();
-    camera_ = controller::CameraModel(cam);  // sizes were checked above, so this cannot throw
+    camera_ = geometry::CameraModel(cam);  // sizes were checked above, so this cannot throw
   }
   const int w = f.width_px();
   const int h = f.height_px();
@@ -194,9 +194,9 @@ void EdgeFlowNode::process(const msg::StereoFrame& f) {
 
   const edgeflow::ImageView left{f.left().data(), w, h, w};
   const edgeflow::ImageView right{f.right().empty() ? nullptr : f.right().data(), w, h, w};
-  const std::uint64_t t0 = rt::monotonic_ns();
+  const std::uint64_t t0 = runtime::monotonic_ns();
   const edgeflow::FlowResult r = core_.update(left, right, rot, static_cast<double>(f.stamp_ns()) * 1e-9);
-  const std::uint64_t t1 = rt::monotonic_ns();
+  const std::uint64_t t1 = runtime::monotonic_ns();
 
   have_frame_ = true;
   last_frame_stamp_ns_ = f.stamp_ns();
@@ -209,7 +209,7 @@ void EdgeFlowNode::process(const msg::StereoFrame& f) {
 
   // Never publish NaN: invalid values go out as 0 with their validity flag false.
   auto finite_or_zero = [](float v) { return std::isfinite(v) ? v : 0.f; };
-  out_.stamp_ns(rt::realtime_ns());
+  out_.stamp_ns(runtime::realtime_ns());
   out_.seq(seq_++);
   out_.source_stamp_ns(f.stamp_ns());
   out_.source_seq(f.seq());
@@ -232,16 +232,16 @@ void EdgeFlowNode::process(const msg::StereoFrame& f) {
   if (pub_.publish(out_)) ++stats_.published;
 }
 
-void EdgeFlowNode::heartbeat_state(rt::NodeState& state, std::string& detail) {
+void EdgeFlowNode::heartbeat_state(runtime::NodeState& state, std::string& detail) {
   // Degraded while rejects keep coming; back to active a few seconds after the last one.
   const std::uint64_t bad = stats_.malformed + stats_.bad_stamp + stats_.imu_rejected;
-  const std::uint64_t now = rt::monotonic_ns();
+  const std::uint64_t now = runtime::monotonic_ns();
   if (bad != last_bad_count_) {
     last_bad_count_ = bad;
     last_bad_ns_ = now;
   }
   const bool degraded = bad > 0 && now - last_bad_ns_ < 5'000'000'000ull;
-  state = degraded ? rt::NodeState::kDegraded : rt::NodeState::kActive;
+  state = degraded ? runtime::NodeState::kDegraded : runtime::NodeState::kActive;
   detail = summary();
 }
 

@@ -1,4 +1,4 @@
-#include "console/console.hpp"
+#include "edgeflight/console/console.hpp"
 
 #include <algorithm>
 #include <cmath>

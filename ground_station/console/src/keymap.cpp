@@ -1,4 +1,4 @@
-#include "console/keymap.hpp"
+#include "edgeflight/console/keymap.hpp"
 
 namespace edgeflight::console {
 

@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
-#include "console/render.hpp"
+#include "edgeflight/console/render.hpp"
 
 namespace edgeflight::console {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "console/console.hpp"
+#include "edgeflight/console/console.hpp"
 
 struct screen;  // curses' SCREEN, without including curses (its macros) everywhere
 

@@ -1,4 +1,4 @@
-#include "console/types.hpp"
+#include "edgeflight/console/types.hpp"
 
 namespace edgeflight::console {
 

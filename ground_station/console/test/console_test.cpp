@@ -1,4 +1,4 @@
-#include "console/console.hpp"
+#include "edgeflight/console/console.hpp"
 
 #include "test_util.hpp"
 
@@ -123,7 +123,7 @@ TEST_F(ConsoleFixture, TabCyclesVehiclesAndCommandsGoToTheSelectedOne) {
   Console c(cfg, t);
   EXPECT_TRUE(c.on_heartbeat(hb("v2"), t));
   EXPECT_FALSE(c.on_heartbeat(hb("v1"), t));  // already known from the command line
-  EXPECT_FALSE(c.on_heartbeat(hb("gs", "ground_station"), t));  // ground tools are not vehicles
+  EXPECT_FALSE(c.on_heartbeat(hb("gs", "ground_console"), t));  // ground tools are not vehicles
   EXPECT_EQ(c.fleet().size(), 2u);
   key(c, key::kTab);
   EXPECT_EQ(c.selected(), "v2");

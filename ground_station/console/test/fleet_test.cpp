@@ -1,4 +1,4 @@
-#include "console/fleet.hpp"
+#include "edgeflight/console/fleet.hpp"
 
 #include "test_util.hpp"
 

@@ -1,4 +1,4 @@
-#include "console/operator.hpp"
+#include "edgeflight/console/operator.hpp"
 
 #include "test_util.hpp"
 

@@ -1,4 +1,4 @@
-#include "console/render.hpp"
+#include "edgeflight/console/render.hpp"
 
 #include <gtest/gtest.h>
 

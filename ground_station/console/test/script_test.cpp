@@ -1,4 +1,4 @@
-#include "console/script.hpp"
+#include "edgeflight/console/script.hpp"
 
 #include <gtest/gtest.h>
 

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "console/types.hpp"
+#include "edgeflight/console/types.hpp"
 
 namespace edgeflight::console::testing {
 

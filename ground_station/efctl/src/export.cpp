@@ -6,8 +6,8 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "introspection/cdr.hpp"
-#include "introspection/print.hpp"
+#include "edgeflight/introspection/cdr.hpp"
+#include "edgeflight/introspection/print.hpp"
 #include "recording.hpp"
 
 namespace edgeflight::efctl::recording {

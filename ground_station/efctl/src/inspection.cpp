@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "introspection/cdr.hpp"
-#include "introspection/print.hpp"
-#include "runtime/clock.hpp"
-#include "runtime/logging.hpp"
+#include "edgeflight/introspection/cdr.hpp"
+#include "edgeflight/introspection/print.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/logging.hpp"
 #include "tool_node.hpp"
 
 namespace edgeflight::efctl {
@@ -27,9 +27,9 @@ namespace {
 
 // Runs `body` after logging is set up, turning exceptions into one line and exit status 1.
 template <typename F>
-void run_guarded(const rt::CommonOptions& common, F body) {
+void run_guarded(const runtime::CommonOptions& common, F body) {
   try {
-    rt::setup_logging("efctl", common.log_level);
+    runtime::setup_logging("efctl", common.log_level);
     exit_status() = body();
   } catch (const std::exception& e) {
     std::cerr << "efctl: " << e.what() << "\n";
@@ -38,7 +38,7 @@ void run_guarded(const rt::CommonOptions& common, F body) {
 }
 
 struct TopicsArgs {
-  rt::CommonOptions common;
+  runtime::CommonOptions common;
   double duration_s = 2.0;
   bool json = false;
 };
@@ -85,7 +85,7 @@ int run_topics(const TopicsArgs& a) {
 }
 
 struct EchoArgs {
-  rt::CommonOptions common;
+  runtime::CommonOptions common;
   std::string topic;
   int count = 0;
   double wait_s = 5.0;
@@ -107,7 +107,7 @@ int run_echo(const EchoArgs& a) {
   text.full = a.full;
   int seen = 0;
   int undecodable = 0;
-  auto& sub = tool.subscribe(w, 10, [&](const rt::RawSample& s, const rt::SampleMeta&) {
+  auto& sub = tool.subscribe(w, 10, [&](const runtime::RawSample& s, const runtime::SampleMeta&) {
     const auto r = intro::decode_cdr(registry, w.type, s.bytes);
     if (!r.ok) {
       ++undecodable;
@@ -135,7 +135,7 @@ int run_echo(const EchoArgs& a) {
 }
 
 struct HzArgs {
-  rt::CommonOptions common;
+  runtime::CommonOptions common;
   std::string topic;
   double wait_s = 5.0;
   double duration_s = 0;
@@ -157,8 +157,8 @@ int run_hz(const HzArgs& a) {
   std::uint64_t last_arrival_ns = 0;
   std::uint64_t last_stamp_ns = 0;  // the sample's own measurement stamp, when it has one
   std::uint64_t total = 0;
-  tool.subscribe(w, 50, [&](const rt::RawSample& s, const rt::SampleMeta&) {
-    const std::uint64_t now = rt::monotonic_ns();
+  tool.subscribe(w, 50, [&](const runtime::RawSample& s, const runtime::SampleMeta&) {
+    const std::uint64_t now = runtime::monotonic_ns();
     ++total;
     arrivals.push_back(now);
     if (arrivals.size() > a.window) arrivals.erase(arrivals.begin());
@@ -169,7 +169,7 @@ int run_hz(const HzArgs& a) {
     }
   });
   auto report = [&] {
-    const std::uint64_t now = rt::monotonic_ns();
+    const std::uint64_t now = runtime::monotonic_ns();
     if (arrivals.size() < 2) {
       std::printf("%s: no rate yet (%llu samples)\n", w.topic.c_str(), static_cast<unsigned long long>(total));
       std::fflush(stdout);
@@ -187,7 +187,7 @@ int run_hz(const HzArgs& a) {
                 1.0 / mean, sd * 1e3, *mn * 1e3, *mx * 1e3, age_ms);
     if (last_stamp_ns != 0) {
       const double stamp_age_ms =
-          (static_cast<double>(rt::realtime_ns()) - static_cast<double>(last_stamp_ns)) * 1e-6;
+          (static_cast<double>(runtime::realtime_ns()) - static_cast<double>(last_stamp_ns)) * 1e-6;
       std::printf("  stamp age %.1f ms", stamp_age_ms);
     }
     std::printf("  window %zu\n", arrivals.size());
@@ -208,7 +208,7 @@ void add_inspection_commands(CLI::App& app) {
   {
     auto a = std::make_shared<TopicsArgs>();
     auto* c = app.add_subcommand("topics", "participants, topics and types discovered on the domain");
-    rt::add_common_options(*c, a->common, false);
+    runtime::add_common_options(*c, a->common, false);
     a->common.log_level = "warn";
     c->add_option("--duration", a->duration_s, "seconds to listen for discovery")->capture_default_str()
         ->check(CLI::Range(0.1, 3600.0));
@@ -218,7 +218,7 @@ void add_inspection_commands(CLI::App& app) {
   {
     auto a = std::make_shared<EchoArgs>();
     auto* c = app.add_subcommand("echo", "print samples of a topic as text or JSON");
-    rt::add_common_options(*c, a->common, false);
+    runtime::add_common_options(*c, a->common, false);
     a->common.log_level = "warn";
     c->add_option("topic", a->topic, "topic name, with or without the vehicle prefix")->required();
     c->add_option("--count,-n", a->count, "exit after N samples (0 = run until Ctrl-C)")->check(CLI::NonNegativeNumber);
@@ -231,7 +231,7 @@ void add_inspection_commands(CLI::App& app) {
   {
     auto a = std::make_shared<HzArgs>();
     auto* c = app.add_subcommand("hz", "rate, jitter and age of the last sample of a topic");
-    rt::add_common_options(*c, a->common, false);
+    runtime::add_common_options(*c, a->common, false);
     a->common.log_level = "warn";
     c->add_option("topic", a->topic, "topic name, with or without the vehicle prefix")->required();
     c->add_option("--wait", a->wait_s, "seconds to wait for a writer")->capture_default_str();

@@ -2,8 +2,8 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
-#include "runtime/app.hpp"
-#include "offline/commands.hpp"
+#include "edgeflight/runtime/app.hpp"
+#include "edgeflight/offline/commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"efctl: inspect, record, replay and analyse EdgeFlight"};
@@ -11,6 +11,6 @@ int main(int argc, char** argv) {
   edgeflight::efctl::add_inspection_commands(app);
   edgeflight::efctl::add_recording_commands(app);
   edgeflight::offline::add_commands(app);
-  if (const int rc = edgeflight::rt::parse_command_line("efctl", app, argc, argv); rc >= 0) return rc;
+  if (const int rc = edgeflight::runtime::parse_command_line("efctl", app, argc, argv); rc >= 0) return rc;
   return edgeflight::efctl::exit_status();
 }

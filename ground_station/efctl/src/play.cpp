@@ -20,9 +20,9 @@
 
 #include "commands.hpp"
 #include "recording.hpp"
-#include "runtime/clock.hpp"
-#include "runtime/logging.hpp"
-#include "runtime/qos.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/logging.hpp"
+#include "edgeflight/runtime/qos.hpp"
 #include "tool_node.hpp"
 
 namespace edgeflight::efctl::recording {
@@ -32,7 +32,7 @@ namespace dds = eprosima::fastdds::dds;
 namespace {
 
 struct PlayArgs {
-  rt::CommonOptions common;
+  runtime::CommonOptions common;
   std::string file;
   double rate = 1.0;
   bool loop = false;
@@ -47,7 +47,7 @@ struct PlayArgs {
 struct Message {
   std::size_t publisher = 0;
   std::uint64_t log_ns = 0;
-  rt::RawSample sample;
+  runtime::RawSample sample;
 };
 
 // min_depth: history a best-effort writer keeps at least (see run_play).
@@ -56,7 +56,7 @@ dds::DataWriterQos qos_from_metadata(const mcap::Metadata& meta, int min_depth) 
     auto it = meta.find(key);
     return it == meta.end() ? std::string(fallback) : it->second;
   };
-  dds::DataWriterQos q = rt::builtin_writer_qos(rt::QosPreset::kSensor);
+  dds::DataWriterQos q = runtime::builtin_writer_qos(runtime::QosPreset::kSensor);
   if (find(kMetaReliability, "best_effort") == "reliable") {
     q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
     q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 100'000'000);
@@ -116,7 +116,7 @@ int run_play(const PlayArgs& a) {
       Channel c;
       c.topic = m.channel->topic;
       c.type = type_it != m.channel->metadata.end() ? type_it->second : m.schema->name;
-      const auto* known = rt::find_known_type(c.type);
+      const auto* known = runtime::find_known_type(c.type);
       c.max_bytes = known != nullptr ? known->max_serialized_bytes : 1u << 20;
       c.metadata = m.channel->metadata;
       channels.push_back(std::move(c));
@@ -142,7 +142,7 @@ int run_play(const PlayArgs& a) {
   // 64 MiB of samples of the type's maximum size): a reader that the machine holds off the CPU for
   // a moment, and the burst play sends after a stall of its own, would otherwise overrun the
   // writer's few data-sharing buffers and lose samples the recording has.
-  std::vector<rt::Publisher<rt::RawSample>*> pubs;
+  std::vector<runtime::Publisher<runtime::RawSample>*> pubs;
   for (const Channel& c : channels) {
     const double span_s = static_cast<double>(c.last_ns - c.first_ns) * 1e-9;
     const double rate_hz = span_s > 0.0 ? static_cast<double>(c.count - 1) / span_s : 1.0;
@@ -183,31 +183,31 @@ int run_play(const PlayArgs& a) {
     }
     // Wait for a reader on every topic (up to the limit), then a little longer: a writer sees the
     // match before the reader has finished matching the writer.
-    const std::uint64_t wait_end = rt::monotonic_ns() + static_cast<std::uint64_t>(a.wait_subscribers_s * 1e9);
-    while (!a.dry_run && rt::monotonic_ns() < wait_end && !ex.stopping()) {
+    const std::uint64_t wait_end = runtime::monotonic_ns() + static_cast<std::uint64_t>(a.wait_subscribers_s * 1e9);
+    while (!a.dry_run && runtime::monotonic_ns() < wait_end && !ex.stopping()) {
       if (std::all_of(pubs.begin(), pubs.end(), [](auto* p) { return p->matched() > 0; })) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     for (auto* p : pubs) {
       if (!a.dry_run && p->matched() == 0) spdlog::warn("play: no subscriber on {}", p->topic_name());
     }
-    sleep_until_ns(rt::monotonic_ns() + static_cast<std::uint64_t>(a.settle_s * 1e9));
+    sleep_until_ns(runtime::monotonic_ns() + static_cast<std::uint64_t>(a.settle_s * 1e9));
     constexpr std::uint64_t kSpinNs = 200'000;
     const std::uint64_t base_log = messages.front().log_ns;
     const std::uint64_t span = messages.back().log_ns - base_log;
-    std::uint64_t t0 = rt::monotonic_ns();
+    std::uint64_t t0 = runtime::monotonic_ns();
     do {
       for (const auto& m : messages) {
         if (ex.stopping()) break;
         const auto due = t0 + static_cast<std::uint64_t>(static_cast<double>(m.log_ns - base_log) / a.rate);
-        std::uint64_t now = rt::monotonic_ns();
+        std::uint64_t now = runtime::monotonic_ns();
         if (due > now + kSpinNs) sleep_until_ns(due - kSpinNs);
-        while ((now = rt::monotonic_ns()) < due) {
+        while ((now = runtime::monotonic_ns()) < due) {
         }
         errors_us.push_back(static_cast<double>(now - due) * 1e-3);
         if (a.dry_run || pubs[m.publisher]->publish(m.sample)) ++sent;
         else ++failed;
-        write_us.push_back(static_cast<double>(rt::monotonic_ns() - now) * 1e-3);
+        write_us.push_back(static_cast<double>(runtime::monotonic_ns() - now) * 1e-3);
       }
       ++loops;
       // The next loop starts one mean message interval after the last message.
@@ -242,7 +242,7 @@ int run_play(const PlayArgs& a) {
 void add_play_command(CLI::App& app) {
   auto a = std::make_shared<PlayArgs>();
   auto* c = app.add_subcommand("play", "republish an MCAP recording with its recorded timing and QoS");
-  rt::add_common_options(*c, a->common, false);
+  runtime::add_common_options(*c, a->common, false);
   a->common.log_level = "warn";
   c->add_option("file", a->file, "MCAP file")->required();
   c->add_option("--rate", a->rate, "speed factor (2 = twice as fast)")->capture_default_str()

@@ -23,11 +23,11 @@
 #include <thread>
 
 #include "commands.hpp"
-#include "introspection/type_model.hpp"
+#include "edgeflight/introspection/type_model.hpp"
 #include "recording.hpp"
-#include "runtime/clock.hpp"
-#include "runtime/logging.hpp"
-#include "runtime/qos.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/logging.hpp"
+#include "edgeflight/runtime/qos.hpp"
 #include "tool_node.hpp"
 
 namespace edgeflight::efctl {
@@ -43,9 +43,9 @@ namespace recording {
 
 namespace dds = eprosima::fastdds::dds;
 
-int run_logged(const rt::CommonOptions& common, const char* command, const std::function<int()>& body) {
+int run_logged(const runtime::CommonOptions& common, const char* command, const std::function<int()>& body) {
   try {
-    rt::setup_logging("efctl", common.log_level);
+    runtime::setup_logging("efctl", common.log_level);
     return body();
   } catch (const std::exception& e) {
     std::cerr << "efctl " << command << ": " << e.what() << "\n";
@@ -102,7 +102,7 @@ namespace {
 // record
 
 struct RecordArgs {
-  rt::CommonOptions common;
+  runtime::CommonOptions common;
   std::string output;
   std::vector<std::string> topics;
   std::string compression = "zstd";
@@ -227,7 +227,7 @@ class RecordSink {
     // the CPU to the DDS and executor threads on a busy machine.
     setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
     std::deque<Item> batch;
-    std::uint64_t last_flush_ns = rt::monotonic_ns();
+    std::uint64_t last_flush_ns = runtime::monotonic_ns();
     bool dirty = false;  // messages in the open chunk
     while (true) {
       {
@@ -250,7 +250,7 @@ class RecordSink {
       }
       // The writer closes chunks on size or log-time span only when a message arrives; with slow
       // traffic this bounds what a crash can take to ~100 ms.
-      const std::uint64_t now = rt::monotonic_ns();
+      const std::uint64_t now = runtime::monotonic_ns();
       if (dirty && now - last_flush_ns >= kIdleFlushNs && !failed_.load()) {
         std::lock_guard w(writer_mutex_);
         if (!writer_.flush_chunk()) fail(writer_.error());
@@ -289,7 +289,7 @@ struct Recorded {
   std::string type;
   std::uint16_t channel = 0;
   std::uint32_t next_sequence = 0;
-  rt::Subscription<rt::RawSample>* sub = nullptr;
+  runtime::Subscription<runtime::RawSample>* sub = nullptr;
 };
 
 int run_record(const RecordArgs& a) {
@@ -317,7 +317,7 @@ int run_record(const RecordArgs& a) {
       if (!topic_matches(a.topics, name, a.common.vehicle)) continue;
       EndpointInfo w;
       if (!tool.discovery().writer_for(name, w)) continue;
-      if (rt::find_known_type(w.type) == nullptr) {
+      if (runtime::find_known_type(w.type) == nullptr) {
         spdlog::warn("record: topic '{}' has type '{}', not an EdgeFlight type: skipped", name, w.type);
         skipped.insert(name);
         continue;
@@ -343,7 +343,7 @@ int run_record(const RecordArgs& a) {
       }
       const int depth = w.reliable ? 1000 : a.sensor_depth;
       Recorded* rp = &r;
-      r.sub = &tool.subscribe(w, depth, [rp, &sink](const rt::RawSample& s, const rt::SampleMeta& m) {
+      r.sub = &tool.subscribe(w, depth, [rp, &sink](const runtime::RawSample& s, const runtime::SampleMeta& m) {
         sink.push(rp->channel, rp->next_sequence++, m.reception_stamp_ns, m.source_stamp_ns, s.bytes);
       });
       spdlog::info("record: {} [{}] {}{}", name, w.type, w.reliable ? "reliable" : "best-effort",
@@ -425,7 +425,7 @@ void add_record_commands(CLI::App& app) {
   {
     auto a = std::make_shared<RecordArgs>();
     auto* c = app.add_subcommand("record", "record EdgeFlight topics of the domain into an MCAP file");
-    rt::add_common_options(*c, a->common, false);
+    runtime::add_common_options(*c, a->common, false);
     a->common.log_level = "warn";
     c->add_option("-o,--output", a->output, "MCAP file to write")->required();
     c->add_option("--topics", a->topics, "glob patterns of topics to record, with or without the vehicle prefix "

@@ -7,8 +7,8 @@
 #include <string_view>
 #include <vector>
 
-#include "mcap/mcap.hpp"
-#include "runtime/app.hpp"
+#include "edgeflight/mcap/mcap.hpp"
+#include "edgeflight/runtime/app.hpp"
 
 namespace edgeflight::efctl {
 
@@ -17,7 +17,7 @@ void add_recording_commands(CLI::App& app);
 namespace recording {
 
 // Runs `body` after logging is set up; an exception becomes one line on stderr and exit status 1.
-int run_logged(const rt::CommonOptions& common, const char* command, const std::function<int()>& body);
+int run_logged(const runtime::CommonOptions& common, const char* command, const std::function<int()>& body);
 
 // A topic matches a glob pattern when the pattern matches its full name or its name without the
 // "<vehicle>/" prefix (so "hw/*" selects pocket1/hw/imu). No patterns: everything matches.

@@ -24,9 +24,9 @@
 #include <unordered_map>
 
 #include "commands.hpp"
-#include "introspection/cdr.hpp"
-#include "offline/metrics.hpp"
-#include "plot/plot.hpp"
+#include "edgeflight/introspection/cdr.hpp"
+#include "edgeflight/offline/metrics.hpp"
+#include "edgeflight/plot/plot.hpp"
 #include "recording.hpp"
 
 namespace edgeflight::efctl::recording {

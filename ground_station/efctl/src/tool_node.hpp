@@ -5,16 +5,16 @@
 #include <string>
 
 #include "discovery.hpp"
-#include "runtime/app.hpp"
-#include "runtime/node.hpp"
+#include "edgeflight/runtime/app.hpp"
+#include "edgeflight/runtime/node.hpp"
 
 namespace edgeflight::efctl {
 
 class ToolNode {
  public:
-  ToolNode(const rt::CommonOptions& common, const std::string& name);
+  ToolNode(const runtime::CommonOptions& common, const std::string& name);
 
-  rt::Node& node() { return *node_; }
+  runtime::Node& node() { return *node_; }
   DiscoveryListener& discovery() { return listener_; }
 
   // Resolves TOPIC as given or as "<vehicle>/TOPIC"; waits up to `wait_s` for a writer.
@@ -22,12 +22,12 @@ class ToolNode {
   bool find_writer(const std::string& topic, double wait_s, EndpointInfo& out, std::string& error);
 
   // A reader whose QoS is compatible with the writer found (reliable/transient-local when it is).
-  rt::Subscription<rt::RawSample>& subscribe(const EndpointInfo& writer, int depth,
-                                              rt::Subscription<rt::RawSample>::Callback cb);
+  runtime::Subscription<runtime::RawSample>& subscribe(const EndpointInfo& writer, int depth,
+                                              runtime::Subscription<runtime::RawSample>::Callback cb);
 
  private:
   DiscoveryListener listener_;
-  std::unique_ptr<rt::Node> node_;
+  std::unique_ptr<runtime::Node> node_;
   std::string vehicle_;
 };
 

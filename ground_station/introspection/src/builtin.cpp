@@ -1,5 +1,5 @@
 #include "ef_idl_texts.hpp"
-#include "introspection/type_model.hpp"
+#include "edgeflight/introspection/type_model.hpp"
 
 namespace edgeflight::introspection {
 

@@ -1,4 +1,4 @@
-#include "introspection/cdr.hpp"
+#include "edgeflight/introspection/cdr.hpp"
 
 #include <bit>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "introspection/print.hpp"
+#include "edgeflight/introspection/print.hpp"
 
 #include <zlib.h>
 

@@ -1,4 +1,4 @@
-#include "introspection/type_model.hpp"
+#include "edgeflight/introspection/type_model.hpp"
 
 #include <algorithm>
 #include <cctype>

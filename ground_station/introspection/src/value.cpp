@@ -1,4 +1,4 @@
-#include "introspection/value.hpp"
+#include "edgeflight/introspection/value.hpp"
 
 #include <charconv>
 #include <cmath>

@@ -16,8 +16,8 @@
 #include "StereoFramePubSubTypes.h"
 #include "VelocityEstimatePubSubTypes.h"
 #include "VelocityReferencePubSubTypes.h"
-#include "introspection/cdr.hpp"
-#include "introspection/print.hpp"
+#include "edgeflight/introspection/cdr.hpp"
+#include "edgeflight/introspection/print.hpp"
 
 namespace ei = edgeflight::introspection;
 namespace msg = edgeflight::msg;

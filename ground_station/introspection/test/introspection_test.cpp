@@ -5,8 +5,8 @@
 #include <limits>
 #include <random>
 
-#include "introspection/cdr.hpp"
-#include "introspection/print.hpp"
+#include "edgeflight/introspection/cdr.hpp"
+#include "edgeflight/introspection/print.hpp"
 
 namespace ei = edgeflight::introspection;
 

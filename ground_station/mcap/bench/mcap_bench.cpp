@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <random>
 
-#include "introspection/cdr.hpp"
-#include "introspection/print.hpp"
-#include "mcap/mcap.hpp"
+#include "edgeflight/introspection/cdr.hpp"
+#include "edgeflight/introspection/print.hpp"
+#include "edgeflight/mcap/mcap.hpp"
 
 namespace ei = edgeflight::introspection;
 namespace em = edgeflight::mcap;

@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "mcap/mcap.hpp"
+#include "edgeflight/mcap/mcap.hpp"
 
 namespace edgeflight::mcap::detail {
 

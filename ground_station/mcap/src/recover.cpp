@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "mcap/mcap.hpp"
+#include "edgeflight/mcap/mcap.hpp"
 
 namespace edgeflight::mcap {
 

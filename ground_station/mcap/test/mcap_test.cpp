@@ -11,7 +11,7 @@
 #include <map>
 #include <random>
 
-#include "mcap/mcap.hpp"
+#include "edgeflight/mcap/mcap.hpp"
 
 namespace em = edgeflight::mcap;
 namespace fs = std::filesystem;

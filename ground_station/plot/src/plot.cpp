@@ -1,4 +1,4 @@
-#include "plot/plot.hpp"
+#include "edgeflight/plot/plot.hpp"
 
 #include <algorithm>
 #include <cmath>

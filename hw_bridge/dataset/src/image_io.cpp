@@ -1,4 +1,4 @@
-#include "dataset/image_io.hpp"
+#include "edgeflight/dataset/image_io.hpp"
 
 #include <png.h>
 

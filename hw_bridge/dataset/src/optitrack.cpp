@@ -1,4 +1,4 @@
-#include "dataset/optitrack.hpp"
+#include "edgeflight/dataset/optitrack.hpp"
 
 #include <algorithm>
 #include <charconv>

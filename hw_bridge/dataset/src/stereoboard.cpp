@@ -1,4 +1,4 @@
-#include "dataset/stereoboard.hpp"
+#include "edgeflight/dataset/stereoboard.hpp"
 
 #include <algorithm>
 #include <cctype>

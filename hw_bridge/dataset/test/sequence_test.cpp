@@ -6,9 +6,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "dataset/image_io.hpp"
-#include "dataset/optitrack.hpp"
-#include "dataset/stereoboard.hpp"
+#include "edgeflight/dataset/image_io.hpp"
+#include "edgeflight/dataset/optitrack.hpp"
+#include "edgeflight/dataset/stereoboard.hpp"
 
 namespace fs = std::filesystem;
 using namespace edgeflight::dataset;

@@ -1,9 +1,9 @@
-#include "hw_bridge/commands.hpp"
+#include "edgeflight/hw_bridge/commands.hpp"
 
 #include <stdexcept>
 
-#include "hw_bridge/sim_config.hpp"
-#include "hw_bridge/sim_node.hpp"
+#include "edgeflight/hw_bridge/sim_config.hpp"
+#include "edgeflight/hw_bridge/sim_node.hpp"
 
 namespace edgeflight::hw_bridge {
 
@@ -11,11 +11,11 @@ void Commands::add_to(CLI::App& app) {
   app.require_subcommand(1);
 
   sim_cmd_ = app.add_subcommand("sim", "Closed-loop pocket-drone simulator with a rendered stereo camera");
-  rt::add_common_options(*sim_cmd_, common_);
+  runtime::add_common_options(*sim_cmd_, common_);
   sim_cmd_->add_option("--seed", sim_.seed, "random seed (wind, IMU and camera noise); overrides sim.seed");
 
   dataset_cmd_ = app.add_subcommand("dataset", "Replay a recorded stereo-board take (images, OptiTrack)");
-  rt::add_common_options(*dataset_cmd_, common_, false);
+  runtime::add_common_options(*dataset_cmd_, common_, false);
   dataset_cmd_->add_option("dir", dataset_.dir, "take folder (stereo-board layout or images + stamps file)")
       ->required()
       ->check(CLI::ExistingDirectory);
@@ -40,7 +40,7 @@ void Commands::add_to(CLI::App& app) {
       ->check(CLI::Range(0.005, 2.0));
 
   v4l2_cmd_ = app.add_subcommand("v4l2", "A USB camera through Video4Linux2 (mono or side-by-side stereo)");
-  rt::add_common_options(*v4l2_cmd_, common_, false);
+  runtime::add_common_options(*v4l2_cmd_, common_, false);
   v4l2_cmd_->add_option("--device", v4l2_.device, "V4L2 device, e.g. /dev/video0")->required();
   v4l2_cmd_->add_option("--width", v4l2_.width, "output width per camera [px]")->capture_default_str()
       ->check(CLI::Range(3, 640));
@@ -64,16 +64,16 @@ int Commands::run() {
   throw std::logic_error("no subcommand");
 }
 
-int run_sim(const rt::CommonOptions& common, const SimArgs& args) {
+int run_sim(const runtime::CommonOptions& common, const SimArgs& args) {
   sim::SimConfig config;
   SimBridgeConfig bridge;
-  auto overrides = rt::load_overrides(common);
+  auto overrides = runtime::load_overrides(common);
   load_sim_config(overrides, config, bridge);
   overrides.reject_unknown();
   if (args.seed) config.seed = *args.seed;
   config.validate();
   bridge.validate();
-  rt::Node node(rt::node_options(common, "hw_bridge_sim"));
+  runtime::Node node(runtime::node_options(common, "hw_bridge_sim"));
   SimNode sim(node, config, bridge);
   return node.spin();
 }

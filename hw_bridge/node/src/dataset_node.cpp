@@ -1,4 +1,4 @@
-#include "hw_bridge/dataset_node.hpp"
+#include "edgeflight/hw_bridge/dataset_node.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -7,9 +7,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "hw_bridge/qos.hpp"
-#include "runtime/clock.hpp"
-#include "runtime/topics.hpp"
+#include "edgeflight/hw_bridge/qos.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/topics.hpp"
 
 namespace edgeflight::hw_bridge {
 namespace {
@@ -23,12 +23,12 @@ bool flagged(const dataset::FrameEntry& f) {
 
 }  // namespace
 
-DatasetPlayer::DatasetPlayer(rt::Node& node, const DatasetArgs& args)
+DatasetPlayer::DatasetPlayer(runtime::Node& node, const DatasetArgs& args)
     : node_(node),
       args_(args),
-      frame_pub_(node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor)),
-      imu_pub_(node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), deep_sensor_writer(node))),
-      truth_pub_(node.advertise<msg::GroundTruth>(node.topic(rt::topic::kGroundTruth), deep_sensor_writer(node))) {
+      frame_pub_(node.advertise<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), runtime::QosPreset::kSensor)),
+      imu_pub_(node.advertise<msg::ImuSample>(node.topic(runtime::topic::kImu), deep_sensor_writer(node))),
+      truth_pub_(node.advertise<msg::GroundTruth>(node.topic(runtime::topic::kGroundTruth), deep_sensor_writer(node))) {
   dataset::Sequence seq;
   std::string err;
   if (!dataset::open_sequence(args.dir, {}, seq, err)) throw std::runtime_error(err);
@@ -118,14 +118,14 @@ DatasetPlayer::DatasetPlayer(rt::Node& node, const DatasetArgs& args)
                events_.back().t_rec_s - t0_s_, args.rate, args.loop ? ", looping" : "");
   node.executor().add_timer(1'000'000ull, [this] { tick(); });
   node.executor().add_timer(1'000'000'000ull, [this] { update_detail(); });
-  node.set_state(rt::NodeState::kStarting, "waiting to start");
+  node.set_state(runtime::NodeState::kStarting, "waiting to start");
 }
 
 void DatasetPlayer::start() {
-  start_wall_ns_ = rt::realtime_ns();
-  start_mono_ns_ = rt::monotonic_ns();
+  start_wall_ns_ = runtime::realtime_ns();
+  start_mono_ns_ = runtime::monotonic_ns();
   started_ = true;
-  node_.set_state(rt::NodeState::kActive, "replaying");
+  node_.set_state(runtime::NodeState::kActive, "replaying");
 }
 
 std::uint64_t DatasetPlayer::offset_ns(double t_rec_s) const {
@@ -135,7 +135,7 @@ std::uint64_t DatasetPlayer::offset_ns(double t_rec_s) const {
 
 void DatasetPlayer::tick() {
   if (!started_) return;
-  const std::uint64_t now = rt::monotonic_ns();
+  const std::uint64_t now = runtime::monotonic_ns();
   if (finished_) {
     // Let the last best-effort samples leave before the participant goes away.
     if (now - finished_mono_ns_ > 500'000'000ull) node_.request_stop();
@@ -210,20 +210,20 @@ void DatasetPlayer::update_detail() {
   std::string d = fmt::format("{} frames, {} truth, {} imu published; loop {}, late {}, failed {}{}",
                               stats_.frames_published, stats_.truth_published, stats_.imu_published, stats_.loops,
                               stats_.late_events, stats_.publish_failed, finished_ ? ", finished" : "");
-  node_.set_state(started_ ? rt::NodeState::kActive : rt::NodeState::kStarting, d);
+  node_.set_state(started_ ? runtime::NodeState::kActive : runtime::NodeState::kStarting, d);
 }
 
-int run_dataset(const rt::CommonOptions& common, const DatasetArgs& args) {
-  rt::Node node(rt::node_options(common, "hw_bridge_dataset"));
+int run_dataset(const runtime::CommonOptions& common, const DatasetArgs& args) {
+  runtime::Node node(runtime::node_options(common, "hw_bridge_dataset"));
   DatasetPlayer player(node, args);
   if (args.wait_subscribers > 0) {
-    const std::uint64_t t0 = rt::monotonic_ns();
+    const std::uint64_t t0 = runtime::monotonic_ns();
     auto& ex = node.executor();
     // Frames are the stream that matters; the IMU and truth writers match in the same breath.
     while (true) {
       if (ex.spin_for(10'000'000ull) != 0 || ex.stopping()) return 0;
       if (player.frame_readers() >= args.wait_subscribers) break;
-      if (static_cast<double>(rt::monotonic_ns() - t0) * 1e-9 > args.wait_timeout_s) {
+      if (static_cast<double>(runtime::monotonic_ns() - t0) * 1e-9 > args.wait_timeout_s) {
         throw std::runtime_error("dataset: " + std::to_string(player.frame_readers()) + " of " +
                                  std::to_string(args.wait_subscribers) + " frame readers matched within " +
                                  std::to_string(args.wait_timeout_s) + " s");

@@ -1,4 +1,4 @@
-#include "hw_bridge/sim_config.hpp"
+#include "edgeflight/hw_bridge/sim_config.hpp"
 
 #include <array>
 #include <string>
@@ -8,11 +8,11 @@ namespace edgeflight::hw_bridge {
 namespace {
 
 template <std::size_t N>
-void get_array(rt::YamlOverrides& y, const std::string& key, std::array<double, N>& out) {
+void get_array(runtime::YamlOverrides& y, const std::string& key, std::array<double, N>& out) {
   std::vector<double> v(out.begin(), out.end());
   y.get(key, v);
   if (v.size() != N) {
-    throw rt::ConfigError(y.origin() + ": " + key + ": expected a list of " + std::to_string(N) + " numbers, got " +
+    throw runtime::ConfigError(y.origin() + ": " + key + ": expected a list of " + std::to_string(N) + " numbers, got " +
                           std::to_string(v.size()));
   }
   for (std::size_t i = 0; i < N; ++i) out[i] = v[i];
@@ -21,12 +21,12 @@ void get_array(rt::YamlOverrides& y, const std::string& key, std::array<double, 
 }  // namespace
 
 void SimBridgeConfig::validate() const {
-  rt::require_range("bridge.tick_s", tick_s, 1e-4, 0.1);
-  rt::require_range("bridge.max_step_per_tick_s", max_step_per_tick_s, tick_s, 1.0);
-  rt::require_range("bridge.lag_warn_s", lag_warn_s, 1e-3, 10.0);
+  runtime::require_range("bridge.tick_s", tick_s, 1e-4, 0.1);
+  runtime::require_range("bridge.max_step_per_tick_s", max_step_per_tick_s, tick_s, 1.0);
+  runtime::require_range("bridge.lag_warn_s", lag_warn_s, 1e-3, 10.0);
 }
 
-void load_sim_config(rt::YamlOverrides& y, sim::SimConfig& c, SimBridgeConfig& b) {
+void load_sim_config(runtime::YamlOverrides& y, sim::SimConfig& c, SimBridgeConfig& b) {
   y.get("sim.physics_rate_hz", c.physics_rate_hz);
   y.get("sim.seed", c.seed);
 

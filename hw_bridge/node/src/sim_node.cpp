@@ -1,13 +1,13 @@
-#include "hw_bridge/sim_node.hpp"
+#include "edgeflight/hw_bridge/sim_node.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <string>
 
-#include "hw_bridge/qos.hpp"
-#include "runtime/clock.hpp"
-#include "runtime/topics.hpp"
+#include "edgeflight/hw_bridge/qos.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/topics.hpp"
 
 namespace edgeflight::hw_bridge {
 namespace {
@@ -19,19 +19,19 @@ sim::SimConfig validated(sim::SimConfig c) {
 
 }  // namespace
 
-SimNode::SimNode(rt::Node& node, const sim::SimConfig& config, const SimBridgeConfig& bridge)
+SimNode::SimNode(runtime::Node& node, const sim::SimConfig& config, const SimBridgeConfig& bridge)
     : node_(node),
       bridge_(bridge),
-      frame_pub_(node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor)),
-      imu_pub_(node.advertise<msg::ImuSample>(node.topic(rt::topic::kImu), deep_sensor_writer(node))),
-      truth_pub_(node.advertise<msg::GroundTruth>(node.topic(rt::topic::kGroundTruth), deep_sensor_writer(node))) {
+      frame_pub_(node.advertise<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), runtime::QosPreset::kSensor)),
+      imu_pub_(node.advertise<msg::ImuSample>(node.topic(runtime::topic::kImu), deep_sensor_writer(node))),
+      truth_pub_(node.advertise<msg::GroundTruth>(node.topic(runtime::topic::kGroundTruth), deep_sensor_writer(node))) {
   bridge_.validate();
   sim::SimConfig c = validated(config);
   // The texture takes a while to build or load; the clock starts only once it is ready, so the
   // simulator does not begin its life behind the wall clock.
   auto texture = std::make_shared<const sim::Texture>(sim::Texture::from_config(c.texture));
-  start_time_ns_ = rt::realtime_ns();
-  start_mono_ns_ = rt::monotonic_ns();
+  start_time_ns_ = runtime::realtime_ns();
+  start_mono_ns_ = runtime::monotonic_ns();
   // The simulator runs on its own clock from 0 and the epoch is added to every stamp here:
   // ef_sim's frames depend on the absolute start_time_ns (an epoch-sized start changes a few
   // frames in 200 compared with 0, and two epoch starts 0.8 ms apart differ too), which would
@@ -54,8 +54,8 @@ SimNode::SimNode(rt::Node& node, const sim::SimConfig& config, const SimBridgeCo
   truth_hold_ns_ = static_cast<std::uint64_t>(std::llround(c.camera.exposure_s * 1e9)) + 2 * sim_->step_ns();
   truth_queue_.reserve(64);
 
-  node.subscribe<msg::AttitudeSetpoint>(node.topic(rt::topic::kAttitudeSetpoint), rt::QosPreset::kCommand,
-                                        [this](const msg::AttitudeSetpoint& s, const rt::SampleMeta&) {
+  node.subscribe<msg::AttitudeSetpoint>(node.topic(runtime::topic::kAttitudeSetpoint), runtime::QosPreset::kCommand,
+                                        [this](const msg::AttitudeSetpoint& s, const runtime::SampleMeta&) {
                                           on_setpoint(s);
                                         });
   node.executor().add_timer(static_cast<std::uint64_t>(std::llround(bridge_.tick_s * 1e9)), [this] { tick(); });
@@ -64,11 +64,11 @@ SimNode::SimNode(rt::Node& node, const sim::SimConfig& config, const SimBridgeCo
                c.camera.width_px, c.camera.height_px, c.camera.rate_hz, c.imu.rate_hz, c.physics_rate_hz, c.seed,
                c.texture.image_path.empty() ? std::string("procedural play mat") : c.texture.image_path,
                start_time_ns_);
-  node.set_state(rt::NodeState::kActive, "simulating");
+  node.set_state(runtime::NodeState::kActive, "simulating");
 }
 
 void SimNode::tick() {
-  const std::uint64_t target = rt::monotonic_ns() - start_mono_ns_;  // simulator clock (epoch added on output)
+  const std::uint64_t target = runtime::monotonic_ns() - start_mono_ns_;  // simulator clock (epoch added on output)
   sim_->step_until_ns(target, *this, max_steps_per_tick_);
   const std::uint64_t now_sim = sim_->time_ns();
   if (now_sim > truth_hold_ns_) release_truth(now_sim - truth_hold_ns_);
@@ -83,7 +83,7 @@ void SimNode::tick() {
   if (late) {
     ++stats_.late_ticks;
     node_.counters().dropped.fetch_add(1);
-    lag_log_.warn(rt::monotonic_ns(), "sim: {:.1f} ms behind the wall clock (catching up; stamps stay exact)",
+    lag_log_.warn(runtime::monotonic_ns(), "sim: {:.1f} ms behind the wall clock (catching up; stamps stay exact)",
                   static_cast<double>(stats_.lag_ns) * 1e-6);
   }
   if (late != lagging_) {
@@ -103,7 +103,7 @@ void SimNode::on_setpoint(const msg::AttitudeSetpoint& s) {
     node_.counters().received.fetch_add(1);
   } else {
     node_.counters().malformed.fetch_add(1);
-    setpoint_log_.warn(rt::monotonic_ns(),
+    setpoint_log_.warn(runtime::monotonic_ns(),
                        "sim: attitude set-point seq {} rejected (roll {}, pitch {}, yaw rate {}, height {})", s.seq(),
                        s.roll_rad(), s.pitch_rad(), s.yaw_rate_rad_s(), s.height_ref_m());
   }
@@ -200,7 +200,7 @@ void SimNode::update_detail() {
       hovering ? "hovering" : "following set-points");
   if (stats_.publish_failed > 0) d += fmt::format(", publish failed {}", stats_.publish_failed);
   if (stats_.truth_late > 0) d += fmt::format(", truth out of order {}", stats_.truth_late);
-  node_.set_state(lagging_ ? rt::NodeState::kDegraded : rt::NodeState::kActive, d);
+  node_.set_state(lagging_ ? runtime::NodeState::kDegraded : runtime::NodeState::kActive, d);
 }
 
 }  // namespace edgeflight::hw_bridge

@@ -1,11 +1,11 @@
-#include "hw_bridge/v4l2_node.hpp"
+#include "edgeflight/hw_bridge/v4l2_node.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <stdexcept>
 
-#include "runtime/clock.hpp"
-#include "runtime/topics.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/topics.hpp"
 
 namespace edgeflight::hw_bridge {
 namespace {
@@ -24,11 +24,11 @@ v4l2::FrameConverterConfig converter_config(const v4l2::V4l2Camera& camera, cons
 
 }  // namespace
 
-V4l2Source::V4l2Source(rt::Node& node, v4l2::V4l2Camera& camera, const V4l2Args& args)
+V4l2Source::V4l2Source(runtime::Node& node, v4l2::V4l2Camera& camera, const V4l2Args& args)
     : node_(node),
       camera_(camera),
       converter_(converter_config(camera, args)),
-      pub_(node.advertise<msg::StereoFrame>(node.topic(rt::topic::kStereoFrame), rt::QosPreset::kSensor)),
+      pub_(node.advertise<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), runtime::QosPreset::kSensor)),
       stereo_(args.stereo) {
   const std::size_t n = static_cast<std::size_t>(args.width) * static_cast<std::size_t>(args.height);
   msg_.source("v4l2");
@@ -39,7 +39,7 @@ V4l2Source::V4l2Source(rt::Node& node, v4l2::V4l2Camera& camera, const V4l2Args&
   if (stereo_) msg_.right().resize(n);
   node.executor().add_timer(1'000'000ull, [this] { poll(); });
   node.executor().add_timer(1'000'000'000ull, [this] { update_detail(); });
-  node.set_state(rt::NodeState::kActive, "capturing");
+  node.set_state(runtime::NodeState::kActive, "capturing");
 }
 
 void V4l2Source::poll() {
@@ -54,12 +54,12 @@ void V4l2Source::poll() {
       node_.request_stop();
       return;
     }
-    const std::uint64_t now_rt = rt::realtime_ns();
+    const std::uint64_t now_rt = runtime::realtime_ns();
     if (have_sequence_ && captured_.sequence > last_sequence_ + 1) {
       const std::uint32_t gap = captured_.sequence - last_sequence_ - 1;
       dropped_ += gap;
       node_.counters().dropped.fetch_add(gap);
-      drop_log_.warn(rt::monotonic_ns(), "v4l2: the driver skipped {} frame(s) before sequence {}", gap,
+      drop_log_.warn(runtime::monotonic_ns(), "v4l2: the driver skipped {} frame(s) before sequence {}", gap,
                      captured_.sequence);
     }
     have_sequence_ = true;
@@ -67,7 +67,7 @@ void V4l2Source::poll() {
     if (captured_.error_flag) {
       ++dropped_;
       node_.counters().dropped.fetch_add(1);
-      drop_log_.warn(rt::monotonic_ns(), "v4l2: frame {} flagged as corrupt by the driver, dropped", captured_.sequence);
+      drop_log_.warn(runtime::monotonic_ns(), "v4l2: frame {} flagged as corrupt by the driver, dropped", captured_.sequence);
       continue;
     }
     const v4l2::ConvertStatus cs =
@@ -76,13 +76,13 @@ void V4l2Source::poll() {
     if (cs != v4l2::ConvertStatus::kOk) {
       ++malformed_;
       node_.counters().malformed.fetch_add(1);
-      convert_log_.warn(rt::monotonic_ns(), "v4l2: frame {} ({} bytes) not converted: {}", captured_.sequence,
+      convert_log_.warn(runtime::monotonic_ns(), "v4l2: frame {} ({} bytes) not converted: {}", captured_.sequence,
                         captured_.bytes_used, v4l2::to_string(cs));
       continue;
     }
     std::uint64_t stamp = now_rt;
     if (captured_.timestamp_monotonic && captured_.stamp_ns > 0) {
-      const std::uint64_t now_mono = rt::monotonic_ns();
+      const std::uint64_t now_mono = runtime::monotonic_ns();
       const std::uint64_t age = now_mono > captured_.stamp_ns ? now_mono - captured_.stamp_ns : 0;
       stamp = now_rt - age;
     }
@@ -94,14 +94,14 @@ void V4l2Source::poll() {
 }
 
 void V4l2Source::update_detail() {
-  node_.set_state(dropped_ + malformed_ > 0 ? rt::NodeState::kDegraded : rt::NodeState::kActive,
+  node_.set_state(dropped_ + malformed_ > 0 ? runtime::NodeState::kDegraded : runtime::NodeState::kActive,
                   fmt::format("{} {}x{} {} -> {}x{}{}: {} published, {} dropped, {} malformed", camera_.card(),
                               camera_.width_px(), camera_.height_px(), v4l2::to_string(camera_.format()),
                               msg_.width_px(), msg_.height_px(), stereo_ ? " stereo" : "", published_, dropped_,
                               malformed_));
 }
 
-int run_v4l2(const rt::CommonOptions& common, const V4l2Args& args) {
+int run_v4l2(const runtime::CommonOptions& common, const V4l2Args& args) {
   v4l2::V4l2Config vc;
   vc.device = args.device;
   vc.width_px = args.capture_width;
@@ -112,7 +112,7 @@ int run_v4l2(const rt::CommonOptions& common, const V4l2Args& args) {
   if (const v4l2::V4l2Status st = camera.open(vc); !st.ok()) throw std::runtime_error(st.message);
   spdlog::info("v4l2: {} ({}, {}) {}x{} {}, {} buffers", args.device, camera.card(), camera.driver(), camera.width_px(),
                camera.height_px(), v4l2::to_string(camera.format()), camera.buffer_count());
-  rt::Node node(rt::node_options(common, "hw_bridge_v4l2"));
+  runtime::Node node(runtime::node_options(common, "hw_bridge_v4l2"));
   V4l2Source source(node, camera, args);
   const int rc = node.spin();
   return source.failed() ? 1 : rc;

@@ -5,16 +5,16 @@
 #include <cstdlib>
 #include <string>
 
-#include "hw_bridge/sim_config.hpp"
+#include "edgeflight/hw_bridge/sim_config.hpp"
 
 namespace hb = edgeflight::hw_bridge;
-namespace rt = edgeflight::rt;
+namespace runtime = edgeflight::runtime;
 namespace sim = edgeflight::sim;
 
 namespace {
 
 void load(const std::string& yaml, sim::SimConfig& c, hb::SimBridgeConfig& b) {
-  auto y = rt::YamlOverrides::from_string(yaml, "test.yaml");
+  auto y = runtime::YamlOverrides::from_string(yaml, "test.yaml");
   hb::load_sim_config(y, c, b);
   y.reject_unknown();
 }
@@ -35,7 +35,7 @@ std::string error_of(const std::string& yaml) {
 TEST(SimConfigYaml, ExampleConfigIsFullyReadAndValid) {
   const char* src = std::getenv("EF_SOURCE_DIR");
   ASSERT_NE(src, nullptr);
-  auto y = rt::YamlOverrides::from_file(std::string(src) + "/deploy/config/sim_default.yaml");
+  auto y = runtime::YamlOverrides::from_file(std::string(src) + "/deploy/config/sim_default.yaml");
   sim::SimConfig c;
   hb::SimBridgeConfig b;
   hb::load_sim_config(y, c, b);

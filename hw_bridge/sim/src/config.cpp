@@ -1,4 +1,4 @@
-#include "sim/config.hpp"
+#include "edgeflight/sim/config.hpp"
 
 #include <cmath>
 #include <sstream>

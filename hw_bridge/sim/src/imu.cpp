@@ -1,8 +1,8 @@
-#include "sim/imu.hpp"
+#include "edgeflight/sim/imu.hpp"
 
 #include <cmath>
 
-#include "sim/renderer.hpp"
+#include "edgeflight/sim/renderer.hpp"
 
 namespace edgeflight::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/renderer.hpp"
+#include "edgeflight/sim/renderer.hpp"
 
 #include <algorithm>
 #include <bit>

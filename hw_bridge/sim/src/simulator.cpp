@@ -1,4 +1,4 @@
-#include "sim/simulator.hpp"
+#include "edgeflight/sim/simulator.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,12 +1,12 @@
-#include "sim/texture.hpp"
+#include "edgeflight/sim/texture.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include "dataset/image_io.hpp"
-#include "sim/rng.hpp"
+#include "edgeflight/dataset/image_io.hpp"
+#include "edgeflight/sim/rng.hpp"
 
 namespace edgeflight::sim {
 namespace {

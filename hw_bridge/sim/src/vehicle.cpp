@@ -1,9 +1,9 @@
-#include "sim/vehicle.hpp"
+#include "edgeflight/sim/vehicle.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "sim/renderer.hpp"
+#include "edgeflight/sim/renderer.hpp"
 
 namespace edgeflight::sim {
 namespace {

@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "edgeflow/edgeflow.hpp"
-#include "sim/simulator.hpp"
+#include "edgeflight/edgeflow/edgeflow.hpp"
+#include "edgeflight/sim/simulator.hpp"
 
 namespace edgeflight::sim {
 namespace {

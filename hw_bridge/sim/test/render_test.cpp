@@ -6,8 +6,8 @@
 #include <memory>
 #include <vector>
 
-#include "sim/renderer.hpp"
-#include "sim/texture.hpp"
+#include "edgeflight/sim/renderer.hpp"
+#include "edgeflight/sim/texture.hpp"
 
 namespace edgeflight::sim {
 namespace {

@@ -7,8 +7,8 @@
 
 #include <Eigen/Geometry>
 
-#include "sim/rng.hpp"
-#include "sim/simulator.hpp"
+#include "edgeflight/sim/rng.hpp"
+#include "edgeflight/sim/simulator.hpp"
 
 namespace edgeflight::sim {
 namespace {

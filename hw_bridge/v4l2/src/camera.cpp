@@ -1,4 +1,4 @@
-#include "v4l2/camera.hpp"
+#include "edgeflight/v4l2/camera.hpp"
 
 #include <fcntl.h>
 #include <linux/videodev2.h>

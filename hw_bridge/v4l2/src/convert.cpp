@@ -1,4 +1,4 @@
-#include "v4l2/convert.hpp"
+#include "edgeflight/v4l2/convert.hpp"
 
 #include <algorithm>
 #include <cstring>

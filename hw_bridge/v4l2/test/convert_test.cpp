@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "v4l2/camera.hpp"
-#include "v4l2/convert.hpp"
+#include "edgeflight/v4l2/camera.hpp"
+#include "edgeflight/v4l2/convert.hpp"
 
 namespace edgeflight::v4l2 {
 namespace {

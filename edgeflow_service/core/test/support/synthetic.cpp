@@ -1,4 +1,4 @@
-#include "edgeflow_test/synthetic.hpp"
+#include "edgeflight/edgeflow_test/synthetic.hpp"
 
 #include <algorithm>
 #include <cmath>

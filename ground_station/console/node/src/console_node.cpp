@@ -1,9 +1,9 @@
-#include "console_node/console_node.hpp"
+#include "edgeflight/console_node/console_node.hpp"
 
 #include <spdlog/spdlog.h>
 
-#include "runtime/clock.hpp"
-#include "runtime/topics.hpp"
+#include "edgeflight/runtime/clock.hpp"
+#include "edgeflight/runtime/topics.hpp"
 
 namespace edgeflight::console {
 
@@ -114,18 +114,18 @@ msg::CommandKind to_msg(CommandKind k) {
   return msg::CMD_HOVER;
 }
 
-ConsoleNode::ConsoleNode(rt::Node& node, Console& console, std::string issuer)
+ConsoleNode::ConsoleNode(runtime::Node& node, Console& console, std::string issuer)
     : node_(node), console_(console), issuer_(std::move(issuer)) {
-  node_.subscribe<msg::Heartbeat>(std::string(rt::topic::kHeartbeat), rt::QosPreset::kState,
-                                  [this](const msg::Heartbeat& m, const rt::SampleMeta&) {
+  node_.subscribe<msg::Heartbeat>(std::string(runtime::topic::kHeartbeat), runtime::QosPreset::kState,
+                                  [this](const msg::Heartbeat& m, const runtime::SampleMeta&) {
     try {
-      rt::validate_vehicle_name(m.vehicle().to_string());
+      runtime::validate_vehicle_name(m.vehicle().to_string());
     } catch (const std::invalid_argument&) {
       ++node_.counters().malformed;  // a name we could not build topics from
       return;
     }
     ++node_.counters().received;
-    if (console_.on_heartbeat(from_msg(m), rt::monotonic_ns())) attach(m.vehicle().to_string());
+    if (console_.on_heartbeat(from_msg(m), runtime::monotonic_ns())) attach(m.vehicle().to_string());
   });
   for (const VehicleState* v : console_.fleet().vehicles()) attach(v->name);
 }
@@ -133,30 +133,30 @@ ConsoleNode::ConsoleNode(rt::Node& node, Console& console, std::string issuer)
 void ConsoleNode::attach(const std::string& vehicle) {
   if (vehicles_.count(vehicle) != 0) return;
   auto count = [this] { ++node_.counters().received; };
-  node_.subscribe<msg::ControllerStatus>(rt::vehicle_topic(vehicle, rt::topic::kControllerStatus), rt::QosPreset::kState,
-                                         [this, vehicle, count](const msg::ControllerStatus& m, const rt::SampleMeta&) {
+  node_.subscribe<msg::ControllerStatus>(runtime::vehicle_topic(vehicle, runtime::topic::kControllerStatus), runtime::QosPreset::kState,
+                                         [this, vehicle, count](const msg::ControllerStatus& m, const runtime::SampleMeta&) {
     count();
-    console_.on_status(vehicle, from_msg(m), rt::monotonic_ns());
+    console_.on_status(vehicle, from_msg(m), runtime::monotonic_ns());
   });
-  node_.subscribe<msg::VelocityEstimate>(rt::vehicle_topic(vehicle, rt::topic::kVelocity), rt::QosPreset::kSensor,
-                                         [this, vehicle, count](const msg::VelocityEstimate& m, const rt::SampleMeta&) {
+  node_.subscribe<msg::VelocityEstimate>(runtime::vehicle_topic(vehicle, runtime::topic::kVelocity), runtime::QosPreset::kSensor,
+                                         [this, vehicle, count](const msg::VelocityEstimate& m, const runtime::SampleMeta&) {
     count();
-    console_.on_velocity(vehicle, from_msg(m), rt::monotonic_ns());
+    console_.on_velocity(vehicle, from_msg(m), runtime::monotonic_ns());
   });
-  node_.subscribe<msg::EdgeFlowResult>(rt::vehicle_topic(vehicle, rt::topic::kFlow), rt::QosPreset::kSensor,
-                                       [this, vehicle, count](const msg::EdgeFlowResult& m, const rt::SampleMeta&) {
+  node_.subscribe<msg::EdgeFlowResult>(runtime::vehicle_topic(vehicle, runtime::topic::kFlow), runtime::QosPreset::kSensor,
+                                       [this, vehicle, count](const msg::EdgeFlowResult& m, const runtime::SampleMeta&) {
     count();
-    console_.on_flow(vehicle, from_msg(m), rt::monotonic_ns());
+    console_.on_flow(vehicle, from_msg(m), runtime::monotonic_ns());
   });
-  node_.subscribe<msg::GroundTruth>(rt::vehicle_topic(vehicle, rt::topic::kGroundTruth), rt::QosPreset::kSensor,
-                                    [this, vehicle, count](const msg::GroundTruth& m, const rt::SampleMeta&) {
+  node_.subscribe<msg::GroundTruth>(runtime::vehicle_topic(vehicle, runtime::topic::kGroundTruth), runtime::QosPreset::kSensor,
+                                    [this, vehicle, count](const msg::GroundTruth& m, const runtime::SampleMeta&) {
     count();
-    console_.on_truth(vehicle, from_msg(m), rt::monotonic_ns());
+    console_.on_truth(vehicle, from_msg(m), runtime::monotonic_ns());
   });
   Endpoints e;
-  e.command = &node_.advertise<msg::Command>(rt::vehicle_topic(vehicle, rt::topic::kCommand), rt::QosPreset::kCommand);
-  e.reference = &node_.advertise<msg::VelocityReference>(rt::vehicle_topic(vehicle, rt::topic::kVelocityReference),
-                                                         rt::QosPreset::kCommand);
+  e.command = &node_.advertise<msg::Command>(runtime::vehicle_topic(vehicle, runtime::topic::kCommand), runtime::QosPreset::kCommand);
+  e.reference = &node_.advertise<msg::VelocityReference>(runtime::vehicle_topic(vehicle, runtime::topic::kVelocityReference),
+                                                         runtime::QosPreset::kCommand);
   vehicles_.emplace(vehicle, e);
   spdlog::info("attached to vehicle {}", vehicle);
 }
@@ -168,7 +168,7 @@ void ConsoleNode::publish(const Outbox& out) {
     Endpoints& e = it->second;
     if (c.attempt == 1 || e.inflight_seq != c.seq) {
       e.inflight_seq = c.seq;
-      e.inflight_stamp_ns = rt::realtime_ns();
+      e.inflight_stamp_ns = runtime::realtime_ns();
     }
     command_msg_.stamp_ns(e.inflight_stamp_ns);
     command_msg_.seq(c.seq);
@@ -183,7 +183,7 @@ void ConsoleNode::publish(const Outbox& out) {
   for (const OutReference& r : out.references) {
     auto it = vehicles_.find(r.vehicle);
     if (it == vehicles_.end()) continue;
-    reference_msg_.stamp_ns(rt::realtime_ns());
+    reference_msg_.stamp_ns(runtime::realtime_ns());
     reference_msg_.seq(r.seq);
     reference_msg_.v_B_m_s(std::array<double, 3>{r.vx_m_s, r.vy_m_s, 0.0});
     reference_msg_.ttl_s(r.ttl_s);

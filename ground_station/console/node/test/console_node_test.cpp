@@ -1,5 +1,5 @@
 // IDL <-> core conversions of the console's DDS adapter (no participant needed).
-#include "console_node/console_node.hpp"
+#include "edgeflight/console_node/console_node.hpp"
 
 #include <gtest/gtest.h>
 

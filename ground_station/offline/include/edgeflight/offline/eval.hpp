@@ -1,0 +1,81 @@
+#pragma once
+// `efctl eval`: the paper's off-line comparison (Fig. 5) of EdgeFlow and a Lucas-Kanade baseline
+// against OptiTrack, per take and pooled. See README.md ("Evaluation") for every choice below.
+//
+// Per take (a stereo-board folder with position.dat):
+//  1. OptiTrack cleaned (dataset/optitrack.hpp: no-tracking rows, repeated poses/stamps dropped,
+//     split into valid stretches at gaps > 0.25 s).
+//  2. EdgeFlow disparity offset calibrated from OptiTrack height on this take (median of
+//     raw disparity - B f / h over frames with 0.3 m <= h <= 5 m), then EdgeFlow run over the
+//     frames (repeated images / bad stamps skipped) with its own stereo height.
+//  3. Lucas-Kanade (when built with OpenCV): Shi-Tomasi corners in the previous frame, single-level
+//     pyramidal LK into the current one, mean displacement of the tracked corners, scaled with the
+//     OptiTrack height at the frame, over the same consecutive frame pairs EdgeFlow sees.
+//  4. Ground truth at frame k: the mean OptiTrack velocity over the frame interval
+//     [t_{k-1}, t_k] (positions interpolated to the two image stamps inside one valid stretch,
+//     differenced): exactly the motion the per-frame measurement of frame k observes. The
+//     horizontal world velocity (X, Z) is turned by the OptiTrack yaw into the heading frame and
+//     mapped to image axes by a 2x2 orthogonal matrix fitted per take (see fit below).
+//  5. Metrics on the frames where truth and BOTH methods are valid (same frames for both).
+#include <array>
+#include <string>
+#include <vector>
+
+#include "edgeflight/dataset/optitrack.hpp"
+#include "edgeflight/edgeflow/edgeflow.hpp"
+
+namespace edgeflight::offline {
+
+struct AxisMetrics {
+  double mse_x = 0.0, mse_y = 0.0;
+  double nmxm_x = 0.0, nmxm_y = 0.0;
+};
+
+struct MethodResult {
+  std::string name;
+  std::vector<double> vx, vy;       // per frame of the take, image axes [m/s]
+  std::vector<std::uint8_t> valid;  // per frame
+  AxisMetrics metrics;              // over the take's common frames
+  double mean_compute_us = 0.0;     // per processed frame
+  int frames_valid = 0;
+};
+
+struct TakeResult {
+  std::string dir;
+  std::string name;  // folder name
+  std::vector<double> t_s;
+  std::vector<double> gt_x, gt_y;     // image axes [m/s]
+  std::vector<std::uint8_t> gt_valid;
+  std::vector<double> gt_height_m;    // NaN where invalid
+  std::vector<double> ef_height_m;    // NaN where invalid
+  std::vector<std::uint8_t> common;   // frames used for the metrics
+  int common_frames = 0;
+  double disparity_offset_px = 0.0;
+  int calibration_frames = 0;
+  dataset::AxisMapping mapping;
+  int yaw_sign = 0;                   // heading frame used: world turned by yaw_sign * yaw
+  double ef_mapping_angle_deg = 0.0;  // angle each method alone would have given (transparency)
+  double lk_mapping_angle_deg = 0.0;
+  MethodResult edgeflow;
+  MethodResult lk;
+  bool have_lk = false;
+};
+
+struct EvalOptions {
+  edgeflow::Config config;
+  bool run_lk = true;           // ignored without OpenCV
+  dataset::OptiTrackConfig optitrack;
+};
+
+// Throws std::runtime_error with a one-line message (missing folder / position.dat, no images).
+TakeResult evaluate_take(const std::string& dir, const EvalOptions& options);
+
+// Pooled metrics over the common frames of several takes (vectors concatenated in take order).
+AxisMetrics pooled_metrics(const std::vector<TakeResult>& takes, bool lk);
+
+// Heading-frame horizontal velocity (a, b) = R(sign * yaw) * (vX, vZ).
+std::array<double, 2> heading_frame(double vX, double vZ, double yaw_rad, int sign);
+
+bool lk_available();  // compiled with OpenCV
+
+}  // namespace edgeflight::offline

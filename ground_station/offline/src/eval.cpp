@@ -1,0 +1,215 @@
+#include "edgeflight/offline/eval.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "edgeflight/geometry/camera_model.hpp"
+#include "edgeflight/dataset/stereoboard.hpp"
+#include "edgeflight/offline/flow_run.hpp"
+#include "edgeflight/offline/lk_baseline.hpp"
+#include "edgeflight/offline/metrics.hpp"
+
+namespace edgeflight::offline {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+void add_pairs(const MethodResult& m, const std::vector<std::uint8_t>& gt_ok, const std::vector<double>& a,
+               const std::vector<double>& b, std::vector<std::array<double, 2>>& est, std::vector<std::array<double, 2>>& ref) {
+  for (std::size_t k = 0; k < m.valid.size(); ++k) {
+    if (!m.valid[k] || !gt_ok[k]) continue;
+    est.push_back({m.vx[k], m.vy[k]});
+    ref.push_back({a[k], b[k]});
+  }
+}
+
+AxisMetrics metrics_on(const std::vector<double>& ex, const std::vector<double>& ey, const std::vector<double>& gx,
+                       const std::vector<double>& gy) {
+  AxisMetrics m;
+  m.mse_x = mse(ex, gx);
+  m.mse_y = mse(ey, gy);
+  m.nmxm_x = nmxm(ex, gx);
+  m.nmxm_y = nmxm(ey, gy);
+  return m;
+}
+
+void collect(const TakeResult& t, const MethodResult& m, std::vector<double>& ex, std::vector<double>& ey,
+             std::vector<double>& gx, std::vector<double>& gy) {
+  for (std::size_t k = 0; k < t.common.size(); ++k) {
+    if (!t.common[k]) continue;
+    ex.push_back(m.vx[k]);
+    ey.push_back(m.vy[k]);
+    gx.push_back(t.gt_x[k]);
+    gy.push_back(t.gt_y[k]);
+  }
+}
+
+}  // namespace
+
+bool lk_available() {
+#ifdef EF_HAVE_OPENCV
+  return true;
+#else
+  return false;
+#endif
+}
+
+std::array<double, 2> heading_frame(double vX, double vZ, double yaw_rad, int sign) {
+  const double a = sign * yaw_rad;
+  return {std::cos(a) * vX - std::sin(a) * vZ, std::sin(a) * vX + std::cos(a) * vZ};
+}
+
+TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
+  TakeResult out;
+  out.dir = dir;
+  out.name = std::filesystem::path(dir).lexically_normal().filename().string();
+  if (out.name.empty()) out.name = std::filesystem::path(dir).lexically_normal().parent_path().filename().string();
+  dataset::Sequence seq;
+  std::string err;
+  if (!dataset::open_sequence(dir, {}, seq, err)) throw std::runtime_error(err);
+  if (!seq.stereo()) throw std::runtime_error(dir + ": eval needs a stereo sequence (stereo-board layout)");
+  if (seq.optitrack_path.empty()) throw std::runtime_error(dir + ": no position.dat (OptiTrack ground truth)");
+  dataset::OptiTrackTrack track;
+  if (!dataset::read_optitrack(seq.optitrack_path, options.optitrack, track, err)) throw std::runtime_error(err);
+
+  const std::size_t n = seq.frames.size();
+  out.t_s.resize(n);
+  out.gt_height_m.assign(n, NAN);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.t_s[i] = seq.frames[i].stamp_s;
+    dataset::Vec3d p;
+    if (track.position_at(out.t_s[i], p)) out.gt_height_m[i] = p.y;
+  }
+
+  // EdgeFlow with its own stereo height, offset calibrated on this take from OptiTrack height.
+  FlowRunOptions fo;
+  fo.config = options.config;
+  const CalibrationResult cal = calibrate_from_heights(seq, fo.config, out.gt_height_m);
+  if (!cal.valid) throw std::runtime_error(dir + ": disparity-offset calibration failed (no valid stereo match)");
+  fo.config.disparity_offset_px = cal.offset_px;
+  out.disparity_offset_px = cal.offset_px;
+  out.calibration_frames = cal.used;
+  FlowRunStats st;
+  const std::vector<FlowRow> rows = run_flow(seq, fo, st);
+  int width = 0, height = 0;
+  if (!sequence_image_size(seq, width, height, err)) throw std::runtime_error(err);
+
+  out.edgeflow.name = "EdgeFlow";
+  out.edgeflow.vx.assign(n, 0.0);
+  out.edgeflow.vy.assign(n, 0.0);
+  out.edgeflow.valid.assign(n, 0);
+  out.edgeflow.mean_compute_us = st.mean_compute_us;
+  out.ef_height_m.assign(n, NAN);
+  for (std::size_t i = 0; i < n; ++i) {
+    const FlowRow& r = rows[i];
+    if (r.processed && r.result.height_valid) out.ef_height_m[i] = r.result.height_m;
+    if (r.vx_valid && r.vy_valid) {
+      out.edgeflow.vx[i] = r.vx_m_s;
+      out.edgeflow.vy[i] = r.vy_m_s;
+      out.edgeflow.valid[i] = 1;
+      ++out.edgeflow.frames_valid;
+    }
+  }
+
+  // Ground truth over each processed frame's interval, and LK on the same frame pairs.
+  std::vector<double> wX(n, 0.0), wZ(n, 0.0), yaw(n, 0.0);
+  out.gt_valid.assign(n, 0);
+  out.have_lk = options.run_lk && lk_available();
+  out.lk.name = "Lucas-Kanade";
+  out.lk.vx.assign(n, 0.0);
+  out.lk.vy.assign(n, 0.0);
+  out.lk.valid.assign(n, 0);
+  dataset::StereoFrame prev_frame, cur_frame;
+  long prev = -1;
+  double lk_time = 0.0;
+  int lk_runs = 0;
+  const LkParams lk_params;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!rows[i].processed) continue;
+    const bool loaded = !out.have_lk || dataset::load_frame(seq, i, cur_frame, err, width, height);
+    if (prev >= 0 && loaded) {
+      const double t0 = out.t_s[static_cast<std::size_t>(prev)], t1 = out.t_s[i];
+      dataset::Vec3d v, rpy;
+      if (track.mean_velocity(t0, t1, v) && track.attitude_at(0.5 * (t0 + t1), rpy)) {
+        wX[i] = v.x;
+        wZ[i] = v.z;
+        yaw[i] = rpy.z;
+        out.gt_valid[i] = 1;
+      }
+      if (out.have_lk) {
+        const LkFlow f = lk_flow(prev_frame.left.pixels.data(), cur_frame.left.pixels.data(), width, height, lk_params);
+        lk_time += f.compute_us;
+        ++lk_runs;
+        const double h = out.gt_height_m[i];
+        if (f.valid && std::isfinite(h)) {
+          out.lk.vx[i] = geometry::velocity_from_flow(f.flow_x_px, h, fo.config.fov_x_rad, width, t1 - t0);
+          out.lk.vy[i] = geometry::velocity_from_flow(f.flow_y_px, h, fo.config.fov_y_rad, height, t1 - t0);
+          out.lk.valid[i] = 1;
+          ++out.lk.frames_valid;
+        }
+      }
+    }
+    if (loaded) {
+      std::swap(prev_frame, cur_frame);
+      prev = static_cast<long>(i);
+    } else {
+      prev = -1;  // corrupt frame: the next pair starts after it
+    }
+  }
+  out.lk.mean_compute_us = lk_runs > 0 ? lk_time / lk_runs : 0.0;
+
+  // Image-axis mapping: heading convention (yaw sign) and 2x2 orthogonal map fitted per take on
+  // both methods' velocities together (neither method gets a mapping tuned to itself alone).
+  double best_res = INFINITY;
+  for (int sign : {1, 0, -1}) {
+    std::vector<double> a(n), b(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto hv = heading_frame(wX[i], wZ[i], yaw[i], sign);
+      a[i] = hv[0];
+      b[i] = hv[1];
+    }
+    std::vector<std::array<double, 2>> est, ref, est_ef, ref_ef, est_lk, ref_lk;
+    add_pairs(out.edgeflow, out.gt_valid, a, b, est_ef, ref_ef);
+    if (out.have_lk) add_pairs(out.lk, out.gt_valid, a, b, est_lk, ref_lk);
+    est = est_ef;
+    ref = ref_ef;
+    est.insert(est.end(), est_lk.begin(), est_lk.end());
+    ref.insert(ref.end(), ref_lk.begin(), ref_lk.end());
+    const dataset::AxisMapping m = dataset::fit_axis_mapping(est, ref);
+    if (m.samples > 0 && m.residual_rms < best_res) {
+      best_res = m.residual_rms;
+      out.mapping = m;
+      out.yaw_sign = sign;
+      out.ef_mapping_angle_deg = dataset::fit_axis_mapping(est_ef, ref_ef).angle_rad * kRadToDeg;
+      out.lk_mapping_angle_deg = out.have_lk ? dataset::fit_axis_mapping(est_lk, ref_lk).angle_rad * kRadToDeg : NAN;
+    }
+  }
+  out.gt_x.assign(n, 0.0);
+  out.gt_y.assign(n, 0.0);
+  out.common.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!out.gt_valid[i]) continue;
+    const auto hv = heading_frame(wX[i], wZ[i], yaw[i], out.yaw_sign);
+    out.mapping.apply(hv[0], hv[1], out.gt_x[i], out.gt_y[i]);
+    if (out.edgeflow.valid[i] && (!out.have_lk || out.lk.valid[i])) {
+      out.common[i] = 1;
+      ++out.common_frames;
+    }
+  }
+  for (MethodResult* m : {&out.edgeflow, &out.lk}) {
+    if (m == &out.lk && !out.have_lk) break;
+    std::vector<double> ex, ey, gx, gy;
+    collect(out, *m, ex, ey, gx, gy);
+    m->metrics = metrics_on(ex, ey, gx, gy);
+  }
+  return out;
+}
+
+AxisMetrics pooled_metrics(const std::vector<TakeResult>& takes, bool lk) {
+  std::vector<double> ex, ey, gx, gy;
+  for (const TakeResult& t : takes) collect(t, lk ? t.lk : t.edgeflow, ex, ey, gx, gy);
+  return metrics_on(ex, ey, gx, gy);
+}
+
+}  // namespace edgeflight::offline

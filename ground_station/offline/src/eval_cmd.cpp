@@ -1,0 +1,177 @@
+// `efctl eval DIR... [--csv OUT] [--plot OUT.png] [--json] [--no-lk] [--config YAML]`
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "edgeflight/offline/cli_util.hpp"
+#include "edgeflight/offline/config_file.hpp"
+#include "edgeflight/offline/eval.hpp"
+#include "edgeflight/offline/commands.hpp"
+#include "edgeflight/plot/plot.hpp"
+
+namespace edgeflight::offline {
+namespace {
+
+struct EvalArgs {
+  std::vector<std::string> dirs;
+  std::string csv;
+  std::string plot;
+  std::string config;
+  bool json = false;
+  bool no_lk = false;
+};
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), f, v);
+  return buf;
+}
+
+std::string table_row(const std::string& take, int frames, const std::string& method, const AxisMetrics& m, double us) {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "%-8s %6d  %-12s %8.4f %8.4f %8.4f %8.4f %10s\n", take.c_str(), frames, method.c_str(),
+                m.mse_x, m.mse_y, m.nmxm_x, m.nmxm_y, std::isfinite(us) ? fmt("%.1f", us).c_str() : "-");
+  return buf;
+}
+
+std::string metrics_json(const AxisMetrics& m, double us) {
+  return "{\"mse_x\":" + json_number(m.mse_x) + ",\"mse_y\":" + json_number(m.mse_y) + ",\"nmxm_x\":" + json_number(m.nmxm_x) +
+         ",\"nmxm_y\":" + json_number(m.nmxm_y) + ",\"compute_us\":" + json_number(us) + "}";
+}
+
+void write_csv(const std::string& path, const std::vector<TakeResult>& takes) {
+  std::ofstream f(path);
+  if (!f) fail("eval", path + ": cannot open for writing");
+  f << "take,t,gt_valid,gt_vx_m_s,gt_vy_m_s,gt_height_m,ef_valid,ef_vx_m_s,ef_vy_m_s,ef_height_m,lk_valid,lk_vx_m_s,lk_vy_m_s,used\n";
+  const auto opt = [](bool ok, double v) { return ok && std::isfinite(v) ? fmt("%.5f", v) : std::string(); };
+  for (const TakeResult& t : takes) {
+    for (std::size_t i = 0; i < t.t_s.size(); ++i) {
+      const bool lk = t.have_lk && t.lk.valid[i];
+      f << t.name << ',' << fmt("%.6f", t.t_s[i]) << ',' << int(t.gt_valid[i]) << ',' << opt(t.gt_valid[i], t.gt_x[i]) << ','
+        << opt(t.gt_valid[i], t.gt_y[i]) << ',' << opt(true, t.gt_height_m[i]) << ',' << int(t.edgeflow.valid[i]) << ','
+        << opt(t.edgeflow.valid[i], t.edgeflow.vx[i]) << ',' << opt(t.edgeflow.valid[i], t.edgeflow.vy[i]) << ','
+        << opt(true, t.ef_height_m[i]) << ',' << int(lk) << ',' << opt(lk, t.have_lk ? t.lk.vx[i] : 0.0) << ','
+        << opt(lk, t.have_lk ? t.lk.vy[i] : 0.0) << ',' << int(t.common[i]) << '\n';
+    }
+  }
+  if (!f) fail("eval", path + ": write failed");
+}
+
+void write_plot(const std::string& path, const std::vector<TakeResult>& takes) {
+  plot::Figure fig;
+  fig.title = "EdgeFlow vs Lucas-Kanade vs OptiTrack (image axes)";
+  fig.width_px = 1200;
+  fig.panel_height_px = 230;
+  const auto series = [](const TakeResult& t, const std::vector<double>& v, const std::vector<std::uint8_t>& ok,
+                         const std::string& label, plot::Color c, int thick) {
+    plot::Series s{label, {}, {}, c, thick};
+    for (std::size_t i = 0; i < t.t_s.size(); ++i) {
+      s.x.push_back(t.t_s[i]);
+      s.y.push_back(ok[i] ? v[i] : NAN);
+    }
+    return s;
+  };
+  for (const TakeResult& t : takes) {
+    for (int axis = 0; axis < 2; ++axis) {
+      plot::Panel p;
+      p.title = t.name + (axis == 0 ? ": vx" : ": vy");
+      p.y_label = axis == 0 ? "vx [m/s]" : "vy [m/s]";
+      p.x_label = "t [s]";
+      p.series.push_back(series(t, axis == 0 ? t.gt_x : t.gt_y, t.gt_valid, "OptiTrack", plot::kBlack, 2));
+      if (t.have_lk) p.series.push_back(series(t, axis == 0 ? t.lk.vx : t.lk.vy, t.common, "Lucas-Kanade", plot::kOrange, 1));
+      p.series.push_back(series(t, axis == 0 ? t.edgeflow.vx : t.edgeflow.vy, t.common, "EdgeFlow", plot::kBlue, 1));
+      fig.panels.push_back(std::move(p));
+    }
+  }
+  std::string err;
+  if (!plot::write_figure_png(path, fig, err)) fail("eval", err);
+}
+
+void run_eval(const EvalArgs& a) {
+  EvalOptions opt;
+  opt.run_lk = !a.no_lk;
+  try {
+    if (!a.config.empty()) apply_config_file(a.config, opt.config);
+  } catch (const std::exception& e) {
+    fail("eval", e.what());
+  }
+  std::vector<TakeResult> takes;
+  Progress progress("eval");
+  for (std::size_t k = 0; k < a.dirs.size(); ++k) {
+    progress.update(k, a.dirs.size());
+    try {
+      takes.push_back(evaluate_take(a.dirs[k], opt));
+    } catch (const CLI::Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      fail("eval", e.what());
+    }
+  }
+  progress.update(a.dirs.size(), a.dirs.size());
+  progress.finish();
+  const bool lk = !takes.empty() && takes[0].have_lk;
+  std::ostringstream os;
+  if (a.json) {
+    os << "{\"takes\":[";
+    for (std::size_t k = 0; k < takes.size(); ++k) {
+      const TakeResult& t = takes[k];
+      os << (k ? "," : "") << "{\"take\":" << json_string(t.name) << ",\"frames\":" << t.t_s.size()
+         << ",\"common_frames\":" << t.common_frames << ",\"disparity_offset_px\":" << json_number(t.disparity_offset_px)
+         << ",\"mapping\":{\"angle_deg\":" << json_number(t.mapping.angle_rad * 180.0 / M_PI)
+         << ",\"reflected\":" << (t.mapping.reflected ? "true" : "false") << ",\"yaw_sign\":" << t.yaw_sign
+         << ",\"m\":[[" << json_number(t.mapping.m[0][0]) << "," << json_number(t.mapping.m[0][1]) << "],["
+         << json_number(t.mapping.m[1][0]) << "," << json_number(t.mapping.m[1][1]) << "]]}"
+         << ",\"edgeflow\":" << metrics_json(t.edgeflow.metrics, t.edgeflow.mean_compute_us);
+      if (t.have_lk) os << ",\"lk\":" << metrics_json(t.lk.metrics, t.lk.mean_compute_us);
+      os << "}";
+    }
+    os << "],\"pooled\":{\"edgeflow\":" << metrics_json(pooled_metrics(takes, false), NAN);
+    if (lk) os << ",\"lk\":" << metrics_json(pooled_metrics(takes, true), NAN);
+    os << "}}\n";
+  } else {
+    os << "take     frames  method          MSE_x    MSE_y   NMXM_x   NMXM_y  us/frame\n";
+    int pooled_frames = 0;
+    for (const TakeResult& t : takes) {
+      if (t.have_lk) os << table_row(t.name, t.common_frames, "Lucas-Kanade", t.lk.metrics, t.lk.mean_compute_us);
+      os << table_row(t.name, t.common_frames, "EdgeFlow", t.edgeflow.metrics, t.edgeflow.mean_compute_us);
+      pooled_frames += t.common_frames;
+    }
+    if (lk) os << table_row("pooled", pooled_frames, "Lucas-Kanade", pooled_metrics(takes, true), NAN);
+    os << table_row("pooled", pooled_frames, "EdgeFlow", pooled_metrics(takes, false), NAN);
+    os << "\n# per take: disparity offset (calibrated from OptiTrack height), image-axis mapping\n";
+    for (const TakeResult& t : takes) {
+      os << "# " << t.name << ": offset " << fmt("%.3f", t.disparity_offset_px) << " px (" << t.calibration_frames
+         << " frames); heading = R(" << (t.yaw_sign == 0 ? "none" : t.yaw_sign > 0 ? "+yaw" : "-yaw") << ") * (vX, vZ); "
+         << (t.mapping.reflected ? "reflection" : "rotation") << " angle " << fmt("%.1f", t.mapping.angle_rad * 180.0 / M_PI)
+         << " deg, M = [[" << fmt("%.3f", t.mapping.m[0][0]) << ", " << fmt("%.3f", t.mapping.m[0][1]) << "], ["
+         << fmt("%.3f", t.mapping.m[1][0]) << ", " << fmt("%.3f", t.mapping.m[1][1]) << "]]; EdgeFlow alone "
+         << fmt("%.1f", t.ef_mapping_angle_deg) << " deg";
+      if (t.have_lk) os << ", LK alone " << fmt("%.1f", t.lk_mapping_angle_deg) << " deg";
+      os << "; frames used " << t.common_frames << "/" << t.t_s.size() << "\n";
+    }
+    if (!lk) os << "# Lucas-Kanade baseline not run (" << (lk_available() ? "--no-lk" : "built without OpenCV") << ")\n";
+  }
+  std::cout << os.str();
+  if (!a.csv.empty()) write_csv(a.csv, takes);
+  if (!a.plot.empty()) write_plot(a.plot, takes);
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* sub = app.add_subcommand("eval", "Compare EdgeFlow (and Lucas-Kanade) with OptiTrack on recorded takes");
+  sub->add_option("dirs", args->dirs, "Take folders (stereo-board layout with position.dat)")->required();
+  sub->add_option("--csv", args->csv, "Per-frame estimates and truth of every take");
+  sub->add_option("--plot", args->plot, "PNG with estimate vs truth per take and axis");
+  sub->add_option("--config", args->config, "YAML file with EdgeFlow Config keys");
+  sub->add_flag("--json", args->json, "Print the table as JSON");
+  sub->add_flag("--no-lk", args->no_lk, "Skip the Lucas-Kanade baseline");
+  sub->callback([args] { run_eval(*args); });
+}
+
+}  // namespace edgeflight::offline

@@ -1,0 +1,314 @@
+// Command-level tests: ef_offline_cli (the same add_commands efctl uses) on crafted and real data.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "edgeflight/dataset/image_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+fs::path work_dir() {
+  static const fs::path d = [] {
+    fs::path p = fs::temp_directory_path() / ("ef_offline_cli_test_" + std::to_string(::getpid()));
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+CliRun run(const std::string& args) {
+  const char* bin = std::getenv("EF_BIN_DIR");
+  const std::string exe = std::string(bin != nullptr ? bin : ".") + "/ef_offline_cli";
+  const fs::path o = work_dir() / "stdout.txt", e = work_dir() / "stderr.txt";
+  const std::string cmd = exe + " " + args + " >" + o.string() + " 2>" + e.string();
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(o);
+  r.err = slurp(e);
+  return r;
+}
+
+std::vector<std::string> lines(const std::string& s) {
+  std::vector<std::string> v;
+  std::istringstream in(s);
+  std::string l;
+  while (std::getline(in, l)) v.push_back(l);
+  return v;
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> v;
+  std::string f;
+  std::istringstream in(line);
+  while (std::getline(in, f, ',')) v.push_back(f);
+  if (!line.empty() && line.back() == ',') v.emplace_back();
+  return v;
+}
+
+const char* kHeader =
+    "t,flow_x_px,flow_y_px,div_x,div_y,height_m,vx_m_s,vy_m_s,quality_x,quality_y,horizon_x,horizon_y,compute_us";
+
+fs::path dataset_root() {
+  const char* src = std::getenv("EF_SOURCE_DIR");
+  return src == nullptr ? fs::path() : fs::path(src) / ".." / "shared" / "datasets" / "stereoboard_downward";
+}
+
+// A mono generic folder: 128x96 crops of a real photo moving +dx px per frame (content toward +x).
+fs::path make_moving_folder(const std::string& name, int frames, int dx, bool corrupt_one) {
+  const fs::path d = work_dir() / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  edgeflight::dataset::GrayImage photo;
+  std::string err;
+  if (!edgeflight::dataset::read_image("/usr/lib/python3/dist-packages/skimage/data/gravel.png", photo, err)) {
+    // Fallback texture when skimage is missing: seeded noise, blurred.
+    photo.width = photo.height = 512;
+    photo.pixels.resize(512 * 512);
+    std::mt19937 rng(1);
+    for (auto& p : photo.pixels) p = static_cast<std::uint8_t>(rng() & 0xFF);
+  }
+  std::ofstream stamps(d / "stamps.txt");
+  for (int k = 0; k < frames; ++k) {
+    edgeflight::dataset::GrayImage g;
+    g.width = 128;
+    g.height = 96;
+    g.pixels.resize(128 * 96);
+    const int x0 = 300 - k * dx;  // window moves left -> content moves right
+    for (int y = 0; y < 96; ++y)
+      for (int x = 0; x < 128; ++x)
+        g.pixels[static_cast<std::size_t>(y * 128 + x)] = photo.pixels[static_cast<std::size_t>((100 + y) * photo.width + x0 + x)];
+    const fs::path p = d / ("img" + std::to_string(k) + ".png");
+    EXPECT_TRUE(edgeflight::dataset::write_png(p.string(), g, err)) << err;
+    stamps << 0.04 * k << '\n';
+  }
+  if (corrupt_one) std::ofstream(d / "img3.png", std::ios::trunc) << "\x89PNG garbage";
+  return d;
+}
+
+}  // namespace
+
+TEST(FlowHistograms, KnownShiftTextAndJson) {
+  // prev: smooth texture; cur = prev moved by +2 bins.
+  std::mt19937 rng(5);
+  std::vector<int> base(140);
+  for (int& v : base) v = static_cast<int>(rng() % 400);
+  std::vector<int> smooth(136);
+  for (std::size_t i = 0; i < smooth.size(); ++i) smooth[i] = base[i] + base[i + 1] + base[i + 2] + base[i + 3];
+  std::ofstream p(work_dir() / "prev.txt"), c(work_dir() / "cur.txt");
+  for (int x = 0; x < 128; ++x) p << smooth[static_cast<std::size_t>(x + 2)] << (x % 10 == 9 ? "\n" : ", ");
+  for (int x = 0; x < 128; ++x) c << smooth[static_cast<std::size_t>(x)] << ' ';
+  p.close();
+  c.close();
+  const std::string files = (work_dir() / "prev.txt").string() + " " + (work_dir() / "cur.txt").string();
+  CliRun r = run("flow --histograms " + files);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto ls = lines(r.out);
+  ASSERT_GE(ls.size(), 131u);
+  EXPECT_EQ(ls[1], "0 0 0");
+  EXPECT_EQ(ls[1 + 64].rfind("64 2", 0), 0u) << ls[1 + 64];
+  EXPECT_EQ(ls[1 + 64].back(), '1');
+  bool found_flow = false;
+  for (const auto& l : ls) {
+    if (l.rfind("flow ", 0) == 0) {
+      found_flow = true;
+      EXPECT_NEAR(std::stod(l.substr(5)), 2.0, 0.1) << l;
+    }
+  }
+  EXPECT_TRUE(found_flow) << r.out;
+  r = run("flow --histograms " + files + " --json --half-window 5 --search 4");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("{\"displacement\":[0,", 0), 0u) << r.out.substr(0, 80);
+  EXPECT_NE(r.out.find("\"valid\":[false"), std::string::npos);
+  const auto fpos = r.out.find("\"flow\":");
+  ASSERT_NE(fpos, std::string::npos);
+  EXPECT_NEAR(std::stod(r.out.substr(fpos + 7)), 2.0, 0.1);
+  EXPECT_NE(r.out.find("\"slope\":"), std::string::npos);
+  EXPECT_NE(r.out.find("\"intercept\":"), std::string::npos);
+}
+
+TEST(FlowSequence, SyntheticFolderCsv) {
+  const fs::path d = make_moving_folder("moving", 12, 2, false);
+  const fs::path csv = work_dir() / "moving.csv";
+  CliRun r = run("flow " + d.string() + " --csv " + csv.string() + " --height 1.0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto ls = lines(slurp(csv));
+  ASSERT_EQ(ls.size(), 13u);  // header + one row per image
+  EXPECT_EQ(ls[0], kHeader);
+  int checked = 0;
+  for (std::size_t i = 2; i < ls.size(); ++i) {
+    const auto f = split(ls[i]);
+    ASSERT_EQ(f.size(), 13u) << ls[i];
+    EXPECT_NEAR(std::stod(f[0]), 0.04 * static_cast<double>(i - 1), 1e-6);
+    if (f[1].empty()) continue;
+    EXPECT_NEAR(std::stod(f[1]), 2.0, 0.15) << ls[i];
+    EXPECT_NEAR(std::stod(f[2]), 0.0, 0.15) << ls[i];
+    EXPECT_TRUE(f[5].empty());        // mono: no stereo height
+    EXPECT_LT(std::stod(f[6]), 0.0);  // content toward +x -> camera toward -x
+    ++checked;
+  }
+  EXPECT_GE(checked, 9);
+  // stdout gets the CSV when no --csv is given; --json gives a summary object.
+  r = run("flow " + d.string() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"frames\":12"), std::string::npos) << r.out.substr(0, 200);
+  EXPECT_EQ(r.out.find("nan"), std::string::npos);
+}
+
+TEST(FlowSequence, CorruptedFrameCountedAndSkipped) {
+  const fs::path d = make_moving_folder("corrupt", 8, 1, true);
+  const fs::path csv = work_dir() / "corrupt.csv";
+  const CliRun r = run("flow " + d.string() + " --csv " + csv.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("1 corrupted"), std::string::npos) << r.err;
+  const auto ls = lines(slurp(csv));
+  ASSERT_EQ(ls.size(), 9u);
+  const auto f = split(ls[4]);  // img3
+  EXPECT_TRUE(f[1].empty());
+  EXPECT_EQ(f[12], "");
+}
+
+// Side-by-side stereo folder (left camera = right half, like the board) with a known disparity:
+// the right camera sees the scene shifted so that left x - right x = kDisparity.
+TEST(FlowSequence, CalibrateKnownHeightRecoversOffset) {
+  constexpr int kDisparity = 10;
+  const fs::path d = work_dir() / "stereo";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  edgeflight::dataset::GrayImage photo;
+  std::string err;
+  if (!edgeflight::dataset::read_image("/usr/lib/python3/dist-packages/skimage/data/brick.png", photo, err)) {
+    GTEST_SKIP() << "no photo: " << err;
+  }
+  std::ofstream stamps(d / "stamps.txt");
+  for (int k = 0; k < 6; ++k) {
+    edgeflight::dataset::GrayImage g;
+    g.width = 256;
+    g.height = 96;
+    g.pixels.resize(256 * 96);
+    for (int y = 0; y < 96; ++y)
+      for (int x = 0; x < 128; ++x) {
+        const auto row = static_cast<std::size_t>((150 + y) * photo.width);
+        g.pixels[static_cast<std::size_t>(y * 256 + 128 + x)] = photo.pixels[row + static_cast<std::size_t>(200 + k + x)];
+        g.pixels[static_cast<std::size_t>(y * 256 + x)] = photo.pixels[row + static_cast<std::size_t>(200 + k + kDisparity + x)];
+      }
+    ASSERT_TRUE(edgeflight::dataset::write_png((d / (std::to_string(k) + ".png")).string(), g, err)) << err;
+    stamps << "  " << 0.1 * k << "\n";
+  }
+  stamps.close();
+  // f = 64 / tan(57.4 deg / 2); the height at which B f / h = 8 px leaves an offset of 2 px.
+  const double f = 64.0 / std::tan(57.4 * M_PI / 360.0);
+  const double h = 0.06 * f / 8.0;
+  const CliRun r = run("flow " + d.string() + " --side-by-side left-right --json --calibrate-frames 4 --calibrate-height " +
+                       std::to_string(h));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto c = r.out.find("\"calibration\":{\"valid\":true,\"offset_px\":");
+  ASSERT_NE(c, std::string::npos) << r.out.substr(0, 400);
+  EXPECT_NEAR(std::stod(r.out.substr(c + 40)), 2.0, 0.2);
+  const auto hpos = r.out.find("\"height_m\":", r.out.find("\"rows\""));
+  ASSERT_NE(hpos, std::string::npos);
+  EXPECT_NEAR(std::stod(r.out.substr(hpos + 11)), h, 0.05 * h);
+  // Without --side-by-side the folder is mono: no stereo, so calibration is refused.
+  const CliRun mono = run("flow " + d.string() + " --calibrate-height 1.0");
+  EXPECT_NE(mono.code, 0);
+}
+
+TEST(FlowErrors, OneLineAndNonZeroExit) {
+  struct Case {
+    std::string args, needle;
+  };
+  const fs::path empty = work_dir() / "empty_dir";
+  fs::create_directories(empty);
+  const fs::path okdir = make_moving_folder("errs", 4, 1, false);
+  std::ofstream(work_dir() / "bad.yaml") << "half_windw: 3\n";
+  const std::vector<Case> cases = {
+      {"flow /nonexistent/ef_take", "no such directory"},
+      {"flow " + empty.string(), "no images"},
+      {"flow", "DIR or --histograms"},
+      {"flow " + okdir.string() + " --config " + (work_dir() / "bad.yaml").string(), "half_windw"},
+      {"flow " + okdir.string() + " --side-by-side diagonal", "--side-by-side"},
+      {"flow " + okdir.string() + " --calibrate-height -2", "needs a stereo sequence"},
+      {"flow --histograms /nonexistent/a.txt /nonexistent/b.txt", "cannot open"},
+      {"eval /nonexistent/take9", "no such directory"},
+      {"eval " + okdir.string(), "stereo"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = run(c.args);
+    EXPECT_NE(r.code, 0) << c.args;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.args << " -> " << r.err;
+    EXPECT_EQ(lines(r.err).size(), 1u) << c.args << " -> " << r.err;
+  }
+  const CliRun bad = run("flow " + okdir.string() + " --no-such-option");
+  EXPECT_NE(bad.code, 0);
+}
+
+TEST(FlowRealTake, CsvHasOneRowPerImage) {
+  const fs::path take = dataset_root() / "take4";
+  if (!fs::exists(take)) GTEST_SKIP() << "dataset not present";
+  const fs::path csv = work_dir() / "take4.csv";
+  const CliRun r = run("flow " + take.string() + " --csv " + csv.string() + " --calibrate-height optitrack");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto ls = lines(slurp(csv));
+  ASSERT_EQ(ls.size(), 422u);
+  EXPECT_EQ(ls[0], kHeader);
+  int heights = 0;
+  for (std::size_t i = 1; i < ls.size(); ++i) {
+    const auto f = split(ls[i]);
+    ASSERT_EQ(f.size(), 13u) << i;
+    if (!f[5].empty()) {
+      ++heights;
+      EXPECT_NEAR(std::stod(f[5]), 1.3, 0.4) << ls[i];  // OptiTrack: ~1.3 m all take
+    }
+  }
+  EXPECT_GT(heights, 400);
+  EXPECT_NE(r.err.find("2 repeated"), std::string::npos) << r.err;
+}
+
+TEST(EvalRealTakes, TableAndPlot) {
+  const fs::path root = dataset_root();
+  if (!fs::exists(root / "take1")) GTEST_SKIP() << "dataset not present";
+  const fs::path png = work_dir() / "eval.png";
+  const fs::path csv = work_dir() / "eval.csv";
+  const CliRun r = run("eval " + (root / "take1").string() + " " + (root / "take3").string() + " " + (root / "take4").string() +
+                    " --json --plot " + png.string() + " --csv " + csv.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"pooled\":{\"edgeflow\":"), std::string::npos) << r.out;
+  edgeflight::dataset::GrayImage img;
+  std::string err;
+  ASSERT_TRUE(edgeflight::dataset::read_image(png.string(), img, err)) << err;
+  EXPECT_GT(img.height, 1000);
+  EXPECT_GT(lines(slurp(csv)).size(), 1600u);
+  // The target: pooled over takes 1, 3, 4, EdgeFlow (own stereo height) beats LK (OptiTrack
+  // height) on MSE and NMXM on both axes. Only checkable with the OpenCV baseline.
+  const auto pooled = r.out.substr(r.out.find("\"pooled\""));
+  if (pooled.find("\"lk\"") == std::string::npos) GTEST_SKIP() << "built without OpenCV";
+  const auto get = [&pooled](const std::string& method, const std::string& key) {
+    const auto m = pooled.find("\"" + method + "\":");
+    const auto k = pooled.find("\"" + key + "\":", m);
+    return std::stod(pooled.substr(k + key.size() + 3));
+  };
+  EXPECT_LT(get("edgeflow", "mse_x"), get("lk", "mse_x"));
+  EXPECT_LT(get("edgeflow", "mse_y"), get("lk", "mse_y"));
+  EXPECT_GT(get("edgeflow", "nmxm_x"), get("lk", "nmxm_x"));
+  EXPECT_GT(get("edgeflow", "nmxm_y"), get("lk", "nmxm_y"));
+}

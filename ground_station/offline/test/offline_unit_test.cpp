@@ -1,0 +1,162 @@
+// Unit tests of the offline helpers: metrics, histogram parsing/matching, CSV writer, YAML config.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "edgeflight/edgeflow/matching.hpp"
+#include "edgeflight/offline/config_file.hpp"
+#include "edgeflight/offline/eval.hpp"
+#include "edgeflight/offline/flow_run.hpp"
+#include "edgeflight/offline/histograms.hpp"
+#include "edgeflight/offline/metrics.hpp"
+
+using namespace edgeflight::offline;
+using edgeflight::edgeflow::HistValue;
+
+TEST(Metrics, MseHandComputed) {
+  EXPECT_DOUBLE_EQ(mse({1, 2, 3}, {1, 1, 1}), 5.0 / 3.0);
+  EXPECT_DOUBLE_EQ(mse({0.5, -0.5}, {0.0, 0.0}), 0.25);
+  EXPECT_DOUBLE_EQ(mse({}, {}), 0.0);
+}
+
+TEST(Metrics, NmxmHandComputed) {
+  int lag = 99;
+  // est(t) * gt(t + 1): the only overlap product at lag +1 is est[0] * gt[1] = 1.
+  EXPECT_DOUBLE_EQ(nmxm({1, 0, 0}, {0, 1, 0}, &lag), 1.0);
+  EXPECT_EQ(lag, 1);
+  // lag 0: 1*2 + 2*1 = 4; lag -1: est[1]*gt[0] = 4; lag +1: est[0]*gt[1] = 1 -> 4 / sqrt(5 * 5).
+  EXPECT_DOUBLE_EQ(nmxm({1, 2}, {2, 1}), 0.8);
+  // Magnitude: an inverted estimate correlates perfectly too (no mean removal, |.|).
+  EXPECT_DOUBLE_EQ(nmxm({-1, -2, -3}, {1, 2, 3}, &lag), 1.0);
+  EXPECT_EQ(lag, 0);
+  // No mean removal: constant offset signals correlate.
+  EXPECT_NEAR(nmxm({1, 1, 1, 1}, {2, 2, 2, 2}), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(nmxm({0, 0}, {1, 2}), 0.0);
+  EXPECT_DOUBLE_EQ(nmxm({}, {}), 0.0);
+}
+
+TEST(Histograms, ParsesAllSeparatorsAndRejectsJunk) {
+  std::vector<HistValue> h;
+  std::string err;
+  ASSERT_TRUE(parse_histogram_text("1, 2 3\n4\t5,,6 # comment 7\n8\r\n", h, err)) << err;
+  EXPECT_EQ(h, (std::vector<HistValue>{1, 2, 3, 4, 5, 6, 8}));
+  EXPECT_FALSE(parse_histogram_text("1 2 x3", h, err));
+  EXPECT_NE(err.find("value 3 'x3'"), std::string::npos) << err;
+  EXPECT_FALSE(parse_histogram_text("1 2.5", h, err));
+  EXPECT_NE(err.find("integer"), std::string::npos) << err;
+  EXPECT_FALSE(parse_histogram_text("  \n# only a comment\n", h, err));
+  EXPECT_FALSE(parse_histogram_text("1e12", h, err));
+}
+
+namespace {
+// Smooth random texture: integer sums like a real edge histogram.
+std::vector<HistValue> texture(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<double> raw(static_cast<std::size_t>(n + 8));
+  for (double& v : raw) v = std::uniform_real_distribution<double>(0, 1000)(rng);
+  std::vector<HistValue> h(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    double s = 0;
+    for (int k = 0; k < 5; ++k) s += raw[static_cast<std::size_t>(i + k)];
+    h[static_cast<std::size_t>(i)] = static_cast<HistValue>(s);
+  }
+  return h;
+}
+}  // namespace
+
+TEST(Histograms, KnownShiftGivesDisplacementAndFlow) {
+  const int len = 128, shift = 3;
+  const std::vector<HistValue> base = texture(len + shift, 7);
+  // Content moves toward +x by `shift`: cur[x + shift] = prev[x].
+  std::vector<HistValue> prev(base.begin() + shift, base.end());
+  std::vector<HistValue> cur(base.begin(), base.begin() + len);
+  HistogramMatch m;
+  std::string err;
+  ASSERT_TRUE(match_histograms(prev, cur, 9, 10, true, m, err)) << err;
+  int valid = 0;
+  for (int x = 0; x < len; ++x) {
+    const bool expect_valid = x - 9 - 10 >= 0 && x + 9 + 10 <= len - 1;
+    EXPECT_EQ(m.valid[static_cast<std::size_t>(x)] != 0, expect_valid) << x;
+    if (expect_valid) {
+      ++valid;
+      EXPECT_NEAR(m.displacement[static_cast<std::size_t>(x)], shift, 0.5) << x;
+    }
+  }
+  EXPECT_EQ(valid, len - 2 * 19);
+  ASSERT_TRUE(m.fit.valid);
+  EXPECT_NEAR(m.fit.centre_value, shift, 0.1);
+  EXPECT_NEAR(m.fit.slope, 0.0, 0.01);
+  const std::string json = histogram_match_json(m);
+  EXPECT_EQ(json.rfind("{\"displacement\":[", 0), 0u);
+  EXPECT_NE(json.find("\"valid\":[false,"), std::string::npos);
+  EXPECT_NE(json.find("\"flow\":"), std::string::npos);
+  EXPECT_FALSE(match_histograms(prev, std::vector<HistValue>(10, 0), 9, 10, true, m, err));
+  EXPECT_FALSE(match_histograms(prev, cur, 0, 10, true, m, err));
+  EXPECT_NE(err.find("--half-window"), std::string::npos);
+  EXPECT_FALSE(match_histograms(prev, cur, 9, 1000, true, m, err));
+}
+
+TEST(Histograms, TooShortGivesInvalidFitNotNan) {
+  HistogramMatch m;
+  std::string err;
+  const std::vector<HistValue> h = texture(20, 3);
+  ASSERT_TRUE(match_histograms(h, h, 9, 10, true, m, err));
+  EXPECT_FALSE(m.fit.valid);
+  EXPECT_NE(histogram_match_json(m).find("\"flow\":null"), std::string::npos);
+  EXPECT_EQ(histogram_match_text(m).find("nan"), std::string::npos);
+}
+
+TEST(FlowCsv, HeaderAndEmptyFieldsForMissingValues) {
+  std::vector<FlowRow> rows(2);
+  rows[0].t_s = 1.0;  // skipped frame
+  rows[0].skip = SkipReason::kRepeated;
+  rows[1].t_s = 1.5;
+  rows[1].processed = true;
+  rows[1].result.flow_x_valid = true;
+  rows[1].result.flow_x_px = 0.5f;
+  rows[1].result.horizon_x = 2;
+  rows[1].result.horizon_y = 4;  // y invalid: horizon printed as 0
+  rows[1].compute_us = 12.5;
+  std::ostringstream os;
+  write_flow_csv(os, rows);
+  std::istringstream in(os.str());
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "t,flow_x_px,flow_y_px,div_x,div_y,height_m,vx_m_s,vy_m_s,quality_x,quality_y,horizon_x,horizon_y,compute_us");
+  std::getline(in, line);
+  EXPECT_EQ(line, "1.000000,,,,,,,,0.0000,0.0000,0,0,");
+  std::getline(in, line);
+  EXPECT_EQ(line, "1.500000,0.50000,,0.000000,,,,,0.0000,0.0000,2,0,12.50");
+  EXPECT_EQ(os.str().find("nan"), std::string::npos);
+}
+
+TEST(ConfigFile, KnownKeysApplyUnknownKeyNamed) {
+  edgeflight::edgeflow::Config c;
+  apply_config_text("half_window: 7\ngradient: sobel\ndisparity_offset_px: 2.5\n", "t.yaml", c);
+  EXPECT_EQ(c.half_window, 7);
+  EXPECT_EQ(c.gradient, edgeflight::edgeflow::GradientKind::kSobel);
+  EXPECT_DOUBLE_EQ(c.disparity_offset_px, 2.5);
+  edgeflight::edgeflow::Config d;
+  apply_config_text("edgeflow:\n  search: 6\n", "n.yaml", d);
+  EXPECT_EQ(d.search, 6);
+  try {
+    apply_config_text("half_windw: 7\n", "typo.yaml", d);
+    FAIL() << "unknown key accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("half_windw"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(apply_config_text("gradient: laplace\n", "g.yaml", d), std::exception);
+  EXPECT_THROW(apply_config_text("half_window: -3\n", "r.yaml", d), std::exception);  // validate()
+  EXPECT_EQ(d.search, 6);  // a failed file leaves the config untouched
+}
+
+TEST(Eval, HeadingFrameRotates) {
+  const auto a = heading_frame(1.0, 0.0, M_PI / 2, 1);
+  EXPECT_NEAR(a[0], 0.0, 1e-12);
+  EXPECT_NEAR(a[1], 1.0, 1e-12);
+  const auto b = heading_frame(1.0, 2.0, 0.3, 0);
+  EXPECT_DOUBLE_EQ(b[0], 1.0);
+  EXPECT_DOUBLE_EQ(b[1], 2.0);
+}

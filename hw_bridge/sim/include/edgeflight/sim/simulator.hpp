@@ -1,0 +1,130 @@
+#pragma once
+// The simulator facade: vehicle + wind + IMU + stereo camera on one fixed-step clock.
+//
+// Clock: integer nanoseconds, start_time_ns at the initial state, advancing by
+// dt = 1e9 / physics_rate_hz per step. IMU samples are taken every physics/IMU-rate steps and
+// frames every physics/camera-rate steps (first ones one period after start). A frame stamped
+// t (mid-exposure) is delivered once the simulator reaches t + exposure/2, rendered from the
+// poses during [t - exposure/2, t + exposure/2] (interpolated between physics steps).
+// Ground truth is delivered at every IMU sample and at every frame stamp.
+//
+// Wall-clock pacing is the caller's job: call step_until_ns(now) repeatedly; StepResult and
+// time_ns() tell whether the target was reached within the step budget, so the caller can
+// count and report falling behind instead of silently stretching time.
+//
+// Deterministic for (config, seed, sequence of set-points with their stamps). No allocation
+// in steady state; not thread-safe (one owner thread).
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "edgeflight/sim/config.hpp"
+#include "edgeflight/sim/imu.hpp"
+#include "edgeflight/sim/renderer.hpp"
+#include "edgeflight/sim/texture.hpp"
+#include "edgeflight/sim/types.hpp"
+#include "edgeflight/sim/vehicle.hpp"
+
+namespace edgeflight::sim {
+
+// Receives the simulator's outputs, in time order, from inside step_until*().
+class SimulatorSink {
+ public:
+  virtual ~SimulatorSink() = default;
+  virtual void on_imu(const ImuSample& /*sample*/) {}
+  virtual void on_ground_truth(const GroundTruth& /*truth*/) {}
+  virtual void on_frame(const StereoFrameView& /*frame*/) {}
+};
+
+struct StepResult {
+  std::uint64_t steps = 0;         // physics steps taken by this call
+  std::uint32_t imu_samples = 0;
+  std::uint32_t frames = 0;
+  std::uint32_t ground_truths = 0;
+  bool reached_target = true;      // false when max_steps ran out first (the caller is behind)
+};
+
+struct SimulatorCounters {
+  std::uint64_t steps = 0;
+  std::uint64_t imu_samples = 0;
+  std::uint64_t frames = 0;
+  std::uint64_t setpoints_accepted = 0;
+  std::uint64_t setpoints_rejected = 0;   // non-finite values or a stamp older than the held one
+  std::uint64_t steps_hovering = 0;       // steps with no fresh set-point (none yet or stale)
+  std::uint64_t ground_contacts = 0;
+  std::uint64_t budget_exhausted = 0;     // step_until calls that stopped at max_steps
+};
+
+class Simulator {
+ public:
+  // Validates `config` (std::invalid_argument), builds or loads the texture and preallocates.
+  explicit Simulator(const SimConfig& config);
+  // Same, with a texture supplied by the caller (shared, read-only); config.texture is ignored.
+  Simulator(const SimConfig& config, std::shared_ptr<const Texture> texture);
+
+  // Latest attitude set-point; stamp_ns on the simulator clock. Returns false and counts it
+  // as rejected when a value is not finite or its stamp is older than the held set-point's.
+  // It drives the vehicle while |time - stamp| <= setpoint_timeout_s; otherwise the vehicle
+  // hovers level at the last accepted height reference.
+  bool set_attitude_setpoint(const AttitudeSetpoint& setpoint);
+
+  // Advance to the last physics step at or before t_ns (absolute simulator clock), delivering
+  // outputs to `sink`, taking at most `max_steps` steps.
+  StepResult step_until_ns(std::uint64_t t_ns, SimulatorSink& sink,
+                           std::uint64_t max_steps = std::numeric_limits<std::uint64_t>::max());
+  // Same with t_s in seconds since start_time_ns.
+  StepResult step_until(double t_s, SimulatorSink& sink,
+                        std::uint64_t max_steps = std::numeric_limits<std::uint64_t>::max());
+
+  std::uint64_t time_ns() const { return time_ns_; }
+  double time_s() const;                         // seconds since start_time_ns
+  std::uint64_t step_ns() const { return dt_ns_; }
+  const VehicleState& vehicle_state() const { return vehicle_.state(); }
+  const Eigen::Vector3d& wind_W_m_s() const { return wind_.wind_W_m_s(); }
+  const SimulatorCounters& counters() const { return counters_; }
+  const SimConfig& config() const { return config_; }
+  const StereoRenderer& renderer() const { return renderer_; }
+  const Texture& texture() const { return *texture_; }
+  GroundTruth ground_truth_now() const;          // truth of the current state (seq/trigger unset)
+
+ private:
+  struct Snapshot {
+    std::uint64_t stamp_ns = 0;
+    VehicleState state;
+  };
+  void step_once(SimulatorSink& sink, StepResult& result);
+  VehicleState state_at(std::uint64_t t_ns) const;  // interpolated from the snapshot ring
+  GroundTruth truth_from(const VehicleState& state, std::uint64_t stamp_ns) const;
+  void emit_frame(std::uint64_t stamp_ns, SimulatorSink& sink, StepResult& result);
+
+  SimConfig config_;
+  std::shared_ptr<const Texture> texture_;
+  Vehicle vehicle_;
+  WindModel wind_;
+  ImuModel imu_;
+  StereoRenderer renderer_;
+
+  std::uint64_t dt_ns_ = 0;
+  std::uint64_t imu_every_steps_ = 0;
+  std::uint64_t frame_every_steps_ = 0;
+  std::uint64_t half_exposure_steps_ = 0;  // frames are delivered this many steps after their stamp
+  std::uint64_t step_index_ = 0;
+  std::uint64_t time_ns_ = 0;
+
+  AttitudeSetpoint setpoint_;
+  bool have_setpoint_ = false;
+  double hover_height_m_ = 0.0;
+
+  std::vector<Snapshot> ring_;             // last physics states, for exposure interpolation
+  std::vector<BodyPose> sub_poses_;
+  std::vector<std::uint8_t> left_;
+  std::vector<std::uint8_t> right_;
+  std::uint32_t imu_seq_ = 0;
+  std::uint32_t frame_seq_ = 0;
+  std::uint32_t truth_seq_ = 0;
+  SimulatorCounters counters_;
+};
+
+}  // namespace edgeflight::sim

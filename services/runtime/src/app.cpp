@@ -1,0 +1,80 @@
+#include "edgeflight/runtime/app.hpp"
+
+#include <cstdlib>
+#include <iostream>
+
+#include "edgeflight/runtime/logging.hpp"
+
+namespace edgeflight::runtime {
+
+void add_common_options(CLI::App& app, CommonOptions& o, bool with_config) {
+  if (const char* env = std::getenv("EF_DOMAIN_ID"); env != nullptr && *env != '\0') {
+    o.domain_id = std::atoi(env);
+  }
+  app.add_option("--domain", o.domain_id, "DDS domain id (env EF_DOMAIN_ID)")->capture_default_str()
+      ->check(CLI::Range(0, 232));
+  app.add_option("--vehicle", o.vehicle, "vehicle name, the topic prefix")->capture_default_str();
+  app.add_option("--profile", o.profile_file, "Fast DDS XML profiles file")->check(CLI::ExistingFile);
+  app.add_option("--participant-profile", o.participant_profile, "participant profile name in the XML file");
+  app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error|critical|off (env EF_LOG_LEVEL)")
+      ->capture_default_str();
+  if (with_config) {
+    app.add_option("--config", o.config_file, "YAML file overriding configuration defaults")
+        ->check(CLI::ExistingFile);
+  }
+}
+
+NodeOptions node_options(const CommonOptions& o, const std::string& node_name) {
+  NodeOptions n;
+  n.name = node_name;
+  n.vehicle = o.vehicle;
+  n.domain_id = o.domain_id;
+  n.profile_file = o.profile_file;
+  n.participant_profile = o.participant_profile;
+  return n;
+}
+
+YamlOverrides load_overrides(const CommonOptions& o) {
+  if (o.config_file.empty()) return {};
+  return YamlOverrides::from_file(o.config_file);
+}
+
+int parse_command_line(const std::string& process_name, CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a subcommand callback that already said why it failed
+  } catch (const CLI::ParseError& e) {
+    std::cerr << process_name << ": " << e.what() << " (see --help)\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << process_name << ": " << e.what() << "\n";
+    return 1;
+  }
+  return -1;
+}
+
+int run_main(const std::string& process_name, int argc, char** argv, CLI::App& app,
+             const CommonOptions& common, const std::function<int()>& body) {
+  if (const int rc = parse_command_line(process_name, app, argc, argv); rc >= 0) return rc;
+  try {
+    setup_logging(process_name, common.log_level);
+  } catch (const std::exception& e) {
+    std::cerr << process_name << ": " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    std::cerr << process_name << ": " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace edgeflight::runtime

@@ -1,0 +1,133 @@
+#include "edgeflight/runtime/executor.hpp"
+
+#include "edgeflight/runtime/clock.hpp"
+
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <sys/signalfd.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace edgeflight::runtime {
+
+namespace {
+sigset_t shutdown_set() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  return set;
+}
+}  // namespace
+
+void block_shutdown_signals() {
+  const sigset_t set = shutdown_set();
+  if (pthread_sigmask(SIG_BLOCK, &set, nullptr) != 0) {
+    throw std::runtime_error("cannot block SIGINT/SIGTERM");
+  }
+}
+
+Executor::Executor() {
+  block_shutdown_signals();
+  event_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  const sigset_t set = shutdown_set();
+  signal_fd_ = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
+  if (event_fd_ < 0 || signal_fd_ < 0) {
+    throw std::runtime_error(std::string("executor: cannot create eventfd/signalfd: ") + std::strerror(errno));
+  }
+}
+
+Executor::~Executor() {
+  if (event_fd_ >= 0) close(event_fd_);
+  if (signal_fd_ >= 0) close(signal_fd_);
+}
+
+Executor::TimerId Executor::add_timer(std::uint64_t period_ns, std::function<void()> callback) {
+  if (period_ns == 0) throw std::invalid_argument("timer period must be > 0 ns");
+  timers_.push_back({period_ns, monotonic_ns() + period_ns, std::move(callback)});
+  return timers_.size() - 1;
+}
+
+std::uint64_t Executor::missed_ticks(TimerId id) const { return id < timers_.size() ? timers_[id].missed : 0; }
+
+void Executor::add_source(Source* source) {
+  sources_.push_back(source);
+}
+
+void Executor::remove_source(Source* source) {
+  sources_.erase(std::remove(sources_.begin(), sources_.end(), source), sources_.end());
+}
+
+void Executor::notify(Source* source) {
+  source->ready_.store(true, std::memory_order_release);
+  const std::uint64_t one = 1;
+  [[maybe_unused]] auto n = write(event_fd_, &one, sizeof one);
+}
+
+void Executor::request_stop() {
+  stop_.store(true);
+  const std::uint64_t one = 1;
+  [[maybe_unused]] auto n = write(event_fd_, &one, sizeof one);
+}
+
+void Executor::run_ready_sources() {
+  // By index: a callback may add a subscription (and so grow the vector).
+  for (std::size_t i = 0; i < sources_.size(); ++i) {
+    Source* s = sources_[i];
+    if (s->ready_.exchange(false, std::memory_order_acq_rel)) s->drain();
+  }
+}
+
+int Executor::spin() { return spin_until(std::numeric_limits<std::uint64_t>::max()); }
+
+int Executor::spin_for(std::uint64_t duration_ns) { return spin_until(monotonic_ns() + duration_ns); }
+
+int Executor::spin_until(std::uint64_t deadline_ns) {
+  while (!stop_.load()) {
+    const std::uint64_t now = monotonic_ns();
+    if (now >= deadline_ns) return 0;
+    std::uint64_t wake = deadline_ns;
+    for (auto& t : timers_) {
+      if (t.next_ns <= now) {
+        t.callback();
+        const std::uint64_t late = now - t.next_ns;
+        const std::uint64_t skipped = late / t.period_ns;
+        t.missed += skipped;
+        t.next_ns += (skipped + 1) * t.period_ns;
+      }
+      wake = std::min(wake, t.next_ns);
+    }
+    if (stop_.load()) break;
+    const std::uint64_t now2 = monotonic_ns();
+    const std::uint64_t wait_ns = wake > now2 ? wake - now2 : 0;
+    timespec ts{static_cast<time_t>(wait_ns / 1'000'000'000ull), static_cast<long>(wait_ns % 1'000'000'000ull)};
+    pollfd fds[2] = {{event_fd_, POLLIN, 0}, {signal_fd_, POLLIN, 0}};
+    const int rc = ppoll(fds, 2, &ts, nullptr);
+    if (rc < 0) {
+      if (errno == EINTR) continue;
+      return 0;
+    }
+    if (fds[1].revents & POLLIN) {
+      signalfd_siginfo si{};
+      if (read(signal_fd_, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
+        stop_.store(true);
+        return static_cast<int>(si.ssi_signo);
+      }
+    }
+    if (fds[0].revents & POLLIN) {
+      std::uint64_t count = 0;
+      [[maybe_unused]] auto n = read(event_fd_, &count, sizeof count);
+    }
+    run_ready_sources();
+  }
+  return 0;
+}
+
+}  // namespace edgeflight::runtime

@@ -1,0 +1,196 @@
+#include "edgeflight/runtime/node.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "edgeflight/runtime/topics.hpp"
+
+namespace edgeflight::runtime {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+std::string hostname() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+void load_profiles(const NodeOptions& o) {
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  // Honours FASTRTPS_DEFAULT_PROFILES_FILE (and SKIP_DEFAULT_XML_FILE for the working directory).
+  factory->load_profiles();
+  if (!o.profile_file.empty()) {
+    if (!std::filesystem::exists(o.profile_file)) {
+      throw std::runtime_error("Fast DDS profile file '" + o.profile_file + "' does not exist");
+    }
+    if (factory->load_XML_profiles_file(o.profile_file) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("Fast DDS profile file '" + o.profile_file + "' could not be parsed");
+    }
+  }
+}
+}  // namespace
+
+Node::Node(NodeOptions options) : options_(std::move(options)) {
+  validate_vehicle_name(options_.vehicle);
+  if (options_.domain_id < 0 || options_.domain_id > 232) {
+    throw std::runtime_error("domain id " + std::to_string(options_.domain_id) + " outside allowed range [0, 232]");
+  }
+  start_ns_ = monotonic_ns();
+  host_ = hostname();
+  load_profiles(options_);
+
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos pqos = factory->get_default_participant_qos();
+  if (!options_.participant_profile.empty() &&
+      factory->get_participant_qos_from_profile(options_.participant_profile, pqos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("participant profile '" + options_.participant_profile + "' not found in the loaded XML profiles");
+  }
+  pqos.name(options_.vehicle + "/" + options_.name);
+  participant_ = factory->create_participant(static_cast<dds::DomainId_t>(options_.domain_id), pqos,
+                                             options_.listener, dds::StatusMask::none());
+  if (participant_ == nullptr) {
+    throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(options_.domain_id) +
+                             " (check the XML profile's transports)");
+  }
+  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    throw std::runtime_error("cannot create DDS publisher/subscriber");
+  }
+
+  if (options_.heartbeat_period_s > 0) {
+    heartbeat_ = &advertise<msg::Heartbeat>(std::string(topic::kHeartbeat), QosPreset::kState);
+    heartbeat_msg_.vehicle(options_.vehicle);
+    heartbeat_msg_.node(options_.name);
+    heartbeat_msg_.host(host_.substr(0, 63));
+    heartbeat_msg_.pid(static_cast<std::uint32_t>(getpid()));
+    executor_.add_timer(static_cast<std::uint64_t>(options_.heartbeat_period_s * 1e9),
+                        [this] { publish_heartbeat_now(); });
+  }
+}
+
+Node::~Node() {
+  if (participant_ != nullptr) {
+    if (heartbeat_ != nullptr) {
+      state_source_ = nullptr;  // its owner may be gone already, and "stopping" is the state now
+      set_state(NodeState::kStopping);
+      publish_heartbeat_now();
+    }
+    for (auto* r : readers_) executor_.remove_source(r);
+    // Deleting every entity, then the participant, is what removes Fast DDS's shared-memory
+    // segments; a process that just exits leaves them in /dev/shm.
+    participant_->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+    participant_ = nullptr;
+  }
+}
+
+std::string Node::topic(std::string_view suffix) const { return vehicle_topic(options_.vehicle, suffix); }
+
+dds::Topic* Node::get_topic(const std::string& name, std::unique_ptr<dds::TopicDataType> support) {
+  const std::string type_name = support->getName();
+  if (auto it = topics_.find(name); it != topics_.end()) {
+    if (it->second->get_type_name() != type_name) {
+      throw std::runtime_error("topic '" + name + "' already used with type " + it->second->get_type_name() +
+                               ", not " + type_name);
+    }
+    return it->second;
+  }
+  if (participant_->find_type(type_name).empty()) {
+    dds::TypeSupport ts(support.release());
+    if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("cannot register type " + type_name);
+    }
+  }
+  dds::Topic* t = participant_->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("cannot create topic '" + name + "'");
+  topics_[name] = t;
+  return t;
+}
+
+void Node::create_writer(const std::string& topic_name, std::unique_ptr<dds::TopicDataType> support,
+                         const dds::DataWriterQos& qos, dds::DataWriterListener* listener,
+                         dds::DataWriter*& out) {
+  dds::Topic* t = get_topic(topic_name, std::move(support));
+  out = publisher_->create_datawriter(t, qos, listener, dds::StatusMask::publication_matched());
+  if (out == nullptr) throw std::runtime_error("cannot create a writer for '" + topic_name + "'");
+}
+
+dds::DataReader* Node::create_reader(const std::string& topic_name, std::unique_ptr<dds::TopicDataType> support,
+                                     const dds::DataReaderQos& qos, dds::DataReaderListener* listener) {
+  dds::Topic* t = get_topic(topic_name, std::move(support));
+  auto mask = dds::StatusMask::data_available() << dds::StatusMask::subscription_matched()
+                                                << dds::StatusMask::sample_lost();
+  dds::DataReader* r = subscriber_->create_datareader(t, qos, listener, mask);
+  if (r == nullptr) throw std::runtime_error("cannot create a reader for '" + topic_name + "'");
+  return r;
+}
+
+Publisher<RawSample>& Node::advertise_raw(const std::string& topic_name, const std::string& type_name,
+                                          std::uint32_t max_bytes, const dds::DataWriterQos& qos) {
+  auto pub = std::make_unique<Publisher<RawSample>>();
+  create_writer(topic_name, std::make_unique<RawPubSubType>(type_name, max_bytes), qos, pub.get(), pub->writer_);
+  pub->topic_name_ = topic_name;
+  auto& ref = *pub;
+  owned_.emplace_back(std::move(pub));
+  return ref;
+}
+
+Subscription<RawSample>& Node::subscribe_raw(const std::string& topic_name, const std::string& type_name,
+                                             std::uint32_t max_bytes, const dds::DataReaderQos& qos,
+                                             Subscription<RawSample>::Callback callback) {
+  return subscribe_impl<RawSample>(topic_name, std::make_unique<RawPubSubType>(type_name, max_bytes), qos,
+                                   std::move(callback));
+}
+
+int Node::spin() {
+  {
+    std::lock_guard lock(state_mutex_);
+    if (state_ == NodeState::kStarting) state_ = NodeState::kActive;
+  }
+  if (heartbeat_ != nullptr) publish_heartbeat_now();
+  const int sig = executor_.spin();
+  if (sig != 0) spdlog::info("signal {} received, shutting down", sig);
+  return 0;
+}
+
+void Node::set_state(NodeState state, std::string detail) {
+  std::lock_guard lock(state_mutex_);
+  state_ = state;
+  detail_ = std::move(detail);
+}
+
+void Node::publish_heartbeat_now() {
+  if (heartbeat_ == nullptr) return;
+  if (state_source_) {
+    NodeState state;
+    std::string detail;
+    {
+      std::lock_guard lock(state_mutex_);
+      state = state_;
+      detail = detail_;
+    }
+    state_source_(state, detail);
+    set_state(state, std::move(detail));
+  }
+  {
+    std::lock_guard lock(state_mutex_);
+    heartbeat_msg_.state(static_cast<msg::NodeState>(state_));
+    heartbeat_msg_.detail(detail_.substr(0, 255));
+  }
+  heartbeat_msg_.stamp_ns(realtime_ns());
+  heartbeat_msg_.seq(heartbeat_msg_.seq() + 1);
+  heartbeat_msg_.uptime_s(static_cast<double>(monotonic_ns() - start_ns_) * 1e-9);
+  heartbeat_msg_.received(counters_.received.load());
+  heartbeat_msg_.dropped(counters_.dropped.load());
+  heartbeat_msg_.malformed(counters_.malformed.load());
+  heartbeat_->publish(heartbeat_msg_);
+}
+
+}  // namespace edgeflight::runtime
