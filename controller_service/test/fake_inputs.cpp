@@ -3,7 +3,7 @@
 //   ImuSample at 500 Hz: roll rate A sin(2 pi f t) (--roll-rate-amp, --roll-rate-hz);
 //   EdgeFlowResult at 25 Hz: flow_x = translation (--flow-x-px) + the rotational flow the roll
 //     causes over each frame (so a correct de-rotation leaves the translation), height 1 m;
-//   Command ARM at --arm-at, ENGAGE at --engage-at (each sent 3 times with the same seq/stamp:
+//   Command TAKE_CONTROL at the start, ARM at --arm-at, ENGAGE at --engage-at (each sent 3 times with the same seq/stamp:
 //     re-deliveries must be ignored);
 //   VelocityReference (--ref-vx, --ref-vy, TTL --ttl) at 10 Hz from --ref-from to --ref-until;
 // flow stops at --flow-until (< 0: never); at --nan-flow-at one extra flow result with NaN flow
@@ -90,6 +90,7 @@ int main(int argc, char** argv) {
       std::printf("command %u sent\n", cmd_seq);
       std::fflush(stdout);
     };
+    send_command(msg::CMD_TAKE_CONTROL);  // seq 1: the controller obeys nobody before this
     node.executor().add_timer(kImuPeriodNs, [&] {
       ++tick;
       const double t = static_cast<double>(tick * kImuPeriodNs) * 1e-9;  // sensor time since start
@@ -144,6 +145,7 @@ int main(int argc, char** argv) {
         r.stamp_ns(runtime::realtime_ns());
         r.v_B_m_s({ref_vx, ref_vy, 0.0});
         r.ttl_s(ttl);
+        r.issuer("controller_test_inputs");
         ref_pub.publish(r);
       }
     });

@@ -120,9 +120,13 @@ TEST(ControllerIntegration, ArmEngageHoverOnTtlFailsafeOnFlowLossAndCleanExit) {
   EXPECT_GT(static_cast<double>(failsafe_seen - hover) * 1e-9, 1.5);
   bool acked_engage = false;
   for (const auto& s : statuses) {
-    if (s.sample.mode() == msg::MODE_VELOCITY && s.sample.last_command_seq() == 2) acked_engage = true;
+    if (s.sample.mode() == msg::MODE_VELOCITY && s.sample.last_command_seq() == 3 &&
+        s.sample.last_command_result() == msg::RESULT_ACCEPTED &&
+        s.sample.last_command_issuer() == "controller_test_inputs") {
+      acked_engage = true;
+    }
   }
-  EXPECT_TRUE(acked_engage) << "ENGAGE (seq 2) not acknowledged";
+  EXPECT_TRUE(acked_engage) << "ENGAGE (seq 3, after TAKE_CONTROL and ARM) not acknowledged";
 
   // De-rotation: while ARMED (level set-points, no model acceleration) the estimate stays near
   // zero although every frame carries several pixels of rotational flow.

@@ -64,6 +64,11 @@ void ModeConfig::validate() const {
   require("modes.failsafe_descent_rate_m_s", failsafe_descent_rate_m_s, 0.01, 5.0);
   require("modes.land_disarm_height_m", land_disarm_height_m, 0.0, 5.0);
   require("modes.land_settle_s", land_settle_s, 0.0, 60.0);
+  require("modes.touchdown_confirm_s", touchdown_confirm_s, 0.1, 10.0);
+  require("modes.touchdown_max_vz_m_s", touchdown_max_vz_m_s, 0.01, 1.0);
+  require("modes.link_loss_land_s", link_loss_land_s, 0.1, 600.0);
+  require("modes.max_future_stamp_s", max_future_stamp_s, 0.0, 10.0);
+  require("modes.recovery_healthy_s", recovery_healthy_s, 0.0, 60.0);
 }
 
 void ControllerConfig::validate() const {

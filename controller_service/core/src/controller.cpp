@@ -28,6 +28,8 @@ Controller::Controller(const ControllerConfig& config)
 const Counters& Controller::counters() const {
   counters_.failsafes = modes_.failsafe_entries();
   counters_.link_loss_hovers = modes_.link_loss_hovers();
+  counters_.link_loss_landings = modes_.link_loss_landings();
+  counters_.recoveries = modes_.recoveries();
   return counters_;
 }
 
@@ -121,6 +123,7 @@ void Controller::process_flow(const FlowInput& f, std::uint64_t now_ns) {
   if (e.height_source == HeightSource::kStereo) {
     have_stereo_ = true;
     stereo_rx_ns_ = now_ns;
+    last_stereo_height_m_ = e.height_m;
   }
   ++estimates_;
 }
@@ -131,6 +134,10 @@ InputStatus Controller::on_reference(const ReferenceInput& r, std::uint64_t now_
     s = InputStatus::kNonFinite;
   } else if (r.ttl_s <= 0.0) {
     s = InputStatus::kOutOfRange;
+  } else if (holder_.empty() || !(holder_ == r.issuer)) {
+    s = InputStatus::kNotHolder;
+  } else if (r.age_s < -config_.modes.max_future_stamp_s) {
+    s = InputStatus::kFromFuture;  // would otherwise hold back every later reference as out of order
   } else if (have_reference_ && r.seq == reference_seq_ && r.stamp_ns == reference_stamp_ns_) {
     s = InputStatus::kDuplicate;
   } else if (have_reference_ && r.stamp_ns < reference_stamp_ns_) {
@@ -141,6 +148,7 @@ InputStatus Controller::on_reference(const ReferenceInput& r, std::uint64_t now_
   if (!counters_.reference.add(s)) return s;
   have_reference_ = true;
   reference_rx_ns_ = now_ns;
+  link_rx_ns_ = now_ns;
   reference_seq_ = r.seq;
   reference_stamp_ns_ = r.stamp_ns;
   const double remaining = std::min(r.ttl_s, config_.modes.max_reference_ttl_s) - std::max(r.age_s, 0.0);
@@ -153,30 +161,58 @@ InputStatus Controller::on_reference(const ReferenceInput& r, std::uint64_t now_
   return s;
 }
 
-CommandResult Controller::on_command(const CommandInput& c, std::uint64_t now_ns, InputStatus* why) {
-  InputStatus s = InputStatus::kAccepted;
-  if (!std::isfinite(c.age_s)) s = InputStatus::kNonFinite;
-  else if (c.kind < 0 || c.kind > static_cast<int>(CommandKind::kLand)) s = InputStatus::kOutOfRange;
-  else if (have_command_ && c.seq == command_seq_ && c.stamp_ns == command_stamp_ns_) s = InputStatus::kDuplicate;
-  else if (std::abs(c.age_s) > config_.modes.command_max_age_s) s = InputStatus::kExpired;
-  if (why != nullptr) *why = s;
-  if (s != InputStatus::kAccepted) {
-    ++counters_.command_invalid;
-    return CommandResult::kInvalid;
-  }
+CommandResult Controller::finish_command(const CommandInput& c, CommandResult r, const char* reason) {
   have_command_ = true;
   command_seq_ = c.seq;
   command_stamp_ns_ = c.stamp_ns;
-  const Mode before = modes_.mode();
-  const auto kind = static_cast<CommandKind>(c.kind);
-  const CommandResult r = modes_.command(kind, health(now_ns));
-  if (r != CommandResult::kAccepted) {
-    ++counters_.command_rejected;
-    return r;
+  command_issuer_.assign(c.issuer);
+  command_result_ = r;
+  command_reason_ = reason;
+  if (r == CommandResult::kAccepted) ++counters_.command_accepted;
+  else if (r == CommandResult::kInvalid) ++counters_.command_invalid;
+  else if (r == CommandResult::kNotHolder) ++counters_.command_not_holder;
+  else ++counters_.command_rejected;
+  return r;
+}
+
+CommandResult Controller::on_command(const CommandInput& c, std::uint64_t now_ns, InputStatus* why) {
+  InputStatus s = InputStatus::kAccepted;
+  if (!std::isfinite(c.age_s)) s = InputStatus::kNonFinite;
+  else if (c.kind < 0 || c.kind > static_cast<int>(kLastCommandKind)) s = InputStatus::kOutOfRange;
+  else if (have_command_ && c.seq == command_seq_ && c.stamp_ns == command_stamp_ns_ && command_issuer_ == c.issuer) {
+    s = InputStatus::kDuplicate;
+  } else if (std::abs(c.age_s) > config_.modes.command_max_age_s) s = InputStatus::kExpired;
+  if (why != nullptr) *why = s;
+  if (s == InputStatus::kDuplicate) {  // a re-delivery: already handled and acknowledged
+    ++counters_.command_invalid;
+    ++counters_.command_duplicate;
+    return CommandResult::kInvalid;
   }
-  ++counters_.command_accepted;
-  last_accepted_command_seq_ = c.seq;
-  any_command_accepted_ = true;
+  if (s != InputStatus::kAccepted) {
+    const char* reason = s == InputStatus::kExpired ? "stamp too old or too far ahead (modes.command_max_age_s)"
+                         : s == InputStatus::kOutOfRange ? "unknown command kind" : "non-finite stamp";
+    return finish_command(c, CommandResult::kInvalid, reason);
+  }
+  const auto kind = static_cast<CommandKind>(c.kind);
+  if (kind == CommandKind::kTakeControl) {
+    if (c.issuer.empty()) return finish_command(c, CommandResult::kInvalid, "TAKE_CONTROL without an issuer");
+    if (!(holder_ == c.issuer)) {
+      holder_.assign(c.issuer);
+      ++counters_.takeovers;
+      // The previous holder's reference stops applying and its stamps no longer order the new one's.
+      have_reference_ = false;
+      reference_valid_until_ns_ = std::min(reference_valid_until_ns_, now_ns);
+      engage_grace_until_ns_ = 0;
+    }
+    link_rx_ns_ = now_ns;
+    return finish_command(c, CommandResult::kAccepted, "");
+  }
+  if (holder_.empty()) return finish_command(c, CommandResult::kNotHolder, "nobody holds control: TAKE_CONTROL first");
+  if (!(holder_ == c.issuer)) return finish_command(c, CommandResult::kNotHolder, "another ground station holds control");
+  link_rx_ns_ = now_ns;  // the holder is alive, whatever it asked
+  const Mode before = modes_.mode();
+  const CommandResult r = modes_.command(kind, health(now_ns), ground(now_ns));
+  if (r != CommandResult::kAccepted) return finish_command(c, r, modes_.refusal());
   if (before == Mode::kDisarmed && modes_.mode() == Mode::kArmed) {
     height_ref_m_ = config_.guidance.hover_height_m;
     guidance_.reset();
@@ -184,7 +220,7 @@ CommandResult Controller::on_command(const CommandInput& c, std::uint64_t now_ns
   if (kind == CommandKind::kEngage && now_ns >= reference_valid_until_ns_) {
     engage_grace_until_ns_ = now_ns + ns_from_s(config_.modes.engage_grace_s);
   }
-  return r;
+  return finish_command(c, r, "");
 }
 
 Health Controller::health(std::uint64_t now_ns) const {
@@ -194,6 +230,8 @@ Health Controller::health(std::uint64_t now_ns) const {
   h.good_flow_age_s = age_s(now_ns, good_flow_rx_ns_, have_good_flow_);
   h.stereo_age_s = age_s(now_ns, stereo_rx_ns_, have_stereo_);
   h.reference_fresh = (have_reference_ && now_ns < reference_valid_until_ns_) || now_ns < engage_grace_until_ns_;
+  h.link_age_s = age_s(now_ns, link_rx_ns_, !holder_.empty());
+  h.healthy_for_s = healthy_ ? age_s(now_ns, healthy_since_ns_, true) : 0.0;
   return h;
 }
 
@@ -204,13 +242,35 @@ Eigen::Vector3d Controller::reference_in_force(std::uint64_t now_ns) const {
   return reference_B_m_s_;
 }
 
-bool Controller::landed(std::uint64_t now_ns) const {
+Ground Controller::ground(std::uint64_t now_ns) const {
   const auto& mc = config_.modes;
+  Ground g;
+  g.touchdown = touchdown_;
+  g.airborne = have_stereo_ && age_s(now_ns, stereo_rx_ns_, true) <= mc.flow_timeout_s &&
+               last_stereo_height_m_ > mc.land_disarm_height_m;
+  g.descent_done = height_ref_at_zero_ && age_s(now_ns, height_ref_zero_since_ns_, true) >= mc.land_settle_s;
+  return g;
+}
+
+void Controller::update_ground(std::uint64_t now_ns) {
+  const auto& mc = config_.modes;
+  const Mode mode = modes_.mode();
   const VelocityEstimate& e = estimator_.estimate();
-  const bool stereo_low = have_stereo_ && age_s(now_ns, stereo_rx_ns_, true) <= mc.flow_timeout_s &&
-                          e.height_source == HeightSource::kStereo && e.height_m < mc.land_disarm_height_m;
-  const bool ref_settled = height_ref_at_zero_ && age_s(now_ns, height_ref_zero_since_ns_, true) >= mc.land_settle_s;
-  return stereo_low || ref_settled;
+  // Three signals, each alone fooled by something: the reference at the ground (a descent that
+  // has not ended yet), a low stereo height (one bad match), no vertical motion (a hover).
+  const bool descending = mode == Mode::kLanding || mode == Mode::kFailsafe;
+  const bool ref_low = height_ref_m_ <= mc.land_disarm_height_m;
+  const bool stereo_low = have_stereo_ && age_s(now_ns, stereo_rx_ns_, true) <= mc.height_invalid_timeout_s &&
+                          last_stereo_height_m_ < mc.land_disarm_height_m;
+  const bool still = e.valid && std::abs(e.v_B_m_s.z()) <= mc.touchdown_max_vz_m_s;
+  const bool candidate = descending && ref_low && stereo_low && still;
+  if (candidate && !touchdown_candidate_) touchdown_candidate_since_ns_ = now_ns;
+  touchdown_candidate_ = candidate;
+  touchdown_ = candidate && age_s(now_ns, touchdown_candidate_since_ns_, true) >= mc.touchdown_confirm_s;
+
+  const bool healthy = modes_.fully_healthy(health(now_ns));
+  if (healthy && !healthy_) healthy_since_ns_ = now_ns;
+  healthy_ = healthy;
 }
 
 const AttitudeSetpoint& Controller::step(std::uint64_t now_ns) {
@@ -220,8 +280,15 @@ const AttitudeSetpoint& Controller::step(std::uint64_t now_ns) {
   last_step_ns_ = std::max(last_step_ns_, now_ns);
   process_pending(now_ns, false);  // past its wait: use what the IMU has
 
-  modes_.update(health(now_ns), landed(now_ns));
+  const Mode before = modes_.mode();
+  update_ground(now_ns);
+  modes_.update(health(now_ns), ground(now_ns));
   const Mode mode = modes_.mode();
+  if (before == Mode::kFailsafe && (mode == Mode::kHover || mode == Mode::kVelocity)) {
+    // Out of a failsafe descent in the air: hold the height the vehicle is at, not the
+    // reference that kept descending while the inputs were missing.
+    if (ground(now_ns).airborne) height_ref_m_ = std::clamp(last_stereo_height_m_, config_.guidance.min_height_ref_m, config_.guidance.max_height_ref_m);
+  }
   const bool flying = mode == Mode::kVelocity || mode == Mode::kHover || mode == Mode::kLanding;
   const bool was_flying = last_mode_ == Mode::kVelocity || last_mode_ == Mode::kHover || last_mode_ == Mode::kLanding;
   if (flying && !was_flying) guidance_.reset();
@@ -278,8 +345,16 @@ Status Controller::status(std::uint64_t now_ns) const {
   s.flow_age_s = age_or_never(flow_rx_ns_, have_flow_);
   s.imu_age_s = age_or_never(imu_rx_ns_, have_imu_);
   s.reference_age_s = age_or_never(reference_rx_ns_, have_reference_);
-  s.last_command_seq = last_accepted_command_seq_;
-  s.any_command_accepted = any_command_accepted_;
+  s.last_command_seq = command_seq_;
+  s.last_command_issuer = command_issuer_;
+  s.last_command_result = command_result_;
+  s.last_command_reason = command_reason_;
+  s.any_command_handled = have_command_;
+  s.holder = holder_;
+  s.commands_refused = counters_.command_rejected + counters_.command_not_holder +
+                       (counters_.command_invalid - counters_.command_duplicate);
+  s.references_refused = counters_.reference.refused;
+  s.touchdown = touchdown_;
   s.v_ref_B_m_s = reference_in_force(now_ns);
   return s;
 }

@@ -27,46 +27,80 @@ void ModeMachine::enter(Mode m, FailsafeReason r) {
   reason_ = r;
 }
 
-CommandResult ModeMachine::command(CommandKind kind, const Health& h) {
+CommandResult ModeMachine::refuse(CommandResult r, const char* why) {
+  refusal_ = why;
+  return r;
+}
+
+CommandResult ModeMachine::command(CommandKind kind, const Health& h, const Ground& g) {
+  refusal_ = "";
   const bool disarmed = mode_ == Mode::kDisarmed;
   switch (kind) {
+    case CommandKind::kTakeControl:
+      return CommandResult::kAccepted;
+    case CommandKind::kKill:
+      // The one way to stop the motors in the air: the operator has decided a fall is better.
+      enter(Mode::kDisarmed, FailsafeReason::kCommanded);
+      return CommandResult::kAccepted;
     case CommandKind::kDisarm:
-      enter(Mode::kDisarmed, FailsafeReason::kNone);
+      // A disarm in the air drops the vehicle: only on the ground, else KILL.
+      if (!(disarmed || mode_ == Mode::kArmed || g.touchdown || g.descent_done)) {
+        return refuse(CommandResult::kNotAllowed, "in the air (no touchdown detected): land first, or KILL");
+      }
+      enter(Mode::kDisarmed, disarmed || mode_ == Mode::kFailsafe ? reason_ : FailsafeReason::kNone);  // keep why
       return CommandResult::kAccepted;
     case CommandKind::kArm:
       if (!disarmed) return CommandResult::kAccepted;  // already armed: idempotent
-      if (config_.require_healthy_to_arm && !inputs_alive(h)) return CommandResult::kUnhealthy;
+      if (config_.require_healthy_to_arm && !inputs_alive(h)) {
+        return refuse(CommandResult::kUnhealthy, "flow or IMU not fresh");
+      }
       enter(Mode::kArmed, FailsafeReason::kNone);
       return CommandResult::kAccepted;
     case CommandKind::kEngage:
     case CommandKind::kHover: {
-      if (disarmed) return CommandResult::kNotAllowed;
+      if (disarmed) return refuse(CommandResult::kNotAllowed, "disarmed: ARM first");
       const Mode target = kind == CommandKind::kEngage ? Mode::kVelocity : Mode::kHover;
       if (mode_ == target && reason_ == FailsafeReason::kNone) return CommandResult::kAccepted;
       const bool needs_full = mode_ == Mode::kFailsafe || mode_ == Mode::kArmed || target == Mode::kVelocity;
-      if (needs_full ? !fully_healthy(h) : !inputs_alive(h)) return CommandResult::kUnhealthy;
+      if (needs_full ? !fully_healthy(h) : !inputs_alive(h)) {
+        return refuse(CommandResult::kUnhealthy, needs_full ? "inputs not fully healthy (flow, IMU, quality, height)"
+                                                            : "flow or IMU not fresh");
+      }
       enter(target, FailsafeReason::kNone);
       return CommandResult::kAccepted;
     }
     case CommandKind::kLand:
-      if (disarmed) return CommandResult::kNotAllowed;
+      if (disarmed) return refuse(CommandResult::kNotAllowed, "disarmed");
       if (mode_ == Mode::kFailsafe) return CommandResult::kAccepted;  // already descending
       enter(Mode::kLanding, FailsafeReason::kNone);
       return CommandResult::kAccepted;
   }
-  return CommandResult::kInvalid;
+  return refuse(CommandResult::kInvalid, "unknown command");
 }
 
-void ModeMachine::update(const Health& h, bool landed) {
+void ModeMachine::update(const Health& h, const Ground& g) {
+  const bool link_lost = !(h.link_age_s <= config_.link_loss_land_s);
   switch (mode_) {
     case Mode::kDisarmed:
       return;
     case Mode::kFailsafe:
-      if (landed) mode_ = Mode::kDisarmed;  // keep the reason visible until the next ARM
+      if (g.touchdown) {
+        mode_ = Mode::kDisarmed;  // keep the reason visible until the next ARM
+      } else if (config_.recover_in_air && g.airborne && h.healthy_for_s >= config_.recovery_healthy_s &&
+                 fully_healthy(h)) {
+        enter(Mode::kHover, FailsafeReason::kNone);
+        ++recoveries_;
+      }
       return;
     case Mode::kLanding:
-      if (landed) {
-        enter(Mode::kDisarmed, FailsafeReason::kNone);
+      if (g.touchdown) {
+        enter(Mode::kDisarmed, reason_ == FailsafeReason::kLinkLost ? reason_ : FailsafeReason::kNone);
+        return;
+      }
+      break;
+    case Mode::kArmed:
+      if (link_lost) {  // on the ground with nobody in control: stop the motors
+        enter(Mode::kDisarmed, FailsafeReason::kLinkLost);
         return;
       }
       break;
@@ -78,7 +112,10 @@ void ModeMachine::update(const Health& h, bool landed) {
     enter(Mode::kFailsafe, r);
     return;
   }
-  if (mode_ == Mode::kVelocity && !h.reference_fresh) {
+  if (flight && link_lost) {
+    enter(Mode::kLanding, FailsafeReason::kLinkLost);
+    ++link_loss_landings_;
+  } else if (mode_ == Mode::kVelocity && !h.reference_fresh) {
     enter(Mode::kHover, FailsafeReason::kReferenceStale);
     ++link_loss_hovers_;
   } else if (mode_ == Mode::kHover && reason_ == FailsafeReason::kReferenceStale && h.reference_fresh &&

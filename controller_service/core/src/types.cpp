@@ -23,6 +23,7 @@ const char* to_string(FailsafeReason r) {
     case FailsafeReason::kLowQuality: return "low_quality";
     case FailsafeReason::kHeightInvalid: return "height_invalid";
     case FailsafeReason::kCommanded: return "commanded";
+    case FailsafeReason::kLinkLost: return "link_lost";
   }
   return "?";
 }
@@ -34,6 +35,8 @@ const char* to_string(CommandKind k) {
     case CommandKind::kEngage: return "ENGAGE";
     case CommandKind::kHover: return "HOVER";
     case CommandKind::kLand: return "LAND";
+    case CommandKind::kTakeControl: return "TAKE_CONTROL";
+    case CommandKind::kKill: return "KILL";
   }
   return "?";
 }
@@ -46,6 +49,8 @@ const char* to_string(InputStatus s) {
     case InputStatus::kOutOfOrder: return "out_of_order";
     case InputStatus::kExpired: return "expired";
     case InputStatus::kDuplicate: return "duplicate";
+    case InputStatus::kNotHolder: return "not_holder";
+    case InputStatus::kFromFuture: return "from_future";
   }
   return "?";
 }
@@ -56,6 +61,7 @@ const char* to_string(CommandResult r) {
     case CommandResult::kNotAllowed: return "not_allowed";
     case CommandResult::kUnhealthy: return "unhealthy";
     case CommandResult::kInvalid: return "invalid";
+    case CommandResult::kNotHolder: return "not_holder";
   }
   return "?";
 }

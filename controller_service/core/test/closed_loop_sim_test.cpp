@@ -96,6 +96,7 @@ double fly_phases(const ctl::ControllerConfig& config) {
     c.seq = ++seq;
     c.stamp_ns = simulator.time_ns();
     c.kind = static_cast<int>(k);
+    c.issuer = "closed_loop";
     return controller.on_command(c, simulator.time_ns());
   };
   struct Phase {
@@ -114,6 +115,7 @@ double fly_phases(const ctl::ControllerConfig& config) {
       t += 0.02;
       simulator.step_until(t, loop);
       if (!engaged && t >= 0.6) {
+        EXPECT_EQ(command(ctl::CommandKind::kTakeControl), ctl::CommandResult::kAccepted);
         EXPECT_EQ(command(ctl::CommandKind::kArm), ctl::CommandResult::kAccepted);
         EXPECT_EQ(command(ctl::CommandKind::kEngage), ctl::CommandResult::kAccepted);
         engaged = true;
@@ -123,6 +125,7 @@ double fly_phases(const ctl::ControllerConfig& config) {
       r.stamp_ns = simulator.time_ns();
       r.v_B_m_s = ph.v_ref;
       r.ttl_s = 0.5;
+      r.issuer = "closed_loop";
       controller.on_reference(r, simulator.time_ns());
       loop.apply(controller.step(simulator.time_ns()));
     }

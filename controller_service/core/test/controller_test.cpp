@@ -28,8 +28,12 @@ struct Rig {
   float height_m = 1.0f;
   float flow_x = 0.f, flow_y = 0.f;
   std::uint32_t cmd_seq = 0, ref_seq = 0;
+  std::string issuer = "gs1";  // the ground station in control (taken at construction)
+  float div = 0.f;             // divergence per frame (vertical motion)
 
-  explicit Rig(ctl::ControllerConfig cfg = {}) : config(cfg), c(std::make_unique<ctl::Controller>(cfg)) {}
+  explicit Rig(ctl::ControllerConfig cfg = {}) : config(cfg), c(std::make_unique<ctl::Controller>(cfg)) {
+    EXPECT_EQ(command(CommandKind::kTakeControl), ctl::CommandResult::kAccepted);
+  }
 
   void run(double seconds) {
     const std::uint64_t end = now + static_cast<std::uint64_t>(seconds * 1e9);
@@ -49,25 +53,29 @@ struct Rig {
         f.height_m = height_m;
         f.height_valid = height_valid;
         f.dt_s = 0.04;
+        f.div_x = f.div_y = div;
         c->on_flow(f, now);
         c->step(now);
       }
       if (now % (20 * kMs) == 0) c->step(now);
     }
   }
-  ctl::CommandResult command(CommandKind k) {
+  ctl::CommandResult command(CommandKind k, const std::string& from = {}) {
     ctl::CommandInput cmd;
     cmd.seq = ++cmd_seq;
     cmd.stamp_ns = now;
     cmd.kind = static_cast<int>(k);
+    cmd.issuer = from.empty() ? issuer : from;
     return c->on_command(cmd, now);
   }
-  ctl::InputStatus reference(const Vector3d& v, double ttl = 0.5) {
+  ctl::InputStatus reference(const Vector3d& v, double ttl = 0.5, const std::string& from = {}, double age_s = 0.0) {
     ctl::ReferenceInput r;
     r.seq = ++ref_seq;
-    r.stamp_ns = now;
+    r.stamp_ns = now + static_cast<std::uint64_t>(std::max(-age_s, 0.0) * 1e9);
     r.v_B_m_s = v;
     r.ttl_s = ttl;
+    r.age_s = age_s;
+    r.issuer = from.empty() ? issuer : from;
     return c->on_reference(r, now);
   }
   void fly() {
@@ -166,13 +174,14 @@ TEST(Controller, ExpiredReferencesAreIgnored) {
   ref.v_B_m_s = Vector3d(0.5, 0, 0);
   ref.ttl_s = 0.2;
   ref.age_s = 0.3;  // already older than its TTL when it arrived
+  ref.issuer = r.issuer;
   EXPECT_EQ(r.c->on_reference(ref, r.now), ctl::InputStatus::kExpired);
   r.run(0.05);
   EXPECT_EQ(r.c->status(r.now).v_ref_B_m_s, Vector3d::Zero());
   EXPECT_EQ(r.c->counters().reference.dropped, 1u);
 }
 
-TEST(Controller, FlowStaleIsFailsafeThatLevelsDescendsAndDisarms) {
+TEST(Controller, FlowStaleIsFailsafeThatLevelsAndDescendsButNeverDisarmsBlind) {
   Rig r;
   r.fly();
   r.reference(Vector3d(0.0, 0.5, 0.0), 5.0);
@@ -190,8 +199,14 @@ TEST(Controller, FlowStaleIsFailsafeThatLevelsDescendsAndDisarms) {
   EXPECT_NEAR(r.c->setpoint().height_ref_m, h0 - r.config.modes.failsafe_descent_rate_m_s * 1.0, 0.03);
   EXPECT_EQ(r.command(CommandKind::kEngage), ctl::CommandResult::kUnhealthy);  // latched
   r.run(10.0);
-  EXPECT_EQ(r.c->mode(), Mode::kDisarmed);
-  EXPECT_FALSE(r.c->setpoint().armed);
+  // Without flow there is no stereo height and no vertical velocity: touchdown cannot be
+  // confirmed, so the vehicle stays armed with the height reference at 0 ...
+  EXPECT_EQ(r.c->mode(), Mode::kFailsafe);
+  EXPECT_TRUE(r.c->setpoint().armed);
+  EXPECT_EQ(r.c->setpoint().height_ref_m, 0.0);
+  // ... until the holder disarms (accepted: the descent has ended) or touchdown is seen.
+  EXPECT_EQ(r.command(CommandKind::kDisarm), ctl::CommandResult::kAccepted);
+  EXPECT_FALSE(r.c->step(r.now).armed);
   EXPECT_EQ(r.c->reason(), FailsafeReason::kFlowStale);  // kept visible after the landing
   EXPECT_EQ(r.c->counters().failsafes, 1u);
 }
@@ -236,17 +251,42 @@ TEST(Controller, HeightInvalidForTooLongIsFailsafe) {
   EXPECT_EQ(r.c->reason(), FailsafeReason::kHeightInvalid);
 }
 
-TEST(Controller, LandDescendsAndDisarmsOnLowStereoHeight) {
+TEST(Controller, LandDisarmsOnlyAtConfirmedTouchdown) {
   Rig r;
   r.fly();
   EXPECT_EQ(r.command(CommandKind::kLand), ctl::CommandResult::kAccepted);
   r.run(1.0);
   EXPECT_EQ(r.c->mode(), Mode::kLanding);
   EXPECT_NEAR(r.c->setpoint().height_ref_m, 1.0 - 0.3, 0.03);
-  r.height_m = 0.2f;  // below land_disarm_height_m
-  r.run(0.1);
+  r.height_m = 0.2f;  // below land_disarm_height_m, but the descent has not reached the ground
+  r.run(0.5);
+  EXPECT_EQ(r.c->mode(), Mode::kLanding) << "one low stereo height is no touchdown";
+  r.run(1.4);  // height reference now at 0.1 m
+  ASSERT_LT(r.c->setpoint().height_ref_m, r.config.modes.land_disarm_height_m);
+  r.div = 0.04f;  // v_z = Z div / dt = 0.2 m/s down: not still
+  r.run(1.5);
+  EXPECT_EQ(r.c->mode(), Mode::kLanding) << "vertical motion is no touchdown";
+  EXPECT_FALSE(r.c->status(r.now).touchdown);
+  r.div = 0.f;
+  r.run(0.8);
+  EXPECT_EQ(r.c->mode(), Mode::kLanding) << "touchdown needs touchdown_confirm_s";
+  r.run(0.4);
   EXPECT_EQ(r.c->mode(), Mode::kDisarmed);
   EXPECT_EQ(r.c->reason(), FailsafeReason::kNone);
+}
+
+TEST(Controller, LowStereoHeightAloneNeverDisarmsAFailsafe) {
+  Rig r;
+  r.fly();
+  r.imu_on = false;  // FAILSAFE (IMU stale): blind descent
+  r.run(0.5);
+  ASSERT_EQ(r.c->mode(), Mode::kFailsafe);
+  r.height_m = 0.17f;
+  r.run(0.1);
+  EXPECT_EQ(r.c->mode(), Mode::kFailsafe);
+  r.height_m = 1.0f;
+  r.run(5.0);  // reference at 0, but the stereo height says 1 m: not on the ground
+  EXPECT_EQ(r.c->mode(), Mode::kFailsafe);
 }
 
 TEST(Controller, HoverAndDisarmCommands) {
@@ -257,9 +297,24 @@ TEST(Controller, HoverAndDisarmCommands) {
   r.reference(Vector3d(0.5, 0, 0));
   r.run(0.1);
   EXPECT_EQ(r.c->status(r.now).v_ref_B_m_s, Vector3d::Zero());  // references ignored in HOVER
+  EXPECT_EQ(r.command(CommandKind::kDisarm), ctl::CommandResult::kNotAllowed) << "DISARM in the air";
+  EXPECT_EQ(r.c->mode(), Mode::kHover);
+  auto st = r.c->status(r.now);
+  EXPECT_EQ(st.last_command_seq, r.cmd_seq);
+  EXPECT_EQ(st.last_command_result, ctl::CommandResult::kNotAllowed);
+  EXPECT_NE(std::string(st.last_command_reason).find("KILL"), std::string::npos) << st.last_command_reason;
+  EXPECT_EQ(r.command(CommandKind::kKill), ctl::CommandResult::kAccepted);
+  EXPECT_EQ(r.c->mode(), Mode::kDisarmed);
+  EXPECT_EQ(r.c->reason(), FailsafeReason::kCommanded);
+  EXPECT_FALSE(r.c->step(r.now).armed);
+  st = r.c->status(r.now);
+  EXPECT_EQ(st.last_command_seq, r.cmd_seq);
+  EXPECT_EQ(st.last_command_result, ctl::CommandResult::kAccepted);
+  // On the ground DISARM is fine.
+  r.run(0.3);
+  EXPECT_EQ(r.command(CommandKind::kArm), ctl::CommandResult::kAccepted);
   EXPECT_EQ(r.command(CommandKind::kDisarm), ctl::CommandResult::kAccepted);
   EXPECT_EQ(r.c->mode(), Mode::kDisarmed);
-  EXPECT_EQ(r.c->status(r.now).last_command_seq, r.cmd_seq);
 }
 
 TEST(Controller, BadCommandsAreRejectedAndNotAcknowledged) {
@@ -269,24 +324,32 @@ TEST(Controller, BadCommandsAreRejectedAndNotAcknowledged) {
   cmd.seq = 10;
   cmd.stamp_ns = r.now;
   cmd.kind = 42;
+  cmd.issuer = r.issuer;
   ctl::InputStatus why{};
   EXPECT_EQ(r.c->on_command(cmd, r.now, &why), ctl::CommandResult::kInvalid);
   EXPECT_EQ(why, ctl::InputStatus::kOutOfRange);
   cmd.kind = static_cast<int>(CommandKind::kArm);
+  cmd.seq = 11;  // each a new command: a refused one is acknowledged, so its seq is used up
   cmd.age_s = 10.0;
   EXPECT_EQ(r.c->on_command(cmd, r.now, &why), ctl::CommandResult::kInvalid);
   EXPECT_EQ(why, ctl::InputStatus::kExpired);
+  cmd.seq = 12;
   cmd.age_s = NAN;
   EXPECT_EQ(r.c->on_command(cmd, r.now, &why), ctl::CommandResult::kInvalid);
   EXPECT_EQ(why, ctl::InputStatus::kNonFinite);
   EXPECT_EQ(r.c->mode(), Mode::kDisarmed);
-  EXPECT_FALSE(r.c->status(r.now).any_command_accepted);
+  EXPECT_EQ(r.c->status(r.now).last_command_result, ctl::CommandResult::kInvalid);  // acknowledged as refused
+  EXPECT_EQ(r.c->status(r.now).commands_refused, 3u);
+  EXPECT_EQ(r.c->status(r.now).last_command_seq, 12u);
+  cmd.seq = 13;
   cmd.age_s = 0.0;
   EXPECT_EQ(r.c->on_command(cmd, r.now, &why), ctl::CommandResult::kAccepted);
   EXPECT_EQ(r.c->on_command(cmd, r.now, &why), ctl::CommandResult::kInvalid);  // re-delivery
   EXPECT_EQ(why, ctl::InputStatus::kDuplicate);
-  EXPECT_EQ(r.c->status(r.now).last_command_seq, 10u);
+  EXPECT_EQ(r.c->status(r.now).last_command_seq, 13u);
+  EXPECT_EQ(r.c->status(r.now).last_command_result, ctl::CommandResult::kAccepted);
   EXPECT_EQ(r.c->counters().command_invalid, 4u);
+  EXPECT_EQ(r.c->status(r.now).commands_refused, 3u) << "a re-delivery is no refusal";
 }
 
 TEST(Controller, NanAndOutOfOrderInputsAreRejectedAndNeverPropagate) {
@@ -396,6 +459,177 @@ TEST(Controller, ConfigValidationRejectsBadValues) {
   cfg = {};
   cfg.modes.flow_timeout_s = -1.0;
   expect_invalid_naming([&] { cfg.validate(); }, "controller.modes.flow_timeout_s: value -1");
+}
+
+// ---- command authority
+
+TEST(Authority, NothingIsObeyedBeforeControlIsTaken) {
+  ctl::ControllerConfig cfg;
+  ctl::Controller c(cfg);
+  ctl::CommandInput cmd;
+  cmd.seq = 1;
+  cmd.kind = static_cast<int>(CommandKind::kArm);
+  cmd.issuer = "gs1";
+  EXPECT_EQ(c.on_command(cmd, 1000), ctl::CommandResult::kNotHolder);
+  const auto st = c.status(1000);
+  EXPECT_TRUE(st.holder.empty());
+  EXPECT_EQ(st.last_command_result, ctl::CommandResult::kNotHolder);
+  EXPECT_EQ(st.last_command_issuer.view(), "gs1");
+  EXPECT_NE(std::string(st.last_command_reason).find("TAKE_CONTROL"), std::string::npos);
+  EXPECT_EQ(c.counters().command_not_holder, 1u);
+  cmd.seq = 2;
+  cmd.kind = static_cast<int>(CommandKind::kTakeControl);
+  cmd.issuer = "";
+  EXPECT_EQ(c.on_command(cmd, 1000), ctl::CommandResult::kInvalid) << "a holder needs a name";
+}
+
+TEST(Authority, ASecondStationCannotMoveOrDisarmTheVehicle) {
+  Rig r;
+  r.fly();
+  ASSERT_EQ(r.reference(Vector3d(0.3, 0, 0), 0.5), ctl::InputStatus::kAccepted);
+  r.run(0.1);
+  EXPECT_EQ(r.command(CommandKind::kKill, "intruder"), ctl::CommandResult::kNotHolder);
+  EXPECT_EQ(r.command(CommandKind::kDisarm, "intruder"), ctl::CommandResult::kNotHolder);
+  EXPECT_EQ(r.command(CommandKind::kLand, "intruder"), ctl::CommandResult::kNotHolder);
+  EXPECT_EQ(r.reference(Vector3d(-0.5, 0.5, 0), 0.5, "intruder"), ctl::InputStatus::kNotHolder);
+  r.run(0.1);
+  EXPECT_EQ(r.c->mode(), Mode::kVelocity);
+  EXPECT_NEAR(r.c->status(r.now).v_ref_B_m_s.x(), 0.3, 1e-12);
+  const auto st = r.c->status(r.now);
+  EXPECT_EQ(st.holder.view(), "gs1");
+  EXPECT_EQ(st.commands_refused, 3u);
+  EXPECT_EQ(st.references_refused, 1u);
+  EXPECT_EQ(r.c->counters().reference.refused, 1u);
+  EXPECT_EQ(r.c->counters().reference.dropped, 0u) << "a refusal is not a drop";
+}
+
+TEST(Authority, TakeOverIsExplicitAndStopsTheOldHoldersReference) {
+  Rig r;
+  r.fly();
+  r.reference(Vector3d(0.3, 0, 0), 0.5);
+  r.run(0.1);
+  EXPECT_EQ(r.command(CommandKind::kTakeControl, "gs2"), ctl::CommandResult::kAccepted);
+  EXPECT_EQ(r.c->status(r.now).holder.view(), "gs2");
+  EXPECT_EQ(r.c->counters().takeovers, 2u);  // the rig's own take plus this one
+  EXPECT_EQ(r.c->status(r.now).v_ref_B_m_s, Vector3d::Zero()) << "the old holder's reference lapsed";
+  EXPECT_EQ(r.reference(Vector3d(0.3, 0, 0)), ctl::InputStatus::kNotHolder);  // gs1 is out
+  EXPECT_EQ(r.command(CommandKind::kLand), ctl::CommandResult::kNotHolder);
+  // gs2's references need not be newer than gs1's: a take-over restarts the ordering.
+  ctl::ReferenceInput ref;
+  ref.seq = 1;
+  ref.stamp_ns = 5;  // a sender clock far behind gs1's
+  ref.v_B_m_s = Vector3d(0, 0.2, 0);
+  ref.ttl_s = 0.5;
+  ref.issuer = "gs2";
+  EXPECT_EQ(r.c->on_reference(ref, r.now), ctl::InputStatus::kAccepted);
+  EXPECT_EQ(r.command(CommandKind::kEngage, "gs2"), ctl::CommandResult::kAccepted);
+  r.run(0.1);
+  EXPECT_NEAR(r.c->status(r.now).v_ref_B_m_s.y(), 0.2, 1e-12);
+}
+
+TEST(Authority, AFutureStampedReferenceIsRefusedAndLocksNobodyOut) {
+  Rig r;
+  r.fly();
+  // One hour ahead: refused outright.
+  EXPECT_EQ(r.reference(Vector3d(0.5, 0, 0), 0.5, {}, -3600.0), ctl::InputStatus::kFromFuture);
+  EXPECT_EQ(r.c->counters().reference.refused, 1u);
+  EXPECT_EQ(r.reference(Vector3d(0.1, 0, 0)), ctl::InputStatus::kAccepted) << "the operator is not locked out";
+  // Within the tolerance it counts, and holds back older stamps only that long.
+  const double ahead_s = r.config.modes.max_future_stamp_s * 0.5;
+  EXPECT_EQ(r.reference(Vector3d(0.2, 0, 0), 0.5, {}, -ahead_s), ctl::InputStatus::kAccepted);
+  EXPECT_EQ(r.reference(Vector3d(0.1, 0, 0)), ctl::InputStatus::kOutOfOrder);
+  r.run(ahead_s + 0.01);
+  EXPECT_EQ(r.reference(Vector3d(0.1, 0, 0)), ctl::InputStatus::kAccepted);
+}
+
+// ---- ground link, recovery
+
+TEST(LinkLoss, HoversThenLandsAfterTheConfiguredTime) {
+  ctl::ControllerConfig cfg;
+  cfg.modes.link_loss_land_s = 3.0;
+  Rig r(cfg);
+  r.fly();
+  r.reference(Vector3d(0.2, 0, 0), 0.5);
+  r.run(1.0);
+  EXPECT_EQ(r.c->mode(), Mode::kHover);
+  EXPECT_EQ(r.c->reason(), FailsafeReason::kReferenceStale);
+  r.run(1.5);
+  EXPECT_EQ(r.c->mode(), Mode::kHover) << "hovers for link_loss_land_s";
+  r.run(0.6);
+  EXPECT_EQ(r.c->mode(), Mode::kLanding);
+  EXPECT_EQ(r.c->reason(), FailsafeReason::kLinkLost);
+  EXPECT_EQ(r.c->counters().link_loss_landings, 1u);
+  // A link that is alive (even a non-holder's) ... only the holder's counts.
+  Rig alive(cfg);
+  alive.fly();
+  for (int i = 0; i < 50; ++i) {
+    alive.reference(Vector3d::Zero(), 0.5);
+    alive.run(0.1);
+  }
+  EXPECT_EQ(alive.c->mode(), Mode::kVelocity);
+  Rig other(cfg);
+  other.fly();
+  for (int i = 0; i < 50; ++i) {
+    other.reference(Vector3d::Zero(), 0.5, "intruder");
+    other.run(0.1);
+  }
+  EXPECT_EQ(other.c->mode(), Mode::kLanding);
+}
+
+TEST(LinkLoss, ArmedOnTheGroundDisarms) {
+  ctl::ControllerConfig cfg;
+  cfg.modes.link_loss_land_s = 2.0;
+  Rig r(cfg);
+  r.run(0.5);
+  ASSERT_EQ(r.command(CommandKind::kArm), ctl::CommandResult::kAccepted);
+  r.run(2.1);
+  EXPECT_EQ(r.c->mode(), Mode::kDisarmed);
+  EXPECT_EQ(r.c->reason(), FailsafeReason::kLinkLost);
+}
+
+TEST(Recovery, FreshInputsInTheAirLeaveTheFailsafeForHover) {
+  Rig r;
+  r.fly();
+  r.flow_on = false;  // EdgeFlow gone
+  for (int i = 0; i < 10; ++i) {
+    r.reference(Vector3d::Zero(), 0.5);
+    r.run(0.1);
+  }
+  ASSERT_EQ(r.c->mode(), Mode::kFailsafe);
+  EXPECT_EQ(r.c->reason(), FailsafeReason::kFlowStale);
+  const double ref_then = r.c->setpoint().height_ref_m;
+  EXPECT_LT(ref_then, 1.0);  // descending blind
+  r.flow_on = true;  // EdgeFlow back; the vehicle is still at 0.8 m
+  r.height_m = 0.8f;
+  r.run(0.9);
+  EXPECT_EQ(r.c->mode(), Mode::kFailsafe) << "healthy for recovery_healthy_s first";
+  r.run(0.3);
+  EXPECT_EQ(r.c->mode(), Mode::kHover);
+  EXPECT_EQ(r.c->counters().recoveries, 1u);
+  EXPECT_NEAR(r.c->setpoint().height_ref_m, 0.8, 1e-6) << "holds the height it is at";
+
+  ctl::ControllerConfig off;
+  off.modes.recover_in_air = false;
+  Rig latched(off);
+  latched.fly();
+  latched.flow_on = false;
+  latched.run(0.7);
+  ASSERT_EQ(latched.c->mode(), Mode::kFailsafe);
+  latched.flow_on = true;
+  latched.run(2.0);
+  EXPECT_EQ(latched.c->mode(), Mode::kFailsafe);
+}
+
+TEST(Recovery, NotOnTheGround) {
+  Rig r;
+  r.fly();
+  r.flow_on = false;
+  r.run(0.7);
+  ASSERT_EQ(r.c->mode(), Mode::kFailsafe);
+  r.flow_on = true;
+  r.height_m = 0.15f;  // back, but already down there
+  r.run(1.5);
+  EXPECT_NE(r.c->mode(), Mode::kHover);
 }
 
 }  // namespace

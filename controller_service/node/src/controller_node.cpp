@@ -16,6 +16,12 @@ namespace ctl = controller;
 // The wire enums and the core's enums are the same lists in the same order.
 static_assert(static_cast<int>(msg::CMD_ARM) == static_cast<int>(ctl::CommandKind::kArm));
 static_assert(static_cast<int>(msg::CMD_LAND) == static_cast<int>(ctl::CommandKind::kLand));
+static_assert(static_cast<int>(msg::CMD_TAKE_CONTROL) == static_cast<int>(ctl::CommandKind::kTakeControl));
+static_assert(static_cast<int>(msg::CMD_KILL) == static_cast<int>(ctl::kLastCommandKind));
+static_assert(static_cast<int>(msg::FAILSAFE_LINK_LOST) == static_cast<int>(ctl::FailsafeReason::kLinkLost));
+static_assert(static_cast<int>(msg::RESULT_ACCEPTED) == static_cast<int>(ctl::CommandResult::kAccepted));
+static_assert(static_cast<int>(msg::RESULT_INVALID) == static_cast<int>(ctl::CommandResult::kInvalid));
+static_assert(static_cast<int>(msg::RESULT_NOT_HOLDER) == static_cast<int>(ctl::CommandResult::kNotHolder));
 static_assert(static_cast<int>(msg::MODE_FAILSAFE) == static_cast<int>(ctl::Mode::kFailsafe));
 static_assert(static_cast<int>(msg::MODE_LANDING) == static_cast<int>(ctl::Mode::kLanding));
 static_assert(static_cast<int>(msg::FAILSAFE_COMMANDED) == static_cast<int>(ctl::FailsafeReason::kCommanded));
@@ -91,6 +97,12 @@ void load_config(runtime::YamlOverrides& y, ctl::ControllerConfig& c, NodeConfig
   y.get("controller.modes.failsafe_descent_rate_m_s", m.failsafe_descent_rate_m_s);
   y.get("controller.modes.land_disarm_height_m", m.land_disarm_height_m);
   y.get("controller.modes.land_settle_s", m.land_settle_s);
+  y.get("controller.modes.touchdown_confirm_s", m.touchdown_confirm_s);
+  y.get("controller.modes.touchdown_max_vz_m_s", m.touchdown_max_vz_m_s);
+  y.get("controller.modes.link_loss_land_s", m.link_loss_land_s);
+  y.get("controller.modes.max_future_stamp_s", m.max_future_stamp_s);
+  y.get("controller.modes.recover_in_air", m.recover_in_air);
+  y.get("controller.modes.recovery_healthy_s", m.recovery_healthy_s);
   y.get("controller.node.setpoint_rate_hz", n.setpoint_rate_hz);
   y.get("controller.node.status_rate_hz", n.status_rate_hz);
   c.validate();
@@ -209,6 +221,7 @@ void ControllerNode::on_reference(const msg::VelocityReference& m, const runtime
   r.v_B_m_s = Eigen::Vector3d(m.v_B_m_s()[0], m.v_B_m_s()[1], m.v_B_m_s()[2]);
   r.ttl_s = m.ttl_s();
   r.age_s = transit_age_s(m.stamp_ns());
+  r.issuer = std::string_view(m.issuer().c_str(), m.issuer().size());
   count(core_.on_reference(r, now), "velocity reference", reference_log_, now);
   publish_status_if_changed(now);
 }
@@ -220,23 +233,33 @@ void ControllerNode::on_command(const msg::Command& m, const runtime::SampleMeta
   c.stamp_ns = m.stamp_ns();
   c.kind = static_cast<int>(m.kind());
   c.age_s = transit_age_s(m.stamp_ns());
+  c.issuer = std::string_view(m.issuer().c_str(), m.issuer().size());
   ctl::InputStatus why = ctl::InputStatus::kAccepted;
   const ctl::Mode before = core_.mode();
+  const std::string holder_before(core_.status(now).holder.view());
   const auto r = core_.on_command(c, now, &why);
-  const char* kind = c.kind >= 0 && c.kind <= static_cast<int>(ctl::CommandKind::kLand)
+  const char* kind = c.kind >= 0 && c.kind <= static_cast<int>(ctl::kLastCommandKind)
                          ? ctl::to_string(static_cast<ctl::CommandKind>(c.kind)) : "unknown";
   if (r == ctl::CommandResult::kInvalid && why == ctl::InputStatus::kDuplicate) {
     ++node_.counters().dropped;  // a re-delivery of what was already handled: normal, not worth a warning
   } else if (r == ctl::CommandResult::kInvalid) {
     count(why, "command", command_log_, now);
+  } else if (r == ctl::CommandResult::kNotHolder) {
+    ++node_.counters().dropped;
+    command_log_.warn(now, "controller: command {} seq {} from '{}' refused: {} (holder '{}')", kind, c.seq,
+                      m.issuer(), core_.status(now).last_command_reason, holder_before);
   } else {
     ++node_.counters().received;
-    if (r == ctl::CommandResult::kAccepted) {
+    if (r == ctl::CommandResult::kAccepted && c.kind == static_cast<int>(ctl::CommandKind::kTakeControl)) {
+      if (holder_before != c.issuer) {
+        spdlog::warn("controller: control taken by '{}' (was '{}')", c.issuer, holder_before);
+      }
+    } else if (r == ctl::CommandResult::kAccepted) {
       spdlog::info("controller: command {} seq {} from '{}' accepted: {} -> {}", kind, c.seq, m.issuer(),
                    ctl::to_string(before), ctl::to_string(core_.mode()));
     } else {
-      spdlog::warn("controller: command {} seq {} from '{}' rejected ({}) in {}", kind, c.seq, m.issuer(),
-                   ctl::to_string(r), ctl::to_string(core_.mode()));
+      spdlog::warn("controller: command {} seq {} from '{}' rejected ({}: {}) in {}", kind, c.seq, m.issuer(),
+                   ctl::to_string(r), core_.status(now).last_command_reason, ctl::to_string(core_.mode()));
     }
   }
   step_and_publish(now);  // act on the new mode at once
@@ -274,24 +297,47 @@ void ControllerNode::publish_status(std::uint64_t now_ns) {
   status_msg_.reference_age_s(s.reference_age_s);
   status_msg_.last_command_seq(s.last_command_seq);
   for (int i = 0; i < 3; ++i) status_msg_.v_ref_B_m_s()[static_cast<std::size_t>(i)] = s.v_ref_B_m_s[i];
+  status_msg_.control_holder(std::string(s.holder.view()));
+  status_msg_.last_command_issuer(std::string(s.last_command_issuer.view()));
+  status_msg_.last_command_result(static_cast<msg::CommandResult>(s.last_command_result));
+  status_msg_.last_command_reason(std::string(s.last_command_reason));
+  status_msg_.commands_refused(s.commands_refused);
+  status_msg_.references_refused(s.references_refused);
   status_pub_.publish(status_msg_);
-  const bool state_changed = !published_any_ || s.mode != published_mode_ || s.reason != published_reason_;
+  const bool state_changed = !published_any_ || s.mode != published_mode_ || s.reason != published_reason_ ||
+                             s.holder.view() != published_holder_ || s.commands_refused != published_refused_cmd_ ||
+                             s.references_refused != published_refused_ref_;
+  published_holder_.assign(s.holder.view());
+  published_refused_cmd_ = s.commands_refused;
+  published_refused_ref_ = s.references_refused;
   published_mode_ = s.mode;
   published_reason_ = s.reason;
-  published_command_seq_ = s.last_command_seq;
+  published_commands_ = commands_handled();
   published_any_ = true;
   if (state_changed) update_node_state();
 }
 
 void ControllerNode::publish_status_if_changed(std::uint64_t now_ns) {
+  // Every handled command changes the acknowledgement (and a take-over the holder).
   const bool changed = !published_any_ || core_.mode() != published_mode_ || core_.reason() != published_reason_ ||
-                       core_.status(now_ns).last_command_seq != published_command_seq_;
+                       commands_handled() != published_commands_;
   if (changed) publish_status(now_ns);
 }
 
+std::uint64_t ControllerNode::commands_handled() const {
+  const auto& c = core_.counters();
+  return c.command_accepted + c.command_rejected + c.command_not_holder + (c.command_invalid - c.command_duplicate);
+}
+
 void ControllerNode::update_node_state() {
+  const auto s = core_.status(runtime::monotonic_ns());
   std::string detail = std::string("mode ") + ctl::to_string(core_.mode());
   if (core_.reason() != ctl::FailsafeReason::kNone) detail += std::string(" (") + ctl::to_string(core_.reason()) + ")";
+  detail += ", control ";
+  detail += s.holder.empty() ? std::string("nobody") : "'" + std::string(s.holder.view()) + "'";
+  // Refusals also count as `dropped` in the heartbeat's counters; here they are told apart.
+  detail += ", refused " + std::to_string(s.commands_refused) + " commands / " + std::to_string(s.references_refused) +
+            " references";
   node_.set_state(core_.mode() == ctl::Mode::kFailsafe ? runtime::NodeState::kDegraded : runtime::NodeState::kActive, detail);
 }
 

@@ -64,8 +64,22 @@ struct ModeConfig {
   bool require_healthy_to_arm = true;  // ARM only with fresh flow and IMU
   double land_rate_m_s = 0.3;       // LAND: height reference descends at this rate
   double failsafe_descent_rate_m_s = 0.3;
-  double land_disarm_height_m = 0.25;  // valid stereo height below this while landing -> DISARMED
-  double land_settle_s = 1.0;       // or height reference at 0 for this long -> DISARMED
+  // Touchdown (automatic DISARMED from LANDING / FAILSAFE) needs, for touchdown_confirm_s without
+  // a break: the height reference at or below land_disarm_height_m (the descent has been commanded
+  // to the ground: thrust towards idle), the last valid stereo height below land_disarm_height_m,
+  // and no vertical motion (|v_z| estimate at most touchdown_max_vz_m_s; no valid estimate = no).
+  double land_disarm_height_m = 0.25;
+  double touchdown_confirm_s = 1.0;
+  double touchdown_max_vz_m_s = 0.15;
+  double land_settle_s = 1.0;       // height reference at 0 this long: DISARM is accepted (blind descent done)
+  // Ground link: no accepted reference or command from the control holder this long while flying
+  // -> LANDING (reason LINK_LOST); ARMED on the ground -> DISARMED. The reference TTL hovers first.
+  double link_loss_land_s = 10.0;
+  double max_future_stamp_s = 0.5;  // references stamped further ahead of the receiver clock are refused
+  // FAILSAFE -> HOVER without landing: every input healthy for recovery_healthy_s while a fresh
+  // stereo height says the vehicle is above land_disarm_height_m.
+  bool recover_in_air = true;
+  double recovery_healthy_s = 1.0;
 
   void validate() const;
 };

@@ -10,6 +10,16 @@
 //   step(now)                                      on every flow result and at a fixed rate, so
 //                                                  failsafes act even when inputs stop,
 //   status(now), estimate(), counters()            for publication.
+// Command authority: the vehicle obeys one ground station, the control holder. TAKE_CONTROL makes
+// its issuer the holder (at any time: an explicit take-over, visible in the status); every other
+// command and every reference must come from the holder or is refused (NOT_HOLDER) and counted.
+// References stamped more than modes.max_future_stamp_s ahead are refused, so that none can hold
+// back the holder's later ones; a take-over restarts the reference ordering. The status
+// acknowledges the last command handled with its issuer, seq, result and reason.
+// Ground contact (step): touchdown = LANDING / FAILSAFE with the height reference at or below
+// modes.land_disarm_height_m, the last valid stereo height (at most height_invalid_timeout_s old)
+// below it and the vertical velocity estimate valid and at most touchdown_max_vz_m_s, all for
+// touchdown_confirm_s without a break; never from one sample.
 // `now_ns` is a monotonic receiver clock (ages, TTLs); sample stamps are sensor time (gyro
 // integration between frame stamps, filter intervals). Deterministic; no allocation after
 // construction; never throws after construction; outputs are always finite.
@@ -54,7 +64,9 @@ class Controller {
   void process_flow(const FlowInput& f, std::uint64_t now_ns);
   void process_pending(std::uint64_t now_ns, bool deadline);
   Eigen::Vector3d reference_in_force(std::uint64_t now_ns) const;
-  bool landed(std::uint64_t now_ns) const;
+  void update_ground(std::uint64_t now_ns);
+  Ground ground(std::uint64_t now_ns) const;
+  CommandResult finish_command(const CommandInput& c, CommandResult r, const char* reason);
   static double age_s(std::uint64_t now_ns, std::uint64_t then_ns, bool ever);
 
   ControllerConfig config_;
@@ -80,11 +92,22 @@ class Controller {
   std::uint64_t reference_valid_until_ns_ = 0;
   std::uint64_t engage_grace_until_ns_ = 0;
   Eigen::Vector3d reference_B_m_s_ = Eigen::Vector3d::Zero();
+  // Authority and the acknowledgement of the last command handled.
+  Issuer holder_;
+  std::uint64_t link_rx_ns_ = 0;       // last accepted reference / command of the holder
   bool have_command_ = false;
   std::uint32_t command_seq_ = 0;
   std::uint64_t command_stamp_ns_ = 0;
-  std::uint32_t last_accepted_command_seq_ = 0;
-  bool any_command_accepted_ = false;
+  Issuer command_issuer_;
+  CommandResult command_result_ = CommandResult::kAccepted;
+  const char* command_reason_ = "";
+
+  // Ground contact and health over time.
+  double last_stereo_height_m_ = 0.0;
+  bool touchdown_candidate_ = false, touchdown_ = false;
+  std::uint64_t touchdown_candidate_since_ns_ = 0;
+  bool healthy_ = false;
+  std::uint64_t healthy_since_ns_ = 0;
 
   // Step state.
   bool stepped_ = false;

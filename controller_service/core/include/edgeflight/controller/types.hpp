@@ -6,7 +6,9 @@
 // Sign conventions (DESIGN.md): image x right, y down; flow +x = content moved toward +x;
 // body B forward-right-down; velocities are of the vehicle, expressed in B.
 
+#include <array>
 #include <cstdint>
+#include <string_view>
 
 #include <Eigen/Core>
 
@@ -20,9 +22,12 @@ enum class FailsafeReason : std::uint8_t {
   kReferenceStale,  // reported with Mode::kHover: a dead ground link is not a failsafe
   kLowQuality,
   kHeightInvalid,
-  kCommanded,       // reserved (no command raises it yet)
+  kCommanded,       // reported with Mode::kDisarmed after a KILL
+  kLinkLost,        // reported with Mode::kLanding: the holder was silent for modes.link_loss_land_s
 };
-enum class CommandKind : std::uint8_t { kArm, kDisarm, kEngage, kHover, kLand };
+// Appended kinds keep the wire values of the older ones.
+enum class CommandKind : std::uint8_t { kArm, kDisarm, kEngage, kHover, kLand, kTakeControl, kKill };
+inline constexpr CommandKind kLastCommandKind = CommandKind::kKill;
 
 const char* to_string(Mode m);
 const char* to_string(FailsafeReason r);
@@ -36,15 +41,39 @@ enum class InputStatus : std::uint8_t {
   kOutOfOrder,  // stamp not newer than the last accepted one: dropped
   kExpired,     // older than its TTL / max age on arrival: dropped
   kDuplicate,   // same seq and stamp as the last one: dropped (re-delivery)
+  kNotHolder,   // from a ground station that does not hold control: refused
+  kFromFuture,  // stamped further ahead of the receiver clock than modes.max_future_stamp_s: refused
 };
 const char* to_string(InputStatus s);
 inline bool is_malformed(InputStatus s) { return s == InputStatus::kNonFinite || s == InputStatus::kOutOfRange; }
+inline bool is_refused(InputStatus s) { return s == InputStatus::kNotHolder || s == InputStatus::kFromFuture; }
+
+// A ground station's identity (Command.issuer / VelocityReference.issuer, at most 63 characters on
+// the wire), held in a fixed buffer so that taking control never allocates.
+class Issuer {
+ public:
+  static constexpr std::size_t kMaxLength = 63;
+  Issuer() = default;
+  explicit Issuer(std::string_view s) { assign(s); }
+  void assign(std::string_view s) {
+    size_ = s.size() < kMaxLength ? s.size() : kMaxLength;
+    for (std::size_t i = 0; i < size_; ++i) text_[i] = s[i];
+  }
+  std::string_view view() const { return {text_.data(), size_}; }
+  bool empty() const { return size_ == 0; }
+  bool operator==(std::string_view s) const { return view() == s; }
+
+ private:
+  std::array<char, kMaxLength> text_{};
+  std::size_t size_ = 0;
+};
 
 enum class CommandResult : std::uint8_t {
   kAccepted,
   kNotAllowed,  // not allowed in the current mode
   kUnhealthy,   // inputs not healthy enough (ARM / ENGAGE / recovery from FAILSAFE)
   kInvalid,     // malformed, stale or duplicate (see InputStatus)
+  kNotHolder,   // the issuer does not hold control (TAKE_CONTROL first)
 };
 const char* to_string(CommandResult r);
 
@@ -77,6 +106,7 @@ struct ReferenceInput {
   Eigen::Vector3d v_B_m_s = Eigen::Vector3d::Zero();  // z down: +z = descend (moves the height reference)
   double ttl_s = 0.0;
   double age_s = 0.0;                 // receiver wall clock - stamp at reception (transit + skew)
+  std::string_view issuer;            // only the control holder's references are used
 };
 
 struct CommandInput {
@@ -84,6 +114,7 @@ struct CommandInput {
   std::uint64_t stamp_ns = 0;
   int kind = 0;                       // CommandKind as integer: unknown values are rejected
   double age_s = 0.0;                 // as for ReferenceInput
+  std::string_view issuer;            // TAKE_CONTROL makes it the holder; others must come from the holder
 };
 
 enum class HeightSource : std::uint8_t { kStereo, kHeldStereo, kSetpoint };
@@ -119,17 +150,28 @@ struct Status {
   double flow_age_s = -1.0;           // -1: never received
   double imu_age_s = -1.0;
   double reference_age_s = -1.0;
-  std::uint32_t last_command_seq = 0;  // last ACCEPTED command
-  bool any_command_accepted = false;
+  // The acknowledgement of the last command handled, accepted or not (duplicates are not handled
+  // again): its issuer and seq, the result and why (a static text, empty when accepted).
+  std::uint32_t last_command_seq = 0;
+  Issuer last_command_issuer;
+  CommandResult last_command_result = CommandResult::kAccepted;
+  const char* last_command_reason = "";
+  bool any_command_handled = false;
+  Issuer holder;                       // the ground station in control; empty: nobody
+  std::uint64_t commands_refused = 0;  // not accepted, any reason (duplicates excluded)
+  std::uint64_t references_refused = 0;  // from a non-holder or stamped in the future
+  bool touchdown = false;              // touchdown detected (see Controller::step)
   Eigen::Vector3d v_ref_B_m_s = Eigen::Vector3d::Zero();  // reference in force (0 outside VELOCITY)
 };
 
-// Per input kind: accepted, malformed (non-finite / out of range), dropped (the rest).
+// Per input kind: accepted, malformed (non-finite / out of range), refused (authority, future
+// stamp), dropped (the rest).
 struct InputTally {
-  std::uint64_t accepted = 0, malformed = 0, dropped = 0;
+  std::uint64_t accepted = 0, malformed = 0, dropped = 0, refused = 0;
   bool add(InputStatus s) {
     if (s == InputStatus::kAccepted) ++accepted;
     else if (is_malformed(s)) ++malformed;
+    else if (is_refused(s)) ++refused;
     else ++dropped;
     return s == InputStatus::kAccepted;
   }
@@ -138,12 +180,17 @@ struct InputTally {
 struct Counters {
   InputTally imu, flow, reference;
   std::uint64_t command_accepted = 0, command_rejected = 0, command_invalid = 0;
+  std::uint64_t command_duplicate = 0;     // re-deliveries (also in command_invalid)
+  std::uint64_t command_not_holder = 0;    // refused: the issuer does not hold control
+  std::uint64_t takeovers = 0;             // TAKE_CONTROL that changed the holder
+  std::uint64_t recoveries = 0;            // FAILSAFE -> HOVER in the air once inputs were healthy again
   std::uint64_t rotation_invalid = 0;      // frames the gyro could not de-rotate (not measured)
   std::uint64_t axis_low_quality = 0;      // axis measurements skipped for quality / range
   std::uint64_t innovation_rejected = 0;
   std::uint64_t filter_resets = 0;
   std::uint64_t failsafes = 0;             // entries into FAILSAFE
   std::uint64_t link_loss_hovers = 0;      // VELOCITY -> HOVER for reference TTL
+  std::uint64_t link_loss_landings = 0;    // -> LANDING after modes.link_loss_land_s without the holder
 };
 
 }  // namespace edgeflight::controller

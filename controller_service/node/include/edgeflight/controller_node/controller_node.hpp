@@ -4,7 +4,9 @@
 // Inputs:  <vehicle>/edgeflow/flow (sensor)              EdgeFlowResult
 //          <vehicle>/hw/imu (sensor)                     ImuSample
 //          <vehicle>/ground/velocity_reference (command) VelocityReference (TTL from its stamp)
-//          <vehicle>/ground/command (command)            Command (acknowledged by seq in the status)
+//          <vehicle>/ground/command (command)            Command (acknowledged in the status: issuer,
+//                                                        seq, result, reason); only the control
+//                                                        holder's commands and references are obeyed
 // Outputs: <vehicle>/control/velocity (sensor)           VelocityEstimate, one per processed flow result
 //          <vehicle>/control/attitude_setpoint (command) on every processed flow result (a result
 //                                                        may wait up to gyro.max_wait_s for the IMU
@@ -67,6 +69,7 @@ class ControllerNode {
   void publish_status(std::uint64_t now_ns);
   void publish_status_if_changed(std::uint64_t now_ns);
   void update_node_state();
+  std::uint64_t commands_handled() const;
 
   runtime::Node& node_;
   NodeConfig config_;
@@ -82,7 +85,9 @@ class ControllerNode {
   // What the last published status said, to publish on change.
   controller::Mode published_mode_ = controller::Mode::kDisarmed;
   controller::FailsafeReason published_reason_ = controller::FailsafeReason::kNone;
-  std::uint32_t published_command_seq_ = 0;
+  std::uint64_t published_commands_ = 0;  // commands_handled() at the last status
+  std::string published_holder_;
+  std::uint64_t published_refused_cmd_ = 0, published_refused_ref_ = 0;
   bool published_any_ = false;
   std::uint64_t published_estimates_ = 0;
 };
