@@ -1,7 +1,8 @@
 // console_fake_vehicle: a stand-in vehicle for the console's integration tests. It publishes
 // heartbeats (through the node), ControllerStatus, VelocityEstimate and EdgeFlowResult (and
 // GroundTruth with --truth), follows commands with a small mode machine, acknowledges every
-// command in last_command_seq, and prints on stdout, one line each, what it receives:
+// command in last_command_seq (with its issuer; TAKE_CONTROL sets the holder, nothing is
+// refused: authority is the real controller's, tested in tests/integration/authority_test.cpp), and prints on stdout, one line each, what it receives:
 //   CMD seq=N kind=ARM issuer=...       every command (DUP for a repeated seq)
 //   REF seq=N vx=+0.10 vy=+0.00 ttl=0.50 when the reference value changes (not every resend)
 //   REF_EXPIRED last_seq=N               no reference within its time-to-live
@@ -36,6 +37,8 @@ const char* kind_name(msg::CommandKind k) {
     case msg::CMD_ENGAGE: return "ENGAGE";
     case msg::CMD_HOVER: return "HOVER";
     case msg::CMD_LAND: return "LAND";
+    case msg::CMD_TAKE_CONTROL: return "TAKE_CONTROL";
+    case msg::CMD_KILL: return "KILL";
   }
   return "?";
 }
@@ -57,6 +60,7 @@ int run(const Options& o) {
   msg::FlightMode mode = msg::MODE_DISARMED;
   msg::FailsafeReason reason = msg::FAILSAFE_NONE;
   std::uint32_t ack = 0;
+  std::string ack_issuer, holder;
   double ref[2] = {0.0, 0.0};
   double printed_ref[2] = {NAN, NAN};
   double v[2] = {0.0, 0.0};
@@ -80,6 +84,9 @@ int run(const Options& o) {
     s.reference_age_s(have_ref ? static_cast<double>(runtime::monotonic_ns() - last_ref_ns) * 1e-9
                                : std::numeric_limits<double>::infinity());
     s.last_command_seq(ack);
+    s.last_command_issuer(ack_issuer);
+    s.last_command_result(msg::RESULT_ACCEPTED);
+    s.control_holder(holder);
     const bool tracking = mode == msg::MODE_VELOCITY;
     s.v_ref_B_m_s({tracking ? ref[0] : 0.0, tracking ? ref[1] : 0.0, 0.0});
     status_pub.publish(s);
@@ -97,6 +104,7 @@ int run(const Options& o) {
     std::snprintf(line, sizeof line, "CMD seq=%u kind=%s issuer=%s", c.seq(), kind_name(c.kind()), c.issuer().c_str());
     say(line);
     ack = c.seq();
+    ack_issuer = c.issuer().to_string();
     const bool armed = mode != msg::MODE_DISARMED;
     switch (c.kind()) {
       case msg::CMD_ARM: if (!armed) mode = msg::MODE_ARMED; break;
@@ -104,6 +112,8 @@ int run(const Options& o) {
       case msg::CMD_ENGAGE: if (armed) mode = msg::MODE_VELOCITY; break;
       case msg::CMD_HOVER: if (armed) mode = msg::MODE_HOVER; break;
       case msg::CMD_LAND: if (armed) mode = msg::MODE_LANDING; break;
+      case msg::CMD_TAKE_CONTROL: holder = c.issuer().to_string(); break;
+      case msg::CMD_KILL: mode = msg::MODE_DISARMED; break;
     }
     reason = msg::FAILSAFE_NONE;
     publish_status();

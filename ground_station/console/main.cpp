@@ -54,6 +54,7 @@ con::ConsoleConfig load_config(const Options& o) {
   y.get("console.script_settle_s", c.script_settle_s);
   y.get("console.script_wait_s", c.script_wait_s);
   y.get("console.script_input_age_s", c.script_input_age_s);
+  y.get("console.script_take_control", c.script_take_control);
   y.reject_unknown();
   if (o.ttl_s > 0) c.op.ttl_s = o.ttl_s;
   c.validate();
@@ -94,7 +95,12 @@ int run(const Options& o) {
   runtime::Node node(runtime::node_options(o.common, "ground_console"));
   const std::uint64_t start_ns = runtime::monotonic_ns();
   con::Console console(cfg, start_ns);
-  con::ConsoleNode dds(node, console, "ground_console@" + std::to_string(getpid()));
+  // Unique per console instance (host and pid): the vehicle obeys one issuer at a time.
+  char host[64] = {0};
+  if (gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+  const std::string identity = "ground_console@" + std::string(host) + ":" + std::to_string(getpid());
+  console.set_identity(identity);
+  con::ConsoleNode dds(node, console, identity);
   if (script) console.set_script(std::move(*script));
   node.set_state(runtime::NodeState::kActive);
 

@@ -274,7 +274,8 @@ TEST(ConsoleScript, HeadlessScriptReachesTheVehicleInOrder) {
   ASSERT_TRUE(wait_for([&] { return contains(fake.out(), "REF_EXPIRED"); }, 10)) << fake.out();
   const std::string got = fake.out();
 
-  EXPECT_EQ(commands(got), (std::vector<std::string>{"ARM", "ENGAGE", "LAND"})) << got;
+  // The script runner takes control before its first step.
+  EXPECT_EQ(commands(got), (std::vector<std::string>{"TAKE_CONTROL", "ARM", "ENGAGE", "LAND"})) << got;
   EXPECT_EQ(references(got),
             (std::vector<std::string>{"+0.00,+0.00", "+0.00,+0.30", "-0.20,+0.00", "+0.00,-0.30", "+0.00,+0.00"}))
       << got;

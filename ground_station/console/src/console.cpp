@@ -55,8 +55,27 @@ bool Console::on_heartbeat(const HeartbeatSample& hb, std::uint64_t now_ns) {
 void Console::on_status(const std::string& vehicle, const StatusSample& s, std::uint64_t now_ns) {
   now_ns_ = now_ns;
   fleet_.on_status(vehicle, s, now_ns);
-  // Acknowledgements count even before the operator acted, so that our first seq follows them.
-  control_for(vehicle).on_ack(s.last_command_seq);
+  // Only our own acknowledgements: another console's seq numbers are its own.
+  if (s.last_command_issuer == identity_) {
+    control_for(vehicle).on_ack(s.last_command_seq, s.last_command_result, s.last_command_reason);
+  }
+  auto [it, first] = holders_.try_emplace(vehicle, s.control_holder);
+  if (!first && it->second == s.control_holder) return;
+  const std::string before = first ? std::string() : it->second;
+  it->second = s.control_holder;
+  const std::string who = s.control_holder.empty() ? "nobody" : "'" + s.control_holder + "'";
+  if (s.control_holder == identity_) {
+    event(vehicle + ": control taken (this console)");
+  } else if (!before.empty() && before == identity_) {
+    event(vehicle + ": control lost to " + who);
+  } else if (!first || !s.control_holder.empty()) {
+    event(vehicle + ": control held by " + who);
+  }
+}
+
+std::string Console::holder(const std::string& vehicle) const {
+  const auto it = holders_.find(vehicle);
+  return it == holders_.end() ? std::string() : it->second;
 }
 
 void Console::on_velocity(const std::string& vehicle, const VelocitySample& s, std::uint64_t now_ns) {
@@ -127,6 +146,8 @@ void Console::handle(Action a, std::uint64_t now_ns) {
       return;
     case Action::kArm:
     case Action::kDisarm:
+    case Action::kTakeControl:
+    case Action::kKill:
     case Action::kQuit:
       if (pending_ && pending_->action == a && pending_->vehicle == selected_) {
         operator_action(a, now_ns);  // the second press confirms
@@ -174,12 +195,16 @@ void Console::operator_action(Action a, std::uint64_t now_ns) {
     case Action::kDisarm:
     case Action::kEngage:
     case Action::kHover:
-    case Action::kLand: {
-      const CommandKind k = a == Action::kArm      ? CommandKind::kArm
-                            : a == Action::kDisarm ? CommandKind::kDisarm
-                            : a == Action::kEngage ? CommandKind::kEngage
-                            : a == Action::kHover  ? CommandKind::kHover
-                                                   : CommandKind::kLand;
+    case Action::kLand:
+    case Action::kTakeControl:
+    case Action::kKill: {
+      const CommandKind k = a == Action::kArm           ? CommandKind::kArm
+                            : a == Action::kDisarm      ? CommandKind::kDisarm
+                            : a == Action::kEngage      ? CommandKind::kEngage
+                            : a == Action::kHover       ? CommandKind::kHover
+                            : a == Action::kTakeControl ? CommandKind::kTakeControl
+                            : a == Action::kKill        ? CommandKind::kKill
+                                                        : CommandKind::kLand;
       command(c, k);
       event(selected_ + ": " + std::string(to_string(k)) + " queued");
       break;
@@ -193,7 +218,11 @@ std::string Console::pending_confirmation(std::uint64_t now_ns) const {
   if (!pending_ || now_ns > pending_->deadline_ns) return {};
   std::string what = std::string(to_string(pending_->action));
   std::transform(what.begin(), what.end(), what.begin(), [](unsigned char ch) { return static_cast<char>(std::toupper(ch)); });
-  const char* again = pending_->action == Action::kArm ? "a" : pending_->action == Action::kDisarm ? "d" : "q";
+  const char* again = pending_->action == Action::kArm           ? "a"
+                      : pending_->action == Action::kDisarm      ? "d"
+                      : pending_->action == Action::kTakeControl ? "t"
+                      : pending_->action == Action::kKill        ? "K"
+                                                                 : "q";
   if (pending_->action == Action::kQuit) return "confirm QUIT: press q again or y (n cancels)";
   return "confirm " + what + " of " + pending_->vehicle + ": press " + again + " again or y (n cancels)";
 }
@@ -245,6 +274,15 @@ void Console::run_script(std::uint64_t now_ns) {
     script_state_ = ScriptState::kRunning;
     script_t0_ns_ = now_ns;
     event("script started");
+    // A script flies the vehicle: it takes control first (the vehicle obeys nobody else), unless
+    // its first step does so itself.
+    const auto& steps = runner_->script().steps;
+    const bool explicit_take = !steps.empty() && steps.front().kind == ScriptStep::Kind::kCommand &&
+                               steps.front().command == CommandKind::kTakeControl;
+    if (config_.script_take_control && !explicit_take && !has_control(config_.vehicle)) {
+      command(control_for(config_.vehicle), CommandKind::kTakeControl);
+      event("script takes control of " + config_.vehicle);
+    }
   }
   if (script_state_ != ScriptState::kRunning) return;
   VehicleControl& c = control_for(config_.vehicle);

@@ -14,7 +14,9 @@ const std::vector<KeyBinding>& key_bindings() {
       {'e', Action::kEngage, "e", "engage velocity control"},
       {'h', Action::kHover, "h", "hover (also zeroes the reference)"},
       {'l', Action::kLand, "l", "land (also zeroes the reference)"},
-      {'y', Action::kConfirm, "y", "confirm pending arm/disarm/quit"},
+      {'t', Action::kTakeControl, "t", "take control of the vehicle (press t again or y to confirm)"},
+      {'K', Action::kKill, "K", "KILL: stop the motors, the vehicle falls (press K again or y to confirm)"},
+      {'y', Action::kConfirm, "y", "confirm pending arm/disarm/take-control/kill/quit"},
       {'n', Action::kCancel, "n", "cancel pending confirmation"},
       {key::kEscape, Action::kCancel, "Esc", "cancel pending confirmation"},
       {key::kTab, Action::kNextVehicle, "Tab", "next vehicle"},
@@ -45,6 +47,8 @@ std::string_view to_string(Action a) {
     case Action::kEngage: return "engage";
     case Action::kHover: return "hover";
     case Action::kLand: return "land";
+    case Action::kTakeControl: return "take-control";
+    case Action::kKill: return "kill";
     case Action::kConfirm: return "confirm";
     case Action::kCancel: return "cancel";
     case Action::kNextVehicle: return "next-vehicle";

@@ -66,13 +66,29 @@ void VehicleControl::queue_command(CommandKind kind) {
   queue_.push_back(Pending{kind});
 }
 
-void VehicleControl::on_ack(std::uint32_t last_command_seq) { last_ack_ = std::max(last_ack_, last_command_seq); }
+void VehicleControl::on_ack(std::uint32_t seq, CommandResult result, const std::string& reason) {
+  last_ack_ = std::max(last_ack_, seq);
+  if (seq == result_seq_ && result == result_ && reason == reason_) return;  // the same status again
+  result_seq_ = seq;
+  result_ = result;
+  reason_ = reason;
+}
 
 void VehicleControl::tick(std::uint64_t now_ns, Outbox& out, std::vector<std::string>& events) {
   // Acknowledged commands leave the queue; the next one may go at once.
   while (!queue_.empty() && queue_.front().attempts > 0 && queue_.front().seq <= last_ack_) {
-    events.push_back(vehicle_ + ": " + std::string(to_string(queue_.front().kind)) + " seq " +
-                     std::to_string(queue_.front().seq) + " acknowledged");
+    const Pending& p = queue_.front();
+    std::string text = vehicle_ + ": " + std::string(to_string(p.kind)) + " seq " + std::to_string(p.seq);
+    if (p.seq == result_seq_ && result_ != CommandResult::kAccepted) {
+      ++refused_;
+      last_result_text_ = std::string(to_string(result_)) + (reason_.empty() ? "" : ": " + reason_);
+      text += " refused (" + last_result_text_ + ")";
+      if (result_ == CommandResult::kNotHolder) text += " - take control first (t)";
+    } else {
+      last_result_text_ = "ACCEPTED";
+      text += " acknowledged";
+    }
+    events.push_back(std::move(text));
     queue_.pop_front();
   }
   const auto retry_ns = static_cast<std::uint64_t>(config_.command_retry_s * 1e9);

@@ -117,9 +117,20 @@ std::vector<StyledLine> render_panel(const Console& console, const VehicleState&
   } else {
     add("mode ?  (no ControllerStatus yet)", Style::kDim);
   }
+  if (v.has_status) {
+    const std::string holder = v.status.control_holder;
+    const bool mine = console.has_control(v.name);
+    add(fmt("control: %s   refused by the vehicle: %llu commands, %llu references",
+            mine ? "THIS CONSOLE" : holder.empty() ? "nobody (t takes it)" : ("'" + holder + "' (t takes over)").c_str(),
+            static_cast<unsigned long long>(v.status.commands_refused),
+            static_cast<unsigned long long>(v.status.references_refused)),
+        mine ? Style::kNormal : Style::kBad);
+  }
   if (c != nullptr && c->last_sent_seq() > 0) {
-    add(fmt("commands: last sent #%u, %zu pending, %llu not acknowledged", c->last_sent_seq(), c->pending_commands(),
-            static_cast<unsigned long long>(c->commands_failed())));
+    add(fmt("commands: last sent #%u, %zu pending, %llu not acknowledged, %llu refused; last: %s", c->last_sent_seq(),
+            c->pending_commands(), static_cast<unsigned long long>(c->commands_failed()),
+            static_cast<unsigned long long>(c->commands_refused()), c->last_result().empty() ? "-" : c->last_result().c_str()),
+        c->last_result().empty() || c->last_result() == "ACCEPTED" ? Style::kNormal : Style::kBad);
   } else {
     add("commands: none sent");
   }
@@ -200,14 +211,18 @@ std::string telemetry_line(const Console& console, const VehicleState& v, std::u
   else if (v.has_velocity) quality = fmt("%.2f", static_cast<double>(v.velocity.quality));
   const VehicleControl* c = console.control(v.name);
   const std::string sent = c != nullptr && c->streaming() ? pair(true, c->vx_m_s(), c->vy_m_s()) : "-";
-  return fmt("%s mode=%s failsafe=%s v_est=%s v_ref=%s v_gt=%s height=%s quality=%s link=%s ack=%u sent=%s",
+  const std::string control = !v.has_status                      ? "-"
+                              : console.has_control(v.name)     ? "me"
+                              : v.status.control_holder.empty() ? "nobody"
+                                                                : v.status.control_holder;
+  return fmt("%s mode=%s failsafe=%s v_est=%s v_ref=%s v_gt=%s height=%s quality=%s link=%s ack=%u sent=%s control=%s",
              v.name.c_str(), v.has_status ? std::string(to_string(v.status.mode)).c_str() : "-",
              v.has_status ? std::string(to_string(v.status.failsafe)).c_str() : "-",
              pair(v.has_velocity && v.velocity.valid, v.velocity.v_B_m_s[0], v.velocity.v_B_m_s[1]).c_str(),
              pair(fresh, v.status.v_ref_B_m_s[0], v.status.v_ref_B_m_s[1]).c_str(),
              pair(v.has_truth && v.truth.velocity_valid, v.truth.v_B_m_s[0], v.truth.v_B_m_s[1]).c_str(),
              height.c_str(), quality.c_str(), std::string(to_string(fleet.link(v, now_ns))).c_str(),
-             v.has_status ? v.status.last_command_seq : 0u, sent.c_str());
+             v.has_status ? v.status.last_command_seq : 0u, sent.c_str(), control.c_str());
 }
 
 }  // namespace edgeflight::console

@@ -80,7 +80,7 @@ ScriptStep parse_step(const YAML::Node& n, std::size_t index, const std::string&
   if (has_cmd) {
     const YAML::Node c = n["command"];
     if (!c.IsScalar() || !parse_command(c.Scalar(), s.command)) {
-      ctx.fail("command", text_of(c) + " is not one of arm|disarm|engage|hover|land");
+      ctx.fail("command", text_of(c) + " is not one of arm|disarm|engage|hover|land|take_control|kill");
     }
     s.kind = ScriptStep::Kind::kCommand;
     return s;

@@ -24,6 +24,7 @@ std::string_view to_string(FailsafeReason r) {
     case FailsafeReason::kLowQuality: return "LOW_QUALITY";
     case FailsafeReason::kHeightInvalid: return "HEIGHT_INVALID";
     case FailsafeReason::kCommanded: return "COMMANDED";
+    case FailsafeReason::kLinkLost: return "LINK_LOST";
     case FailsafeReason::kUnknown: break;
   }
   return "UNKNOWN";
@@ -47,14 +48,29 @@ std::string_view to_string(CommandKind k) {
     case CommandKind::kEngage: return "ENGAGE";
     case CommandKind::kHover: return "HOVER";
     case CommandKind::kLand: return "LAND";
+    case CommandKind::kTakeControl: return "TAKE_CONTROL";
+    case CommandKind::kKill: return "KILL";
   }
   return "?";
+}
+
+std::string_view to_string(CommandResult r) {
+  switch (r) {
+    case CommandResult::kAccepted: return "ACCEPTED";
+    case CommandResult::kNotAllowed: return "NOT_ALLOWED";
+    case CommandResult::kUnhealthy: return "UNHEALTHY";
+    case CommandResult::kInvalid: return "INVALID";
+    case CommandResult::kNotHolder: return "NOT_HOLDER";
+    case CommandResult::kUnknown: break;
+  }
+  return "UNKNOWN";
 }
 
 bool parse_command(std::string_view text, CommandKind& out) {
   static constexpr std::pair<std::string_view, CommandKind> kNames[] = {
       {"arm", CommandKind::kArm},     {"disarm", CommandKind::kDisarm}, {"engage", CommandKind::kEngage},
-      {"hover", CommandKind::kHover}, {"land", CommandKind::kLand}};
+      {"hover", CommandKind::kHover}, {"land", CommandKind::kLand},     {"take_control", CommandKind::kTakeControl},
+      {"kill", CommandKind::kKill}};
   for (const auto& [name, kind] : kNames) {
     if (name == text) {
       out = kind;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 
 namespace edgeflight::console {
@@ -52,7 +53,7 @@ TEST_F(ConsoleFixture, ArmNeedsASecondPressOrY) {
 
   key(c, 'd');
   key(c, 'y');
-  c.on_status("v1", [] { StatusSample s; s.last_command_seq = 1; return s; }(), t);
+  c.on_status("v1", [&] { StatusSample s; s.last_command_seq = 1; s.last_command_issuer = c.identity(); return s; }(), t);
   tick(c);
   ASSERT_EQ(out.commands.size(), 1u);
   EXPECT_EQ(out.commands[0].kind, CommandKind::kDisarm);
@@ -181,16 +182,19 @@ TEST_F(ConsoleFixture, ScriptWaitsForTheVehicleThenRunsInOrder) {
   c.set_matched("v1", true);
   std::vector<std::string> log;  // what a vehicle would see, acknowledging every command
   std::uint32_t ack = 0;
-  std::string last_ref;
+  std::string last_ref, holder;
   for (int i = 0; i < 300 && c.script_state() != ScriptState::kDone; ++i) {
     if (i % 50 == 0) c.on_heartbeat(hb("v1"), t);
     StatusSample s;
     s.last_command_seq = ack;
+    s.last_command_issuer = c.identity();
+    s.control_holder = holder;
     c.on_status("v1", s, t);
     tick(c);
     for (const auto& cmd : out.commands) {
       log.push_back(std::string(to_string(cmd.kind)));
       ack = cmd.seq;
+      if (cmd.kind == CommandKind::kTakeControl) holder = c.identity();
     }
     for (const auto& r : out.references) {
       char buf[64];
@@ -203,9 +207,94 @@ TEST_F(ConsoleFixture, ScriptWaitsForTheVehicleThenRunsInOrder) {
   const double at_end = c.script_time_s(t);
   EXPECT_GE(at_end, 2.5);
   EXPECT_DOUBLE_EQ(c.script_time_s(t + 5000 * kMs), at_end);  // the clock stopped with the script
-  // Land zeroes the reference, as the land key does.
-  const std::vector<std::string> expect = {"ARM", "0.0,0.0", "ENGAGE", "0.0,0.3", "0.1,0.0", "LAND", "0.0,0.0"};
+  // The runner takes control first; land zeroes the reference, as the land key does.
+  const std::vector<std::string> expect = {"TAKE_CONTROL", "0.0,0.0", "ARM", "ENGAGE", "0.0,0.3", "0.1,0.0",
+                                           "LAND", "0.0,0.0"};
   EXPECT_EQ(log, expect);
+  EXPECT_TRUE(c.has_control("v1"));
+}
+
+TEST_F(ConsoleFixture, ScriptWithoutTakeControlNeverClaimsTheVehicle) {
+  cfg.script_take_control = false;
+  Console c(cfg, t);
+  c.set_script(parse_script("- {t: 0, command: disarm}\n", "s.yaml", ScriptLimits{}));
+  c.on_heartbeat(hb("v1"), t);
+  c.set_matched("v1", true);
+  c.on_status("v1", StatusSample{}, t);
+  std::vector<CommandKind> sent;
+  for (int i = 0; i < 60; ++i) {
+    tick(c);
+    for (const auto& cmd : out.commands) sent.push_back(cmd.kind);
+  }
+  ASSERT_FALSE(sent.empty());
+  for (const auto k : sent) EXPECT_EQ(k, CommandKind::kDisarm);
+}
+
+TEST_F(ConsoleFixture, ShowsWhoHoldsControlAndWhenItIsLost) {
+  Console c(cfg, t);
+  c.set_identity("gs@host:1");
+  auto status = [&](const std::string& holder, std::uint32_t seq, const std::string& issuer,
+                    CommandResult r = CommandResult::kAccepted, const std::string& why = {}) {
+    StatusSample s;
+    s.control_holder = holder;
+    s.last_command_seq = seq;
+    s.last_command_issuer = issuer;
+    s.last_command_result = r;
+    s.last_command_reason = why;
+    c.on_status("v1", s, t);
+  };
+  status("", 0, "");
+  EXPECT_FALSE(c.has_control("v1"));
+  key(c, 't');
+  tick(c);
+  EXPECT_TRUE(out.commands.empty()) << "take-over needs a confirmation";
+  key(c, 'y');
+  tick(c);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].kind, CommandKind::kTakeControl);
+  status("gs@host:1", out.commands[0].seq, "gs@host:1");
+  tick(c);
+  EXPECT_TRUE(c.has_control("v1"));
+  auto events = c.take_events();
+  EXPECT_NE(std::find(events.begin(), events.end(), "v1: control taken (this console)"), events.end());
+
+  // Another console's acknowledgement of its own seq 2 is not ours.
+  key(c, 'e');
+  tick(c);
+  ASSERT_EQ(out.commands.size(), 1u);
+  const std::uint32_t engage_seq = out.commands[0].seq;
+  status("gs@host:1", engage_seq + 5, "gs@host:2");
+  tick(c);
+  EXPECT_EQ(c.control("v1")->pending_commands(), 1u);
+  // Taken over: the holder changes, and our engage comes back refused.
+  status("gs@host:2", engage_seq, "gs@host:1", CommandResult::kNotHolder, "another ground station holds control");
+  tick(c);
+  EXPECT_FALSE(c.has_control("v1"));
+  EXPECT_EQ(c.holder("v1"), "gs@host:2");
+  EXPECT_EQ(c.control("v1")->pending_commands(), 0u);
+  EXPECT_EQ(c.control("v1")->commands_refused(), 1u);
+  events = c.take_events();
+  bool lost = false, refused = false;
+  for (const auto& e : events) {
+    lost |= e == "v1: control lost to 'gs@host:2'";
+    refused |= e.find("ENGAGE seq " + std::to_string(engage_seq) + " refused (NOT_HOLDER: another") != std::string::npos;
+  }
+  EXPECT_TRUE(lost);
+  EXPECT_TRUE(refused);
+}
+
+TEST_F(ConsoleFixture, KillNeedsAConfirmationKeystroke) {
+  Console c(cfg, t);
+  key(c, 'K');
+  tick(c);
+  EXPECT_TRUE(out.commands.empty());
+  EXPECT_NE(c.pending_confirmation(t).find("confirm KILL of v1: press K again"), std::string::npos);
+  key(c, 'n');
+  key(c, 'K');
+  key(c, 'K');
+  tick(c);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].kind, CommandKind::kKill);
 }
 
 TEST_F(ConsoleFixture, OperatorActionAbortsTheScript) {

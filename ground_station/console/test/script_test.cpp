@@ -58,7 +58,7 @@ TEST(Script, ErrorsNameTheStepLineAndKey) {
   e = error_of("- {t: 5, command: arm}\n- {t: 4, command: engage}\n");
   EXPECT_NE(e.find("step 2 (line 2): t: value 4 is earlier than step 1's t 5"), std::string::npos) << e;
   e = error_of("- {t: 0, command: takeoff}\n");
-  EXPECT_NE(e.find("command: 'takeoff' is not one of arm|disarm|engage|hover|land"), std::string::npos) << e;
+  EXPECT_NE(e.find("command: 'takeoff' is not one of arm|disarm|engage|hover|land|take_control|kill"), std::string::npos) << e;
   e = error_of("- {t: 0, velocity: [0, 0.8]}\n");
   EXPECT_NE(e.find("velocity[1] (vy): value 0.8 outside allowed range [-0.5, 0.5] (operator.max_vy_m_s)"),
             std::string::npos)

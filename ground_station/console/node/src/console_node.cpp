@@ -30,6 +30,7 @@ FailsafeReason reason_of(msg::FailsafeReason r) {
     case msg::FAILSAFE_LOW_QUALITY: return FailsafeReason::kLowQuality;
     case msg::FAILSAFE_HEIGHT_INVALID: return FailsafeReason::kHeightInvalid;
     case msg::FAILSAFE_COMMANDED: return FailsafeReason::kCommanded;
+    case msg::FAILSAFE_LINK_LOST: return FailsafeReason::kLinkLost;
   }
   return FailsafeReason::kUnknown;
 }
@@ -70,6 +71,19 @@ StatusSample from_msg(const msg::ControllerStatus& m) {
   s.imu_age_s = m.imu_age_s();
   s.reference_age_s = m.reference_age_s();
   s.last_command_seq = m.last_command_seq();
+  s.last_command_issuer = m.last_command_issuer().to_string();
+  switch (m.last_command_result()) {
+    case msg::RESULT_ACCEPTED: s.last_command_result = CommandResult::kAccepted; break;
+    case msg::RESULT_NOT_ALLOWED: s.last_command_result = CommandResult::kNotAllowed; break;
+    case msg::RESULT_UNHEALTHY: s.last_command_result = CommandResult::kUnhealthy; break;
+    case msg::RESULT_INVALID: s.last_command_result = CommandResult::kInvalid; break;
+    case msg::RESULT_NOT_HOLDER: s.last_command_result = CommandResult::kNotHolder; break;
+    default: s.last_command_result = CommandResult::kUnknown; break;
+  }
+  s.last_command_reason = m.last_command_reason().to_string();
+  s.control_holder = m.control_holder().to_string();
+  s.commands_refused = m.commands_refused();
+  s.references_refused = m.references_refused();
   for (int i = 0; i < 3; ++i) s.v_ref_B_m_s[i] = m.v_ref_B_m_s()[static_cast<std::size_t>(i)];
   return s;
 }
@@ -110,6 +124,8 @@ msg::CommandKind to_msg(CommandKind k) {
     case CommandKind::kEngage: return msg::CMD_ENGAGE;
     case CommandKind::kHover: return msg::CMD_HOVER;
     case CommandKind::kLand: return msg::CMD_LAND;
+    case CommandKind::kTakeControl: return msg::CMD_TAKE_CONTROL;
+    case CommandKind::kKill: return msg::CMD_KILL;
   }
   return msg::CMD_HOVER;
 }
@@ -187,6 +203,7 @@ void ConsoleNode::publish(const Outbox& out) {
     reference_msg_.seq(r.seq);
     reference_msg_.v_B_m_s(std::array<double, 3>{r.vx_m_s, r.vy_m_s, 0.0});
     reference_msg_.ttl_s(r.ttl_s);
+    reference_msg_.issuer(issuer_);
     if (it->second.reference->publish(reference_msg_)) {
       ++references_published_;
     } else {

@@ -15,6 +15,12 @@ TEST(ConsoleNodeConversion, ControllerStatus) {
   m.imu_age_s(0.2);
   m.reference_age_s(0.6);
   m.last_command_seq(12);
+  m.last_command_issuer("gs@h:1");
+  m.last_command_result(msg::RESULT_NOT_HOLDER);
+  m.last_command_reason("another ground station holds control");
+  m.control_holder("gs@h:2");
+  m.commands_refused(3);
+  m.references_refused(40);
   m.v_ref_B_m_s({0.1, -0.3, 0.0});
   const StatusSample s = from_msg(m);
   EXPECT_EQ(s.seq, 7u);
@@ -22,6 +28,12 @@ TEST(ConsoleNodeConversion, ControllerStatus) {
   EXPECT_EQ(s.failsafe, FailsafeReason::kReferenceStale);
   EXPECT_DOUBLE_EQ(s.reference_age_s, 0.6);
   EXPECT_EQ(s.last_command_seq, 12u);
+  EXPECT_EQ(s.last_command_issuer, "gs@h:1");
+  EXPECT_EQ(s.last_command_result, CommandResult::kNotHolder);
+  EXPECT_EQ(s.last_command_reason, "another ground station holds control");
+  EXPECT_EQ(s.control_holder, "gs@h:2");
+  EXPECT_EQ(s.commands_refused, 3u);
+  EXPECT_EQ(s.references_refused, 40u);
   EXPECT_DOUBLE_EQ(s.v_ref_B_m_s[1], -0.3);
   // Every IDL mode has a name of its own.
   for (auto mode : {msg::MODE_DISARMED, msg::MODE_ARMED, msg::MODE_VELOCITY, msg::MODE_HOVER, msg::MODE_LANDING,
@@ -76,6 +88,8 @@ TEST(ConsoleNodeConversion, CommandKinds) {
   EXPECT_EQ(to_msg(CommandKind::kEngage), msg::CMD_ENGAGE);
   EXPECT_EQ(to_msg(CommandKind::kHover), msg::CMD_HOVER);
   EXPECT_EQ(to_msg(CommandKind::kLand), msg::CMD_LAND);
+  EXPECT_EQ(to_msg(CommandKind::kTakeControl), msg::CMD_TAKE_CONTROL);
+  EXPECT_EQ(to_msg(CommandKind::kKill), msg::CMD_KILL);
 }
 
 }  // namespace

@@ -29,6 +29,10 @@ struct ConsoleConfig {
   // arm on inputs that have not started yet, and a script started right after the stack would
   // then fly nothing.
   double script_input_age_s = 0.25;
+  // The script runner takes control of the vehicle when its clock starts (unless the first step
+  // is take_control). false: it never does, e.g. for a script that must only watch, or for a
+  // test of what a console without control can do.
+  bool script_take_control = true;
   int event_log_size = 50;
   void validate() const;         // throws std::invalid_argument naming the key
 };
@@ -39,6 +43,14 @@ std::string_view to_string(ScriptState s);
 class Console {
  public:
   Console(const ConsoleConfig& config, std::uint64_t now_ns);  // validates
+
+  // This console's identity on the wire (Command.issuer / VelocityReference.issuer), unique per
+  // instance: acknowledgements and the control holder are matched against it.
+  void set_identity(std::string identity) { identity_ = std::move(identity); }
+  const std::string& identity() const { return identity_; }
+  // Who holds control of `vehicle` as its status last said ("" = nobody or not known yet).
+  std::string holder(const std::string& vehicle) const;
+  bool has_control(const std::string& vehicle) const { return !identity_.empty() && holder(vehicle) == identity_; }
 
   // ---- inputs (monotonic reception time)
   // True when the heartbeat made a new vehicle appear (the adapter then subscribes its topics).
@@ -96,6 +108,8 @@ class Console {
   Fleet fleet_;
   std::map<std::string, std::unique_ptr<VehicleControl>> controls_;
   std::map<std::string, bool> matched_;
+  std::map<std::string, std::string> holders_;  // per vehicle, from its status
+  std::string identity_ = "ground_console";
   std::string selected_;
   bool help_ = false;
   bool quit_ = false;

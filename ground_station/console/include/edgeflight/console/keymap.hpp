@@ -30,7 +30,9 @@ enum class Action {
   kEngage,
   kHover,
   kLand,
-  kConfirm,       // 'y': confirms a pending arm/disarm/quit
+  kTakeControl,   // needs confirmation: takes control from whoever holds it
+  kKill,          // needs confirmation: emergency motor stop, also in the air
+  kConfirm,       // 'y': confirms a pending arm/disarm/take-control/kill/quit
   kCancel,        // 'n' / Esc: drops it
   kNextVehicle,
   kPrevVehicle,

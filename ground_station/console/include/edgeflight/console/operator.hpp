@@ -47,8 +47,9 @@ class VehicleControl {
   double vy_m_s() const { return vy_; }
 
   void queue_command(CommandKind kind);
-  // From ControllerStatus.last_command_seq: completes every queued command up to it.
-  void on_ack(std::uint32_t last_command_seq);
+  // From ControllerStatus.last_command_* when the issuer is this console: completes every queued
+  // command up to `seq`; `result` / `reason` are what the vehicle made of command `seq`.
+  void on_ack(std::uint32_t seq, CommandResult result = CommandResult::kAccepted, const std::string& reason = {});
 
   // Emits what is due at `now_ns`: the reference when it changed or a resend period passed (once
   // streaming), the head command when not yet sent or its retry time passed. Returns event text
@@ -66,6 +67,9 @@ class VehicleControl {
   std::uint32_t last_sent_seq() const { return last_sent_seq_; }
   std::uint64_t references_sent() const { return references_sent_; }
   std::uint64_t commands_failed() const { return failed_; }
+  std::uint64_t commands_refused() const { return refused_; }  // acknowledged, but not accepted
+  // The vehicle's answer to the last acknowledged command, e.g. "ACCEPTED" or "NOT_HOLDER: ...".
+  const std::string& last_result() const { return last_result_text_; }
   const std::string& vehicle() const { return vehicle_; }
   const OperatorConfig& config() const { return config_; }
 
@@ -90,6 +94,11 @@ class VehicleControl {
   std::uint32_t last_ack_ = 0;
   std::uint32_t last_sent_seq_ = 0;
   std::uint64_t failed_ = 0;
+  std::uint64_t refused_ = 0;
+  std::uint32_t result_seq_ = 0;  // the seq that result_ / reason_ belong to
+  CommandResult result_ = CommandResult::kAccepted;
+  std::string reason_;
+  std::string last_result_text_;
 };
 
 }  // namespace edgeflight::console

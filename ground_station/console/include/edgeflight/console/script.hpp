@@ -4,7 +4,7 @@
 //   name: sideways steps          # optional (only in the map form)
 //   description: ...              # optional
 //   steps:                        # or the list alone as the whole document
-//     - {t: 0.0, command: arm}            # arm | disarm | engage | hover | land
+//     - {t: 0.0, command: arm}            # arm | disarm | engage | hover | land | take_control | kill
 //     - {t: 3.0, velocity: [0.0, 0.3]}    # [vx, vy] m/s, body frame (x forward, y right)
 //     - {t: 8.0, vx: 0.0, vy: -0.3}       # the same, as two keys (both required)
 //

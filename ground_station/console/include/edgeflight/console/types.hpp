@@ -10,16 +10,19 @@ namespace edgeflight::console {
 
 enum class FlightMode : std::uint8_t { kDisarmed, kArmed, kVelocity, kHover, kLanding, kFailsafe, kUnknown };
 enum class FailsafeReason : std::uint8_t {
-  kNone, kFlowStale, kImuStale, kReferenceStale, kLowQuality, kHeightInvalid, kCommanded, kUnknown
+  kNone, kFlowStale, kImuStale, kReferenceStale, kLowQuality, kHeightInvalid, kCommanded, kLinkLost, kUnknown
 };
 enum class NodeState : std::uint8_t { kStarting, kActive, kDegraded, kStopping, kUnknown };
-enum class CommandKind : std::uint8_t { kArm, kDisarm, kEngage, kHover, kLand };
+enum class CommandKind : std::uint8_t { kArm, kDisarm, kEngage, kHover, kLand, kTakeControl, kKill };
+// What the vehicle made of a command (ControllerStatus.last_command_result).
+enum class CommandResult : std::uint8_t { kAccepted, kNotAllowed, kUnhealthy, kInvalid, kNotHolder, kUnknown };
 
 std::string_view to_string(FlightMode m);      // "DISARMED", "VELOCITY", ...
 std::string_view to_string(FailsafeReason r);  // "NONE", "FLOW_STALE", ...
 std::string_view to_string(NodeState s);       // "STARTING", "ACTIVE", ...
-std::string_view to_string(CommandKind k);     // "ARM", "DISARM", "ENGAGE", "HOVER", "LAND"
-// Lower-case script names: arm, disarm, engage, hover, land. False for anything else.
+std::string_view to_string(CommandKind k);     // "ARM", "DISARM", "ENGAGE", "HOVER", "LAND", "TAKE_CONTROL", "KILL"
+std::string_view to_string(CommandResult r);   // "ACCEPTED", "NOT_ALLOWED", "UNHEALTHY", "INVALID", "NOT_HOLDER"
+// Lower-case script names: arm, disarm, engage, hover, land, take_control, kill. False for anything else.
 bool parse_command(std::string_view text, CommandKind& out);
 
 struct HeartbeatSample {
@@ -42,7 +45,13 @@ struct StatusSample {
   double flow_age_s = 0.0;       // controller's view of its inputs; +inf = never received
   double imu_age_s = 0.0;
   double reference_age_s = 0.0;
-  std::uint32_t last_command_seq = 0;
+  std::uint32_t last_command_seq = 0;       // the last command the vehicle handled ...
+  std::string last_command_issuer;          // ... from this ground station ...
+  CommandResult last_command_result = CommandResult::kAccepted;  // ... with this result
+  std::string last_command_reason;          // why not accepted
+  std::string control_holder;               // the ground station in control; empty: nobody
+  std::uint64_t commands_refused = 0;
+  std::uint64_t references_refused = 0;
   double v_ref_B_m_s[3] = {0.0, 0.0, 0.0};  // reference in force on the vehicle
 };
 
