@@ -123,7 +123,19 @@ void Controller::process_flow(const FlowInput& f, std::uint64_t now_ns) {
   if (e.height_source == HeightSource::kStereo) {
     have_stereo_ = true;
     stereo_rx_ns_ = now_ns;
-    last_stereo_height_m_ = e.height_m;
+    // Credible: the same frame matched well on both axes. Pressed onto the ground the cameras are
+    // too close to match: stereo then returns anything (0.2 m ... 20 m in the simulator) at
+    // quality 0, which must neither keep a landed vehicle "in the air" nor lift it off again.
+    const float q_min = config_.estimator.min_quality;
+    const bool credible = f.quality_x >= q_min && f.quality_y >= q_min;
+    const bool descending = modes_.mode() == Mode::kLanding || modes_.mode() == Mode::kFailsafe;
+    if (credible) {
+      have_credible_stereo_ = true;
+      credible_stereo_rx_ns_ = now_ns;
+      credible_stereo_height_m_ = e.height_m;
+      if (e.height_m >= config_.modes.land_disarm_height_m) low_stereo_seen_ = false;  // measurably up
+    }
+    if (descending && e.height_m < config_.modes.land_disarm_height_m) low_stereo_seen_ = true;
   }
   ++estimates_;
 }
@@ -246,8 +258,8 @@ Ground Controller::ground(std::uint64_t now_ns) const {
   const auto& mc = config_.modes;
   Ground g;
   g.touchdown = touchdown_;
-  g.airborne = have_stereo_ && age_s(now_ns, stereo_rx_ns_, true) <= mc.flow_timeout_s &&
-               last_stereo_height_m_ > mc.land_disarm_height_m;
+  g.airborne = have_credible_stereo_ && age_s(now_ns, credible_stereo_rx_ns_, true) <= mc.flow_timeout_s &&
+               credible_stereo_height_m_ > mc.land_disarm_height_m;
   g.descent_done = height_ref_at_zero_ && age_s(now_ns, height_ref_zero_since_ns_, true) >= mc.land_settle_s;
   return g;
 }
@@ -256,14 +268,13 @@ void Controller::update_ground(std::uint64_t now_ns) {
   const auto& mc = config_.modes;
   const Mode mode = modes_.mode();
   const VelocityEstimate& e = estimator_.estimate();
-  // Three signals, each alone fooled by something: the reference at the ground (a descent that
-  // has not ended yet), a low stereo height (one bad match), no vertical motion (a hover).
+  // Each signal alone is fooled by something: the reference at 0 by an altitude loop that lags
+  // or cannot descend, a low stereo height by one bad match, a still estimate by a hover.
   const bool descending = mode == Mode::kLanding || mode == Mode::kFailsafe;
-  const bool ref_low = height_ref_m_ <= mc.land_disarm_height_m;
-  const bool stereo_low = have_stereo_ && age_s(now_ns, stereo_rx_ns_, true) <= mc.height_invalid_timeout_s &&
-                          last_stereo_height_m_ < mc.land_disarm_height_m;
-  const bool still = e.valid && std::abs(e.v_B_m_s.z()) <= mc.touchdown_max_vz_m_s;
-  const bool candidate = descending && ref_low && stereo_low && still;
+  if (!descending) low_stereo_seen_ = false;
+  const bool idle = height_ref_at_zero_ && age_s(now_ns, height_ref_zero_since_ns_, true) >= mc.land_settle_s;
+  const bool still = !e.valid || std::abs(e.v_B_m_s.z()) <= mc.touchdown_max_vz_m_s;  // no motion measured
+  const bool candidate = descending && idle && low_stereo_seen_ && still;
   if (candidate && !touchdown_candidate_) touchdown_candidate_since_ns_ = now_ns;
   touchdown_candidate_ = candidate;
   touchdown_ = candidate && age_s(now_ns, touchdown_candidate_since_ns_, true) >= mc.touchdown_confirm_s;
@@ -287,7 +298,10 @@ const AttitudeSetpoint& Controller::step(std::uint64_t now_ns) {
   if (before == Mode::kFailsafe && (mode == Mode::kHover || mode == Mode::kVelocity)) {
     // Out of a failsafe descent in the air: hold the height the vehicle is at, not the
     // reference that kept descending while the inputs were missing.
-    if (ground(now_ns).airborne) height_ref_m_ = std::clamp(last_stereo_height_m_, config_.guidance.min_height_ref_m, config_.guidance.max_height_ref_m);
+    if (ground(now_ns).airborne) {
+      height_ref_m_ = std::clamp(credible_stereo_height_m_, config_.guidance.min_height_ref_m,
+                                 config_.guidance.max_height_ref_m);
+    }
   }
   const bool flying = mode == Mode::kVelocity || mode == Mode::kHover || mode == Mode::kLanding;
   const bool was_flying = last_mode_ == Mode::kVelocity || last_mode_ == Mode::kHover || last_mode_ == Mode::kLanding;
@@ -308,7 +322,11 @@ const AttitudeSetpoint& Controller::step(std::uint64_t now_ns) {
       height_ref_m_ = std::max(height_ref_m_ - mc.land_rate_m_s * dt, 0.0);
       break;
     case Mode::kFailsafe:
-      height_ref_m_ = std::max(height_ref_m_ - mc.failsafe_descent_rate_m_s * dt, 0.0);
+      // Descend while blind; with every input healthy again in the air (waiting out
+      // recovery_healthy_s) hold instead, so that a recovery starts from where it was.
+      if (!(mc.recover_in_air && healthy_ && ground(now_ns).airborne)) {
+        height_ref_m_ = std::max(height_ref_m_ - mc.failsafe_descent_rate_m_s * dt, 0.0);
+      }
       break;
     default:
       break;

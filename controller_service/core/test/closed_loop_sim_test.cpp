@@ -80,6 +80,16 @@ struct Loop : sim::SimulatorSink {
   }
 };
 
+// A command from the one ground station of these tests, stamped and received now.
+ctl::CommandResult send(ctl::Controller& controller, std::uint64_t now_ns, std::uint32_t& seq, ctl::CommandKind k) {
+  ctl::CommandInput c;
+  c.seq = ++seq;
+  c.stamp_ns = now_ns;
+  c.kind = static_cast<int>(k);
+  c.issuer = "closed_loop";
+  return controller.on_command(c, now_ns);
+}
+
 // Flies the phases below; checks tracking of the truth and the estimate's RMS error, and returns
 // the largest relative scale error of the estimate (|mean est - mean true| / |v_ref|).
 double fly_phases(const ctl::ControllerConfig& config) {
@@ -91,14 +101,7 @@ double fly_phases(const ctl::ControllerConfig& config) {
   Loop loop(simulator, flow, controller);
 
   std::uint32_t seq = 0;
-  auto command = [&](ctl::CommandKind k) {
-    ctl::CommandInput c;
-    c.seq = ++seq;
-    c.stamp_ns = simulator.time_ns();
-    c.kind = static_cast<int>(k);
-    c.issuer = "closed_loop";
-    return controller.on_command(c, simulator.time_ns());
-  };
+  auto command = [&](ctl::CommandKind k) { return send(controller, simulator.time_ns(), seq, k); };
   struct Phase {
     double until_s;
     Vector3d v_ref;
@@ -174,6 +177,55 @@ TEST(ClosedLoopSim, PinholeCalibratedFlowScaleRemovesTheBias) {
   c.estimator.flow_scale_x = cam.width_px / (fx * cam.fov_x_rad);
   c.estimator.flow_scale_y = cam.height_px / (fy * cam.fov_y_rad);
   EXPECT_LT(fly_phases(c), 0.05);
+}
+
+// LAND on the simulated camera: the controller disarms only once the vehicle is on the ground
+// (touchdown from the height reference, the stereo height and no vertical motion, held for
+// touchdown_confirm_s), never from the first low stereo sample on the way down.
+TEST(ClosedLoopSim, LandingDisarmsOnlyOnTheGround) {
+  sim::SimConfig sc;
+  sim::Simulator simulator(sc);
+  ef::EdgeFlow flow(ef::Config{});
+  ctl::ControllerConfig config;
+  ctl::Controller controller(config);
+  Loop loop(simulator, flow, controller);
+  std::uint32_t seq = 0;
+  auto command = [&](ctl::CommandKind k) { return send(controller, simulator.time_ns(), seq, k); };
+  double t = 0.0, land_at = -1.0, disarm_at = -1.0, disarm_height = NAN, contact_at = -1.0, fastest_down = 0.0;
+  while (t < 20.0 && disarm_at < 0) {
+    t += 0.02;
+    simulator.step_until(t, loop);
+    if (seq == 0 && t >= 0.6) {
+      EXPECT_EQ(command(ctl::CommandKind::kTakeControl), ctl::CommandResult::kAccepted);
+      EXPECT_EQ(command(ctl::CommandKind::kArm), ctl::CommandResult::kAccepted);
+      EXPECT_EQ(command(ctl::CommandKind::kHover), ctl::CommandResult::kAccepted);
+    }
+    if (land_at < 0 && t >= 3.0) {
+      EXPECT_EQ(command(ctl::CommandKind::kLand), ctl::CommandResult::kAccepted);
+      land_at = t;
+    }
+    loop.apply(controller.step(simulator.time_ns()));
+    if (land_at > 0 && contact_at < 0) {
+      fastest_down = std::max(fastest_down, loop.truth.v_W_m_s[2]);
+      if (loop.truth.height_m <= 0.005) contact_at = t;  // on the ground within 5 mm
+    }
+    if (land_at > 0 && controller.mode() == ctl::Mode::kDisarmed) {
+      disarm_at = t;
+      disarm_height = loop.truth.height_m;
+    }
+  }
+  const auto& e = controller.estimate();
+  ASSERT_GT(disarm_at, 0.0) << "never disarmed; mode " << ctl::to_string(controller.mode()) << ", height reference "
+                            << controller.setpoint().height_ref_m << ", estimate valid " << e.valid << " v_z "
+                            << e.v_B_m_s.z() << " height " << e.height_m << " (" << ctl::to_string(e.height_source)
+                            << "), true height " << loop.truth.height_m << ", contact at " << contact_at;
+  std::printf("land at %.1f s: ground contact %.2f s later at up to %.3f m/s down, DISARMED %.2f s after contact "
+              "at a true height of %.3f m\n",
+              land_at, contact_at - land_at, fastest_down, disarm_at - contact_at, disarm_height);
+  ASSERT_GT(contact_at, 0.0) << "disarmed without touching the ground";
+  EXPECT_LE(disarm_height, 0.05);
+  EXPECT_GE(disarm_at, contact_at);
+  EXPECT_LT(fastest_down, 0.5);
 }
 
 }  // namespace

@@ -261,10 +261,10 @@ TEST(Controller, LandDisarmsOnlyAtConfirmedTouchdown) {
   r.height_m = 0.2f;  // below land_disarm_height_m, but the descent has not reached the ground
   r.run(0.5);
   EXPECT_EQ(r.c->mode(), Mode::kLanding) << "one low stereo height is no touchdown";
-  r.run(1.4);  // height reference now at 0.1 m
-  ASSERT_LT(r.c->setpoint().height_ref_m, r.config.modes.land_disarm_height_m);
-  r.div = 0.04f;  // v_z = Z div / dt = 0.2 m/s down: not still
-  r.run(1.5);
+  EXPECT_EQ(r.command(CommandKind::kDisarm), ctl::CommandResult::kNotAllowed);
+  r.div = 0.04f;  // v_z = Z div / dt = 0.2 m/s down: still moving
+  r.run(4.0);     // reference at 0 since 2.2 s, idle since 1.2 s
+  EXPECT_EQ(r.c->setpoint().height_ref_m, 0.0);
   EXPECT_EQ(r.c->mode(), Mode::kLanding) << "vertical motion is no touchdown";
   EXPECT_FALSE(r.c->status(r.now).touchdown);
   r.div = 0.f;
@@ -273,6 +273,26 @@ TEST(Controller, LandDisarmsOnlyAtConfirmedTouchdown) {
   r.run(0.4);
   EXPECT_EQ(r.c->mode(), Mode::kDisarmed);
   EXPECT_EQ(r.c->reason(), FailsafeReason::kNone);
+}
+
+TEST(Controller, ACredibleHighStereoHeightCancelsTouchdown) {
+  Rig r;
+  r.fly();
+  r.command(CommandKind::kLand);
+  r.run(1.0);
+  r.height_m = 0.2f;  // one low sample on the way down ...
+  r.run(0.04);
+  r.height_m = 0.6f;  // ... then well matched frames at 0.6 m: the altitude loop does not follow
+  r.run(6.0);
+  EXPECT_EQ(r.c->setpoint().height_ref_m, 0.0);
+  EXPECT_EQ(r.c->mode(), Mode::kLanding) << "disarmed at a measured 0.6 m";
+  // The same heights at quality 0 (cameras pressed onto the ground) do not count as "up".
+  r.height_m = 0.2f;
+  r.run(0.1);
+  r.height_m = 3.0f;
+  r.quality = 0.f;
+  r.run(2.5);
+  EXPECT_EQ(r.c->mode(), Mode::kDisarmed);
 }
 
 TEST(Controller, LowStereoHeightAloneNeverDisarmsAFailsafe) {

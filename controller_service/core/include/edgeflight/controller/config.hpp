@@ -65,13 +65,13 @@ struct ModeConfig {
   double land_rate_m_s = 0.3;       // LAND: height reference descends at this rate
   double failsafe_descent_rate_m_s = 0.3;
   // Touchdown (automatic DISARMED from LANDING / FAILSAFE) needs, for touchdown_confirm_s without
-  // a break: the height reference at or below land_disarm_height_m (the descent has been commanded
-  // to the ground: thrust towards idle), the last valid stereo height below land_disarm_height_m,
-  // and no vertical motion (|v_z| estimate at most touchdown_max_vz_m_s; no valid estimate = no).
+  // a break: the height reference at 0 for land_settle_s (thrust commanded to idle), a stereo
+  // height below land_disarm_height_m during the descent with no credible one above it since, and
+  // no vertical motion (|v_z| at most touchdown_max_vz_m_s while the estimate is valid).
   double land_disarm_height_m = 0.25;
   double touchdown_confirm_s = 1.0;
   double touchdown_max_vz_m_s = 0.15;
-  double land_settle_s = 1.0;       // height reference at 0 this long: DISARM is accepted (blind descent done)
+  double land_settle_s = 1.0;       // height reference at 0 this long: idle (and DISARM is accepted)
   // Ground link: no accepted reference or command from the control holder this long while flying
   // -> LANDING (reason LINK_LOST); ARMED on the ground -> DISARMED. The reference TTL hovers first.
   double link_loss_land_s = 10.0;

@@ -16,10 +16,12 @@
 // References stamped more than modes.max_future_stamp_s ahead are refused, so that none can hold
 // back the holder's later ones; a take-over restarts the reference ordering. The status
 // acknowledges the last command handled with its issuer, seq, result and reason.
-// Ground contact (step): touchdown = LANDING / FAILSAFE with the height reference at or below
-// modes.land_disarm_height_m, the last valid stereo height (at most height_invalid_timeout_s old)
-// below it and the vertical velocity estimate valid and at most touchdown_max_vz_m_s, all for
-// touchdown_confirm_s without a break; never from one sample.
+// Ground contact (step): touchdown = LANDING / FAILSAFE with, for touchdown_confirm_s without a
+// break, (1) the height reference at 0 for modes.land_settle_s (thrust commanded to idle), (2) a
+// stereo height below modes.land_disarm_height_m seen during the descent and no credible one
+// above it since (credible: the frame matched on both axes; near the ground stereo returns
+// anything at quality 0), (3) no vertical motion (|v_z| <= touchdown_max_vz_m_s when the
+// estimate is valid). Airborne (for recovery) = a fresh credible stereo height above it.
 // `now_ns` is a monotonic receiver clock (ages, TTLs); sample stamps are sensor time (gyro
 // integration between frame stamps, filter intervals). Deterministic; no allocation after
 // construction; never throws after construction; outputs are always finite.
@@ -103,7 +105,10 @@ class Controller {
   const char* command_reason_ = "";
 
   // Ground contact and health over time.
-  double last_stereo_height_m_ = 0.0;
+  bool have_credible_stereo_ = false;  // valid stereo in a frame that matched on both axes
+  std::uint64_t credible_stereo_rx_ns_ = 0;
+  double credible_stereo_height_m_ = 0.0;
+  bool low_stereo_seen_ = false;       // while descending, stereo below land_disarm_height_m since the last credible higher one
   bool touchdown_candidate_ = false, touchdown_ = false;
   std::uint64_t touchdown_candidate_since_ns_ = 0;
   bool healthy_ = false;
