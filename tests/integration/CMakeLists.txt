@@ -48,3 +48,19 @@ ef_test(recording_test
   DEPS ef_testsupport ef_mcap ef_introspection
   LABELS integration TIMEOUT 600)
 add_dependencies(recording_test recording_test_pub efctl ef_testnode edgeflow_service hw_bridge)
+
+# Command authority on the closed loop: three ground_console scripts against sim + EdgeFlow +
+# controller (domains 140-149).
+ef_test(authority_test
+  SOURCES authority_test.cpp
+  DEPS ef_testsupport ef_runtime
+  LABELS integration TIMEOUT 300)
+add_dependencies(authority_test hw_bridge edgeflow_service controller_service ground_console)
+
+# Faults on the closed loop: EdgeFlow killed / restarted, hw_bridge stopped, console killed or
+# stopped; touchdown speed and disarm height on the simulator's truth (domains 150-159).
+ef_test(failsafe_test
+  SOURCES failsafe_test.cpp
+  DEPS ef_testsupport ef_runtime
+  LABELS integration TIMEOUT 600)
+add_dependencies(failsafe_test hw_bridge edgeflow_service controller_service ground_console)
