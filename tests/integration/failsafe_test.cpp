@@ -113,7 +113,7 @@ class Flight {
   void take_off() {
     ASSERT_TRUE(wait_until([&] { return in(msg::MODE_VELOCITY); }, 40)) << console->out() << console->err() << ctrl->err();
     spin(3.0);
-    ASSERT_TRUE(in(msg::MODE_VELOCITY));
+    ASSERT_TRUE(in(msg::MODE_VELOCITY)) << modes() << ctrl->err();
     ASSERT_GT(truth.back().height_m, 0.8);
   }
   // First status with `mode` received at or after `from` (0: none).
