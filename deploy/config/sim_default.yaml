@@ -9,10 +9,14 @@ sim:
   physics_rate_hz: 1000.0
 vehicle:
   mass_kg: 0.040
-  initial_height_m: 1.0        # hover height until the first set-point
+  initial_height_m: 0.0        # 0: standing on the floor, motors off (> 0: hovering there until the first set-point)
   initial_position_xy_m: [0.0, 0.0]
   max_tilt_rad: 0.61           # 35 deg
-  setpoint_timeout_s: 0.5      # older set-points: hover level
+  setpoint_timeout_s: 0.5      # older set-points: hover level (if armed; motors stay off if not)
+  motor_time_constant_up_s: 0.0125    # thrust lag spinning up / down (armed = false spins down)
+  motor_time_constant_down_s: 0.025
+  landing_gear_height_m: 0.02  # body origin above the floor when standing on it
+  touchdown_min_rise_m: 0.005  # rise needed before a contact counts as a new touchdown
 wind:
   mean_W_m_s: [0.0, 0.0, 0.0]  # north, east, down
   gust_std_m_s: 0.1

@@ -80,6 +80,10 @@ DatasetPlayer::DatasetPlayer(runtime::Node& node, const DatasetArgs& args)
         g.velocity_valid(false);
       }
       if (track.body_rates_at(s.t_s, hw, w)) g.w_B_rad_s({w.x, w.y, w.z});
+      // Contact is unknown in a motion-capture log (the marker's height on the floor is not
+      // logged, and take1's lift-off is the only contact): "not on the ground, no touchdown".
+      g.on_ground(false);
+      g.touchdown_speed_m_s(0.0);
       truth_.push_back(g);
       truth_t_rec_s_.push_back(s.t_s);
     }

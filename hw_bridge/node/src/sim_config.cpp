@@ -45,6 +45,10 @@ void load_sim_config(runtime::YamlOverrides& y, sim::SimConfig& c, SimBridgeConf
   y.get("vehicle.drag_xy_n_s_m", v.drag_xy_n_s_m);
   y.get("vehicle.drag_z_n_s_m", v.drag_z_n_s_m);
   y.get("vehicle.setpoint_timeout_s", v.setpoint_timeout_s);
+  y.get("vehicle.motor_time_constant_up_s", v.motor_time_constant_up_s);
+  y.get("vehicle.motor_time_constant_down_s", v.motor_time_constant_down_s);
+  y.get("vehicle.landing_gear_height_m", v.landing_gear_height_m);
+  y.get("vehicle.touchdown_min_rise_m", v.touchdown_min_rise_m);
   get_array(y, "vehicle.initial_position_xy_m", v.initial_position_xy_m);
   y.get("vehicle.initial_height_m", v.initial_height_m);
   y.get("vehicle.initial_yaw_rad", v.initial_yaw_rad);

@@ -99,6 +99,7 @@ void SimNode::on_setpoint(const msg::AttitudeSetpoint& s) {
   sp.pitch_rad = s.pitch_rad();
   sp.yaw_rate_rad_s = s.yaw_rate_rad_s();
   sp.height_ref_m = s.height_ref_m();
+  sp.armed = s.armed();
   if (sim_->set_attitude_setpoint(sp)) {
     node_.counters().received.fetch_add(1);
   } else {
@@ -167,6 +168,8 @@ void SimNode::publish_truth(const sim::GroundTruth& t) {
   truth_msg_.rpy_rad(t.rpy_rad);
   truth_msg_.w_B_rad_s(t.w_B_rad_s);
   truth_msg_.height_m(t.height_m);
+  truth_msg_.on_ground(t.on_ground);
+  truth_msg_.touchdown_speed_m_s(t.touchdown_speed_m_s);
   if (truth_pub_.publish(truth_msg_)) {
     ++stats_.ground_truth;
   } else {

@@ -50,9 +50,17 @@ void VehicleConfig::validate() const {
   require("vehicle.drag_xy_n_s_m", drag_xy_n_s_m, 0.0, 100.0);
   require("vehicle.drag_z_n_s_m", drag_z_n_s_m, 0.0, 100.0);
   require("vehicle.setpoint_timeout_s", setpoint_timeout_s, 0.001, 60.0);
+  require("vehicle.motor_time_constant_up_s", motor_time_constant_up_s, 0.0, 1.0);
+  require("vehicle.motor_time_constant_down_s", motor_time_constant_down_s, 0.0, 1.0);
+  require("vehicle.landing_gear_height_m", landing_gear_height_m, 0.001, 1.0);
+  require("vehicle.touchdown_min_rise_m", touchdown_min_rise_m, 0.0, 1.0);
   require("vehicle.initial_position_xy_m[0]", initial_position_xy_m[0], -1e4, 1e4);
   require("vehicle.initial_position_xy_m[1]", initial_position_xy_m[1], -1e4, 1e4);
   require("vehicle.initial_height_m", initial_height_m, 0.0, 1000.0);
+  if (initial_height_m > 0.0 && initial_height_m < landing_gear_height_m) {
+    fail("vehicle.initial_height_m", initial_height_m,
+         "0 (on the floor) or at least vehicle.landing_gear_height_m (" + std::to_string(landing_gear_height_m) + " m)");
+  }
   require("vehicle.initial_yaw_rad", initial_yaw_rad, -kPi, kPi);
 }
 
@@ -123,6 +131,11 @@ void SimConfig::validate() const {
   }
   const double lever_m = std::sqrt(camera.p_BC_m[0] * camera.p_BC_m[0] + camera.p_BC_m[1] * camera.p_BC_m[1] +
                                    camera.p_BC_m[2] * camera.p_BC_m[2]);
+  // Standing level on the floor the camera must be above it (a ray cast from the floor sees nothing).
+  if (vehicle.landing_gear_height_m - camera.p_BC_m[2] < 0.001) {
+    fail("camera.p_BC_m[2]", camera.p_BC_m[2],
+         "less than vehicle.landing_gear_height_m - 0.001 m: standing on the floor the camera is below 1 mm");
+  }
   if (lever_m > vehicle.size_m) {
     fail("camera.p_BC_m", lever_m, "a lever arm no longer than vehicle.size_m (" + std::to_string(vehicle.size_m) + " m)");
   }

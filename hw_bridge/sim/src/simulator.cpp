@@ -46,6 +46,7 @@ Simulator::Simulator(const SimConfig& config, std::shared_ptr<const Texture> tex
   half_exposure_steps_ = static_cast<std::uint64_t>(std::ceil(half_exposure_steps - 1e-9));
   time_ns_ = config_.start_time_ns;
   hover_height_m_ = config_.vehicle.initial_height_m;
+  hover_armed_ = !vehicle_.state().on_ground;  // started hovering: it keeps doing so until told otherwise
 
   ring_.resize(static_cast<std::size_t>(2 * half_exposure_steps_ + 3));
   for (Snapshot& s : ring_) {
@@ -70,6 +71,7 @@ bool Simulator::set_attitude_setpoint(const AttitudeSetpoint& setpoint) {
   setpoint_ = setpoint;
   have_setpoint_ = true;
   hover_height_m_ = setpoint.height_ref_m;
+  hover_armed_ = setpoint.armed;
   ++counters_.setpoints_accepted;
   return true;
 }
@@ -106,12 +108,14 @@ void Simulator::step_once(SimulatorSink& sink, StepResult& result) {
     active = setpoint_;
   } else {
     active.height_ref_m = hover_height_m_;  // level, no yaw rate: hover where we are told to
+    active.armed = hover_armed_;
     ++counters_.steps_hovering;
   }
+  if (!active.armed) ++counters_.steps_disarmed;
   const double dt_s = static_cast<double>(dt_ns_) * 1e-9;
   const Eigen::Vector3d& wind_W = wind_.step(dt_s);
   vehicle_.step(active, wind_W, dt_s);
-  counters_.ground_contacts = vehicle_.ground_contacts();
+  counters_.touchdowns = vehicle_.touchdowns();
   ++step_index_;
   time_ns_ += dt_ns_;
   ++counters_.steps;
@@ -187,6 +191,8 @@ GroundTruth Simulator::truth_from(const VehicleState& state, std::uint64_t stamp
   }
   g.q_WB = {q_WB.w(), q_WB.x(), q_WB.y(), q_WB.z()};
   g.height_m = -(state.p_W_m + R_WB * p_BC).z();
+  g.on_ground = state.on_ground;
+  g.touchdown_speed_m_s = state.touchdown_speed_m_s;
   return g;
 }
 

@@ -37,6 +37,7 @@ TEST(SimWithEdgeFlow, HeightAndFlowMatchTruth) {
   SimConfig c;
   c.wind.gust_std_m_s = 0.0;
   c.vehicle.drag_xy_n_s_m = 0.0;  // constant velocity once level again
+  c.vehicle.initial_height_m = 1.0;
   edgeflow::Config ec;
   edgeflow::EdgeFlow ef(ec);
   Simulator sim(c);
@@ -44,6 +45,7 @@ TEST(SimWithEdgeFlow, HeightAndFlowMatchTruth) {
   // Nose down then right roll for a while, then level: the vehicle keeps drifting forward-right.
   AttitudeSetpoint sp;
   sp.height_ref_m = 1.0;
+  sp.armed = true;
   sp.pitch_rad = -0.06;
   sp.roll_rad = 0.03;
   sp.stamp_ns = sim.time_ns();
@@ -51,6 +53,7 @@ TEST(SimWithEdgeFlow, HeightAndFlowMatchTruth) {
   sim.step_until(0.4, sink);
   sp = AttitudeSetpoint{};
   sp.height_ref_m = 1.0;
+  sp.armed = true;
   sp.stamp_ns = sim.time_ns();
   sim.set_attitude_setpoint(sp);
   for (int k = 1; k <= 30; ++k) {

@@ -38,6 +38,7 @@ SimConfig calm_config() {
   SimConfig c;
   c.wind.gust_std_m_s = 0.0;
   c.texture.procedural_size_px = 256;  // fast to build; rendering is tested elsewhere
+  c.vehicle.initial_height_m = 1.0;    // starts hovering (the default starts on the floor)
   return c;
 }
 
@@ -63,6 +64,7 @@ TEST(SimPhysics, HoverWithGustsStaysLevelButDrifts) {
   SimConfig c;
   c.texture.procedural_size_px = 256;
   c.wind.gust_std_m_s = 0.5;
+  c.vehicle.initial_height_m = 1.0;
   Simulator sim(c);
   Recorder rec;
   rec.keep_frames = false;
@@ -84,6 +86,7 @@ TEST(SimPhysics, ConstantPitchGivesGTimesTanTheta) {
     AttitudeSetpoint sp;
     sp.pitch_rad = pitch;
     sp.height_ref_m = 1.0;
+    sp.armed = true;
     double v1 = 0.0, t1 = 0.0;
     for (int k = 1; k <= 30; ++k) {  // fresh set-points every 0.1 s
       sp.stamp_ns = sim.time_ns();
@@ -111,6 +114,7 @@ TEST(SimPhysics, AttitudeFollowsSetpointAndTiltIsLimited) {
   AttitudeSetpoint sp;
   sp.roll_rad = 2.0;  // beyond the tilt limit
   sp.height_ref_m = 1.0;
+  sp.armed = true;
   ASSERT_TRUE(sim.set_attitude_setpoint(sp));
   sim.step_until(0.3, rec);
   EXPECT_NEAR(sim.vehicle_state().rpy_rad.x(), c.vehicle.max_tilt_rad, 1e-3);
@@ -137,6 +141,7 @@ TEST(SimSetpoint, NoSetpointOrStaleSetpointHoversLevel) {
     sp.pitch_rad = 0.3;
     sp.yaw_rate_rad_s = 1.0;
     sp.height_ref_m = 0.8;
+    sp.armed = true;
     ASSERT_TRUE(sim.set_attitude_setpoint(sp));
     sim.step_until(0.4, rec);
     EXPECT_GT(sim.vehicle_state().rpy_rad.y(), 0.25);  // still fresh: followed
@@ -155,12 +160,14 @@ TEST(SimSetpoint, NoSetpointOrStaleSetpointHoversLevel) {
     AttitudeSetpoint old;
     old.stamp_ns = sim.time_ns() - 600'000'000;  // already 0.6 s old when it arrives
     old.pitch_rad = 0.3;
+    old.armed = true;  // the last accepted set-point's `armed` and height rule the hover
     ASSERT_TRUE(sim.set_attitude_setpoint(old));
     sim.step_until(2.5, rec);
     EXPECT_NEAR(sim.vehicle_state().rpy_rad.y(), 0.0, 1e-12);
     AttitudeSetpoint future;
     future.stamp_ns = sim.time_ns() + 5'000'000'000ULL;  // wrong clock: 5 s ahead
     future.pitch_rad = 0.3;
+    future.armed = true;
     ASSERT_TRUE(sim.set_attitude_setpoint(future));
     sim.step_until(3.0, rec);
     EXPECT_NEAR(sim.vehicle_state().rpy_rad.y(), 0.0, 1e-12);
@@ -241,6 +248,7 @@ TEST(SimTruth, BodyVelocityAndQuaternionAreConsistent) {
   sp.pitch_rad = -0.15;
   sp.yaw_rate_rad_s = 0.8;
   sp.height_ref_m = 1.0;
+  sp.armed = true;
   sim.set_attitude_setpoint(sp);
   sim.step_until(0.45, rec);
   const GroundTruth g = rec.truth.back();
@@ -257,6 +265,7 @@ TEST(SimTruth, BodyVelocityAndQuaternionAreConsistent) {
 TEST(SimDeterminism, SameSeedSameBytesDifferentSeedDifferent) {
   SimConfig c;  // defaults: gusts, IMU noise, read noise
   c.texture.procedural_size_px = 512;
+  c.vehicle.initial_height_m = 1.0;
   c.camera.motion_blur_samples = 2;
   auto run = [](const SimConfig& config) {
     Simulator sim(config);
@@ -265,6 +274,7 @@ TEST(SimDeterminism, SameSeedSameBytesDifferentSeedDifferent) {
     sp.roll_rad = 0.1;
     sp.yaw_rate_rad_s = 0.5;
     sp.height_ref_m = 0.9;
+    sp.armed = true;
     sim.set_attitude_setpoint(sp);
     sim.step_until(0.6, rec);
     return rec;
@@ -335,6 +345,10 @@ TEST(SimConfigValidation, NamesKeyValueAndRange) {
       {[](SimConfig& c) { c.texture.procedural_size_px = 1000; }, "texture.procedural_size_px", "1000"},
       {[](SimConfig& c) { c.wind.gust_time_constant_s = 0.0; }, "wind.gust_time_constant_s", "0"},
       {[](SimConfig& c) { c.camera.p_BC_m = {0.5, 0.0, 0.0}; }, "camera.p_BC_m", "0.5"},
+      {[](SimConfig& c) { c.vehicle.motor_time_constant_down_s = -0.01; }, "vehicle.motor_time_constant_down_s", "-0.01"},
+      {[](SimConfig& c) { c.vehicle.landing_gear_height_m = 0.0; }, "vehicle.landing_gear_height_m", "0"},
+      {[](SimConfig& c) { c.vehicle.initial_height_m = 0.01; }, "vehicle.initial_height_m", "0.01"},
+      {[](SimConfig& c) { c.camera.p_BC_m = {0.0, 0.0, 0.02}; }, "camera.p_BC_m[2]", "0.02"},
   };
   for (const Case& k : cases) {
     SimConfig c;

@@ -7,8 +7,8 @@
 // Input:   <vehicle>/control/attitude_setpoint (command) -> Simulator::set_attitude_setpoint,
 //          stamped with its reception time on the simulator clock, so a controller that goes
 //          quiet leaves the vehicle hovering level after vehicle.setpoint_timeout_s.
-//          `armed` is not modelled (the simulated vehicle always flies); rejected set-points
-//          (non-finite, negative height) count as malformed in the heartbeat.
+//          `armed = false` cuts the motors (the vehicle falls; see sim::Vehicle); rejected
+//          set-points (non-finite, negative height) count as malformed in the heartbeat.
 //
 // Clock: every published stamp is wall-clock epoch at start (runtime::realtime_ns() once the texture
 // is built) + simulated time, so stamps are comparable with other processes; simulated time is

@@ -34,10 +34,24 @@ struct VehicleConfig {
   double drag_xy_n_s_m = 0.02;
   double drag_z_n_s_m = 0.03;
   double setpoint_timeout_s = 0.5;       // older set-points are ignored: the vehicle hovers level
-  // Initial state: level, at rest, hovering at this height (also the hover height until a
-  // set-point arrives).
+  // Motors: the collective thrust follows its command as a first-order lag, faster spinning up
+  // than down (no active braking). RotorS's Crazyflie 2 model (25 g, 7 mm coreless motors) uses
+  // 0.0125 s up / 0.025 s down for the rotor speed; taken here for the thrust of a ~40 g vehicle.
+  double motor_time_constant_up_s = 0.0125;
+  double motor_time_constant_down_s = 0.025;
+  // Ground contact: the floor z_W = 0 is solid and inelastic (no bounce, no sliding). Standing
+  // on it, the body origin is this high (landing gear), so the camera never sits on the floor.
+  double landing_gear_height_m = 0.02;
+  // A contact counts as a new touchdown (and records its speed) only after the body rose this
+  // far above the floor: the motors' spin-down lag lifts a vehicle that lands under power for a
+  // fraction of a millimetre, which is the same landing, not a second one.
+  double touchdown_min_rise_m = 0.005;
+  // Initial state: level, at rest, at initial_position_xy_m and initial_yaw_rad.
+  // initial_height_m = 0: standing on the floor, motors off, until an armed set-point arrives.
+  // Above 0 (at least landing_gear_height_m): hovering at that height with the motors running,
+  // holding it until the first set-point arrives (whose `armed` then rules).
   std::array<double, 2> initial_position_xy_m{0.0, 0.0};
-  double initial_height_m = 1.0;
+  double initial_height_m = 0.0;
   double initial_yaw_rad = 0.0;
 
   void validate() const;

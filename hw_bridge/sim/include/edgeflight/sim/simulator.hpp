@@ -53,7 +53,8 @@ struct SimulatorCounters {
   std::uint64_t setpoints_accepted = 0;
   std::uint64_t setpoints_rejected = 0;   // non-finite values or a stamp older than the held one
   std::uint64_t steps_hovering = 0;       // steps with no fresh set-point (none yet or stale)
-  std::uint64_t ground_contacts = 0;
+  std::uint64_t steps_disarmed = 0;       // steps with the motors commanded off
+  std::uint64_t touchdowns = 0;           // airborne -> on the floor transitions
   std::uint64_t budget_exhausted = 0;     // step_until calls that stopped at max_steps
 };
 
@@ -67,7 +68,8 @@ class Simulator {
   // Latest attitude set-point; stamp_ns on the simulator clock. Returns false and counts it
   // as rejected when a value is not finite or its stamp is older than the held set-point's.
   // It drives the vehicle while |time - stamp| <= setpoint_timeout_s; otherwise the vehicle
-  // hovers level at the last accepted height reference.
+  // hovers level at the last accepted height reference if that set-point was armed (motors
+  // stay off if it was not). Before any set-point: armed iff the vehicle started in the air.
   bool set_attitude_setpoint(const AttitudeSetpoint& setpoint);
 
   // Advance to the last physics step at or before t_ns (absolute simulator clock), delivering
@@ -116,6 +118,7 @@ class Simulator {
   AttitudeSetpoint setpoint_;
   bool have_setpoint_ = false;
   double hover_height_m_ = 0.0;
+  bool hover_armed_ = false;               // motors on while hovering without a fresh set-point
 
   std::vector<Snapshot> ring_;             // last physics states, for exposure interpolation
   std::vector<BodyPose> sub_poses_;

@@ -16,6 +16,7 @@ struct AttitudeSetpoint {
   double pitch_rad = 0.0;       // about y_B
   double yaw_rate_rad_s = 0.0;  // rate of the ZYX yaw angle
   double height_ref_m = 1.0;    // height of the body origin above the ground to hold
+  bool armed = false;           // false: the motors spin down, the vehicle falls
 };
 
 // Rigid-body pose of B in W.
@@ -50,6 +51,8 @@ struct GroundTruth {
   std::array<double, 3> rpy_rad{};       // ZYX roll, pitch, yaw of B in W
   std::array<double, 3> w_B_rad_s{};     // true body rates
   double height_m = 0.0;                 // stereo-rig centre above the ground plane (vertical)
+  bool on_ground = false;                // standing on the floor (at rest, level)
+  double touchdown_speed_m_s = 0.0;      // downward speed at the most recent touchdown; 0 before any
 };
 
 // A rendered stereo pair. The pixel pointers belong to the simulator and stay valid only
