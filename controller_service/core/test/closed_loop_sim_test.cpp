@@ -2,7 +2,8 @@
 // frames go through the real EdgeFlow core, the controller de-rotates and estimates velocity from
 // them and its set-points fly the simulated vehicle. Checks the whole chain of frame and sign
 // conventions (sim camera mount -> EdgeFlow flow -> de-rotation -> V -> guidance -> tilt -> motion):
-// the true velocity follows the reference and the estimate follows the truth.
+// the true velocity follows the reference and the estimate follows the truth. The vehicle starts
+// on the floor with its motors off: ARM spins them up and the ARMED hover takes it off.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -76,6 +77,7 @@ struct Loop : sim::SimulatorSink {
     s.pitch_rad = sp.pitch_rad;
     s.yaw_rate_rad_s = sp.yaw_rate_rad_s;
     s.height_ref_m = sp.height_ref_m;
+    s.armed = sp.armed;
     simulator.set_attitude_setpoint(s);
   }
 };
@@ -83,7 +85,7 @@ struct Loop : sim::SimulatorSink {
 // Flies the phases below; checks tracking of the truth and the estimate's RMS error, and returns
 // the largest relative scale error of the estimate (|mean est - mean true| / |v_ref|).
 double fly_phases(const ctl::ControllerConfig& config) {
-  sim::SimConfig sc;
+  sim::SimConfig sc;  // starts standing on the floor
   sc.wind.gust_std_m_s = 0.05;
   sim::Simulator simulator(sc);
   ef::EdgeFlow flow(ef::Config{});
@@ -102,19 +104,27 @@ double fly_phases(const ctl::ControllerConfig& config) {
     double until_s;
     Vector3d v_ref;
   };
-  const std::vector<Phase> phases = {{1.0, Vector3d::Zero()},
-                                     {6.0, Vector3d(0.0, 0.4, 0.0)},
-                                     {11.0, Vector3d(0.0, -0.3, 0.0)},
-                                     {16.0, Vector3d(0.3, 0.0, 0.0)}};
+  // ARM once the inputs are alive (on the floor); ENGAGE once the ARMED hover is up (stereo
+  // height valid); the first phase only settles.
+  const double arm_s = 0.6, engage_s = 3.0;
+  const std::vector<Phase> phases = {{3.5, Vector3d::Zero()},
+                                     {8.5, Vector3d(0.0, 0.4, 0.0)},
+                                     {13.5, Vector3d(0.0, -0.3, 0.0)},
+                                     {18.5, Vector3d(0.3, 0.0, 0.0)}};
   double t = 0.0;
-  bool engaged = false;
+  bool armed = false, engaged = false;
   double worst_scale_error = 0.0;
   for (const auto& ph : phases) {
     while (t < ph.until_s - 1e-9) {
       t += 0.02;
       simulator.step_until(t, loop);
-      if (!engaged && t >= 0.6) {
+      if (!armed && t >= arm_s) {
+        EXPECT_TRUE(simulator.vehicle_state().on_ground) << "motors off until ARM";
         EXPECT_EQ(command(ctl::CommandKind::kArm), ctl::CommandResult::kAccepted);
+        armed = true;
+      }
+      if (!engaged && t >= engage_s) {
+        EXPECT_FALSE(simulator.vehicle_state().on_ground) << "the ARMED hover took off";
         EXPECT_EQ(command(ctl::CommandKind::kEngage), ctl::CommandResult::kAccepted);
         engaged = true;
       }
@@ -126,7 +136,7 @@ double fly_phases(const ctl::ControllerConfig& config) {
       controller.on_reference(r, simulator.time_ns());
       loop.apply(controller.step(simulator.time_ns()));
     }
-    if (ph.until_s <= 1.0) continue;
+    if (&ph == &phases.front()) continue;
     EXPECT_EQ(controller.mode(), ctl::Mode::kVelocity) << ctl::to_string(controller.reason());
     // Last 1.5 s of the phase: tracking and estimation errors.
     double n = 0;
