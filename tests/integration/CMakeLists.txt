@@ -30,7 +30,7 @@ add_dependencies(controller_integration_test controller_service controller_test_
 # hw_bridge sim / dataset / v4l2 as real processes, with edgeflow_service and efctl flow (domains 40-49).
 ef_test(hw_bridge_test
   SOURCES hw_bridge_test.cpp
-  DEPS ef_testsupport ef_runtime ef_dataset
+  DEPS ef_testsupport ef_runtime ef_dataset ef_sim
   LABELS integration TIMEOUT 600)
 add_dependencies(hw_bridge_test hw_bridge edgeflow_service efctl)
 

@@ -22,12 +22,14 @@
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/node.hpp"
 #include "edgeflight/runtime/topics.hpp"
+#include "edgeflight/sim/config.hpp"
 #include "edgeflight/testsupport/process.hpp"
 
 namespace ts = edgeflight::testsupport;
 namespace runtime = edgeflight::runtime;
 namespace msg = edgeflight::msg;
 namespace ds = edgeflight::dataset;
+namespace sim = edgeflight::sim;
 
 namespace {
 
@@ -201,8 +203,9 @@ TEST(HwBridgeSim, StreamsRatesAndSameSeedSameFrames) {
 }
 
 TEST(HwBridgeSim, PitchSetpointAcceleratesBackwardAndNoSetpointHovers) {
-  // No gusts, so the hover check is about the vehicle, not the weather.
-  const std::string cfg = write_temp("calm.yaml", "wind:\n  gust_std_m_s: 0.0\n");
+  // No gusts, so the hover check is about the vehicle, not the weather. Both start hovering at
+  // 1 m (the default start is on the floor).
+  const std::string cfg = write_temp("calm.yaml", "wind:\n  gust_std_m_s: 0.0\nvehicle:\n  initial_height_m: 1.0\n");
   const int dom_pitch = ts::unique_domain(40);
   const int dom_hover = ts::unique_domain(40);
   SimCapture pitch(dom_pitch), hover(dom_hover);
@@ -248,6 +251,58 @@ TEST(HwBridgeSim, PitchSetpointAcceleratesBackwardAndNoSetpointHovers) {
   EXPECT_LT(std::hypot(gh.p_W_m()[0], gh.p_W_m()[1]), 0.02);
   EXPECT_NEAR(gh.height_m(), 1.0, 0.02);
   EXPECT_NEAR(gh.rpy_rad()[1], 0.0, 1e-3);
+  std::remove(cfg.c_str());
+}
+
+TEST(HwBridgeSim, DisarmFallsToTheFloorAndTheDefaultStartStaysThere) {
+  const std::string cfg = write_temp("air.yaml", "wind:\n  gust_std_m_s: 0.0\nvehicle:\n  initial_height_m: 1.0\n");
+  const int dom_fall = ts::unique_domain(40);
+  const int dom_floor = ts::unique_domain(40);
+  SimCapture fall(dom_fall), floor(dom_floor);
+  auto& sp_pub = fall.node->advertise<msg::AttitudeSetpoint>(fall.node->topic(runtime::topic::kAttitudeSetpoint),
+                                                              runtime::QosPreset::kCommand);
+  ts::Process pf({ts::bin("hw_bridge"), "sim", "--domain", std::to_string(dom_fall), "--config", cfg});
+  ts::Process pg({ts::bin("hw_bridge"), "sim", "--domain", std::to_string(dom_floor)});  // defaults
+  ASSERT_TRUE(spin_until({fall.node.get(), floor.node.get()}, 30,
+                         [&] { return !fall.truth.empty() && !floor.truth.empty() && sp_pub.matched() > 0; }))
+      << pf.err() << pg.err();
+  msg::AttitudeSetpoint sp;
+  std::uint32_t seq = 0;
+  auto send = [&] {
+    sp.stamp_ns(runtime::realtime_ns());
+    sp.seq(seq++);
+    sp.height_ref_m(1.0);
+    sp.armed(false);  // motors off: the height reference means nothing now
+    sp_pub.publish(sp);
+  };
+  spin_all({fall.node.get(), floor.node.get()}, 2.0, send);
+  pf.signal(SIGTERM);
+  pg.signal(SIGTERM);
+  EXPECT_EQ(pf.wait(20), 0) << pf.err();
+  EXPECT_EQ(pg.wait(20), 0) << pg.err();
+
+  ASSERT_FALSE(fall.truth.empty());
+  const msg::GroundTruth& first = fall.truth.front();
+  const msg::GroundTruth& last = fall.truth.back();
+  std::printf("disarmed at %.2f m: on the floor %d at %.3f m, touchdown %.2f m/s\n", first.height_m(),
+              static_cast<int>(last.on_ground()), last.height_m(), last.touchdown_speed_m_s());
+  EXPECT_FALSE(first.on_ground());
+  EXPECT_EQ(first.touchdown_speed_m_s(), 0.0);
+  EXPECT_TRUE(last.on_ground());
+  const double gear_m = sim::VehicleConfig{}.landing_gear_height_m;
+  EXPECT_NEAR(last.height_m(), gear_m, 1e-9);
+  EXPECT_EQ(last.v_W_m_s()[2], 0.0);
+  // Free fall from the height it was at, a little less for drag.
+  const double free_fall = std::sqrt(2.0 * 9.81 * (first.height_m() - gear_m));
+  EXPECT_LT(last.touchdown_speed_m_s(), free_fall);
+  EXPECT_GT(last.touchdown_speed_m_s(), 0.8 * free_fall);
+
+  ASSERT_FALSE(floor.truth.empty());
+  for (const auto& g : {floor.truth.front(), floor.truth.back()}) {
+    EXPECT_TRUE(g.on_ground());
+    EXPECT_NEAR(g.height_m(), gear_m, 1e-9);
+    EXPECT_EQ(g.touchdown_speed_m_s(), 0.0);
+  }
   std::remove(cfg.c_str());
 }
 

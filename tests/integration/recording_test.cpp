@@ -533,7 +533,14 @@ TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
     ASSERT_TRUE(w.write(ch[topic], 0, log_ns, log_ns, buf));
   };
   const std::uint64_t t0 = 1'000'000'000'000ull;
-  // Truth at 500 Hz: v = (sin t, cos t, 0).
+  // Truth at 500 Hz: v = (sin t, cos t, 0). Contact: touchdown at 2 s (1.5 m/s), a hop of a few
+  // samples that is the same landing (speed unchanged), lift-off at 2.4 s, touchdown at 3 s
+  // (0.3 m/s) whose sample shows it already off the floor again (contact between samples, then
+  // a hop): the new speed alone marks it.
+  auto contact = [](int i, bool& on_ground, double& speed) {
+    on_ground = (i >= 1000 && i < 1200 && !(i >= 1100 && i < 1105)) || i >= 1501;
+    speed = i < 1000 ? 0.0 : (i < 1500 ? 1.5 : 0.3);
+  };
   for (int i = 0; i <= 2000; ++i) {
     const std::uint64_t t = t0 + static_cast<std::uint64_t>(i) * 2'000'000ull;
     const double ts = static_cast<double>(i) * 0.002;
@@ -541,6 +548,11 @@ TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
     g.add("stamp_ns", V::make_uint(t));
     g.add("v_B_m_s", vec(std::sin(ts), std::cos(ts), 0.0));
     g.add("velocity_valid", V::make_bool(true));
+    bool on_ground = false;
+    double speed = 0.0;
+    contact(i, on_ground, speed);
+    g.add("on_ground", V::make_bool(on_ground));
+    g.add("touchdown_speed_m_s", V::make_float(speed));
     put("pocket1/hw/ground_truth", "edgeflight::msg::GroundTruth", g, t);
   }
   // Frames at 25 Hz (log time = stamp + 1 ms); estimate = truth + (0.1, -0.2) at the frame stamp;
@@ -598,6 +610,9 @@ TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
   EXPECT_NE(out.find(line), std::string::npos) << line << "\n" << out;
   EXPECT_NE(out.find("set-point log time - frame log time (99): p50 3.00 ms  p90 3.00 ms  p99 3.00 ms  max 3.00 ms"),
             std::string::npos)
+      << out;
+  EXPECT_NE(out.find("touchdowns: 2 (on the ground at the end)\n  t 2.00 s: 1.50 m/s downward\n"
+                     "  t 3.00 s: 0.30 m/s downward\n"), std::string::npos)
       << out;
   EXPECT_GT(fs::file_size(dir_ / "plot.png"), 1000u);
 }

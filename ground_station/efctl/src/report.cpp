@@ -14,6 +14,12 @@
 //   saw it, transport included). Set-points whose frame is not in the recording fall back to
 //   log time - source_stamp_ns (needs the vehicle's and recorder's clocks to agree) and are counted
 //   separately.
+// - Touchdowns: from hw/ground_truth's touchdown_speed_m_s (the speed of the most recent
+//   touchdown, 0 before any): a touchdown is a sample whose speed differs from the previous
+//   sample's, whether or not that sample is still on the ground (the contact instant may fall
+//   between truth samples, or the sample may be lost, and the vehicle may have hopped since), so a
+//   dropped truth sample hides none. Recordings without the field (or a dataset replay, which
+//   reports 0) show none.
 // - --plot: one panel per axis of estimate, truth and reference over time, like the paper's Figs. 6-9.
 #include <algorithm>
 #include <cmath>
@@ -99,6 +105,12 @@ int run_report(const ReportArgs& a) {
     std::uint64_t source_ns, log_ns;
   };
   std::vector<Setpoint> setpoints;
+  struct Touchdown {
+    double t_s, speed_m_s;
+  };
+  std::vector<Touchdown> touchdowns;
+  double last_touchdown_speed = 0.0;
+  bool contact_known = false, on_ground_at_end = false;
   std::uint64_t undecodable = 0;
   std::uint64_t t0_ns = 0;
   const bool ok = read_messages(reader, [&](const mcap::MessageView& m) {
@@ -121,6 +133,18 @@ int run_report(const ReportArgs& a) {
     if (is_sp) {
       setpoints.push_back({unsigned_of(v.find("source_stamp_ns")), m.log_time_ns});
       return true;
+    }
+    if (is_truth) {
+      const double on_ground = number(v.find("on_ground"));
+      const double speed = number(v.find("touchdown_speed_m_s"));
+      if (std::isfinite(on_ground) && std::isfinite(speed)) {
+        contact_known = true;
+        on_ground_at_end = on_ground != 0.0;
+        if (speed != last_touchdown_speed) {
+          touchdowns.push_back({static_cast<double>(unsigned_of(v.find("stamp_ns"))) * 1e-9, speed});
+        }
+        last_touchdown_speed = speed;
+      }
     }
     Vec3Sample s;
     s.log_s = static_cast<double>(m.log_time_ns) * 1e-9;
@@ -222,6 +246,14 @@ int run_report(const ReportArgs& a) {
     std::printf("frame -> set-point latency:\n");
     print_lat("set-point log time - frame log time", lat_ms);
     print_lat("set-point log time - frame stamp (frame not recorded)", lat_fallback_ms);
+  }
+
+  if (!contact_known) {
+    std::printf("touchdowns: no contact information in the ground truth\n");
+  } else {
+    std::printf("touchdowns: %zu%s\n", touchdowns.size(), on_ground_at_end ? " (on the ground at the end)" : "");
+    const double t0 = static_cast<double>(t0_ns) * 1e-9;
+    for (const auto& t : touchdowns) std::printf("  t %.2f s: %.2f m/s downward\n", t.t_s - t0, t.speed_m_s);
   }
 
   if (!a.plot.empty()) {

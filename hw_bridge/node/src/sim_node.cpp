@@ -201,6 +201,9 @@ void SimNode::update_detail() {
       sim_->time_s(), stats_.frames, stats_.imu, static_cast<double>(stats_.lag_ns) * 1e-6,
       static_cast<double>(stats_.max_lag_ns) * 1e-6, stats_.late_ticks, c.setpoints_accepted, c.setpoints_rejected,
       hovering ? "hovering" : "following set-points");
+  const sim::VehicleState& v = sim_->vehicle_state();
+  d += v.on_ground ? ", on the ground" : fmt::format(", airborne at {:.2f} m", -v.p_W_m.z());
+  if (c.touchdowns > 0) d += fmt::format(", touchdowns {} (last {:.2f} m/s)", c.touchdowns, v.touchdown_speed_m_s);
   if (stats_.publish_failed > 0) d += fmt::format(", publish failed {}", stats_.publish_failed);
   if (stats_.truth_late > 0) d += fmt::format(", truth out of order {}", stats_.truth_late);
   node_.set_state(lagging_ ? runtime::NodeState::kDegraded : runtime::NodeState::kActive, d);
