@@ -33,7 +33,8 @@ constexpr double kLinkLossLandS = 3.0;  // shortened for the test (default 10 s)
 struct Truth {
   std::uint64_t rx_ns;
   double height_m;       // camera above ground
-  double v_down_m_s;
+  bool on_ground;
+  double touchdown_speed_m_s;  // the simulator's, at its most recent touchdown
 };
 
 struct StatusAt {
@@ -60,7 +61,7 @@ class Flight {
     node_ = std::make_unique<runtime::Node>(o);
     node_->subscribe<msg::GroundTruth>(node_->topic(runtime::topic::kGroundTruth), runtime::QosPreset::kSensor,
                                        [this](const msg::GroundTruth& g, const runtime::SampleMeta&) {
-      truth.push_back({runtime::monotonic_ns(), g.height_m(), g.v_W_m_s()[2]});
+      truth.push_back({runtime::monotonic_ns(), g.height_m(), g.on_ground(), g.touchdown_speed_m_s()});
     });
     node_->subscribe<msg::ControllerStatus>(node_->topic(runtime::topic::kControllerStatus), runtime::QosPreset::kState,
                                             [this](const msg::ControllerStatus& s, const runtime::SampleMeta&) {
@@ -129,15 +130,13 @@ class Flight {
     }
     return truth.empty() ? NAN : truth.back().height_m;
   }
-  // Descent speed at the first ground contact after `from` (the fastest in the 0.2 s before it);
-  // negative when the vehicle never touched the ground.
+  // The simulator's touchdown speed at the first ground contact after `from`; negative when the
+  // vehicle never touched the ground.
   double touchdown_speed(std::uint64_t from, std::uint64_t* at = nullptr) const {
-    for (std::size_t i = 0; i < truth.size(); ++i) {
-      if (truth[i].rx_ns < from || truth[i].height_m > 0.005) continue;  // on the ground within 5 mm
-      double v = 0;
-      for (std::size_t j = i; j-- > 0 && truth[j].rx_ns + 200'000'000 >= truth[i].rx_ns;) v = std::max(v, truth[j].v_down_m_s);
-      if (at != nullptr) *at = truth[i].rx_ns;
-      return v;
+    for (const auto& t : truth) {
+      if (t.rx_ns < from || !t.on_ground) continue;
+      if (at != nullptr) *at = t.rx_ns;
+      return t.touchdown_speed_m_s;
     }
     return -1.0;
   }

@@ -43,8 +43,10 @@ CommandResult ModeMachine::command(CommandKind kind, const Health& h, const Grou
       enter(Mode::kDisarmed, FailsafeReason::kCommanded);
       return CommandResult::kAccepted;
     case CommandKind::kDisarm:
-      // A disarm in the air drops the vehicle: only on the ground, else KILL.
-      if (!(disarmed || mode_ == Mode::kArmed || g.touchdown || g.descent_done)) {
+      // A disarm in the air drops the vehicle: only on the ground, else KILL. ARMED takes off to
+      // the hover height, so ARMED counts as on the ground only while no credible stereo height
+      // says otherwise.
+      if (!(disarmed || (mode_ == Mode::kArmed && !g.airborne) || g.touchdown || g.descent_done)) {
         return refuse(CommandResult::kNotAllowed, "in the air (no touchdown detected): land first, or KILL");
       }
       enter(Mode::kDisarmed, disarmed || mode_ == Mode::kFailsafe ? reason_ : FailsafeReason::kNone);  // keep why
@@ -99,8 +101,9 @@ void ModeMachine::update(const Health& h, const Ground& g) {
       }
       break;
     case Mode::kArmed:
-      if (link_lost) {  // on the ground with nobody in control: stop the motors
-        enter(Mode::kDisarmed, FailsafeReason::kLinkLost);
+      if (link_lost) {  // nobody in control: on the ground stop the motors, in the air land
+        enter(g.airborne ? Mode::kLanding : Mode::kDisarmed, FailsafeReason::kLinkLost);
+        if (g.airborne) ++link_loss_landings_;
         return;
       }
       break;

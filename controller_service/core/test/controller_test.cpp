@@ -330,9 +330,13 @@ TEST(Controller, HoverAndDisarmCommands) {
   st = r.c->status(r.now);
   EXPECT_EQ(st.last_command_seq, r.cmd_seq);
   EXPECT_EQ(st.last_command_result, ctl::CommandResult::kAccepted);
-  // On the ground DISARM is fine.
+  // ARMED in the air (ARM takes off) refuses DISARM too; on the ground it is fine.
   r.run(0.3);
   EXPECT_EQ(r.command(CommandKind::kArm), ctl::CommandResult::kAccepted);
+  EXPECT_EQ(r.command(CommandKind::kDisarm), ctl::CommandResult::kNotAllowed);
+  r.quality = 0.f;
+  r.height_m = 0.02f;
+  r.run(0.6);  // no credible stereo height for longer than flow_timeout_s
   EXPECT_EQ(r.command(CommandKind::kDisarm), ctl::CommandResult::kAccepted);
   EXPECT_EQ(r.c->mode(), Mode::kDisarmed);
 }
@@ -596,15 +600,23 @@ TEST(LinkLoss, HoversThenLandsAfterTheConfiguredTime) {
   EXPECT_EQ(other.c->mode(), Mode::kLanding);
 }
 
-TEST(LinkLoss, ArmedOnTheGroundDisarms) {
+TEST(LinkLoss, ArmedDisarmsOnTheGroundAndLandsInTheAir) {
   ctl::ControllerConfig cfg;
   cfg.modes.link_loss_land_s = 2.0;
   Rig r(cfg);
+  r.quality = 0.f;  // on the floor: the cameras are too close to match
+  r.height_m = 0.02f;
   r.run(0.5);
   ASSERT_EQ(r.command(CommandKind::kArm), ctl::CommandResult::kAccepted);
   r.run(2.1);
   EXPECT_EQ(r.c->mode(), Mode::kDisarmed);
   EXPECT_EQ(r.c->reason(), FailsafeReason::kLinkLost);
+  Rig up(cfg);  // ARM took off: a credible stereo height of 1 m
+  up.run(0.5);
+  ASSERT_EQ(up.command(CommandKind::kArm), ctl::CommandResult::kAccepted);
+  up.run(2.1);
+  EXPECT_EQ(up.c->mode(), Mode::kLanding);
+  EXPECT_EQ(up.c->reason(), FailsafeReason::kLinkLost);
 }
 
 TEST(Recovery, FreshInputsInTheAirLeaveTheFailsafeForHover) {

@@ -4,12 +4,12 @@
 //   DISARMED --ARM--> ARMED --ENGAGE--> VELOCITY <--ENGAGE-- HOVER
 //   ARMED / VELOCITY / LANDING --HOVER--> HOVER;   ARMED / VELOCITY / HOVER --LAND--> LANDING
 //   LANDING / FAILSAFE --touchdown--> DISARMED
-//   DISARM: only on the ground (DISARMED, ARMED, touchdown detected, or the height reference at
-//           0 for land_settle_s after a blind descent); in the air it is refused (NOT_ALLOWED)
+//   DISARM: only on the ground (DISARMED, ARMED while not airborne, touchdown detected, or the
+//           height reference at 0 for land_settle_s after a blind descent); else NOT_ALLOWED
 //   any --KILL--> DISARMED (reason COMMANDED): the emergency stop, also in the air
 //   VELOCITY --reference TTL expired--> HOVER (reason REFERENCE_STALE: a dead ground link hovers)
 //   VELOCITY / HOVER --holder silent > link_loss_land_s--> LANDING (reason LINK_LOST)
-//   ARMED --holder silent > link_loss_land_s--> DISARMED (on the ground)
+//   ARMED --holder silent > link_loss_land_s--> DISARMED on the ground, LANDING when airborne
 //   armed modes --flow / IMU stale--> FAILSAFE (level, descend, disarm at touchdown)
 //   VELOCITY / HOVER --no usable flow / no valid stereo height for too long--> FAILSAFE
 //   FAILSAFE --every input healthy for recovery_healthy_s, in the air--> HOVER (recover_in_air)
