@@ -67,10 +67,13 @@ dds::DataWriterQos qos_from_metadata(const mcap::Metadata& meta, int min_depth) 
     q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 2'000'000);
   }
   if (find(kMetaDurability, "volatile") == "transient_local") q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  int depth = 5;
-  try {
-    depth = std::stoi(find(kMetaHistoryDepth, "5"));
-  } catch (const std::exception&) {
+  // Without (readable) metadata: the sensor preset's own depth.
+  int depth = runtime::summarize(q).depth;
+  if (const auto it = meta.find(kMetaHistoryDepth); it != meta.end()) {
+    try {
+      depth = std::stoi(it->second);
+    } catch (const std::exception&) {
+    }
   }
   // A reliable volatile writer with the preset's depth 1 would replace unacknowledged samples when
   // a burst is replayed faster than it was recorded; only transient-local keeps the recorded depth

@@ -329,8 +329,11 @@ int run_record(const RecordArgs& a) {
       meta[kMetaReliability] = w.reliable ? "reliable" : "best_effort";
       meta[kMetaDurability] = w.transient_local ? "transient_local" : "volatile";
       // Discovery does not announce the writer's history depth: record the depth of the preset
-      // that has this reliability/durability (sensor 5, command/state 1).
-      meta[kMetaHistoryDepth] = w.reliable ? "1" : "5";
+      // that has this reliability/durability, read from the runtime's preset definition.
+      const auto preset = !w.reliable           ? runtime::QosPreset::kSensor
+                          : w.transient_local ? runtime::QosPreset::kState
+                                              : runtime::QosPreset::kCommand;
+      meta[kMetaHistoryDepth] = std::to_string(runtime::summarize(runtime::builtin_writer_qos(preset)).depth);
       meta[kMetaDdsType] = w.type;
       auto& r = recorded[name];
       r.type = w.type;
