@@ -11,17 +11,10 @@
 
 namespace edgeflight::mcap {
 
+using detail::ChunkIndexEntry;
 using detail::In;
 
 namespace {
-
-struct ChunkIndexEntry {
-  std::uint64_t start_ns = 0, end_ns = 0, offset = 0, length = 0;
-  std::map<std::uint16_t, std::uint64_t> index_offsets;
-  std::uint64_t index_length = 0;
-  std::string compression;
-  std::uint64_t compressed_size = 0, uncompressed_size = 0;
-};
 
 struct Statistics {
   bool present = false;

@@ -10,6 +10,7 @@
 
 namespace edgeflight::mcap {
 
+using detail::ChunkIndexEntry;
 using detail::Out;
 
 void WriterOptions::validate() const {
@@ -21,18 +22,6 @@ void WriterOptions::validate() const {
   if (chunk_duration_ns == 0)
     throw std::invalid_argument("chunk_duration_ns: 0 is outside [1, 2^64)");
 }
-
-namespace {
-
-struct ChunkIndexEntry {
-  std::uint64_t start_ns = 0, end_ns = 0, offset = 0, length = 0;
-  std::map<std::uint16_t, std::uint64_t> index_offsets;
-  std::uint64_t index_length = 0;
-  std::string compression;
-  std::uint64_t compressed_size = 0, uncompressed_size = 0;
-};
-
-}  // namespace
 
 struct Writer::Impl {
   int fd = -1;
