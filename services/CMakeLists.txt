@@ -2,3 +2,4 @@
 # more than one service needs (so that no service includes another's code).
 add_subdirectory(runtime)
 add_subdirectory(geometry)
+add_subdirectory(commands)

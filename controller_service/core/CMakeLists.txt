@@ -7,7 +7,7 @@ ef_library(ef_controller_core
     src/guidance.cpp
     src/mode_machine.cpp
     src/controller.cpp
-  PUBLIC_DEPS ef_geometry Eigen3::Eigen)
+  PUBLIC_DEPS ef_geometry ef_commands Eigen3::Eigen)
 
 ef_test(ef_controller_core_test
   SOURCES test/velocity_estimator_test.cpp

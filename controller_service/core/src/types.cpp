@@ -27,17 +27,6 @@ const char* to_string(FailsafeReason r) {
   return "?";
 }
 
-const char* to_string(CommandKind k) {
-  switch (k) {
-    case CommandKind::kArm: return "ARM";
-    case CommandKind::kDisarm: return "DISARM";
-    case CommandKind::kEngage: return "ENGAGE";
-    case CommandKind::kHover: return "HOVER";
-    case CommandKind::kLand: return "LAND";
-  }
-  return "?";
-}
-
 const char* to_string(InputStatus s) {
   switch (s) {
     case InputStatus::kAccepted: return "accepted";

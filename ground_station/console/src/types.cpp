@@ -40,28 +40,4 @@ std::string_view to_string(NodeState s) {
   return "UNKNOWN";
 }
 
-std::string_view to_string(CommandKind k) {
-  switch (k) {
-    case CommandKind::kArm: return "ARM";
-    case CommandKind::kDisarm: return "DISARM";
-    case CommandKind::kEngage: return "ENGAGE";
-    case CommandKind::kHover: return "HOVER";
-    case CommandKind::kLand: return "LAND";
-  }
-  return "?";
-}
-
-bool parse_command(std::string_view text, CommandKind& out) {
-  static constexpr std::pair<std::string_view, CommandKind> kNames[] = {
-      {"arm", CommandKind::kArm},     {"disarm", CommandKind::kDisarm}, {"engage", CommandKind::kEngage},
-      {"hover", CommandKind::kHover}, {"land", CommandKind::kLand}};
-  for (const auto& [name, kind] : kNames) {
-    if (name == text) {
-      out = kind;
-      return true;
-    }
-  }
-  return false;
-}
-
 }  // namespace edgeflight::console

@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include "edgeflight/commands/command_kind.hpp"
+
 namespace edgeflight::controller {
 
 enum class Mode : std::uint8_t { kDisarmed, kArmed, kVelocity, kHover, kLanding, kFailsafe };
@@ -22,11 +24,11 @@ enum class FailsafeReason : std::uint8_t {
   kHeightInvalid,
   kCommanded,       // reserved (no command raises it yet)
 };
-enum class CommandKind : std::uint8_t { kArm, kDisarm, kEngage, kHover, kLand };
+using commands::CommandKind;
 
 const char* to_string(Mode m);
 const char* to_string(FailsafeReason r);
-const char* to_string(CommandKind k);
+using commands::to_string;  // CommandKind
 
 // Why an input was (not) used.
 enum class InputStatus : std::uint8_t {

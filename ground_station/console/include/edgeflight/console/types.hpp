@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "edgeflight/commands/command_kind.hpp"
+
 namespace edgeflight::console {
 
 enum class FlightMode : std::uint8_t { kDisarmed, kArmed, kVelocity, kHover, kLanding, kFailsafe, kUnknown };
@@ -13,14 +15,13 @@ enum class FailsafeReason : std::uint8_t {
   kNone, kFlowStale, kImuStale, kReferenceStale, kLowQuality, kHeightInvalid, kCommanded, kUnknown
 };
 enum class NodeState : std::uint8_t { kStarting, kActive, kDegraded, kStopping, kUnknown };
-enum class CommandKind : std::uint8_t { kArm, kDisarm, kEngage, kHover, kLand };
+using commands::CommandKind;
 
 std::string_view to_string(FlightMode m);      // "DISARMED", "VELOCITY", ...
 std::string_view to_string(FailsafeReason r);  // "NONE", "FLOW_STALE", ...
 std::string_view to_string(NodeState s);       // "STARTING", "ACTIVE", ...
-std::string_view to_string(CommandKind k);     // "ARM", "DISARM", "ENGAGE", "HOVER", "LAND"
-// Lower-case script names: arm, disarm, engage, hover, land. False for anything else.
-bool parse_command(std::string_view text, CommandKind& out);
+using commands::to_string;     // CommandKind: "ARM", "DISARM", "ENGAGE", "HOVER", "LAND"
+using commands::parse_command;  // lower-case script names: arm, disarm, engage, hover, land
 
 struct HeartbeatSample {
   std::string vehicle;
