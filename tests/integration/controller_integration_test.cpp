@@ -171,7 +171,9 @@ TEST(ControllerIntegration, ArmEngageHoverOnTtlFailsafeOnFlowLossAndCleanExit) {
 
   // The NaN and the out-of-order flow result were counted, and nothing non-finite came out.
   ASSERT_TRUE(have_heartbeat);
-  EXPECT_GE(last_heartbeat.malformed(), 1u);
+  // fake_inputs sends exactly one malformed input (the NaN flow); `dropped` also counts what a
+  // loaded machine may legitimately drop (an expired reference), so only its lower bound is known.
+  EXPECT_EQ(last_heartbeat.malformed(), 1u);
   EXPECT_GE(last_heartbeat.dropped(), 1u);
   EXPECT_GT(last_heartbeat.received(), 1000u);
   for (const auto& sp : setpoints) {

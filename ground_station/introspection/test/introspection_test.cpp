@@ -191,15 +191,42 @@ TEST(Decoder, RandomGarbageNeverCrashes) {
   Demo d;
   std::mt19937 rng(42);
   const auto good = d.encode();
-  int accepted = 0;
+  int accepted = 0, rejected = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     auto bytes = good;
-    const int flips = 1 + static_cast<int>(rng() % 8);
-    for (int k = 0; k < flips; ++k) bytes[4 + rng() % (bytes.size() - 4)] = static_cast<std::uint8_t>(rng());
-    bytes.resize(4 + rng() % (bytes.size() - 3));
-    accepted += ei::decode_cdr(d.reg, "demo::Sample", bytes).ok ? 1 : 0;
+    if (trial % 2 == 0) {  // random bytes anywhere, then cut
+      const int flips = 1 + static_cast<int>(rng() % 8);
+      for (int k = 0; k < flips; ++k) bytes[4 + rng() % (bytes.size() - 4)] = static_cast<std::uint8_t>(rng());
+      bytes.resize(4 + rng() % (bytes.size() - 3));
+    } else {  // small numbers on 4-byte boundaries: plausible lengths, just past bounds, enum values
+      const int writes = 1 + static_cast<int>(rng() % 3);
+      for (int k = 0; k < writes; ++k) {
+        const std::size_t at = 4 + 4 * (rng() % ((bytes.size() - 8) / 4));
+        const auto v = static_cast<std::uint32_t>(rng() % 16);
+        for (std::size_t b = 0; b < 4; ++b) bytes[at + b] = static_cast<std::uint8_t>(v >> (8 * b));
+      }
+    }
+    const auto r = ei::decode_cdr(d.reg, "demo::Sample", bytes);
+    if (!r.ok) {
+      ++rejected;
+      EXPECT_FALSE(r.error.empty()) << "trial " << trial << ": a rejection must say why";
+      continue;
+    }
+    ++accepted;
+    // What the decoder accepts must be a value the type allows (bounds, enumerators, sizes): it
+    // encodes again and decodes to the same value, from no more bytes than were given.
+    EXPECT_GE(r.consumed, 4u) << trial;
+    EXPECT_LE(r.consumed, bytes.size()) << trial;
+    std::vector<std::uint8_t> again;
+    std::string error;
+    ASSERT_TRUE(ei::encode_cdr(d.reg, "demo::Sample", r.value, again, error)) << "trial " << trial << ": " << error;
+    const auto back = ei::decode_cdr(d.reg, "demo::Sample", again);
+    ASSERT_TRUE(back.ok) << "trial " << trial << ": " << back.error;
+    EXPECT_TRUE(back.value == r.value) << "trial " << trial;
   }
-  SUCCEED() << accepted << " mutated buffers decoded";
+  // The mutations reach both outcomes (a generator that only ever produced one would test little).
+  EXPECT_GT(accepted, 0);
+  EXPECT_GT(rejected, 0);
 }
 
 TEST(Encoder, RejectsValuesThatDoNotFit) {
@@ -328,7 +355,7 @@ TEST(Parser, MutatedTextsFailCleanly) {
   const std::string base(ei::builtin_registry().schema_text("edgeflight::msg::Heartbeat").value());
   std::mt19937 rng(7);
   const std::string alphabet = "{}[]<>();,=:*/+-@ \n\"'abc019_";
-  int parsed = 0;
+  int parsed = 0, failed = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     std::string text = base;
     const int edits = 1 + static_cast<int>(rng() % 4);
@@ -343,9 +370,25 @@ TEST(Parser, MutatedTextsFailCleanly) {
     ei::TypeRegistry reg;
     try {
       reg.add_idl("m", text);
-      ++parsed;
-    } catch (const ei::ParseError&) {
+    } catch (const ei::ParseError& e) {
+      ++failed;
+      // The error names the file (and, for syntax errors, the line) it is about.
+      EXPECT_EQ(std::string(e.what()).rfind("m.idl", 0), 0u) << "trial " << trial << ": " << e.what();
+      continue;
+    }
+    ++parsed;
+    // A text that parsed leaves no dangling reference: every named field type is defined.
+    for (const auto& name : reg.struct_names()) {
+      const auto* def = reg.find_struct(name);
+      ASSERT_NE(def, nullptr) << name;
+      for (const auto& f : def->fields) {
+        const ei::TypeSpec* t = &f.type;
+        while (t->element) t = t->element.get();
+        if (t->kind == ei::TypeSpec::Kind::kStruct) EXPECT_NE(reg.find_struct(t->name), nullptr) << trial << " " << t->name;
+        if (t->kind == ei::TypeSpec::Kind::kEnum) EXPECT_NE(reg.find_enum(t->name), nullptr) << trial << " " << t->name;
+      }
     }
   }
-  SUCCEED() << parsed << " mutated texts still parsed";
+  EXPECT_GT(parsed, 0);
+  EXPECT_GT(failed, 0);
 }

@@ -442,11 +442,25 @@ const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchClea
 TEST(Mcap, CorruptedBytesNeverCrashTheReader) {
   const fs::path dir = temp_dir();
   const fs::path path = dir / "fuzz_src.mcap";
-  ASSERT_TRUE(write_recording(path, em::Compression::kZstd, make_messages(60), 10));
+  const auto messages = make_messages(60);
+  ASSERT_TRUE(write_recording(path, em::Compression::kZstd, messages, 10));
   const auto good = read_file(path);
   std::mt19937 rng(11);
   const fs::path bad = dir / "fuzz.mcap";
   const fs::path out = dir / "fuzz_out.mcap";
+  // Every message that comes out of a corrupted file is one that was written, unchanged (chunks
+  // carry a CRC), and at most once. The topic is not compared: a flip in a channel record renames
+  // a channel, which no checksum covers.
+  auto expect_original = [&](const Msg& m, std::vector<bool>& seen, const char* what, int trial) {
+    ASSERT_LT(m.sequence, messages.size()) << what << " trial " << trial;
+    const Msg& want = messages[m.sequence];
+    EXPECT_EQ(m.log_ns, want.log_ns) << what << " trial " << trial;
+    EXPECT_EQ(m.publish_ns, want.publish_ns) << what << " trial " << trial;
+    EXPECT_EQ(m.data, want.data) << what << " trial " << trial << " seq " << m.sequence;
+    EXPECT_FALSE(seen[m.sequence]) << what << " trial " << trial << ": seq " << m.sequence << " twice";
+    seen[m.sequence] = true;
+  };
+  int opened = 0, lost_some = 0, recovered = 0;
   for (int trial = 0; trial < 300; ++trial) {
     auto bytes = good;
     const int flips = 1 + static_cast<int>(rng() % 6);
@@ -454,19 +468,42 @@ TEST(Mcap, CorruptedBytesNeverCrashTheReader) {
     write_file(bad, bytes, bytes.size());
     em::Reader r;
     std::string error;
-    if (!r.open(bad.string(), error)) continue;
-    std::size_t n = 0;
-    r.scan([&](const em::MessageView& v) { n += v.data.size(); return true; });
-    r.read_indexed([&](const em::MessageView& v) { n += v.data.size(); return true; }, error);
-    const auto info = r.info();
-    EXPECT_LE(info.topics.size(), 70000u);
+    if (!r.open(bad.string(), error)) {
+      EXPECT_FALSE(error.empty()) << "trial " << trial << ": a refusal must say why";
+      continue;
+    }
+    ++opened;
+    em::ScanResult scan;
+    const auto scanned = collect_scan(r, &scan);
+    std::vector<bool> seen(messages.size(), false);
+    for (const auto& m : scanned) expect_original(m, seen, "scan", trial);
+    EXPECT_EQ(scan.messages, scanned.size()) << "trial " << trial;
+    if (scanned.size() < messages.size()) {
+      ++lost_some;
+      EXPECT_TRUE(!scan.error.empty() || scan.bad_chunks > 0)
+          << "trial " << trial << ": " << messages.size() - scanned.size() << " messages lost without a sign";
+    }
+    const auto indexed = collect_indexed(r, error);
+    std::fill(seen.begin(), seen.end(), false);
+    for (const auto& m : indexed) expect_original(m, seen, "indexed", trial);
     std::error_code ec;
     fs::remove(out, ec);
     const auto rr = em::recover(bad.string(), out.string());
-    if (rr.ok) {
-      em::Reader back;
-      ASSERT_TRUE(back.open(out.string(), error)) << error;
-      EXPECT_TRUE(back.has_index());
+    if (!rr.ok) {
+      EXPECT_FALSE(rr.error.empty()) << "trial " << trial;
+      continue;
     }
+    ++recovered;
+    em::Reader back;
+    ASSERT_TRUE(back.open(out.string(), error)) << error;
+    EXPECT_TRUE(back.has_index());
+    const auto kept = collect_indexed(back, error);
+    EXPECT_EQ(kept.size(), rr.messages) << "trial " << trial << " " << error;
+    std::fill(seen.begin(), seen.end(), false);
+    for (const auto& m : kept) expect_original(m, seen, "recovered", trial);
   }
+  // The flips reach the interesting cases: files that open, lose messages, and recover.
+  EXPECT_GT(opened, 0);
+  EXPECT_GT(lost_some, 0);
+  EXPECT_GT(recovered, 0);
 }
