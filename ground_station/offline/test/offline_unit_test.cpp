@@ -47,7 +47,10 @@ TEST(Histograms, ParsesAllSeparatorsAndRejectsJunk) {
   EXPECT_FALSE(parse_histogram_text("1 2.5", h, err));
   EXPECT_NE(err.find("integer"), std::string::npos) << err;
   EXPECT_FALSE(parse_histogram_text("  \n# only a comment\n", h, err));
+  EXPECT_EQ(err, "no values");
   EXPECT_FALSE(parse_histogram_text("1e12", h, err));
+  EXPECT_NE(err.find("value 1 '1e12'"), std::string::npos) << err;
+  EXPECT_NE(err.find("int32 range"), std::string::npos) << err;
 }
 
 namespace {
