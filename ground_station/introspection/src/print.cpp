@@ -250,14 +250,8 @@ std::string json_quote(std::string_view s) {
 }
 
 std::uint32_t crc32(std::span<const std::uint8_t> data) {
-  uLong c = ::crc32(0L, Z_NULL, 0);
-  std::size_t done = 0;
-  while (done < data.size()) {
-    const std::size_t n = std::min<std::size_t>(data.size() - done, 1u << 30);
-    c = ::crc32(c, data.data() + done, static_cast<uInt>(n));
-    done += n;
-  }
-  return static_cast<std::uint32_t>(c);
+  // crc32_z takes a size_t length: no 4 GiB limit to split around.
+  return static_cast<std::uint32_t>(::crc32_z(0L, data.data(), data.size()));
 }
 
 std::string format_number(const Value& v) {

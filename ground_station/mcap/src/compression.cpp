@@ -27,14 +27,10 @@ Compression parse_compression(std::string_view name) {
 namespace detail {
 
 std::uint32_t crc32_update(std::uint32_t crc, std::span<const std::uint8_t> data) {
-  uLong c = crc;
-  std::size_t done = 0;
-  while (done < data.size()) {
-    const std::size_t n = std::min<std::size_t>(data.size() - done, 1u << 30);
-    c = ::crc32(c, data.data() + done, static_cast<uInt>(n));
-    done += n;
-  }
-  return static_cast<std::uint32_t>(c);
+  // crc32_z takes a size_t length: no 4 GiB limit to split around. It returns 0 for a null buffer
+  // whatever the running value, so an empty span keeps the running value here.
+  if (data.empty()) return crc;
+  return static_cast<std::uint32_t>(::crc32_z(crc, data.data(), data.size()));
 }
 
 bool compress(Compression c, int zstd_level, std::span<const std::uint8_t> in, std::vector<std::uint8_t>& out,
