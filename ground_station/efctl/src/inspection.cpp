@@ -207,9 +207,7 @@ int run_hz(const HzArgs& a) {
 void add_inspection_commands(CLI::App& app) {
   {
     auto a = std::make_shared<TopicsArgs>();
-    auto* c = app.add_subcommand("topics", "participants, topics and types discovered on the domain");
-    runtime::add_common_options(*c, a->common, false);
-    a->common.log_level = "warn";
+    auto* c = add_tool_subcommand(app, "topics", "participants, topics and types discovered on the domain", a->common);
     c->add_option("--duration", a->duration_s, "seconds to listen for discovery")->capture_default_str()
         ->check(CLI::Range(0.1, 3600.0));
     c->add_flag("--json", a->json, "machine-readable output");
@@ -217,9 +215,7 @@ void add_inspection_commands(CLI::App& app) {
   }
   {
     auto a = std::make_shared<EchoArgs>();
-    auto* c = app.add_subcommand("echo", "print samples of a topic as text or JSON");
-    runtime::add_common_options(*c, a->common, false);
-    a->common.log_level = "warn";
+    auto* c = add_tool_subcommand(app, "echo", "print samples of a topic as text or JSON", a->common);
     c->add_option("topic", a->topic, "topic name, with or without the vehicle prefix")->required();
     c->add_option("--count,-n", a->count, "exit after N samples (0 = run until Ctrl-C)")->check(CLI::NonNegativeNumber);
     c->add_option("--wait", a->wait_s, "seconds to wait for a writer")->capture_default_str();
@@ -230,9 +226,7 @@ void add_inspection_commands(CLI::App& app) {
   }
   {
     auto a = std::make_shared<HzArgs>();
-    auto* c = app.add_subcommand("hz", "rate, jitter and age of the last sample of a topic");
-    runtime::add_common_options(*c, a->common, false);
-    a->common.log_level = "warn";
+    auto* c = add_tool_subcommand(app, "hz", "rate, jitter and age of the last sample of a topic", a->common);
     c->add_option("topic", a->topic, "topic name, with or without the vehicle prefix")->required();
     c->add_option("--wait", a->wait_s, "seconds to wait for a writer")->capture_default_str();
     c->add_option("--duration", a->duration_s, "exit after S seconds (0 = run until Ctrl-C)");

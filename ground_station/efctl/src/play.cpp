@@ -244,9 +244,7 @@ int run_play(const PlayArgs& a) {
 
 void add_play_command(CLI::App& app) {
   auto a = std::make_shared<PlayArgs>();
-  auto* c = app.add_subcommand("play", "republish an MCAP recording with its recorded timing and QoS");
-  runtime::add_common_options(*c, a->common, false);
-  a->common.log_level = "warn";
+  auto* c = add_tool_subcommand(app, "play", "republish an MCAP recording with its recorded timing and QoS", a->common);
   c->add_option("file", a->file, "MCAP file")->required();
   c->add_option("--rate", a->rate, "speed factor (2 = twice as fast)")->capture_default_str()
       ->check(CLI::Range(0.001, 1000.0));

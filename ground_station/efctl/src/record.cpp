@@ -427,9 +427,7 @@ int run_recover(const RecoverArgs& a) {
 void add_record_commands(CLI::App& app) {
   {
     auto a = std::make_shared<RecordArgs>();
-    auto* c = app.add_subcommand("record", "record EdgeFlight topics of the domain into an MCAP file");
-    runtime::add_common_options(*c, a->common, false);
-    a->common.log_level = "warn";
+    auto* c = add_tool_subcommand(app, "record", "record EdgeFlight topics of the domain into an MCAP file", a->common);
     c->add_option("-o,--output", a->output, "MCAP file to write")->required();
     c->add_option("--topics", a->topics, "glob patterns of topics to record, with or without the vehicle prefix "
                                          "(default: every EdgeFlight topic)");

@@ -6,6 +6,14 @@ namespace edgeflight::efctl {
 
 namespace dds = eprosima::fastdds::dds;
 
+CLI::App* add_tool_subcommand(CLI::App& app, const std::string& name, const std::string& description,
+                              runtime::CommonOptions& common) {
+  auto* c = app.add_subcommand(name, description);
+  common.log_level = "warn";  // before the options are added, so that --help shows it as the default
+  runtime::add_common_options(*c, common, false);
+  return c;
+}
+
 ToolNode::ToolNode(const runtime::CommonOptions& common, const std::string& name) : vehicle_(common.vehicle) {
   auto opts = runtime::node_options(common, name);
   opts.heartbeat_period_s = 0;

@@ -10,6 +10,11 @@
 
 namespace edgeflight::efctl {
 
+// A subcommand whose tool joins the domain: the common DDS options (no --config) and logging at
+// "warn" by default, so that what the tool prints is not buried under the runtime's info lines.
+CLI::App* add_tool_subcommand(CLI::App& app, const std::string& name, const std::string& description,
+                              runtime::CommonOptions& common);
+
 class ToolNode {
  public:
   ToolNode(const runtime::CommonOptions& common, const std::string& name);
