@@ -73,6 +73,8 @@ dds::DataWriterQos qos_from_metadata(const mcap::Metadata& meta, int min_depth) 
     try {
       depth = std::stoi(it->second);
     } catch (const std::exception&) {
+      spdlog::warn("play: channel metadata {} '{}' is not a number: using depth {}", kMetaHistoryDepth, it->second,
+                   depth);
     }
   }
   // A reliable volatile writer with the preset's depth 1 would replace unacknowledged samples when
