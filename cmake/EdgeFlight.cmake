@@ -7,19 +7,33 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
-# OpenCV is only for the baselines in benchmarks and `efctl eval`; no service needs it.
-find_package(OpenCV QUIET COMPONENTS core imgproc video)
-if(OpenCV_FOUND)
-  message(STATUS "OpenCV ${OpenCV_VERSION} found: baselines enabled")
+
+# Tests and benchmarks are optional: a flight-only build (-DEDGEFLIGHT_BUILD_TESTS=OFF) needs
+# neither GoogleTest nor Google Benchmark nor OpenCV.
+option(EDGEFLIGHT_BUILD_TESTS "Build unit/integration tests and benchmarks (GoogleTest, Google Benchmark)" ON)
+# The OpenCV optical-flow baselines (Lucas-Kanade, DIS) for `efctl eval` and edgeflow_bench;
+# no service needs them. Built when this is ON and OpenCV is found.
+option(EDGEFLIGHT_BUILD_BASELINES "Build the OpenCV baselines (ef_baselines) if OpenCV is found" ${EDGEFLIGHT_BUILD_TESTS})
+if(EDGEFLIGHT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+endif()
+set(EF_HAVE_BASELINES OFF)
+if(EDGEFLIGHT_BUILD_BASELINES)
+  find_package(OpenCV QUIET COMPONENTS core imgproc video)
+  if(OpenCV_FOUND)
+    set(EF_HAVE_BASELINES ON)
+    message(STATUS "OpenCV ${OpenCV_VERSION} found: baselines (ef_baselines) enabled")
+  else()
+    message(STATUS "OpenCV not found: baselines disabled (./edgeflight setup --with-baselines)")
+  endif()
 else()
-  message(STATUS "OpenCV not found: baselines disabled (./edgeflight setup --with-baselines)")
+  message(STATUS "EDGEFLIGHT_BUILD_BASELINES=OFF: no OpenCV baselines")
 endif()
 
 set(EF_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -45,34 +59,64 @@ function(ef_executable name)
   target_compile_options(${name} PRIVATE ${EF_WARNINGS})
 endfunction()
 
-# ef_test(NAME SOURCES ... [DEPS ...] [LABELS unit|integration ...] [TIMEOUT s])
+# ef_test(NAME SOURCES ... [DEPS ...] [LABELS unit|integration ...] [TIMEOUT s] [ENV VAR=value ...]
+#         [RUNS target ...] [DEFINITIONS DEF ...] [DATASET])
 # GoogleTest binary registered with ctest; Fast DDS never reads a stray
-# DEFAULT_FASTRTPS_PROFILES.xml from the working directory in tests.
+# DEFAULT_FASTRTPS_PROFILES.xml from the working directory in tests. RUNS: executables the test
+# starts (built first). DATASET: the tests with RealData in their name need the recorded dataset
+# (tests/support require_dataset.hpp); they run as their own ctest entry NAME_realdata, reported
+# as skipped when the dataset is absent. Nothing is built with EDGEFLIGHT_BUILD_TESTS=OFF.
 function(ef_test name)
-  cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;DEPS;LABELS;ENV" ${ARGN})
+  if(NOT EDGEFLIGHT_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(A "DATASET" "TIMEOUT" "SOURCES;DEPS;LABELS;ENV;RUNS;DEFINITIONS" ${ARGN})
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_options(${name} PRIVATE ${EF_WARNINGS})
+  if(A_DEFINITIONS)
+    target_compile_definitions(${name} PRIVATE ${A_DEFINITIONS})
+  endif()
+  if(A_RUNS)
+    add_dependencies(${name} ${A_RUNS})
+  endif()
   if(NOT A_LABELS)
     set(A_LABELS unit)
   endif()
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 300)
   endif()
-  add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES
+  set(tests ${name})
+  if(A_DATASET)
+    target_link_libraries(${name} PRIVATE ef_testsupport)
+    add_test(NAME ${name} COMMAND ${name} --gtest_filter=-*RealData*)
+    add_test(NAME ${name}_realdata COMMAND ${name} --gtest_filter=*RealData*)
+    list(APPEND tests ${name}_realdata)
+    # The message of testsupport::dataset_missing (kDatasetMissing); "Running 0 tests": DATASET
+    # was given but no test carries RealData in its name.
+    set_tests_properties(${name}_realdata PROPERTIES
+      SKIP_REGULAR_EXPRESSION "recorded dataset not found"
+      FAIL_REGULAR_EXPRESSION "Running 0 tests")
+  else()
+    add_test(NAME ${name} COMMAND ${name})
+  endif()
+  set_tests_properties(${tests} PROPERTIES
     LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT}
     ENVIRONMENT "SKIP_DEFAULT_XML_FILE=1;EF_SOURCE_DIR=${CMAKE_SOURCE_DIR};EF_BIN_DIR=${CMAKE_BINARY_DIR}/bin;${A_ENV}")
   if("integration" IN_LIST A_LABELS)
     # Multi-process tests run real-time pipelines (25 Hz frames, 500 Hz IMU, 1 kHz recording):
     # two of them at once on a 2-core machine starve each other, so they take turns while the
     # unit tests run beside them.
-    set_tests_properties(${name} PROPERTIES RESOURCE_LOCK realtime_processes)
+    set_tests_properties(${tests} PROPERTIES RESOURCE_LOCK realtime_processes)
   endif()
 endfunction()
 
-# ef_benchmark(NAME SOURCES ... [DEPS ...])  Google Benchmark binary, not a test.
+# ef_benchmark(NAME SOURCES ... [DEPS ...])  Google Benchmark binary, not a test; not built with
+# EDGEFLIGHT_BUILD_TESTS=OFF.
 function(ef_benchmark name)
+  if(NOT EDGEFLIGHT_BUILD_TESTS)
+    return()
+  endif()
   cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_DEPS} benchmark::benchmark)

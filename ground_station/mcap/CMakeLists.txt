@@ -15,8 +15,8 @@ ef_test(mcap_interop_test
   SOURCES ${PROJECT_SOURCE_DIR}/tests/interop/mcap_interop_test.cpp
   DEPS ef_mcap ef_introspection ef_msgs
   LABELS integration
-  TIMEOUT 300)
-target_compile_definitions(mcap_interop_test PRIVATE EF_INTEROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  TIMEOUT 300
+  DEFINITIONS EF_INTEROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 ef_benchmark(mcap_bench
   SOURCES bench/mcap_bench.cpp

@@ -1,21 +1,20 @@
 # ef_offline: `efctl flow` and `efctl eval` (EdgeFlow over recorded sequences, evaluation vs OptiTrack).
 set(EF_OFFLINE_SOURCES
   src/cli_util.cpp src/config_file.cpp src/flow_run.cpp src/histograms.cpp src/metrics.cpp
-  src/eval.cpp src/lk_baseline.cpp src/flow_cmd.cpp src/eval_cmd.cpp)
+  src/eval.cpp src/flow_cmd.cpp src/eval_cmd.cpp)
 ef_library(ef_offline
   SOURCES ${EF_OFFLINE_SOURCES}
   # ef_runtime is public: config_file.hpp exposes rt::YamlOverrides (edgeflow_service uses it).
   PUBLIC_DEPS ef_edgeflow_core ef_geometry ef_dataset ef_runtime CLI11::CLI11
   DEPS ef_plot ef_introspection yaml-cpp)
-if(OpenCV_FOUND)
-  # Only the Lucas-Kanade baseline of `efctl eval` uses OpenCV; everything else builds without it.
-  target_compile_definitions(ef_offline PRIVATE EF_HAVE_OPENCV)
-  target_include_directories(ef_offline SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(ef_offline PRIVATE ${OpenCV_LIBS})
+if(TARGET ef_baselines)
+  # Only the Lucas-Kanade baseline of `efctl eval` needs OpenCV (ef_baselines); without it eval
+  # compares EdgeFlow alone and says so.
+  target_link_libraries(ef_offline PRIVATE ef_baselines)
 endif()
 
 ef_executable(ef_offline_cli SOURCES tools/ef_offline_cli.cpp DEPS ef_offline)
 
 ef_test(ef_offline_unit_test SOURCES test/offline_unit_test.cpp DEPS ef_offline LABELS unit)
-ef_test(ef_offline_cli_test SOURCES test/offline_cli_test.cpp DEPS ef_dataset LABELS integration TIMEOUT 600)
-add_dependencies(ef_offline_cli_test ef_offline_cli)
+ef_test(ef_offline_cli_test SOURCES test/offline_cli_test.cpp DEPS ef_dataset LABELS integration TIMEOUT 600
+  RUNS ef_offline_cli DATASET)

@@ -11,6 +11,6 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 ef_test(ef_sim_render_test SOURCES test/render_test.cpp DEPS ef_sim LABELS unit)
-ef_test(ef_sim_simulator_test SOURCES test/simulator_test.cpp DEPS ef_sim LABELS unit)
+ef_test(ef_sim_simulator_test SOURCES test/simulator_test.cpp DEPS ef_sim LABELS unit DATASET)
 # Sim frames through the real EdgeFlow core (cross-component: labelled integration).
 ef_test(ef_sim_edgeflow_test SOURCES test/edgeflow_on_sim_test.cpp DEPS ef_sim ef_edgeflow_core LABELS integration)

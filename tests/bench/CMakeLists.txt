@@ -3,13 +3,12 @@
 # Simulator stereo rendering (hw_bridge/sim): <= 1 ms median per 128x96 pair.
 ef_benchmark(render_bench SOURCES render_bench.cpp DEPS ef_sim)
 
-# EdgeFlow core on real take3 frames vs OpenCV LK / DIS: <= 5 us median, >= 50x faster than LK.
-ef_benchmark(edgeflow_bench SOURCES edgeflow_bench.cpp DEPS ef_edgeflow_core ef_dataset)
-target_compile_definitions(edgeflow_bench PRIVATE EF_DEFAULT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-if(OpenCV_FOUND)
-  target_link_libraries(edgeflow_bench PRIVATE ${OpenCV_LIBS})
+# EdgeFlow core on real take3 frames vs the OpenCV LK / DIS baselines (ef_baselines, when built):
+# <= 5 us median, >= 50x faster than LK.
+ef_benchmark(edgeflow_bench SOURCES edgeflow_bench.cpp DEPS ef_edgeflow_core ef_dataset ef_testsupport)
+if(TARGET ef_baselines)
+  target_link_libraries(edgeflow_bench PRIVATE ef_baselines ${OpenCV_LIBS})
   target_include_directories(edgeflow_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-  target_compile_definitions(edgeflow_bench PRIVATE EF_HAVE_OPENCV)
 endif()
 
 # Recording 24.6 KB frames at 1 kHz for 10 s (loss) and replay timing (p99) with real processes.

@@ -3,8 +3,9 @@
 // After the run: EdgeFlow state size and the LK / EdgeFlow ratio of median real times.
 //
 //   build/bin/edgeflow_bench [--benchmark_repetitions=N]   (default 5 repetitions)
-// Frames: $EF_SOURCE_DIR/../shared/datasets/stereoboard_downward/take3 (EF_SOURCE_DIR defaults
-// to the source tree this binary was configured from).
+// Frames: take3 of the recorded dataset (testsupport::dataset_dir(): $EF_DATASET_DIR, default
+// ../shared/datasets/stereoboard_downward beside the repository; ./edgeflight fetch-data gets it).
+// The baselines come from ground_station/baselines (ef_baselines, built only with OpenCV).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -21,11 +22,12 @@
 #include "edgeflight/edgeflow/matching.hpp"
 #include "edgeflight/edgeflow/refine.hpp"
 #include "edgeflight/edgeflow/stereo.hpp"
+#include "edgeflight/testsupport/dataset.hpp"
 
-#ifdef EF_HAVE_OPENCV
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/video/tracking.hpp>
+#ifdef EF_HAVE_BASELINES
+#include <opencv2/core/utility.hpp>
+
+#include "edgeflight/baselines/optical_flow.hpp"
 #endif
 
 namespace ef = edgeflight::edgeflow;
@@ -44,9 +46,12 @@ struct Frames {
 const Frames& frames() {
   static const Frames f = [] {
     Frames out;
-    const char* env = std::getenv("EF_SOURCE_DIR");
-    const std::string root = env != nullptr ? env : EF_DEFAULT_SOURCE_DIR;
-    const std::string dir = root + "/../shared/datasets/stereoboard_downward/take3";
+    const std::string missing = edgeflight::testsupport::dataset_missing("take3");
+    if (!missing.empty()) {
+      out.error = missing;
+      return out;
+    }
+    const std::string dir = (edgeflight::testsupport::dataset_dir() / "take3").string();
     ds::Sequence seq;
     if (!ds::open_sequence(dir, ds::SequenceOptions{}, seq, out.error)) return out;
     for (std::size_t i = 0; i < seq.frames.size() && out.left.size() < kMaxFrames; ++i) {
@@ -185,28 +190,19 @@ void BM_Stereo(benchmark::State& state) {
 }
 BENCHMARK(BM_Stereo);
 
-#ifdef EF_HAVE_OPENCV
-cv::Mat mat(const ds::GrayImage& g) {
-  return cv::Mat(g.height, g.width, CV_8UC1, const_cast<std::uint8_t*>(g.pixels.data()));
-}
-
+#ifdef EF_HAVE_BASELINES
 // The paper's baseline: Shi-Tomasi corners on the previous frame, single-level pyramidal LK.
 void BM_OpenCvLucasKanade(benchmark::State& state) {
   if (!have_frames(state)) return;
   const Frames& f = frames();
   cv::setNumThreads(1);
-  std::vector<cv::Point2f> corners, next;
-  std::vector<unsigned char> status;
-  std::vector<float> err;
+  edgeflight::baselines::LkParams params;
+  params.min_distance_px = 3.0;
+  edgeflight::baselines::LucasKanade lk(params);
   std::size_t i = 1;
   for (auto _ : state) {
-    const cv::Mat prev = mat(f.left[i - 1]);
-    const cv::Mat cur = mat(f.left[i]);
-    cv::goodFeaturesToTrack(prev, corners, 100, 0.01, 3.0);
-    if (!corners.empty()) {
-      cv::calcOpticalFlowPyrLK(prev, cur, corners, next, status, err, cv::Size(21, 21), 0);
-    }
-    benchmark::DoNotOptimize(next.data());
+    const auto m = lk.track(f.left[i - 1].pixels.data(), f.left[i].pixels.data(), f.left[i].width, f.left[i].height);
+    benchmark::DoNotOptimize(m);
     i = i + 1 < f.left.size() ? i + 1 : 1;
   }
 }
@@ -216,12 +212,11 @@ void BM_OpenCvDis(benchmark::State& state) {
   if (!have_frames(state)) return;
   const Frames& f = frames();
   cv::setNumThreads(1);
-  cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_ULTRAFAST);
-  cv::Mat flow;
+  edgeflight::baselines::Dis dis;
   std::size_t i = 1;
   for (auto _ : state) {
-    dis->calc(mat(f.left[i - 1]), mat(f.left[i]), flow);
-    benchmark::DoNotOptimize(flow.data);
+    const auto m = dis.calc(f.left[i - 1].pixels.data(), f.left[i].pixels.data(), f.left[i].width, f.left[i].height);
+    benchmark::DoNotOptimize(m);
     i = i + 1 < f.left.size() ? i + 1 : 1;
   }
 }

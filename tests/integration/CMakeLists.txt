@@ -31,7 +31,7 @@ add_dependencies(controller_integration_test controller_service controller_test_
 ef_test(hw_bridge_test
   SOURCES hw_bridge_test.cpp
   DEPS ef_testsupport ef_runtime ef_dataset
-  LABELS integration TIMEOUT 600)
+  LABELS integration TIMEOUT 600 DATASET)
 add_dependencies(hw_bridge_test hw_bridge edgeflow_service efctl)
 
 ef_test(e2e_test

@@ -23,6 +23,7 @@
 #include "edgeflight/runtime/node.hpp"
 #include "edgeflight/runtime/topics.hpp"
 #include "edgeflight/testsupport/process.hpp"
+#include "edgeflight/testsupport/require_dataset.hpp"
 
 namespace ts = edgeflight::testsupport;
 namespace runtime = edgeflight::runtime;
@@ -31,7 +32,8 @@ namespace ds = edgeflight::dataset;
 
 namespace {
 
-constexpr const char* kTake = "../shared/datasets/stereoboard_downward/take3";
+// take3 of the recorded dataset (testsupport::dataset_dir()).
+std::string real_take() { return (ts::dataset_dir() / "take3").string(); }
 
 std::unique_ptr<runtime::Node> observer(int domain) {
   runtime::NodeOptions o;
@@ -319,8 +321,9 @@ std::string file_bytes(const std::string& path) {
   return ss.str();
 }
 
-TEST(HwBridgeDataset, ReplaysTakeAsRecordedAndEdgeFlowMatchesEfctlFlow) {
-  const std::string dir = ts::source_path(kTake);
+TEST(HwBridgeRealData, ReplaysTakeAsRecordedAndEdgeFlowMatchesEfctlFlow) {
+  EF_REQUIRE_DATASET("take3");
+  const std::string dir = real_take();
   // What the take holds, read independently of the player: stamps per image, and which images
   // repeat their predecessor byte for byte (the player, like efctl flow, does not publish those).
   std::vector<double> stamps;
@@ -577,7 +580,7 @@ TEST(HwBridgeCli, BadOptionsExit2AndBadConfigNamesTheKey) {
   EXPECT_EQ(ts::run({ts::bin("hw_bridge"), "sim", "--no-such-option"}, 30, &out, &err), 2);
   EXPECT_NE(err.find("--no-such-option"), std::string::npos) << err;
   EXPECT_EQ(ts::run({ts::bin("hw_bridge")}, 30, &out, &err), 2);
-  EXPECT_EQ(ts::run({ts::bin("hw_bridge"), "dataset", ts::source_path(kTake), "--rate", "0"}, 30, &out, &err), 2);
+  EXPECT_EQ(ts::run({ts::bin("hw_bridge"), "dataset", real_take(), "--rate", "0"}, 30, &out, &err), 2);
 
   const std::string cfg = write_temp("typo.yaml", "camera:\n  rate_hzz: 30\n");
   EXPECT_EQ(ts::run({ts::bin("hw_bridge"), "sim", "--config", cfg, "--domain", "49"}, 30, &out, &err), 1);

@@ -1,5 +1,6 @@
 #include "edgeflight/offline/eval.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -7,8 +8,11 @@
 #include "edgeflight/geometry/camera_model.hpp"
 #include "edgeflight/dataset/stereoboard.hpp"
 #include "edgeflight/offline/flow_run.hpp"
-#include "edgeflight/offline/lk_baseline.hpp"
 #include "edgeflight/offline/metrics.hpp"
+
+#ifdef EF_HAVE_BASELINES
+#include "edgeflight/baselines/optical_flow.hpp"
+#endif
 
 namespace edgeflight::offline {
 namespace {
@@ -48,7 +52,7 @@ void collect(const TakeResult& t, const MethodResult& m, std::vector<double>& ex
 }  // namespace
 
 bool lk_available() {
-#ifdef EF_HAVE_OPENCV
+#ifdef EF_HAVE_BASELINES
   return true;
 #else
   return false;
@@ -124,7 +128,9 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   long prev = -1;
   double lk_time = 0.0;
   int lk_runs = 0;
-  const LkParams lk_params;
+#ifdef EF_HAVE_BASELINES
+  baselines::LucasKanade lk;  // OpenCV's default parameters (LkParams)
+#endif
   for (std::size_t i = 0; i < n; ++i) {
     if (!rows[i].processed) continue;
     const bool loaded = !out.have_lk || dataset::load_frame(seq, i, cur_frame, err, width, height);
@@ -137,9 +143,11 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
         yaw[i] = rpy.z;
         out.gt_valid[i] = 1;
       }
+#ifdef EF_HAVE_BASELINES
       if (out.have_lk) {
-        const LkFlow f = lk_flow(prev_frame.left.pixels.data(), cur_frame.left.pixels.data(), width, height, lk_params);
-        lk_time += f.compute_us;
+        const auto c0 = std::chrono::steady_clock::now();
+        const baselines::MeanFlow f = lk.track(prev_frame.left.pixels.data(), cur_frame.left.pixels.data(), width, height);
+        lk_time += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count();
         ++lk_runs;
         const double h = out.gt_height_m[i];
         if (f.valid && std::isfinite(h)) {
@@ -149,6 +157,7 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
           ++out.lk.frames_valid;
         }
       }
+#endif
     }
     if (loaded) {
       std::swap(prev_frame, cur_frame);

@@ -94,6 +94,10 @@ void write_plot(const std::string& path, const std::vector<TakeResult>& takes) {
 void run_eval(const EvalArgs& a) {
   EvalOptions opt;
   opt.run_lk = !a.no_lk;
+  if (opt.run_lk && !lk_available()) {
+    std::cerr << "eval: the Lucas-Kanade baseline is not built (ef_baselines needs OpenCV: "
+                 "./edgeflight setup --with-baselines, then rebuild); comparing EdgeFlow alone (--no-lk: no notice)\n";
+  }
   try {
     if (!a.config.empty()) apply_config_file(a.config, opt.config);
   } catch (const std::exception& e) {
@@ -153,7 +157,7 @@ void run_eval(const EvalArgs& a) {
       if (t.have_lk) os << ", LK alone " << fmt("%.1f", t.lk_mapping_angle_deg) << " deg";
       os << "; frames used " << t.common_frames << "/" << t.t_s.size() << "\n";
     }
-    if (!lk) os << "# Lucas-Kanade baseline not run (" << (lk_available() ? "--no-lk" : "built without OpenCV") << ")\n";
+    if (!lk) os << "# Lucas-Kanade baseline not run (" << (lk_available() ? "--no-lk" : "not built: ef_baselines needs OpenCV") << ")\n";
   }
   std::cout << os.str();
   if (!a.csv.empty()) write_csv(a.csv, takes);

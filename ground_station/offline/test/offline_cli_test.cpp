@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "edgeflight/dataset/image_io.hpp"
+#include "edgeflight/testsupport/require_dataset.hpp"
 
 namespace fs = std::filesystem;
 
@@ -69,10 +70,7 @@ std::vector<std::string> split(const std::string& line) {
 const char* kHeader =
     "t,flow_x_px,flow_y_px,div_x,div_y,height_m,vx_m_s,vy_m_s,quality_x,quality_y,horizon_x,horizon_y,compute_us";
 
-fs::path dataset_root() {
-  const char* src = std::getenv("EF_SOURCE_DIR");
-  return src == nullptr ? fs::path() : fs::path(src) / ".." / "shared" / "datasets" / "stereoboard_downward";
-}
+fs::path dataset_root() { return edgeflight::testsupport::dataset_dir(); }
 
 // A mono generic folder: 128x96 crops of a real photo moving +dx px per frame (content toward +x).
 fs::path make_moving_folder(const std::string& name, int frames, int dx, bool corrupt_one) {
@@ -262,9 +260,9 @@ TEST(FlowErrors, OneLineAndNonZeroExit) {
   EXPECT_NE(bad.code, 0);
 }
 
-TEST(FlowRealTake, CsvHasOneRowPerImage) {
+TEST(FlowRealData, CsvHasOneRowPerImage) {
+  EF_REQUIRE_DATASET("take4");
   const fs::path take = dataset_root() / "take4";
-  if (!fs::exists(take)) GTEST_SKIP() << "dataset not present";
   const fs::path csv = work_dir() / "take4.csv";
   const CliRun r = run("flow " + take.string() + " --csv " + csv.string() + " --calibrate-height optitrack");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -284,9 +282,11 @@ TEST(FlowRealTake, CsvHasOneRowPerImage) {
   EXPECT_NE(r.err.find("2 repeated"), std::string::npos) << r.err;
 }
 
-TEST(EvalRealTakes, TableAndPlot) {
+TEST(EvalRealData, TableAndPlot) {
+  EF_REQUIRE_DATASET("take1");
+  EF_REQUIRE_DATASET("take3");
+  EF_REQUIRE_DATASET("take4");
   const fs::path root = dataset_root();
-  if (!fs::exists(root / "take1")) GTEST_SKIP() << "dataset not present";
   const fs::path png = work_dir() / "eval.png";
   const fs::path csv = work_dir() / "eval.csv";
   const CliRun r = run("eval " + (root / "take1").string() + " " + (root / "take3").string() + " " + (root / "take4").string() +

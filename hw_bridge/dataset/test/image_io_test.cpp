@@ -9,6 +9,8 @@
 #include <fstream>
 #include <random>
 
+#include "edgeflight/testsupport/require_dataset.hpp"
+
 namespace fs = std::filesystem;
 using edgeflight::dataset::GrayImage;
 using edgeflight::dataset::read_image;
@@ -289,10 +291,8 @@ TEST(ImageIo, RealPhotoPng) {
 }
 
 TEST(ImageIo, RealDatasetBmpsAre256x96) {
-  const char* src = std::getenv("EF_SOURCE_DIR");
-  ASSERT_NE(src, nullptr);
-  const fs::path root = fs::path(src) / ".." / "shared" / "datasets" / "stereoboard_downward";
-  if (!fs::exists(root)) GTEST_SKIP() << "dataset not present at " << root;
+  EF_REQUIRE_DATASET("");
+  const fs::path root = edgeflight::testsupport::dataset_dir();
   for (const char* take : {"take1", "take3", "take4"}) {
     for (int n : {1, 2, 100}) {
       GrayImage g;

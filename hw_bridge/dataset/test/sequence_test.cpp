@@ -9,6 +9,7 @@
 #include "edgeflight/dataset/image_io.hpp"
 #include "edgeflight/dataset/optitrack.hpp"
 #include "edgeflight/dataset/stereoboard.hpp"
+#include "edgeflight/testsupport/require_dataset.hpp"
 
 namespace fs = std::filesystem;
 using namespace edgeflight::dataset;
@@ -32,11 +33,6 @@ GrayImage filled(int w, int h, int seed) {
 }
 
 void write_text(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
-
-fs::path dataset_root() {
-  const char* src = std::getenv("EF_SOURCE_DIR");
-  return src == nullptr ? fs::path() : fs::path(src) / ".." / "shared" / "datasets" / "stereoboard_downward";
-}
 
 }  // namespace
 
@@ -271,8 +267,8 @@ TEST(AxisMapping, RecoversRotationAndReflection) {
 }
 
 TEST(RealData, TakesOpenWithExpectedCounts) {
-  const fs::path root = dataset_root();
-  if (root.empty() || !fs::exists(root)) GTEST_SKIP() << "dataset not present";
+  EF_REQUIRE_DATASET("");
+  const fs::path root = edgeflight::testsupport::dataset_dir();
   struct Expect {
     const char* take;
     std::size_t frames;

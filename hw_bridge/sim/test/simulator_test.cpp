@@ -9,6 +9,7 @@
 
 #include "edgeflight/sim/rng.hpp"
 #include "edgeflight/sim/simulator.hpp"
+#include "edgeflight/testsupport/require_dataset.hpp"
 
 namespace edgeflight::sim {
 namespace {
@@ -354,10 +355,10 @@ TEST(SimConfigValidation, NamesKeyValueAndRange) {
   EXPECT_THROW(Simulator{c}, std::invalid_argument);
 }
 
-TEST(SimTexture, LoadsAnImageFile) {
+TEST(SimTexture, LoadsARealDataImageFile) {
+  EF_REQUIRE_DATASET("take1");
   SimConfig c = calm_config();
-  c.texture.image_path = std::string(std::getenv("EF_SOURCE_DIR") ? std::getenv("EF_SOURCE_DIR") : ".") +
-                         "/../shared/datasets/stereoboard_downward/take1/100.bmp";
+  c.texture.image_path = (edgeflight::testsupport::dataset_dir() / "take1" / "100.bmp").string();
   c.texture.image_metres_per_pixel = 0.01;
   Simulator sim(c);
   EXPECT_NEAR(sim.texture().tile_size_x_m(), 2.56, 1e-9);

@@ -8,7 +8,7 @@
 //  2. EdgeFlow disparity offset calibrated from OptiTrack height on this take (median of
 //     raw disparity - B f / h over frames with 0.3 m <= h <= 5 m), then EdgeFlow run over the
 //     frames (repeated images / bad stamps skipped) with its own stereo height.
-//  3. Lucas-Kanade (when built with OpenCV): Shi-Tomasi corners in the previous frame, single-level
+//  3. Lucas-Kanade (when built with the OpenCV baselines, ef_baselines): Shi-Tomasi corners in the previous frame, single-level
 //     pyramidal LK into the current one, mean displacement of the tracked corners, scaled with the
 //     OptiTrack height at the frame, over the same consecutive frame pairs EdgeFlow sees.
 //  4. Ground truth at frame k: the mean OptiTrack velocity over the frame interval
@@ -63,7 +63,7 @@ struct TakeResult {
 
 struct EvalOptions {
   edgeflow::Config config;
-  bool run_lk = true;           // ignored without OpenCV
+  bool run_lk = true;           // ignored without ef_baselines (lk_available())
   dataset::OptiTrackConfig optitrack;
 };
 
@@ -76,6 +76,6 @@ AxisMetrics pooled_metrics(const std::vector<TakeResult>& takes, bool lk);
 // Heading-frame horizontal velocity (a, b) = R(sign * yaw) * (vX, vZ).
 std::array<double, 2> heading_frame(double vX, double vZ, double yaw_rad, int sign);
 
-bool lk_available();  // compiled with OpenCV
+bool lk_available();  // built with ef_baselines (OpenCV)
 
 }  // namespace edgeflight::offline

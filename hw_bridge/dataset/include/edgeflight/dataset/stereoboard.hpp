@@ -1,7 +1,7 @@
 #pragma once
 // Recorded image sequences on disk, in two layouts:
 //
-// 1. Stereo-board layout (TU Delft 4-gram board, ../shared/datasets/stereoboard_downward):
+// 1. Stereo-board layout (TU Delft 4-gram board; the recorded dataset of the top-level README):
 //    N.bmp (N = 1, 2, ...) 256x96 8-bit, the two 128x96 cameras side by side; the LEFT camera is
 //    the RIGHT half (columns 128..255), the right camera the left half; "%i.bmp.tme" holds one stamp
 //    [s] per line, line k belonging to k.bmp. Optional position.dat (OptiTrack, see optitrack.hpp).
