@@ -196,12 +196,17 @@ def main(argv):
         out = ", ".join("%s %d" % (d, n) for d, n in sorted(edges[comp].items())) or "-"
         print("  %d %-15s %-28s -> %s" % (layer_of[comp], LAYER_NAMES[layer_of[comp]], comp, out))
 
+    return report(problems, "layering violation", "layering OK: no upward arrow, no service uses another service")
+
+
+def report(problems, what, ok):
+    """Prints the findings (or ok); the exit status of a check: 1 if anything was found."""
     if problems:
-        print("== %d layering violation(s):" % len(problems))
+        print("== %d %s(s):" % (len(problems), what))
         for p in problems:
             print("  " + p)
         return 1
-    print("== layering OK: no upward arrow, no service uses another service")
+    print("== " + ok)
     return 0
 
 

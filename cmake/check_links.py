@@ -20,6 +20,9 @@ import re
 import subprocess
 import sys
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+from check_layers import report  # noqa: E402  (beside this script)
+
 GROUND_LIBS = ["ef_plot", "ef_introspection", "ef_offline", "ef_baselines", "ef_mcap"]
 GROUND = ["plot", "introspection", "offline", "baselines", "mcap"]
 # Namespaces of each service's own libraries: no service carries another one's code.
@@ -102,13 +105,7 @@ def main(argv):
                 problems.append("%s: contains code of edgeflight::%s" % (exe, ns))
         if re.search(r"^\S+ \S (cv::|_ZN2cv)", symbols, re.M):
             problems.append("%s: contains OpenCV code (cv::)" % exe)
-    if problems:
-        print("== %d link hygiene problem(s):" % len(problems))
-        for p in problems:
-            print("  " + p)
-        return 1
-    print("== link hygiene OK")
-    return 0
+    return report(problems, "link hygiene problem", "link hygiene OK")
 
 
 if __name__ == "__main__":
