@@ -95,8 +95,9 @@ void run_eval(const EvalArgs& a) {
   EvalOptions opt;
   opt.run_lk = !a.no_lk;
   if (opt.run_lk && !lk_available()) {
-    std::cerr << "eval: the Lucas-Kanade baseline is not built (ef_baselines needs OpenCV: "
-                 "./edgeflight setup --with-baselines, then rebuild); comparing EdgeFlow alone (--no-lk: no notice)\n";
+    std::cerr << "eval: the Lucas-Kanade baseline is not built into this program (ef_baselines needs OpenCV: "
+                 "./edgeflight setup --with-baselines, then configure again with -DEDGEFLIGHT_BUILD_BASELINES=ON "
+                 "and build); comparing EdgeFlow alone (--no-lk: no notice)\n";
   }
   try {
     if (!a.config.empty()) apply_config_file(a.config, opt.config);
