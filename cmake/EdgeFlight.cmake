@@ -38,9 +38,13 @@ endif()
 
 set(EF_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
-# ef_library(NAME SOURCES ... [INCLUDE dir] [DEPS ...] [PUBLIC_DEPS ...])
+# ef_library(NAME SOURCES ... [INCLUDE dir] [DEPS ...] [PUBLIC_DEPS ...] [TEST_ONLY])
+# TEST_ONLY: a helper of tests and benchmarks, not built with EDGEFLIGHT_BUILD_TESTS=OFF.
 function(ef_library name)
-  cmake_parse_arguments(A "" "INCLUDE" "SOURCES;DEPS;PUBLIC_DEPS" ${ARGN})
+  cmake_parse_arguments(A "TEST_ONLY" "INCLUDE" "SOURCES;DEPS;PUBLIC_DEPS" ${ARGN})
+  if(A_TEST_ONLY AND NOT EDGEFLIGHT_BUILD_TESTS)
+    return()
+  endif()
   add_library(${name} STATIC ${A_SOURCES})
   if(NOT A_INCLUDE)
     set(A_INCLUDE include)
@@ -51,9 +55,13 @@ function(ef_library name)
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
-# ef_executable(NAME SOURCES ... [DEPS ...])  -> build/bin/NAME
+# ef_executable(NAME SOURCES ... [DEPS ...] [TEST_ONLY])  -> build/bin/NAME
+# TEST_ONLY: a stand-in process for multi-process tests, not built with EDGEFLIGHT_BUILD_TESTS=OFF.
 function(ef_executable name)
-  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(A "TEST_ONLY" "" "SOURCES;DEPS" ${ARGN})
+  if(A_TEST_ONLY AND NOT EDGEFLIGHT_BUILD_TESTS)
+    return()
+  endif()
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_DEPS})
   target_compile_options(${name} PRIVATE ${EF_WARNINGS})

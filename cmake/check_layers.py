@@ -68,7 +68,7 @@ def cmake_commands(text):
 TARGET_COMMANDS = {"ef_library", "ef_executable", "ef_test", "ef_benchmark", "ef_idl_library",
                    "add_library", "add_executable"}
 KEYWORDS = {"SOURCES", "DEPS", "PUBLIC_DEPS", "INCLUDE", "LABELS", "TIMEOUT", "ENV", "RUNS",
-            "DEFINITIONS", "DATASET", "STATIC", "SHARED", "INTERFACE", "PUBLIC", "PRIVATE"}
+            "DEFINITIONS", "DATASET", "TEST_ONLY", "STATIC", "SHARED", "INTERFACE", "PUBLIC", "PRIVATE"}
 
 
 def read_targets(root):
@@ -90,7 +90,7 @@ def read_targets(root):
                         links[name].add(a)
                     elif section == "SOURCES" or (cmd.startswith("add_") and section is None):
                         sources.append(a)
-                if cmd in ("ef_test", "ef_benchmark"):
+                if cmd in ("ef_test", "ef_benchmark") or "TEST_ONLY" in args:
                     comp, layer = "tests", TEST_LAYER
                 else:
                     # A target is where its sources are (a test helper library in core/test/...).

@@ -14,7 +14,8 @@ ef_library(ef_edgeflow_core
 ef_library(ef_edgeflow_test_support
   SOURCES test/support/synthetic.cpp
   INCLUDE test/support/include
-  PUBLIC_DEPS ef_edgeflow_core ef_dataset)
+  PUBLIC_DEPS ef_edgeflow_core ef_dataset
+  TEST_ONLY)
 
 ef_test(ef_edgeflow_synthetic_test SOURCES test/synthetic_test.cpp
   DEPS ef_edgeflow_core ef_edgeflow_test_support LABELS unit)

@@ -28,4 +28,4 @@ ef_executable(ground_console
   DEPS ef_console_node ${CURSES_LIBRARIES})
 target_include_directories(ground_console PRIVATE ${CURSES_INCLUDE_DIRS})
 
-ef_executable(console_fake_vehicle SOURCES fake_vehicle.cpp DEPS ef_runtime)
+ef_executable(console_fake_vehicle SOURCES fake_vehicle.cpp DEPS ef_runtime TEST_ONLY)
