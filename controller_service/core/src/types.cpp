@@ -28,19 +28,6 @@ const char* to_string(FailsafeReason r) {
   return "?";
 }
 
-const char* to_string(CommandKind k) {
-  switch (k) {
-    case CommandKind::kArm: return "ARM";
-    case CommandKind::kDisarm: return "DISARM";
-    case CommandKind::kEngage: return "ENGAGE";
-    case CommandKind::kHover: return "HOVER";
-    case CommandKind::kLand: return "LAND";
-    case CommandKind::kTakeControl: return "TAKE_CONTROL";
-    case CommandKind::kKill: return "KILL";
-  }
-  return "?";
-}
-
 const char* to_string(InputStatus s) {
   switch (s) {
     case InputStatus::kAccepted: return "accepted";

@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 
+#include "edgeflight/commands/command_kind.hpp"
+
 namespace edgeflight::controller {
 
 enum class Mode : std::uint8_t { kDisarmed, kArmed, kVelocity, kHover, kLanding, kFailsafe };
@@ -25,13 +27,13 @@ enum class FailsafeReason : std::uint8_t {
   kCommanded,       // reported with Mode::kDisarmed after a KILL
   kLinkLost,        // reported with Mode::kLanding: the holder was silent for modes.link_loss_land_s
 };
+using commands::CommandKind;
 // Appended kinds keep the wire values of the older ones.
-enum class CommandKind : std::uint8_t { kArm, kDisarm, kEngage, kHover, kLand, kTakeControl, kKill };
 inline constexpr CommandKind kLastCommandKind = CommandKind::kKill;
 
 const char* to_string(Mode m);
 const char* to_string(FailsafeReason r);
-const char* to_string(CommandKind k);
+using commands::to_string;  // CommandKind
 
 // Why an input was (not) used.
 enum class InputStatus : std::uint8_t {

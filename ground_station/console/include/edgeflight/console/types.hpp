@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "edgeflight/commands/command_kind.hpp"
+
 namespace edgeflight::console {
 
 enum class FlightMode : std::uint8_t { kDisarmed, kArmed, kVelocity, kHover, kLanding, kFailsafe, kUnknown };
@@ -13,17 +15,16 @@ enum class FailsafeReason : std::uint8_t {
   kNone, kFlowStale, kImuStale, kReferenceStale, kLowQuality, kHeightInvalid, kCommanded, kLinkLost, kUnknown
 };
 enum class NodeState : std::uint8_t { kStarting, kActive, kDegraded, kStopping, kUnknown };
-enum class CommandKind : std::uint8_t { kArm, kDisarm, kEngage, kHover, kLand, kTakeControl, kKill };
+using commands::CommandKind;
 // What the vehicle made of a command (ControllerStatus.last_command_result).
 enum class CommandResult : std::uint8_t { kAccepted, kNotAllowed, kUnhealthy, kInvalid, kNotHolder, kUnknown };
 
 std::string_view to_string(FlightMode m);      // "DISARMED", "VELOCITY", ...
 std::string_view to_string(FailsafeReason r);  // "NONE", "FLOW_STALE", ...
 std::string_view to_string(NodeState s);       // "STARTING", "ACTIVE", ...
-std::string_view to_string(CommandKind k);     // "ARM", "DISARM", "ENGAGE", "HOVER", "LAND", "TAKE_CONTROL", "KILL"
+using commands::to_string;     // CommandKind: "ARM", ... "TAKE_CONTROL", "KILL"
+using commands::parse_command;  // lower-case script names: arm, ... take_control, kill
 std::string_view to_string(CommandResult r);   // "ACCEPTED", "NOT_ALLOWED", "UNHEALTHY", "INVALID", "NOT_HOLDER"
-// Lower-case script names: arm, disarm, engage, hover, land, take_control, kill. False for anything else.
-bool parse_command(std::string_view text, CommandKind& out);
 
 struct HeartbeatSample {
   std::string vehicle;
