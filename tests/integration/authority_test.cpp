@@ -109,8 +109,9 @@ TEST(Authority, OnlyTheHolderFliesTakeOverIsSeenFutureStampsLockNobodyOut) {
 
   // Console A flies: takes control (implicitly), arms, engages, holds zero velocity for a minute.
   const std::string script_a = write_file("auth_a.yaml",
-                                          "steps:\n  - {t: 0, command: arm}\n  - {t: 1, command: engage}\n"
-                                          "  - {t: 1, velocity: [0.0, 0.0]}\n  - {t: 90, velocity: [0.0, 0.0]}\n");
+                                          "steps:\n  - {t: 0, command: arm}\n  - {t: 3, command: engage}\n"  // ARM takes off from the floor
+                                          "  - {t: 3, velocity: [0.0, 0.0]}\n  - {t: 5, command: engage}\n"
+                                          "  - {t: 90, velocity: [0.0, 0.0]}\n");
   ts::Process a({ts::bin("ground_console"), "--script", script_a, "--headless", "--domain", d});
   const std::string id_a = identity_of(a);
   ASSERT_TRUE(wait_until([&] { return !statuses.empty() && last().mode() == msg::MODE_VELOCITY; }, 40))

@@ -77,8 +77,9 @@ class Flight {
         std::vector<std::string>{ts::bin("controller_service"), "--domain", d_, "--config", cfg});
     spin(2.0);
     const std::string script = write_file("failsafe_script_" + d_ + ".yaml",
-                                          "steps:\n  - {t: 0, command: arm}\n  - {t: 1, command: engage}\n"
-                                          "  - {t: 1, velocity: [0.0, 0.0]}\n  - {t: 120, velocity: [0.0, 0.0]}\n");
+                                          "steps:\n  - {t: 0, command: arm}\n  - {t: 3, command: engage}\n"  // ARM takes off from the floor
+                                          "  - {t: 3, velocity: [0.0, 0.0]}\n  - {t: 5, command: engage}\n"
+                                          "  - {t: 120, velocity: [0.0, 0.0]}\n");
     console = std::make_unique<ts::Process>(
         std::vector<std::string>{ts::bin("ground_console"), "--script", script, "--headless", "--domain", d_});
   }
