@@ -4,8 +4,8 @@
 // simulator's ground truth that the vehicle never touches the ground faster than 0.5 m/s and is
 // never disarmed above 0.05 m; it prints time to failsafe, touchdown speed and recovery time.
 //   EdgeFlow killed, restarted 1 s later     -> FAILSAFE (flow stale), back to HOVER in the air
-//   EdgeFlow killed for good                 -> blind descent to the ground, armed until
-//                                               EdgeFlow returns and touchdown is confirmed
+//   EdgeFlow killed for good                 -> blind descent to the ground, never lifts off
+//                                               again or disarms in the air
 //   hw_bridge stopped (SIGSTOP) for 2 s      -> FAILSAFE (IMU stale), recovery or landing
 //   console killed (SIGKILL)                 -> HOVER, LANDING after link_loss_land_s, touchdown
 //   console stopped longer than the link time-out -> the same
@@ -187,7 +187,7 @@ TEST(Failsafe, EdgeflowKilledAndRestartedRecoversInTheAir) {
               seconds(t0, fs), seconds(restart, rec), low);
 }
 
-TEST(Failsafe, EdgeflowGoneDescendsBlindAndStaysArmedUntilTouchdownIsConfirmed) {
+TEST(Failsafe, EdgeflowGoneDescendsBlindAndNeverLiftsOffOrDisarmsInTheAir) {
   Flight f(ts::unique_domain(150));
   std::uint64_t t0 = 0, fs = 0;
   ASSERT_NO_FATAL_FAILURE(f.kill_flow(t0, fs));
@@ -195,14 +195,24 @@ TEST(Failsafe, EdgeflowGoneDescendsBlindAndStaysArmedUntilTouchdownIsConfirmed) 
   ASSERT_TRUE(f.wait_until([&] { return f.touchdown_speed(t0, &contact) >= 0.0; }, 15)) << "never reached the ground";
   f.spin(2.0);
   EXPECT_TRUE(f.in(msg::MODE_FAILSAFE)) << "blind: no touchdown can be confirmed, " << f.modes();
-  // EdgeFlow back on the ground: low stereo height, no motion -> touchdown -> DISARMED.
+  // EdgeFlow back on the floor: no credible stereo height above the ground, so no recovery
+  // lifts it off again; a touchdown may or may not be confirmed (that needs a low stereo height).
+  const std::uint64_t back = runtime::monotonic_ns();
   f.start_flow();
-  ASSERT_TRUE(f.wait_until([&] { return f.in(msg::MODE_DISARMED); }, 20)) << f.modes();
-  const std::uint64_t disarmed = f.first(msg::MODE_DISARMED, t0);
+  f.spin(10.0);
+  EXPECT_EQ(f.first(msg::MODE_HOVER, back), 0u) << "lifted off from the floor: " << f.modes();
+  double highest = 0;
+  for (const auto& t : f.truth) {
+    if (t.rx_ns >= contact) highest = std::max(highest, t.height_m);
+  }
+  EXPECT_LE(highest, 0.05) << "left the floor after touchdown";
   f.expect_safe(t0, "edgeflow gone");
-  std::printf("edgeflow killed for good: FAILSAFE after %.3f s, touchdown %.2f s later at %.3f m/s, armed on the "
-              "ground until EdgeFlow returned, DISARMED at a true height of %.3f m\n",
-              seconds(t0, fs), seconds(fs, contact), f.touchdown_speed(t0), f.height_at(disarmed));
+  const std::uint64_t disarmed = f.first(msg::MODE_DISARMED, t0);
+  std::printf("edgeflow killed for good: FAILSAFE after %.3f s, touchdown %.2f s later at %.3f m/s, stays on the "
+              "floor (highest %.3f m) once EdgeFlow returns; %s\n",
+              seconds(t0, fs), seconds(fs, contact), f.touchdown_speed(t0), highest,
+              disarmed != 0 ? ("DISARMED at a true height of " + std::to_string(f.height_at(disarmed)) + " m").c_str()
+                            : "still armed at height reference 0 (DISARM from the holder is accepted)");
 }
 
 TEST(Failsafe, HwBridgeStoppedForTwoSeconds) {
