@@ -20,3 +20,6 @@ steps:
   - {t: 53, velocity: [0.0, 0.0]}
   - {t: 58, command: hover}
   - {t: 62, command: land}
+  # Keeps the recording going until the vehicle is down (the report lists the touchdown); a
+  # no-op when the landing detector has disarmed already.
+  - {t: 68, command: disarm}

@@ -200,6 +200,8 @@ TEST(GeneratedTypes, GroundTruth) {
   s.w_B_rad_s({1e-9, -1e300, 4.0});
   s.height_m(0.875);
   s.velocity_valid(true);
+  s.on_ground(true);
+  s.touchdown_speed_m_s(1.25);
   round_trip<msg::GroundTruthPubSubType>("edgeflight::msg::GroundTruth", s, [&](const ei::Value& v) {
     expect_u(v, "stamp_ns", 9ull << 40);
     expect_u(v, "seq", 5);
@@ -211,6 +213,8 @@ TEST(GeneratedTypes, GroundTruth) {
     expect_arr(v, "w_B_rad_s", d3(1e-9, -1e300, 4.0));
     expect_f(v, "height_m", 0.875);
     expect_b(v, "velocity_valid", true);
+    expect_b(v, "on_ground", true);
+    expect_f(v, "touchdown_speed_m_s", 1.25);
   });
 }
 
