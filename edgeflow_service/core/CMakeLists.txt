@@ -2,6 +2,9 @@
 ef_library(ef_edgeflow_core
   SOURCES
     src/edgeflow.cpp
+    src/config.cpp
+    src/compensation.cpp
+    src/kernels.cpp
     src/histogram.cpp
     src/matching.cpp
     src/line_fit.cpp

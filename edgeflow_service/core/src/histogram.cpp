@@ -120,10 +120,8 @@ inline HistValue central_y_row(const std::uint8_t* __restrict up, const std::uin
 }
 
 #if defined(EF_HAVE_AVX2_PATH)
-// AVX2 central-difference histograms, column-block order: each 32-column block keeps its column
-// sums in registers over all rows (no accumulator traffic through memory); the last block
-// overlaps the previous one with the already-counted lanes masked. Requires w >= 34.
-// One 32-column block; mask32: 32 bytes, 0xFF for the lanes to count (only the tail block is
+// One 32-column block of the AVX2 central-difference hist_x (central_avx2, central_band_x_avx2):
+// its column sums stay in registers over the rows; mask32: 32 bytes, 0xFF for the lanes to count (only the tail block is
 // masked; Masked = false skips the AND).
 // Rows [r0, r1) only (all rows for the full histogram).
 template <bool Masked>
@@ -238,24 +236,6 @@ __attribute__((target("avx2"))) void central_avx2(const ImageView& img, HistValu
     const __m128i s2 = _mm_add_epi64(_mm256_castsi256_si128(sum), _mm256_extracti128_si256(sum, 1));
     hist_y[y] = static_cast<HistValue>(_mm_cvtsi128_si32(s2) + _mm_cvtsi128_si32(_mm_srli_si128(s2, 8)));
   }
-}
-
-// Central-difference hist_x over rows [r0, r1) (edge_band_x). Requires w >= 34.
-__attribute__((target("avx2"))) void central_band_x_avx2(const ImageView& img, int r0, int r1, HistValue* hist_x) {
-  const int w = img.width;
-  for (int x = 0; x < w; ++x) hist_x[x] = 0;
-  if (r0 >= r1) return;
-  alignas(32) std::uint8_t m[32];
-  for (int i = 0; i < 32; ++i) m[i] = 0xFF;
-  int x = 1;
-  for (; x + 32 <= w - 1; x += 32) central_avx2_block<false>(img, x, m, hist_x, r0, r1);
-  if (x < w - 1) {
-    const int x0 = w - 1 - 32;
-    for (int i = 0; i < 32; ++i) m[i] = x0 + i >= x ? 0xFF : 0;
-    central_avx2_block<true>(img, x0, m, hist_x, r0, r1);
-  }
-  hist_x[0] = 0;
-  hist_x[w - 1] = 0;
 }
 
 #endif
@@ -438,29 +418,16 @@ void edge_strips(const ImageView& img, GradientKind kind, int depth, int shift, 
   cols(right, c1, -1);
 }
 
-void edge_band_x(const ImageView& img, GradientKind kind, int r0, int r1, HistValue* out_x) {
+namespace {
+
+// Central-difference hist_x over rows [r0, r1) (edge_band_x): uint16 column sums (vectorise 16/32
+// wide), flushed before they can overflow.
+void central_band_x_scalar(const ImageView& img, int r0, int r1, HistValue* hist_x) {
   const int w = img.width;
-  const int h = img.height;
-  const bool sobel = kind == GradientKind::kSobel;
-  const int lo = std::max(r0, sobel ? 1 : 0);
-  const int hi = std::min(r1, sobel ? h - 1 : h);
-#if defined(EF_HAVE_AVX2_PATH)
-  if (!sobel && w >= 34 && detail::cpu_has_avx2_fma()) {
-    central_band_x_avx2(img, lo, hi, out_x);
-    return;
-  }
-#endif
-  for (int x = 0; x < w; ++x) out_x[x] = 0;
-  if (sobel) {
-    for (int y = lo; y < hi; ++y) {
-      for (int x = 1; x < w - 1; ++x) out_x[x] += grad_x(img, kind, x, y);
-    }
-    return;
-  }
-  // uint16 column sums (vectorise 16/32 wide), flushed before they can overflow.
+  for (int x = 0; x < w; ++x) hist_x[x] = 0;
   alignas(32) std::uint16_t acc[kMaxImageWidth];
-  for (int y0 = lo; y0 < hi; y0 += kCentralRowsPerFlush) {
-    const int y1 = std::min(hi, y0 + kCentralRowsPerFlush);
+  for (int y0 = r0; y0 < r1; y0 += kCentralRowsPerFlush) {
+    const int y1 = std::min(r1, y0 + kCentralRowsPerFlush);
     for (int x = 0; x < w; ++x) acc[x] = 0;
     for (int y = y0; y < y1; ++y) {
       const std::uint8_t* __restrict r = img.data + static_cast<std::ptrdiff_t>(y) * img.stride;
@@ -470,8 +437,57 @@ void edge_band_x(const ImageView& img, GradientKind kind, int r0, int r1, HistVa
         acc[x] = static_cast<std::uint16_t>(acc[x] + static_cast<std::uint8_t>(a > b ? a - b : b - a));
       }
     }
-    for (int x = 1; x < w - 1; ++x) out_x[x] += acc[x];
+    for (int x = 1; x < w - 1; ++x) hist_x[x] += acc[x];
   }
+}
+
+#if defined(EF_HAVE_AVX2_PATH)
+// Central-difference hist_x over rows [r0, r1) (edge_band_x). Requires w >= 34.
+__attribute__((target("avx2"))) void central_band_x_avx2(const ImageView& img, int r0, int r1, HistValue* hist_x) {
+  const int w = img.width;
+  for (int x = 0; x < w; ++x) hist_x[x] = 0;
+  if (r0 >= r1) return;
+  alignas(32) std::uint8_t m[32];
+  for (int i = 0; i < 32; ++i) m[i] = 0xFF;
+  int x = 1;
+  for (; x + 32 <= w - 1; x += 32) central_avx2_block<false>(img, x, m, hist_x, r0, r1);
+  if (x < w - 1) {
+    const int x0 = w - 1 - 32;
+    for (int i = 0; i < 32; ++i) m[i] = x0 + i >= x ? 0xFF : 0;
+    central_avx2_block<true>(img, x0, m, hist_x, r0, r1);
+  }
+  hist_x[0] = 0;
+  hist_x[w - 1] = 0;
+}
+
+#endif
+
+void central_band_x(const ImageView& img, int r0, int r1, HistValue* hist_x) {
+#if defined(EF_HAVE_AVX2_PATH)
+  if (img.width >= 34 && detail::cpu_has_avx2_fma()) {
+    central_band_x_avx2(img, r0, r1, hist_x);
+    return;
+  }
+#endif
+  central_band_x_scalar(img, r0, r1, hist_x);
+}
+
+}  // namespace
+
+void edge_band_x(const ImageView& img, GradientKind kind, int r0, int r1, HistValue* out_x) {
+  const int w = img.width;
+  const int h = img.height;
+  const bool sobel = kind == GradientKind::kSobel;
+  const int lo = std::max(r0, sobel ? 1 : 0);
+  const int hi = std::min(r1, sobel ? h - 1 : h);
+  if (sobel) {
+    for (int x = 0; x < w; ++x) out_x[x] = 0;
+    for (int y = lo; y < hi; ++y) {
+      for (int x = 1; x < w - 1; ++x) out_x[x] += grad_x(img, kind, x, y);
+    }
+    return;
+  }
+  central_band_x(img, lo, hi, out_x);
 }
 
 void edge_band_y(const ImageView& img, GradientKind kind, int c0, int c1, HistValue* out_y) {
@@ -522,6 +538,14 @@ void edge_band_y(const ImageView& img, GradientKind kind, int c0, int c1, HistVa
       for (int x = lo; x < hi; ++x) acc += grad_y(img, kind, x, y);
     }
     out_y[y] = acc;
+  }
+}
+
+void edge_band(const ImageView& img, GradientKind kind, Axis axis, int l0, int l1, HistValue* out) {
+  if (axis == Axis::kX) {
+    edge_band_x(img, kind, l0, l1, out);
+  } else {
+    edge_band_y(img, kind, l0, l1, out);
   }
 }
 

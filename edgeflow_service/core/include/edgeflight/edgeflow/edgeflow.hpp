@@ -17,94 +17,11 @@
 #include <limits>
 #include <vector>
 
+#include "edgeflight/edgeflow/compensation.hpp"
+#include "edgeflight/edgeflow/config.hpp"
+#include "edgeflight/edgeflow/types.hpp"
+
 namespace edgeflight::edgeflow {
-
-// Non-owning 8-bit grayscale image, row-major; stride in bytes (>= width).
-struct ImageView {
-  const std::uint8_t* data = nullptr;
-  int width = 0;
-  int height = 0;
-  int stride = 0;
-};
-
-// Pixel shift (content motion convention, +x = content toward +x).
-struct Shift {
-  float x_px = 0.f;
-  float y_px = 0.f;
-};
-
-enum class GradientKind : std::uint8_t {
-  kCentralDifference,  // |I(x+1) - I(x-1)| (the reference definition)
-  kSobel,              // |3x3 Sobel| (the paper's filter)
-};
-
-enum class SubpixelMethod : std::uint8_t {
-  kParabola,     // parabola through the SAD minimum and its two neighbours (default)
-  kEquiangular,  // symmetric V ("equiangular line") fit; unbiased for V-shaped SAD costs
-};
-
-// Histogram sample type for computation. int32 because Sobel column sums exceed uint16
-// (96 rows * 1020 = 97920) and 640x480 central-difference sums exceed it (480 * 255 = 122400).
-// The ring stores uint16 (sum >> s, s chosen so the largest possible sum fits: s = 0 for 128x96
-// central difference, 1 for 128x96 Sobel), which halves the state.
-using HistValue = std::int32_t;
-
-struct Config {
-  // Buffers are sized from these in the constructor; larger frames are rejected.
-  int max_width = 128;
-  int max_height = 96;
-
-  int half_window = 9;  // W: SAD window is 2W+1 bins (the paper's 18-pixel window)
-  int search = 10;      // D: displacements -D..D around the search centre
-  bool subpixel = true;
-  SubpixelMethod subpixel_method = SubpixelMethod::kParabola;
-  GradientKind gradient = GradientKind::kCentralDifference;
-  // Gauss-Newton refinement of the fitted line on the histograms (refine.hpp); removes the
-  // pixel-locking bias of SAD interpolation. 0 iterations = the paper's method as is. Stereo uses
-  // one step (enough there, measured).
-  int refine_iterations = 2;
-
-  // Adaptive time horizon (ring of the last horizon_max histograms).
-  int horizon_max = 10;  // N
-  bool adaptive_horizon = true;  // false: always compare with the previous frame
-  // Cross-axis limit: the x histogram sums rows, so motion along y replaces rows and decorrelates
-  // it. Axis a's horizon n is limited so that the OTHER axis's accumulated shift |p_b|*n stays
-  // within cross_axis_fraction * (extent of the image along b). See README / horizon.hpp.
-  float cross_axis_fraction = 0.05f;
-  // Cross-axis compensation (n = 1 only): when the other axis moved by S >= cross_compensation_min_px
-  // since the previous frame, the rows (columns) that entered / left the view are subtracted from
-  // both histograms using edge strips up to cross_compensation_px deep. 0 disables. This is the
-  // fallback when band compensation (below) has no band; strips are not computed where the
-  // other axis moves >= 1.25 * band_compensation_min_px (bands cover that). 6 keeps the state
-  // within 16 KiB next to the band ring (each strip level costs 896 B at 128x96).
-  int cross_compensation_px = 6;
-  float cross_compensation_min_px = 0.5f;
-  // Long-horizon cross-axis compensation (n >= 2): while the other axis moves at least
-  // band_compensation_min_px per frame and this axis is slower than 1 px/frame, every frame keeps
-  // the part of its histogram summed over the band of rows (columns) that will leave the view
-  // (up to band_compensation_fraction of the other axis's extent). A later frame is compared
-  // with it over the common scene part only, so the horizon need not obey the cross-axis limit.
-  // 0 disables (then the cross-axis limit applies as described above).
-  float band_compensation_fraction = 0.25f;
-  float band_compensation_min_px = 1.5f;
-
-  // Camera / stereo.
-  double baseline_m = 0.06;
-  double fov_x_rad = 57.4 * 3.14159265358979323846 / 180.0;
-  double fov_y_rad = 44.5 * 3.14159265358979323846 / 180.0;
-  bool stereo = true;
-  int disparity_min_px = -8;  // raw (uncorrected) disparity search range, left x - right x
-  int disparity_max_px = 40;
-  double disparity_offset_px = 0.0;   // subtracted from the raw disparity (unrectified boards)
-  double min_disparity_px = 0.25;     // corrected disparity below this -> height invalid
-
-  // Quality scales (see quality.hpp for the formula).
-  float texture_ref = 4.0f;       // mean |gradient| per pixel [gray levels] counted as full texture
-  float residual_ref_px = 0.5f;   // line-fit RMS residual [px over the horizon] that halves quality
-
-  // Throws std::invalid_argument naming the key, the bad value and the allowed range.
-  void validate() const;
-};
 
 enum class Status : std::uint8_t {
   kOk,
@@ -177,60 +94,71 @@ class EdgeFlow {
   std::size_t scratch_bytes() const;
 
  private:
-  struct AxisResult;
-  struct Strips;
-  // band: other_shift_px is the other axis's total shift over the n frames and the comparison
-  // uses the band kept with the earlier frame (long-horizon compensation).
-  AxisResult match_axis(bool x_axis, int n, float other_shift_px, bool band = false,
-                        const ImageView* img = nullptr);
-  int band_horizon(bool x_axis, float other_now_px, float& total_shift_px) const;
-  void store_band(const ImageView& img, bool x_axis);
-  int horizon_for(bool x_axis, int available) const;  // from the latest flows (prev_*)
-  int strip_depth_for(bool valid, float flow_px) const;
-  int slot_back(int k) const { return (head_ - k + ring_capacity_) % ring_capacity_; }
-  std::uint16_t* ring_hist(bool x_axis, int slot);
-  std::uint16_t* strip(int set, int side, int k);  // side: 0 top, 1 bottom, 2 left, 3 right; k >= 1
-  void compute_strips(const ImageView& img, int set, int rows_depth, int cols_depth);
+  // Everything kept for one histogram axis (x: hist_x, one bin per column; y: hist_y, per row).
+  struct AxisState {
+    Axis axis = Axis::kX;
+    int max_len = 0;                  // histogram capacity: max_width (x) / max_height (y)
+    int length = 0;                   // current histogram length: width (x) / height (y)
+    std::vector<std::uint16_t> ring;  // ring_capacity_ * max_len stored histograms (sum >> hist_shift_)
+    std::vector<float> rot_px;        // per slot: rotation shift along this axis that arrived WITH that
+                                      // frame (since its predecessor)
+    std::vector<float> flow_px;       // per slot: per-frame flow measured with that frame (NaN: none)
+    AxisMotion prev;                  // latest flow (the previous frame's until update() ends)
+    BandCompensation band;            // long-horizon cross-axis compensation
+    StripCompensation strips;         // horizon-1 cross-axis compensation
+    std::vector<HistValue> cur;       // scratch: this frame's full-precision histogram
+  };
+  // One axis's measurement in this update.
+  struct AxisResult {
+    bool valid = false;
+    float flow_px = 0.f;
+    float div = 0.f;
+    float quality = 0.f;
+    int horizon = 0;
+    float offset_px = 0.f;
+    int positions = 0;
+    double dt_s = 0.0;
+  };
+
+  void allocate_axis(AxisState& a, Axis axis, int max_len);
+  AxisState& other(const AxisState& a) { return axes_[a.axis == Axis::kX ? 1 : 0]; }
+  const AxisState& other(const AxisState& a) const { return axes_[a.axis == Axis::kX ? 1 : 0]; }
+  RingIndex ring() const { return RingIndex{ring_capacity_, head_}; }
+  int slot_back(int k) const { return ring().back(k); }
+  std::uint16_t* ring_hist(AxisState& a, int slot) {
+    return a.ring.data() + static_cast<std::size_t>(slot) * static_cast<std::size_t>(a.max_len);
+  }
+
+  // update() steps, in order.
+  Status check_input(const ImageView& left, const ImageView& right, double t_s, bool have_right);
+  void store_frame(const ImageView& left, const Shift& rotation_shift_px, double t_s);
+  void prepare_strips(const ImageView& left, int n_x, int n_y);
+  void measure_height(const ImageView& right, FlowResult& r);
+  AxisResult measure_axis(AxisState& a, int n_paper, float other_shift_px, const ImageView& left);
+  void fill_flow(const AxisResult& x, const AxisResult& y, double t_s, FlowResult& r) const;
+  void finish_frame(const ImageView& left, const AxisResult& x, const AxisResult& y);
+
+  int horizon_for(const AxisState& a, int available) const;  // paper rule + cross-axis limit
+  // One comparison of the current frame with the frame n back; band: over the common lines of the
+  // band kept with that frame (other_shift_px = the other axis's total shift over the n frames),
+  // else with strip compensation at n = 1 (other_shift_px = the other axis's latest shift).
+  AxisResult match_axis(AxisState& a, int n, float other_shift_px, bool band, const ImageView& img);
+  void compensate(AxisState& a, int n, float other_shift_px, bool band, const ImageView& img);
+  float search_offset(const AxisState& a, int n) const;  // rotation shifts summed over the horizon
+  // Line through the matched displacements (trimmed, refined); quality and result for horizon n.
+  AxisResult fit_axis(const AxisState& a, int n, std::int32_t hist_sum, float offset_px, int matched);
 
   Config config_;
   int ring_capacity_ = 0;  // horizon_max + 1 histograms (current + N back)
-  int max_len_x_ = 0;
-  int max_len_y_ = 0;
   int hist_shift_ = 0;     // stored histogram = full sum >> hist_shift_ (fits uint16; 0 at 128x96 central)
-  int strip_depth_ = 0;    // cross_compensation_px
 
   // Per-frame state kept across frames.
-  std::vector<std::uint16_t> ring_x_;  // ring_capacity_ * max_width
-  std::vector<std::uint16_t> ring_y_;  // ring_capacity_ * max_height
-  std::vector<double> ring_t_s_;
-  std::vector<Shift> ring_rot_;        // rotation shift that arrived WITH that frame (since its predecessor)
-  // Two strip sets (previous frame / current frame, roles swap every frame); layout per set:
-  // top, bottom: depth x max_width; left, right: depth x max_height.
-  std::vector<std::uint16_t> strips_;
-  int strip_rows_depth_[2] = {0, 0};   // rows computed in that set (0: none)
-  int strip_cols_depth_[2] = {0, 0};
-  int strip_cur_ = 0;
+  AxisState axes_[2];                  // x, y
+  std::vector<double> ring_t_s_;       // per slot: frame stamp
   int frames_ = 0;                     // frames stored since reset, saturating at ring_capacity_
   int head_ = 0;
-  int width_ = 0;
-  int height_ = 0;
-  float prev_flow_x_ = 0.f;
-  float prev_flow_y_ = 0.f;
-  bool prev_valid_x_ = false;
-  bool prev_valid_y_ = false;
-
-  // Long-horizon compensation, per ring slot: that frame's band histogram (rows for hist_x,
-  // columns for hist_y, stored >> hist_shift_), the band's side (+1 last lines, -1 first, 0 none)
-  // and depth, and the per-frame flow estimated with that frame (NaN if invalid).
-  std::vector<std::uint16_t> band_x_;
-  std::vector<std::uint16_t> band_y_;
-  std::vector<std::int8_t> band_side_;   // [slot * 2 + axis]
-  std::vector<std::uint8_t> band_depth_;
-  std::vector<Shift> ring_flow_;
 
   // Scratch used within one update (sized once in the constructor).
-  std::vector<HistValue> cur_x_;       // full-precision histograms of the new frame
-  std::vector<HistValue> cur_y_;
   std::vector<HistValue> right_x_;
   std::vector<HistValue> prev_buf_;    // compared histograms (widened, compensated)
   std::vector<HistValue> cur_buf_;

@@ -9,12 +9,11 @@
 // No allocation (fixed stack accumulators; that is why sizes are capped at kMaxImageWidth).
 #pragma once
 
-#include "edgeflight/edgeflow/edgeflow.hpp"
+#include <cstdint>
+
+#include "edgeflight/edgeflow/types.hpp"
 
 namespace edgeflight::edgeflow {
-
-inline constexpr int kMaxImageWidth = 640;
-inline constexpr int kMaxImageHeight = 480;
 
 // Gain of the gradient on a unit ramp relative to the central difference (texture normalisation).
 inline constexpr int gradient_gain(GradientKind kind) { return kind == GradientKind::kSobel ? 4 : 1; }
@@ -46,5 +45,8 @@ void edge_strips(const ImageView& img, GradientKind kind, int depth, int shift, 
 // intersected with the summed rows / columns). Full precision; ends 0. Empty band -> all 0.
 void edge_band_x(const ImageView& img, GradientKind kind, int r0, int r1, HistValue* out_x);
 void edge_band_y(const ImageView& img, GradientKind kind, int c0, int c1, HistValue* out_y);
+// The band of one histogram: edge_band_x over rows [l0, l1) for Axis::kX, edge_band_y over
+// columns [l0, l1) for Axis::kY. One line (l1 = l0 + 1) is that line's gradient magnitudes.
+void edge_band(const ImageView& img, GradientKind kind, Axis axis, int l0, int l1, HistValue* out);
 
 }  // namespace edgeflight::edgeflow

@@ -10,12 +10,9 @@
 
 #include <cstdint>
 
-#include "edgeflight/edgeflow/edgeflow.hpp"
+#include "edgeflight/edgeflow/types.hpp"
 
 namespace edgeflight::edgeflow {
-
-inline constexpr int kMaxSearch = 32;
-inline constexpr int kMaxHalfWindow = 64;
 
 struct MatchParams {
   int half_window = 9;  // W

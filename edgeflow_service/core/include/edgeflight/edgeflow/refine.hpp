@@ -12,8 +12,8 @@
 
 #include <cstdint>
 
-#include "edgeflight/edgeflow/edgeflow.hpp"
 #include "edgeflight/edgeflow/line_fit.hpp"
+#include "edgeflight/edgeflow/types.hpp"
 
 namespace edgeflight::edgeflow {
 

@@ -12,11 +12,10 @@
 #include <cstdint>
 #include <span>
 
-#include "edgeflight/edgeflow/edgeflow.hpp"
+#include "edgeflight/edgeflow/config.hpp"
+#include "edgeflight/edgeflow/types.hpp"
 
 namespace edgeflight::edgeflow {
-
-inline constexpr int kMaxDisparityRange = 128;  // d_max - d_min + 1
 
 struct StereoParams {
   int disparity_min_px = -8;
