@@ -24,7 +24,7 @@ ef_test(ef_edgeflow_synthetic_test SOURCES test/synthetic_test.cpp
 
 ef_test(ef_edgeflow_core_test
   SOURCES test/histogram_test.cpp test/matching_test.cpp test/line_fit_test.cpp test/stereo_test.cpp
-          test/edgeflow_test.cpp
+          test/edgeflow_test.cpp test/compensation_test.cpp
   DEPS ef_edgeflow_core ef_edgeflow_test_support LABELS unit)
 
 # Own binary: it replaces the global operator new/delete to count allocations.
