@@ -121,8 +121,8 @@ inline HistValue central_y_row(const std::uint8_t* __restrict up, const std::uin
 
 #if defined(EF_HAVE_AVX2_PATH)
 // One 32-column block of the AVX2 central-difference hist_x (central_avx2, central_band_x_avx2):
-// its column sums stay in registers over the rows; mask32: 32 bytes, 0xFF for the lanes to count (only the tail block is
-// masked; Masked = false skips the AND).
+// its column sums stay in registers over the rows; mask32: 32 bytes, 0xFF for the lanes to count
+// (only the tail block is masked; Masked = false skips the AND).
 // Rows [r0, r1) only (all rows for the full histogram).
 template <bool Masked>
 __attribute__((target("avx2"))) void central_avx2_block(const ImageView& img, int x0, const std::uint8_t* mask32,
