@@ -8,7 +8,7 @@
 //   |p_other| * n <= cross_axis_fraction * extent_other   ->  n <= floor(frac*extent / |p_other|)
 // (only when the other axis's previous flow is valid). Finally 1 <= n <= available.
 // When this leaves n = 1 and the other axis moved >= cross_compensation_min_px, EdgeFlow also
-// removes the rows/columns that entered/left the view (cross-axis compensation, edgeflow.hpp).
+// removes the rows/columns that entered/left the view (cross-axis compensation, compensation.hpp).
 // (Forcing n = 1 whenever compensation is possible was tried and measured worse: at slow
 // own-axis speeds the sub-pixel resolution of a longer horizon matters more.)
 #pragma once
