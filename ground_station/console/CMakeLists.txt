@@ -3,7 +3,7 @@
 ef_library(ef_console_core
   SOURCES src/types.cpp src/fleet.cpp src/operator.cpp src/keymap.cpp src/script.cpp src/console.cpp
           src/render.cpp
-  PUBLIC_DEPS yaml-cpp)
+  PUBLIC_DEPS ef_commands yaml-cpp)
 
 ef_test(console_core_test
   SOURCES test/fleet_test.cpp test/operator_test.cpp test/keymap_test.cpp test/script_test.cpp
@@ -28,4 +28,4 @@ ef_executable(ground_console
   DEPS ef_console_node ${CURSES_LIBRARIES})
 target_include_directories(ground_console PRIVATE ${CURSES_INCLUDE_DIRS})
 
-ef_executable(console_fake_vehicle SOURCES fake_vehicle.cpp DEPS ef_runtime)
+ef_executable(console_fake_vehicle SOURCES fake_vehicle.cpp DEPS ef_runtime TEST_ONLY)
