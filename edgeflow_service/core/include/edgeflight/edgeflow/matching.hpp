@@ -1,4 +1,4 @@
-// Local SAD matching of two 1-D edge histograms (paper Sec. II-A, issue #3 conventions).
+// Local SAD matching of two 1-D edge histograms (paper Sec. II-A).
 //
 //   cost_x(s) = sum_{k=-W..W} |prev[x+k] - cur[x+c+s+k]|,  s = -D..D,  c = search centre
 // The window is anchored on the EARLIER histogram `prev`. Displacement at x = c + argmin_s cost

@@ -27,7 +27,7 @@ enum class Axis : std::uint8_t { kX, kY };
 inline constexpr Axis other_axis(Axis a) { return a == Axis::kX ? Axis::kY : Axis::kX; }
 
 enum class GradientKind : std::uint8_t {
-  kCentralDifference,  // |I(x+1) - I(x-1)| (the reference definition)
+  kCentralDifference,  // |I(x+1) - I(x-1)| (the reference definition)
   kSobel,              // |3x3 Sobel| (the paper's filter)
 };
 
