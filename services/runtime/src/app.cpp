@@ -18,6 +18,9 @@ void add_common_options(CLI::App& app, CommonOptions& o, bool with_config) {
   app.add_option("--participant-profile", o.participant_profile, "participant profile name in the XML file");
   app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error|critical|off (env EF_LOG_LEVEL)")
       ->capture_default_str();
+  // Checked when the node starts, so that a missing file is named (CLI11 would only say "path").
+  app.add_option("--security", o.security,
+                 "DDS Security: DIR/ROLE made by deploy/security/make-pki.sh (e.g. out/pki/air); simple discovery only");
   if (with_config) {
     app.add_option("--config", o.config_file, "YAML file overriding configuration defaults")
         ->check(CLI::ExistingFile);
@@ -31,6 +34,7 @@ NodeOptions node_options(const CommonOptions& o, const std::string& node_name) {
   n.domain_id = o.domain_id;
   n.profile_file = o.profile_file;
   n.participant_profile = o.participant_profile;
+  n.security = o.security;
   return n;
 }
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "edgeflight/runtime/security.hpp"
 #include "edgeflight/runtime/topics.hpp"
 
 namespace edgeflight::runtime {
@@ -52,11 +53,15 @@ Node::Node(NodeOptions options) : options_(std::move(options)) {
     throw std::runtime_error("participant profile '" + options_.participant_profile + "' not found in the loaded XML profiles");
   }
   pqos.name(options_.vehicle + "/" + options_.name);
+  if (!options_.security.empty()) enable_security(security_files(options_.security), pqos);
   participant_ = factory->create_participant(static_cast<dds::DomainId_t>(options_.domain_id), pqos,
                                              options_.listener, dds::StatusMask::none());
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(options_.domain_id) +
-                             " (check the XML profile's transports)");
+                             (options_.security.empty()
+                                  ? std::string(" (check the XML profile's transports)")
+                                  : " (check the security files in '" + options_.security +
+                                        "': certificate validity, signatures, a grant for this identity and domain)"));
   }
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
@@ -119,7 +124,10 @@ void Node::create_writer(const std::string& topic_name, std::unique_ptr<dds::Top
                          dds::DataWriter*& out) {
   dds::Topic* t = get_topic(topic_name, std::move(support));
   out = publisher_->create_datawriter(t, qos, listener, dds::StatusMask::publication_matched());
-  if (out == nullptr) throw std::runtime_error("cannot create a writer for '" + topic_name + "'");
+  if (out == nullptr) {
+    throw std::runtime_error("cannot create a writer for '" + topic_name + "'" +
+                             (options_.security.empty() ? std::string() : " (do the permissions of '" + options_.security + "' allow publishing it?)"));
+  }
 }
 
 dds::DataReader* Node::create_reader(const std::string& topic_name, std::unique_ptr<dds::TopicDataType> support,
@@ -128,7 +136,10 @@ dds::DataReader* Node::create_reader(const std::string& topic_name, std::unique_
   auto mask = dds::StatusMask::data_available() << dds::StatusMask::subscription_matched()
                                                 << dds::StatusMask::sample_lost();
   dds::DataReader* r = subscriber_->create_datareader(t, qos, listener, mask);
-  if (r == nullptr) throw std::runtime_error("cannot create a reader for '" + topic_name + "'");
+  if (r == nullptr) {
+    throw std::runtime_error("cannot create a reader for '" + topic_name + "'" +
+                             (options_.security.empty() ? std::string() : " (do the permissions of '" + options_.security + "' allow subscribing to it?)"));
+  }
   return r;
 }
 

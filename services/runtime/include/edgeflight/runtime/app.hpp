@@ -17,9 +17,10 @@ struct CommonOptions {
   std::string participant_profile;
   std::string log_level = "info";
   std::string config_file;
+  std::string security;  // DIR/ROLE (deploy/security/make-pki.sh), empty: no DDS Security
 };
 
-// Adds --domain, --vehicle, --profile, --participant-profile, --log-level, --config.
+// Adds --domain, --vehicle, --profile, --participant-profile, --log-level, --security, --config.
 // EF_DOMAIN_ID, when set, gives the default domain (so a whole launch can move domains).
 void add_common_options(CLI::App& app, CommonOptions& o, bool with_config = true);
 

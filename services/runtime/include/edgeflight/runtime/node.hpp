@@ -40,6 +40,7 @@ struct NodeOptions {
   int domain_id = 0;
   std::string profile_file;           // optional Fast DDS XML profiles file
   std::string participant_profile;    // optional participant profile name in that file
+  std::string security;               // optional DIR/ROLE of DDS Security files (see security.hpp)
   double heartbeat_period_s = 1.0;    // 0 disables the heartbeat (tools that only listen)
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;  // discovery events
 };
