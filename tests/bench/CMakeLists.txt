@@ -16,3 +16,7 @@ endif()
 ef_benchmark(recording_bench SOURCES recording_bench.cpp DEPS ef_testsupport ef_mcap ef_introspection)
 target_compile_definitions(recording_bench PRIVATE EF_DEFAULT_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 add_dependencies(recording_bench efctl ef_testnode)
+
+# StereoFrame latency (25 Hz) and throughput (max rate) with and without DDS Security, side by side.
+ef_executable(security_bench SOURCES security_bench.cpp DEPS ef_testsupport ef_runtime)
+target_compile_definitions(security_bench PRIVATE EF_DEFAULT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -48,3 +48,11 @@ ef_test(recording_test
   DEPS ef_testsupport ef_mcap ef_introspection
   LABELS integration TIMEOUT 600)
 add_dependencies(recording_test recording_test_pub efctl ef_testnode edgeflow_service hw_bridge)
+
+# DDS Security: the secured stack flies; strangers, the viewer's writes, an expired identity and
+# an impostor from another CA are refused (domains 120-129; makes its PKI with make-pki.sh).
+ef_test(security_test
+  SOURCES security_test.cpp
+  DEPS ef_testsupport ef_runtime
+  LABELS integration TIMEOUT 300)
+add_dependencies(security_test hw_bridge edgeflow_service controller_service ground_console efctl)
