@@ -85,6 +85,10 @@ int run_sub(const SubArgs& a) {
     if (static_cast<int>(latency_us.size()) >= a.count) node.request_stop();
   });
   node.executor().add_timer(static_cast<std::uint64_t>(a.timeout_s * 1e9), [&] { node.request_stop(); });
+  // Frames the writer could not send never come: stop 3 s after the last one instead of waiting.
+  node.executor().add_timer(500'000'000, [&] {
+    if (last_ns != 0 && runtime::realtime_ns() - last_ns > 3'000'000'000ull) node.request_stop();
+  });
   node.spin();
   std::printf("received=%zu p50_us=%.1f p99_us=%.1f max_us=%.1f span_s=%.6f\n", latency_us.size(),
               percentile(latency_us, 0.5), percentile(latency_us, 0.99),
@@ -96,6 +100,7 @@ int run_sub(const SubArgs& a) {
 struct Figures {
   bool ok = false;
   std::string error;
+  std::uint64_t write_failures = 0;  // write() timed out (reliable history full for 5 s)
   std::size_t received = 0;
   double p50_us = 0, p99_us = 0, max_us = 0, span_s = 0;
 };
@@ -144,6 +149,7 @@ Figures run_pub(const std::string& self, int domain, const std::string& pki, con
     pub.publish(f);
   }
   if (reliable) pub.writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(20, 0));
+  fig.write_failures = pub.failed();
   if (sub.wait(70) != 0) {
     fig.error = "subscriber failed: " + sub.err();
     return fig;
@@ -177,8 +183,13 @@ int run_bench(int domain, int frames_25hz, int frames_fast) {
   }
   std::printf("StereoFrame %dx%d stereo (%d B of pixels), publisher and subscriber in two processes, domain %d\n",
               kWidth, kHeight, 2 * kWidth * kHeight, domain);
-  std::printf("%-10s %-26s %9s %9s %9s %9s %12s %9s\n", "security", "run", "received", "p50 [us]", "p99 [us]",
-              "max [us]", "frames/s", "MB/s");
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    char load[64] = {};
+    if (std::fgets(load, sizeof load, f) != nullptr) std::printf("load average at start: %s", load);
+    std::fclose(f);
+  }
+  std::printf("%-10s %-26s %9s %9s %9s %9s %9s %12s %9s\n", "security", "run", "received", "failed", "p50 [us]",
+              "p99 [us]", "max [us]", "frames/s", "MB/s");
   int rc = 0;
   for (const bool secured : {false, true}) {
     const std::string dir = secured ? pki : std::string();
@@ -197,13 +208,15 @@ int run_bench(int domain, int frames_25hz, int frames_fast) {
         continue;
       }
       const double fps = fig.span_s > 0 ? static_cast<double>(fig.received - 1) / fig.span_s : 0.0;
-      std::printf("%-10s %-26s %9zu %9.1f %9.1f %9.1f %12.1f %9.1f\n", secured ? "on" : "off", r.name, fig.received,
-                  fig.p50_us, fig.p99_us, fig.max_us, fps, fps * 2.0 * kWidth * kHeight * 1e-6);
+      std::printf("%-10s %-26s %9zu %9llu %9.1f %9.1f %9.1f %12.1f %9.1f\n", secured ? "on" : "off", r.name,
+                  fig.received, static_cast<unsigned long long>(fig.write_failures), fig.p50_us, fig.p99_us, fig.max_us,
+                  fps, fps * 2.0 * kWidth * kHeight * 1e-6);
       std::fflush(stdout);
     }
   }
   std::filesystem::remove_all(work);
-  std::printf("(max-rate latency is write-to-take under a full reliable queue: it measures the queue, not the link)\n");
+  std::printf("(failed: writes that timed out; max-rate latency is write-to-take behind a full reliable queue:\n"
+              " it measures the queue, not the link; the machine's load shows in p99 and max)\n");
   return rc;
 }
 
