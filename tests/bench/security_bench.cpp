@@ -20,38 +20,17 @@
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/node.hpp"
 #include "edgeflight/runtime/topics.hpp"
+#include "edgeflight/testsupport/frame_qos.hpp"
 #include "edgeflight/testsupport/process.hpp"
 
 namespace runtime = edgeflight::runtime;
 namespace ts = edgeflight::testsupport;
 namespace msg = edgeflight::msg;
-namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
 constexpr int kWidth = 128;
 constexpr int kHeight = 96;
-
-fdds::DataWriterQos writer_qos(bool reliable) {
-  auto q = runtime::builtin_writer_qos(runtime::QosPreset::kSensor);
-  if (reliable) {
-    q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(5, 0);
-    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
-    q.resource_limits().max_samples = 50;
-  }
-  return q;
-}
-
-fdds::DataReaderQos reader_qos(bool reliable) {
-  auto q = runtime::builtin_reader_qos(runtime::QosPreset::kSensor);
-  if (reliable) {
-    q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
-    q.resource_limits().max_samples = 50;
-  }
-  return q;
-}
 
 struct SubArgs {
   runtime::CommonOptions common;
@@ -76,7 +55,7 @@ int run_sub(const SubArgs& a) {
   std::vector<double> latency_us;
   latency_us.reserve(static_cast<std::size_t>(a.count));
   std::uint64_t first_ns = 0, last_ns = 0;
-  node.subscribe<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), reader_qos(a.reliable),
+  node.subscribe<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), ts::frame_reader_qos(a.reliable),
                                    [&](const msg::StereoFrame& f, const runtime::SampleMeta&) {
     const std::uint64_t now = runtime::realtime_ns();
     if (first_ns == 0) first_ns = now;
@@ -121,7 +100,7 @@ Figures run_pub(const std::string& self, int domain, const std::string& pki, con
   o.heartbeat_period_s = 0;
   if (!pki.empty()) o.security = pki + "/" + pub_role;
   runtime::Node node(o);
-  auto& pub = node.advertise<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), writer_qos(reliable));
+  auto& pub = node.advertise<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), ts::frame_writer_qos(reliable));
   Figures fig;
   const std::uint64_t start = runtime::monotonic_ns();
   while (pub.matched() == 0 && runtime::monotonic_ns() - start < 30'000'000'000ull) node.executor().spin_for(10'000'000);

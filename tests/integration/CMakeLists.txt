@@ -1,5 +1,5 @@
 # Multi-process tests over real Fast DDS.
-ef_executable(ef_testnode SOURCES testnode.cpp DEPS ef_runtime)
+ef_executable(ef_testnode SOURCES testnode.cpp DEPS ef_runtime ef_testsupport)
 
 ef_test(dds_integration_test
   SOURCES dds_integration_test.cpp

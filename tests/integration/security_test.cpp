@@ -47,6 +47,16 @@ std::string* SecurityTest::dir_ = nullptr;
 
 bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
 
+// An in-process participant of the test, without heartbeat; `security` empty: no credentials.
+runtime::NodeOptions test_participant(const std::string& name, int domain, const std::string& security) {
+  runtime::NodeOptions o;
+  o.name = name;
+  o.domain_id = domain;
+  o.heartbeat_period_s = 0;
+  o.security = security;
+  return o;
+}
+
 TEST_F(SecurityTest, ABadSecurityDirectoryIsAStartUpErrorNamingTheFile) {
   const std::string d = std::to_string(ts::unique_domain(120));
   std::string out, err;
@@ -76,12 +86,7 @@ TEST_F(SecurityTest, SecuredStackFliesAndRefusesEveryoneWithoutTheRightCredentia
   }
 
   // The test's own eyes on the vehicle: the recorder identity, which may read everything.
-  runtime::NodeOptions o;
-  o.name = "security_observer";
-  o.domain_id = dom;
-  o.heartbeat_period_s = 0;
-  o.security = role("recorder");
-  runtime::Node observer(o);
+  runtime::Node observer(test_participant("security_observer", dom, role("recorder")));
   struct Truth {
     std::uint64_t t_ns;
     double vx, vy;
@@ -138,10 +143,7 @@ TEST_F(SecurityTest, SecuredStackFliesAndRefusesEveryoneWithoutTheRightCredentia
   // A participant without credentials sends the console's own arm / engage / reference
   // messages blindly for 4 s: nothing may match them, nothing may change.
   {
-    runtime::NodeOptions so;
-    so.name = "stranger";
-    so.domain_id = dom;
-    runtime::Node stranger(so);
+    runtime::Node stranger(test_participant("stranger", dom, ""));
     auto& cmd = stranger.advertise<msg::Command>(stranger.topic(runtime::topic::kCommand), runtime::QosPreset::kCommand);
     auto& ref = stranger.advertise<msg::VelocityReference>(stranger.topic(runtime::topic::kVelocityReference),
                                                            runtime::QosPreset::kCommand);
@@ -183,12 +185,7 @@ TEST_F(SecurityTest, SecuredStackFliesAndRefusesEveryoneWithoutTheRightCredentia
 
   // A viewer's own attempt to write a reference, in process: access control refuses the writer.
   {
-    runtime::NodeOptions vo;
-    vo.name = "viewer_writer";
-    vo.domain_id = dom;
-    vo.heartbeat_period_s = 0;
-    vo.security = role("viewer");
-    runtime::Node viewer(vo);
+    runtime::Node viewer(test_participant("viewer_writer", dom, role("viewer")));
     try {
       viewer.advertise<msg::VelocityReference>(viewer.topic(runtime::topic::kVelocityReference), runtime::QosPreset::kCommand);
       ADD_FAILURE() << "the viewer identity created a reference writer";

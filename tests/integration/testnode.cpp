@@ -12,10 +12,11 @@
 #include "edgeflight/runtime/app.hpp"
 #include "edgeflight/runtime/node.hpp"
 #include "edgeflight/runtime/topics.hpp"
+#include "edgeflight/testsupport/frame_qos.hpp"
 
 namespace runtime = edgeflight::runtime;
+namespace testsupport = edgeflight::testsupport;
 namespace msg = edgeflight::msg;
-namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
@@ -35,27 +36,8 @@ void fill_pattern(std::uint32_t seq, std::uint32_t camera, std::vector<std::uint
   }
 }
 
-fdds::DataWriterQos frame_writer_qos(bool reliable) {
-  auto q = runtime::builtin_writer_qos(runtime::QosPreset::kSensor);
-  if (reliable) {
-    // Every frame must arrive for the byte-exact check: reliable, keep-all.
-    q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(5, 0);
-    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
-    q.resource_limits().max_samples = 50;
-  }
-  return q;
-}
-
-fdds::DataReaderQos frame_reader_qos(bool reliable) {
-  auto q = runtime::builtin_reader_qos(runtime::QosPreset::kSensor);
-  if (reliable) {
-    q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
-    q.resource_limits().max_samples = 50;
-  }
-  return q;
-}
+using testsupport::frame_reader_qos;
+using testsupport::frame_writer_qos;
 
 struct Args {
   runtime::CommonOptions common;
