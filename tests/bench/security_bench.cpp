@@ -79,7 +79,7 @@ int run_sub(const SubArgs& a) {
 struct Figures {
   bool ok = false;
   std::string error;
-  std::uint64_t write_failures = 0;  // write() timed out (reliable history full for 5 s)
+  std::uint64_t write_failures = 0;  // write() refused (reliable history full)
   std::size_t received = 0;
   double p50_us = 0, p99_us = 0, max_us = 0, span_s = 0;
 };
@@ -194,7 +194,7 @@ int run_bench(int domain, int frames_25hz, int frames_fast) {
     }
   }
   std::filesystem::remove_all(work);
-  std::printf("(failed: writes that timed out; max-rate latency is write-to-take behind a full reliable queue:\n"
+  std::printf("(failed: writes refused with the reliable history full; max-rate latency is write-to-take behind a full reliable queue:\n"
               " it measures the queue, not the link; the machine's load shows in p99 and max)\n");
   return rc;
 }
