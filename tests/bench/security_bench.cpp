@@ -194,8 +194,9 @@ int run_bench(int domain, int frames_25hz, int frames_fast) {
     }
   }
   std::filesystem::remove_all(work);
-  std::printf("(failed: writes refused with the reliable history full; max-rate latency is write-to-take behind a full reliable queue:\n"
-              " it measures the queue, not the link; the machine's load shows in p99 and max)\n");
+  std::printf("(failed: writes refused with the reliable history full; max-rate latency is write-to-take\n"
+              " behind a full reliable queue: it measures the queue, not the link; the machine's load shows\n"
+              " in p99 and max)\n");
   return rc;
 }
 
