@@ -2,7 +2,8 @@
 // for multi-process tests of controller_service. Publishes on a real domain:
 //   ImuSample at 500 Hz: roll rate A sin(2 pi f t) (--roll-rate-amp, --roll-rate-hz);
 //   EdgeFlowResult at 25 Hz: flow_x = translation (--flow-x-px) + the rotational flow the roll
-//     causes over each frame (so a correct de-rotation leaves the translation), height 1 m;
+//     causes over each frame, with that roll as the result's rotation (what edgeflow_service
+//     integrates from the gyro), so a correct de-rotation leaves the translation; height 1 m;
 //   Command ARM at --arm-at, ENGAGE at --engage-at (each sent 3 times with the same seq/stamp:
 //     re-deliveries must be ignored);
 //   VelocityReference (--ref-vx, --ref-vy, TTL --ttl) at 10 Hz from --ref-from to --ref-until;
@@ -118,6 +119,14 @@ int main(int argc, char** argv) {
         flow.horizon_x(1);
         flow.horizon_y(1);
         flow.dt_s(static_cast<float>(dt));
+        // The rotation edgeflow_service would publish: roll over the frame, about x_B.
+        const double droll = roll_angle(t) - roll_angle(t - dt);
+        flow.dtheta_x_B_rad({droll, 0.0, 0.0});
+        flow.dtheta_y_B_rad({droll, 0.0, 0.0});
+        flow.w_B_rad_s({droll / dt, 0.0, 0.0});
+        flow.rotation_valid(true);
+        flow.horizon_x_s(dt);
+        flow.horizon_y_s(dt);
         flow_pub.publish(flow);
         if (!nan_sent && nan_flow_at >= 0 && elapsed >= nan_flow_at) {
           nan_sent = true;

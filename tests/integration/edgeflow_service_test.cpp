@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -139,8 +140,9 @@ LagRun run_imu_lag_script(double lag_ms, int frames) {
 }
 
 // Frames wait for IMU samples that come late (here 60 ms after their stamps), so the lag changes
-// nothing in the results, the gyro search offsets included; when the IMU stops, frames go on
-// without de-rotation after a bounded wait instead of piling up.
+// nothing in the results, the gyro search offsets and the published rotation included; the
+// rotation is the gyro over each axis's exact horizon; when the IMU stops, frames go on without
+// de-rotation after a bounded wait instead of piling up.
 TEST(EdgeFlowService, LateImuChangesNoResultAndADeadImuHoldsFramesBriefly) {
   constexpr int kFrames = 40;  // the IMU stops after frame 25
   // Frames are best-effort: on a loaded machine a run now and then loses one before the service
@@ -174,9 +176,42 @@ TEST(EdgeFlowService, LateImuChangesNoResultAndADeadImuHoldsFramesBriefly) {
     EXPECT_EQ(a.height_m(), b.height_m()) << seq;
     EXPECT_EQ(a.search_offset_x_px(), b.search_offset_x_px()) << seq;
     EXPECT_EQ(a.search_offset_y_px(), b.search_offset_y_px()) << seq;
+    EXPECT_EQ(a.rotation_valid(), b.rotation_valid()) << seq;
+    EXPECT_EQ(a.dtheta_x_B_rad(), b.dtheta_x_B_rad()) << seq;
+    EXPECT_EQ(a.dtheta_y_B_rad(), b.dtheta_y_B_rad()) << seq;
+    EXPECT_EQ(a.w_B_rad_s(), b.w_B_rad_s()) << seq;
+    EXPECT_EQ(a.horizon_x_s(), b.horizon_x_s()) << seq;
     if (seq <= 25 && std::hypot(a.search_offset_x_px(), a.search_offset_y_px()) > 0.05f) ++rotated;
   }
   EXPECT_GE(rotated, 23) << "the gyro must move the search centre while the IMU runs";
+  // The published rotation is the script's rate integrated over the frames each axis really
+  // compared: w = (0.1 + 0.05 sin 7t, 0.03 cos 5t, 0) in closed form, frames 40 ms apart.
+  auto roll_pitch = [](double ta, double tb) {
+    return std::array<double, 2>{0.1 * (tb - ta) - 0.05 / 7.0 * (std::cos(7.0 * tb) - std::cos(7.0 * ta)),
+                                 0.03 / 5.0 * (std::sin(5.0 * tb) - std::sin(5.0 * ta))};
+  };
+  int with_rotation = 0;
+  for (const auto& [seq, a] : on_time.results) {
+    if (seq > 25) {
+      EXPECT_FALSE(a.rotation_valid()) << "frame " << seq << " is beyond the IMU's last sample";
+      continue;
+    }
+    if (!a.rotation_valid()) continue;
+    ++with_rotation;
+    const double t = static_cast<double>(a.source_stamp_ns() - 1'000'000'000'000ull) * 1e-9;
+    EXPECT_NEAR(a.horizon_x_s(), 0.04 * a.horizon_x(), 1e-9) << seq;
+    EXPECT_NEAR(a.horizon_y_s(), 0.04 * a.horizon_y(), 1e-9) << seq;
+    const auto over_x = roll_pitch(t - a.horizon_x_s(), t);
+    const auto over_y = roll_pitch(t - a.horizon_y_s(), t);
+    const auto last = roll_pitch(t - 0.04, t);
+    EXPECT_NEAR(a.dtheta_x_B_rad()[0], over_x[0], 1e-6) << seq;
+    EXPECT_NEAR(a.dtheta_x_B_rad()[1], over_x[1], 1e-6) << seq;
+    EXPECT_NEAR(a.dtheta_y_B_rad()[0], over_y[0], 1e-6) << seq;
+    EXPECT_NEAR(a.dtheta_y_B_rad()[1], over_y[1], 1e-6) << seq;
+    EXPECT_NEAR(a.w_B_rad_s()[0], last[0] / 0.04, 1e-4) << seq;
+    EXPECT_NEAR(a.w_B_rad_s()[1], last[1] / 0.04, 1e-4) << seq;
+  }
+  EXPECT_GE(with_rotation, 24) << "frames 1..25 have the IMU around them";
   // With the IMU gone a frame waits at most gyro.max_wait_s (0.2 s) or until 4 frames queue
   // behind it; 0.5 s leaves room for a loaded machine.
   for (std::uint32_t seq = 27; seq < kFrames; ++seq) {

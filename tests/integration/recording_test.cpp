@@ -457,16 +457,19 @@ TEST_F(RecordingTest, ReplayIntoFreshEdgeflowServiceReproducesTheFlow) {
   // A flow result the recorder missed (best-effort) shows up as an extra replayed one; a frame the
   // first service missed would change its later results, which the comparison below catches.
   ASSERT_GE(replayed.size(), original.size());
-  // Every field must be equal bit for bit, search_offset_*_px (the gyro integrated between frame
-  // stamps, summed over the adaptive horizon) included, with one exception the recording cannot
-  // pin down: which IMU samples the first service had when it began. Its IMU reader may match a
-  // few ms into its first frame interval, and the first rate is then held back to the frame stamp,
+  // Every field must be equal bit for bit, the gyro-derived ones included (search_offset_*_px:
+  // the gyro integrated between frame stamps, summed over the adaptive horizon; dtheta_*_B_rad,
+  // w_B_rad_s: integrated over each axis's horizon), with one exception the recording cannot pin
+  // down: which IMU samples the first service had when it began. Its IMU reader may match a few
+  // ms into its first frame interval, and the first rate is then held back to the frame stamp,
   // where the replay (which starts just after the previous frame) interpolates. Results whose
-  // horizon reaches back to the first two intervals are compared without their search offsets.
+  // horizon reaches back to the first two intervals are compared without the gyro-derived fields.
   auto without_offsets = [](const intro::Value& v) {
     intro::Value out = intro::Value::make_struct();
     for (const auto& [name, field] : v.fields) {
-      if (name.rfind("search_offset", 0) != 0) out.add(name, field);
+      const bool from_gyro = name.rfind("search_offset", 0) == 0 || name.rfind("dtheta_", 0) == 0 ||
+                             name == "w_B_rad_s" || name == "rotation_valid";
+      if (!from_gyro) out.add(name, field);
     }
     return out;
   };

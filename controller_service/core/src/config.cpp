@@ -68,12 +68,9 @@ void ModeConfig::validate() const {
 
 void ControllerConfig::validate() const {
   camera.validate();
-  gyro.validate();
   estimator.validate();
   guidance.validate();
   modes.validate();
-  // A gap the integrator tolerates longer than the IMU time-out would never be seen.
-  require("gyro.max_gap_s", gyro.max_gap_s, 1e-4, modes.imu_timeout_s);
 }
 
 }  // namespace edgeflight::controller

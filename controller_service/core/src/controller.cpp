@@ -14,15 +14,11 @@ bool finite(float v) { return std::isfinite(v); }
 Controller::Controller(const ControllerConfig& config)
     : config_((config.validate(), config)),
       camera_(config_.camera),
-      gyro_(config_.gyro),
       estimator_(config_.estimator, camera_),
       guidance_(config_.guidance),
       modes_(config_.modes) {
   height_ref_m_ = config_.guidance.hover_height_m;
   setpoint_.height_ref_m = height_ref_m_;
-  // The controller looks at a waiting result only at its set-point rate when the IMU is silent,
-  // too seldom to tell a stall from its own period: any gap counts, up to the whole wait.
-  wait_ = geometry::CoverageWait(ns_from_s(config_.gyro.max_wait_s), ns_from_s(config_.gyro.max_wait_s));
 }
 
 const Counters& Controller::counters() const {
@@ -37,20 +33,16 @@ double Controller::age_s(std::uint64_t now_ns, std::uint64_t then_ns, bool ever)
   return static_cast<double>(now_ns - then_ns) * 1e-9;
 }
 
+// Only liveness is taken from the IMU (IMU-stale failsafe, ARM health): the rates reach the
+// estimator integrated over the flow's horizons, inside the flow result.
 InputStatus Controller::on_imu(const ImuInput& imu, std::uint64_t now_ns) {
   InputStatus s = InputStatus::kAccepted;
-  if (imu.accel_valid && !imu.accel_B_m_s2.allFinite()) s = InputStatus::kNonFinite;
-  else {
-    switch (gyro_.push(imu.stamp_ns, imu.w_B_rad_s)) {
-      case geometry::GyroIntegrator::PushStatus::kAccepted: s = InputStatus::kAccepted; break;
-      case geometry::GyroIntegrator::PushStatus::kNonFinite: s = InputStatus::kNonFinite; break;
-      case geometry::GyroIntegrator::PushStatus::kOutOfOrder: s = InputStatus::kOutOfOrder; break;
-    }
-  }
+  if (!imu.w_B_rad_s.allFinite() || (imu.accel_valid && !imu.accel_B_m_s2.allFinite())) s = InputStatus::kNonFinite;
+  else if (have_imu_ && imu.stamp_ns <= last_imu_stamp_ns_) s = InputStatus::kOutOfOrder;
   if (counters_.imu.add(s)) {
     have_imu_ = true;
     imu_rx_ns_ = now_ns;
-    process_pending(now_ns, false);
+    last_imu_stamp_ns_ = imu.stamp_ns;
   }
   return s;
 }
@@ -59,7 +51,8 @@ InputStatus Controller::on_flow(const FlowInput& f, std::uint64_t now_ns) {
   InputStatus s = InputStatus::kAccepted;
   if (!finite(f.flow_x_px) || !finite(f.flow_y_px) || !finite(f.div_x) || !finite(f.div_y) ||
       !finite(f.quality_x) || !finite(f.quality_y) || !std::isfinite(f.dt_s) ||
-      (f.height_valid && !finite(f.height_m))) {
+      (f.height_valid && !finite(f.height_m)) || !f.rotation.dtheta_x_B_rad.allFinite() ||
+      !f.rotation.dtheta_y_B_rad.allFinite() || !f.rotation.w_B_rad_s.allFinite()) {
     s = InputStatus::kNonFinite;
   } else if (f.quality_x < 0.f || f.quality_x > 1.f || f.quality_y < 0.f || f.quality_y > 1.f || f.dt_s < 0.0 ||
              f.horizon_x < 0 || f.horizon_y < 0 || f.horizon_x > 1000 || f.horizon_y > 1000) {
@@ -71,49 +64,16 @@ InputStatus Controller::on_flow(const FlowInput& f, std::uint64_t now_ns) {
   have_flow_ = true;
   flow_rx_ns_ = now_ns;
   last_flow_stamp_ns_ = f.source_stamp_ns;
-  process_pending(now_ns, true);  // a newer frame: the older one waits no longer
-  if (gyro_.size() > 0 && gyro_.newest_stamp_ns() < f.source_stamp_ns && config_.gyro.max_wait_s > 0.0) {
-    pending_ = true;
-    pending_flow_ = f;
-    wait_.start(now_ns);
-  } else {
-    process_flow(f, now_ns);
-  }
+  process_flow(f, now_ns);
   return s;
 }
 
-void Controller::process_pending(std::uint64_t now_ns, bool deadline) {
-  if (!pending_) return;
-  const bool covered = gyro_.newest_stamp_ns() >= pending_flow_.source_stamp_ns;
-  const bool waited = wait_.expired(now_ns);
-  if (!covered && !waited && !deadline) return;
-  pending_ = false;
-  process_flow(pending_flow_, now_ns);
-}
-
 void Controller::process_flow(const FlowInput& f, std::uint64_t now_ns) {
-  RotationOverFrame rot;
-  if (f.dt_s > 0.0) {
-    const std::uint64_t t1 = f.source_stamp_ns;
-    auto over = [&](int horizon) {
-      const std::uint64_t span = ns_from_s(std::max(horizon, 1) * f.dt_s);
-      return span < t1 ? gyro_.integrate(t1 - span, t1) : geometry::GyroIntegrator::Result{};
-    };
-    const auto rx = over(f.horizon_x);
-    const auto ry = over(f.horizon_y);
-    const auto r1 = over(1);
-    rot.valid = rx.valid() && ry.valid() && r1.valid();
-    if (rot.valid) {
-      rot.dtheta_x_B_rad = rx.dtheta_B_rad;
-      rot.dtheta_y_B_rad = ry.dtheta_B_rad;
-      rot.w_B_rad_s = r1.dtheta_B_rad / f.dt_s;
-    }
-  }
   const bool armed = setpoint_.armed;
   const double g = config_.guidance.gravity_m_s2;
   const Eigen::Vector3d a_model = armed ? Eigen::Vector3d(-g * std::tan(setpoint_.pitch_rad), g * std::tan(setpoint_.roll_rad), 0.0)
                                         : Eigen::Vector3d::Zero();
-  const VelocityEstimate& e = estimator_.update(f, rot, height_ref_m_, a_model, counters_);
+  const VelocityEstimate& e = estimator_.update(f, height_ref_m_, a_model, counters_);
   if (e.measured_x_C && e.measured_y_C) {
     have_good_flow_ = true;
     good_flow_rx_ns_ = now_ns;
@@ -218,7 +178,6 @@ const AttitudeSetpoint& Controller::step(std::uint64_t now_ns) {
   if (stepped_ && now_ns > last_step_ns_) dt = std::min(static_cast<double>(now_ns - last_step_ns_) * 1e-9, 0.1);
   stepped_ = true;
   last_step_ns_ = std::max(last_step_ns_, now_ns);
-  process_pending(now_ns, false);  // past its wait: use what the IMU has
 
   modes_.update(health(now_ns), landed(now_ns));
   const Mode mode = modes_.mode();

@@ -63,10 +63,10 @@ void VelocityEstimator::measure(Axis& axis, double z_m_s, float quality, std::ui
   axis.last_measured_ns = stamp_ns;
 }
 
-const VelocityEstimate& VelocityEstimator::update(const FlowInput& flow, const RotationOverFrame& rotation,
-                                                  double setpoint_height_m, const Eigen::Vector3d& a_model_B_m_s2,
-                                                  Counters& counters) {
+const VelocityEstimate& VelocityEstimator::update(const FlowInput& flow, double setpoint_height_m,
+                                                  const Eigen::Vector3d& a_model_B_m_s2, Counters& counters) {
   const std::uint64_t t_ns = flow.source_stamp_ns;
+  const RotationOverFrame& rotation = flow.rotation;
   VelocityEstimate& e = estimate_;
   e.source_stamp_ns = t_ns;
 

@@ -1,6 +1,7 @@
 // Closed loop across components, in one process and simulated time: the pocket-drone simulator's
-// frames go through the real EdgeFlow core, the controller de-rotates and estimates velocity from
-// them and its set-points fly the simulated vehicle. Checks the whole chain of frame and sign
+// frames go through the real EdgeFlow core, the gyro is integrated over each axis's horizon as
+// edgeflow_service does, the controller de-rotates and estimates velocity from them and its
+// set-points fly the simulated vehicle. Checks the whole chain of frame and sign
 // conventions (sim camera mount -> EdgeFlow flow -> de-rotation -> V -> guidance -> tilt -> motion):
 // the true velocity follows the reference and the estimate follows the truth.
 #include <gtest/gtest.h>
@@ -12,11 +13,13 @@
 
 #include "edgeflight/controller/controller.hpp"
 #include "edgeflight/edgeflow/edgeflow.hpp"
+#include "edgeflight/geometry/horizon_rotation.hpp"
 #include "edgeflight/sim/simulator.hpp"
 
 namespace ctl = edgeflight::controller;
 namespace sim = edgeflight::sim;
 namespace ef = edgeflight::edgeflow;
+namespace geo = edgeflight::geometry;
 using Eigen::Vector3d;
 
 namespace {
@@ -25,6 +28,8 @@ struct Loop : sim::SimulatorSink {
   sim::Simulator& simulator;
   ef::EdgeFlow& flow;
   ctl::Controller& controller;
+  geo::GyroIntegrator gyro{geo::GyroConfig{}};
+  geo::FrameStamps stamps{flow.config().horizon_max + 1};
   sim::GroundTruth truth;
   struct Row {
     double t_s;
@@ -43,6 +48,7 @@ struct Loop : sim::SimulatorSink {
     in.accel_B_m_s2 = Vector3d(s.accel_m_s2[0], s.accel_m_s2[1], s.accel_m_s2[2]);
     in.accel_valid = true;
     controller.on_imu(in, s.stamp_ns);
+    gyro.push(s.stamp_ns, in.w_B_rad_s);
   }
   void on_ground_truth(const sim::GroundTruth& g) override { truth = g; }
   void on_frame(const sim::StereoFrameView& f) override {
@@ -62,6 +68,14 @@ struct Loop : sim::SimulatorSink {
     in.horizon_x = r.horizon_x;
     in.horizon_y = r.horizon_y;
     in.dt_s = r.dt_s;
+    // The rotation edgeflow_service publishes: the gyro over the frames each axis compared.
+    if (r.status == ef::Status::kFirstFrame || r.status == ef::Status::kSizeChanged) stamps.clear();
+    stamps.push(f.stamp_ns);
+    const auto rot = geo::rotation_over_horizons(gyro, stamps, r.horizon_x, r.horizon_y);
+    in.rotation.valid = rot.valid;
+    in.rotation.dtheta_x_B_rad = rot.dtheta_x_B_rad;
+    in.rotation.dtheta_y_B_rad = rot.dtheta_y_B_rad;
+    in.rotation.w_B_rad_s = rot.w_B_rad_s;
     // Delivered at stamp + exposure/2: "now" is the simulator's time.
     controller.on_flow(in, simulator.time_ns());
     apply(controller.step(simulator.time_ns()));

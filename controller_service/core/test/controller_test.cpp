@@ -49,6 +49,7 @@ struct Rig {
         f.height_m = height_m;
         f.height_valid = height_valid;
         f.dt_s = 0.04;
+        f.rotation.valid = true;  // level, as the (zero) IMU rates say
         c->on_flow(f, now);
         c->step(now);
       }
@@ -341,52 +342,73 @@ TEST(Controller, NanAndOutOfOrderInputsAreRejectedAndNeverPropagate) {
   EXPECT_EQ(r.c->mode(), Mode::kVelocity);
 }
 
-TEST(Controller, FlowResultWaitsForTheImuToCoverItsFrame) {
-  ctl::Controller c(ctl::ControllerConfig{});  // gyro.max_wait_s 0.03
+// The rotation to remove comes with the flow result (edgeflow_service integrated the gyro over
+// the frames it compared): the controller applies it at once, whatever its own IMU input says.
+struct PublishedRotation : ::testing::Test {
+  ctl::Controller c{ctl::ControllerConfig{}};
   const std::uint64_t t0 = 5'000 * kMs;
-  auto imu_at = [&](std::uint64_t t) {
-    ctl::ImuInput imu;
-    imu.stamp_ns = t;
-    imu.w_B_rad_s = Vector3d(0.5, 0, 0);
-    return c.on_imu(imu, t);
-  };
-  auto flow_at = [&](std::uint64_t stamp, std::uint64_t now) {
+  const double kx = 128.0 / c.config().camera.fov_x_rad;  // px per rad about x_B (image x)
+  const double ky = 96.0 / c.config().camera.fov_y_rad;
+
+  ctl::FlowInput flow(std::uint64_t stamp, float fx, float fy) const {
     ctl::FlowInput f;
     f.source_stamp_ns = stamp;
+    f.flow_x_px = fx;
+    f.flow_y_px = fy;
     f.quality_x = f.quality_y = 0.9f;
     f.height_valid = true;
     f.height_m = 1.f;
     f.dt_s = 0.04;
-    return c.on_flow(f, now);
-  };
-  for (std::uint64_t t = t0; t <= t0 + 100 * kMs; t += 2 * kMs) imu_at(t);
-  // Frame at +120 ms arrives when the IMU has only reached +100 ms: it waits.
-  EXPECT_EQ(flow_at(t0 + 120 * kMs, t0 + 121 * kMs), ctl::InputStatus::kAccepted);
-  EXPECT_TRUE(c.flow_pending());
-  EXPECT_EQ(c.estimate_count(), 0u);
-  for (std::uint64_t t = t0 + 102 * kMs; t < t0 + 120 * kMs; t += 2 * kMs) imu_at(t);
-  EXPECT_EQ(c.estimate_count(), 0u);
-  imu_at(t0 + 120 * kMs);  // covered now
-  EXPECT_FALSE(c.flow_pending());
+    return f;
+  }
+};
+
+TEST_F(PublishedRotation, IsRemovedPerAxisOverItsOwnHorizonWithoutWaitingForTheImu) {
+  // The IMU stopped well before the frame and says the vehicle is still: a controller that waited
+  // for it or integrated it would hold the result or remove nothing.
+  ctl::ImuInput imu;
+  imu.stamp_ns = t0 - 200 * kMs;
+  ASSERT_EQ(c.on_imu(imu, t0 - 200 * kMs), ctl::InputStatus::kAccepted);
+  // Roll 0.03 rad over x's 3-frame horizon, pitch 0.02 rad over y's 2 frames: per frame the
+  // content moves k_x * 0.01 along x and k_y * 0.01 along y, and that is all the flow there is.
+  const Vector3d roll(0.03, 0.0, 0.0), pitch(0.0, 0.02, 0.0);
+  const double rot_x_px = c.camera().rotational_flow_px(roll).x() / 3;
+  const double rot_y_px = c.camera().rotational_flow_px(pitch).y() / 2;
+  ASSERT_NEAR(std::abs(rot_x_px), kx * 0.01, 1e-9);
+  ASSERT_NEAR(std::abs(rot_y_px), ky * 0.01, 1e-9);
+  auto f = flow(t0, static_cast<float>(rot_x_px), static_cast<float>(rot_y_px));
+  f.horizon_x = 3;
+  f.horizon_y = 2;
+  f.rotation.valid = true;
+  f.rotation.dtheta_x_B_rad = roll;
+  f.rotation.dtheta_y_B_rad = pitch;
+  ASSERT_EQ(c.on_flow(f, t0 + kMs), ctl::InputStatus::kAccepted);
+  ASSERT_EQ(c.estimate_count(), 1u) << "processed on arrival";
+  const auto& e = c.estimate();
+  EXPECT_TRUE(e.rotation_valid);
+  EXPECT_NEAR(e.flow_rot_px.x(), rot_x_px, 1e-6);
+  EXPECT_NEAR(e.flow_rot_px.y(), rot_y_px, 1e-6);
+  EXPECT_NEAR(e.flow_trans_px.norm(), 0.0, 1e-5) << "pure rotation: nothing left to be velocity";
+  EXPECT_TRUE(e.measured_x_C && e.measured_y_C);
+  EXPECT_NEAR(e.v_raw_B_m_s.norm(), 0.0, 1e-4);
+}
+
+TEST_F(PublishedRotation, InvalidRotationIsNoMeasurementAndNonFiniteIsMalformed) {
+  auto f = flow(t0, 2.f, 0.f);  // rotation.valid false: edgeflow_service had no gyro coverage
+  ASSERT_EQ(c.on_flow(f, t0), ctl::InputStatus::kAccepted);
   EXPECT_EQ(c.estimate_count(), 1u);
-  EXPECT_TRUE(c.estimate().rotation_valid);
-  // Roll 0.5 rad/s over 40 ms -> content toward +x by k_x * 0.02.
-  EXPECT_NEAR(c.estimate().flow_rot_px.x(), 0.02 * 128 / c.config().camera.fov_x_rad, 1e-6);
-  // The IMU stops: the next frame waits max_wait_s, then goes without de-rotation (too far
-  // beyond the newest sample to hold its rate).
-  EXPECT_EQ(flow_at(t0 + 160 * kMs, t0 + 161 * kMs), ctl::InputStatus::kAccepted);
-  c.step(t0 + 180 * kMs);
-  EXPECT_EQ(c.estimate_count(), 1u);
-  c.step(t0 + 192 * kMs);
-  EXPECT_EQ(c.estimate_count(), 2u);
   EXPECT_FALSE(c.estimate().rotation_valid);
+  EXPECT_FALSE(c.estimate().measured_x_C);
   EXPECT_EQ(c.counters().rotation_invalid, 1u);
-  // A newer frame releases a waiting one at once, in order.
-  EXPECT_EQ(flow_at(t0 + 200 * kMs, t0 + 201 * kMs), ctl::InputStatus::kAccepted);
-  EXPECT_EQ(flow_at(t0 + 240 * kMs, t0 + 202 * kMs), ctl::InputStatus::kAccepted);
-  EXPECT_EQ(c.estimate_count(), 3u);
-  EXPECT_EQ(c.estimate().source_stamp_ns, t0 + 200 * kMs);
-  EXPECT_TRUE(c.flow_pending());
+  for (int which = 0; which < 3; ++which) {
+    auto g = flow(t0 + static_cast<std::uint64_t>(which + 1) * 40 * kMs, 0.f, 0.f);
+    g.rotation.valid = true;
+    (which == 0 ? g.rotation.dtheta_x_B_rad : which == 1 ? g.rotation.dtheta_y_B_rad : g.rotation.w_B_rad_s) =
+        Vector3d(0.0, NAN, 0.0);
+    EXPECT_EQ(c.on_flow(g, t0 + 200 * kMs), ctl::InputStatus::kNonFinite) << which;
+  }
+  EXPECT_EQ(c.counters().flow.malformed, 3u);
+  EXPECT_EQ(c.estimate_count(), 1u);
 }
 
 TEST(Controller, ConfigValidationRejectsBadValues) {

@@ -48,7 +48,6 @@ void load_gyro_config(runtime::YamlOverrides& y, const std::string& prefix, edge
 
 void load_config(runtime::YamlOverrides& y, ctl::ControllerConfig& c, NodeConfig& n) {
   load_camera_config(y, "controller.camera.", c.camera);
-  load_gyro_config(y, "controller.gyro.", c.gyro);
   auto& e = c.estimator;
   y.get("controller.estimator.min_quality", e.min_quality);
   y.get("controller.estimator.min_height_m", e.min_height_m);
@@ -114,17 +113,25 @@ ControllerNode::ControllerNode(runtime::Node& node, const ctl::ControllerConfig&
       status_pub_(node.advertise<msg::ControllerStatus>(node.topic(runtime::topic::kControllerStatus), runtime::QosPreset::kState)) {
   node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
                                       [this](const msg::EdgeFlowResult& m, const runtime::SampleMeta& meta) { on_flow(m, meta); });
-  // Lost IMU samples leave gaps that invalidate de-rotation and, after a second, trip the
-  // low-quality failsafe.
+  // The IMU only tells the controller that it is alive (IMU-stale failsafe, ARM health): the
+  // rotation to remove comes integrated inside each flow result. Its 500 Hz samples therefore do
+  // not wake the executor (they would compete with the flow results for the CPU); the set-point
+  // timer drains them, so the reader holds a set-point period's worth and more.
   auto imu_qos = runtime::reader_qos(runtime::QosPreset::kSensor, node.dds_subscriber());
   imu_qos.history().depth = std::max(imu_qos.history().depth, runtime::kDeepSensorDepth);
-  node.subscribe<msg::ImuSample>(node.topic(runtime::topic::kImu), imu_qos,
-                                 [this](const msg::ImuSample& m, const runtime::SampleMeta& meta) { on_imu(m, meta); });
+  imu_sub_ = &node.subscribe<msg::ImuSample>(node.topic(runtime::topic::kImu), imu_qos,
+                                             [this](const msg::ImuSample& m, const runtime::SampleMeta& meta) { on_imu(m, meta); });
+  // Same listener, without data_available: matches and losses are still tracked.
+  imu_sub_->reader()->set_listener(imu_sub_, eprosima::fastdds::dds::StatusMask::subscription_matched()
+                                                 << eprosima::fastdds::dds::StatusMask::sample_lost());
   node.subscribe<msg::VelocityReference>(node.topic(runtime::topic::kVelocityReference), runtime::QosPreset::kCommand,
                                          [this](const msg::VelocityReference& m, const runtime::SampleMeta& meta) { on_reference(m, meta); });
   node.subscribe<msg::Command>(node.topic(runtime::topic::kCommand), runtime::QosPreset::kCommand,
                                [this](const msg::Command& m, const runtime::SampleMeta& meta) { on_command(m, meta); });
-  node.executor().add_timer(period_ns(config_.setpoint_rate_hz), [this] { step_and_publish(runtime::monotonic_ns()); });
+  node.executor().add_timer(period_ns(config_.setpoint_rate_hz), [this] {
+    imu_sub_->drain();  // IMU liveness, before the step judges it
+    step_and_publish(runtime::monotonic_ns());
+  });
   node.executor().add_timer(period_ns(config_.status_rate_hz), [this] { publish_status(runtime::monotonic_ns()); });
   const auto now = runtime::monotonic_ns();
   core_.step(now);
@@ -164,6 +171,13 @@ void ControllerNode::on_flow(const msg::EdgeFlowResult& m, const runtime::Sample
   f.horizon_x = m.horizon_x();
   f.horizon_y = m.horizon_y();
   f.dt_s = m.dt_s();
+  f.rotation.valid = m.rotation_valid();
+  for (int i = 0; i < 3; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    f.rotation.dtheta_x_B_rad[i] = m.dtheta_x_B_rad()[k];
+    f.rotation.dtheta_y_B_rad[i] = m.dtheta_y_B_rad()[k];
+    f.rotation.w_B_rad_s[i] = m.w_B_rad_s()[k];
+  }
   count(core_.on_flow(f, now), "flow result", flow_log_, now);
   if (!publish_estimate_if_new()) publish_status_if_changed(now);
 }
@@ -198,7 +212,6 @@ void ControllerNode::on_imu(const msg::ImuSample& m, const runtime::SampleMeta&)
   in.accel_B_m_s2 = Eigen::Vector3d(m.accel_m_s2()[0], m.accel_m_s2()[1], m.accel_m_s2()[2]);
   in.accel_valid = m.accel_valid();
   count(core_.on_imu(in, now), "IMU sample", imu_log_, now);
-  publish_estimate_if_new();  // a flow result may have been waiting for this sample
 }
 
 void ControllerNode::on_reference(const msg::VelocityReference& m, const runtime::SampleMeta&) {
@@ -244,8 +257,7 @@ void ControllerNode::on_command(const msg::Command& m, const runtime::SampleMeta
 
 void ControllerNode::step_and_publish(std::uint64_t now_ns) {
   const ctl::Mode before = core_.mode();
-  const auto& sp = core_.step(now_ns);  // may process a flow result that waited for the IMU
-  if (core_.estimate_count() != published_estimates_) publish_velocity();
+  const auto& sp = core_.step(now_ns);
   setpoint_msg_.stamp_ns(runtime::realtime_ns());
   setpoint_msg_.seq(setpoint_seq_++);
   setpoint_msg_.source_stamp_ns(sp.source_stamp_ns);
@@ -255,6 +267,8 @@ void ControllerNode::step_and_publish(std::uint64_t now_ns) {
   setpoint_msg_.height_ref_m(sp.height_ref_m);
   setpoint_msg_.armed(sp.armed);
   setpoint_pub_.publish(setpoint_msg_);
+  // The set-point goes out first: it is what the vehicle waits for; the estimate is telemetry.
+  if (core_.estimate_count() != published_estimates_) publish_velocity();
   if (core_.mode() != before) {
     const auto level = core_.mode() == ctl::Mode::kFailsafe ? spdlog::level::warn : spdlog::level::info;
     spdlog::log(level, "controller: mode {} -> {} (reason {})", ctl::to_string(before), ctl::to_string(core_.mode()),

@@ -14,7 +14,6 @@ TEST(ControllerConfig, OverridesReachTheFields) {
   auto y = runtime::YamlOverrides::from_string(R"(
 controller:
   camera: {mount_yaw_rad: 0.0, lever_x_m: 0.02}
-  gyro: {buffer_size: 1024}
   estimator: {min_quality: 0.5, use_tilt_model: false}
   guidance: {kp_per_s: 1.5, max_tilt_rad: 0.2, hover_height_m: 1.5}
   modes: {flow_timeout_s: 0.3, resume_on_reference: true}
@@ -26,7 +25,6 @@ controller:
   EXPECT_NO_THROW(y.reject_unknown());
   EXPECT_EQ(c.camera.mount_yaw_rad, 0.0);
   EXPECT_EQ(c.camera.lever_x_m, 0.02);
-  EXPECT_EQ(c.gyro.buffer_size, 1024);
   EXPECT_FLOAT_EQ(c.estimator.min_quality, 0.5f);
   EXPECT_FALSE(c.estimator.use_tilt_model);
   EXPECT_EQ(c.guidance.kp_per_s, 1.5);
@@ -48,6 +46,15 @@ TEST(ControllerConfig, UnknownKeyIsRejected) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("controller.guidance.kp"), std::string::npos) << e.what();
   }
+}
+
+TEST(ControllerConfig, GyroKeysAreGoneTheControllerIntegratesNothing) {
+  // The rotation arrives integrated in the flow result (edgeflow_service's node.gyro.* keys).
+  auto y = runtime::YamlOverrides::from_string("controller: {gyro: {max_wait_s: 0.05}}");
+  ctl::ControllerConfig c;
+  cn::NodeConfig n;
+  cn::load_config(y, c, n);
+  EXPECT_THROW(y.reject_unknown(), std::exception);
 }
 
 TEST(ControllerConfig, OutOfRangeValueNamesTheKey) {

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "edgeflight/controller_node/controller_node.hpp"
@@ -43,6 +44,7 @@ EdgeFlowNode::EdgeFlowNode(runtime::Node& node, const NodeConfig& config, const 
       core_(core),
       gyro_(config.gyro),
       camera_(config.camera),
+      stamps_(core.horizon_max + 1),
       pub_(node.advertise<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor)) {
   config_.validate();
   const auto max_bytes = static_cast<std::size_t>(core.max_width) * static_cast<std::size_t>(core.max_height);
@@ -131,13 +133,13 @@ void EdgeFlowNode::on_frame(const msg::StereoFrame& f, const runtime::SampleMeta
   have_accepted_ = true;
   last_accepted_stamp_ns_ = f.stamp_ns();
   // A frame whose interval the gyro does not cover yet waits for the IMU samples up to its stamp
-  // (NodeConfig::gyro), and later frames queue behind it, so the search offset does not depend on
-  // which reader the executor happened to drain first: a replayed recording gives the same results
-  // bit for bit.
+  // (NodeConfig::gyro), and later frames queue behind it, so the search offset and the published
+  // rotation do not depend on which reader the executor happened to drain first: a replayed
+  // recording gives the same results bit for bit.
   const std::uint64_t now = runtime::monotonic_ns();
   imu_sub_->drain();
   release_pending(now, true);
-  const bool wait = config_.use_gyro && have_frame_ && gyro_.size() > 0 && gyro_.newest_stamp_ns() < f.stamp_ns();
+  const bool wait = have_frame_ && gyro_.size() > 0 && gyro_.newest_stamp_ns() < f.stamp_ns();
   if (pending_count_ == 0 && !wait) {
     process(f);
     return;
@@ -203,6 +205,21 @@ void EdgeFlowNode::process(const msg::StereoFrame& f) {
   width_ = w;
   height_ = h;
   node_.counters().received.fetch_add(1);
+  // Follow the core's history: what it stored, and when it started again.
+  switch (r.status) {
+    case edgeflow::Status::kNullImage:
+    case edgeflow::Status::kBadSize:
+    case edgeflow::Status::kBadStamp:
+      break;  // not stored (the checks above make these unreachable from DDS input)
+    case edgeflow::Status::kFirstFrame:
+    case edgeflow::Status::kSizeChanged:
+      stamps_.clear();
+      [[fallthrough]];
+    case edgeflow::Status::kOk:
+    case edgeflow::Status::kNoFlow:
+      stamps_.push(f.stamp_ns());
+      break;
+  }
   if (r.status != edgeflow::Status::kOk && r.status != edgeflow::Status::kNoFlow) {
     return;  // first frame after (re)start: nothing to compare with yet
   }
@@ -229,7 +246,32 @@ void EdgeFlowNode::process(const msg::StereoFrame& f) {
   out_.search_offset_x_px(finite_or_zero(r.search_offset_x_px));
   out_.search_offset_y_px(finite_or_zero(r.search_offset_y_px));
   out_.compute_us(static_cast<float>(static_cast<double>(t1 - t0) * 1e-3));
+  fill_rotation(r);
   if (pub_.publish(out_)) ++stats_.published;
+}
+
+void EdgeFlowNode::fill_rotation(const edgeflow::FlowResult& r) {
+  const geometry::HorizonRotation rot = geometry::rotation_over_horizons(gyro_, stamps_, r.horizon_x, r.horizon_y);
+  // The core's per-frame interval over the longer horizon must come from the same stamps: if the
+  // two histories ever disagreed, the rotation would be integrated against the wrong frames.
+  const double long_s = r.horizon_x >= r.horizon_y ? rot.horizon_x_s : rot.horizon_y_s;
+  const int n_long = std::max(std::max(r.horizon_x, r.horizon_y), 1);
+  const bool same_history = std::abs(long_s / n_long - r.dt_s) <= 1e-5;
+  if (!same_history) {
+    rotation_log_.warn(runtime::monotonic_ns(), "frame at {} ns: horizons {}/{} do not match the {} frame stamps kept",
+                       stamps_.back(0), r.horizon_x, r.horizon_y, stamps_.size());
+  }
+  const bool valid = same_history && rot.valid;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    out_.dtheta_x_B_rad()[i] = valid ? rot.dtheta_x_B_rad[k] : 0.0;
+    out_.dtheta_y_B_rad()[i] = valid ? rot.dtheta_y_B_rad[k] : 0.0;
+    out_.w_B_rad_s()[i] = valid ? rot.w_B_rad_s[k] : 0.0;
+  }
+  out_.rotation_valid(valid);
+  out_.horizon_x_s(same_history ? rot.horizon_x_s : 0.0);
+  out_.horizon_y_s(same_history ? rot.horizon_y_s : 0.0);
+  if (!valid) ++stats_.no_rotation;
 }
 
 void EdgeFlowNode::heartbeat_state(runtime::NodeState& state, std::string& detail) {
@@ -250,7 +292,8 @@ std::string EdgeFlowNode::summary() const {
          ", malformed " + std::to_string(stats_.malformed) + ", bad stamps " + std::to_string(stats_.bad_stamp) +
          ", IMU rejected " + std::to_string(stats_.imu_rejected) + ", size changes " +
          std::to_string(stats_.size_changes) + ", IMU late " + std::to_string(stats_.imu_late) +
-         ", without gyro offset " + std::to_string(stats_.no_gyro_offset);
+         ", without gyro offset " + std::to_string(stats_.no_gyro_offset) + ", without rotation " +
+         std::to_string(stats_.no_rotation);
 }
 
 }  // namespace edgeflight::edgeflow_node

@@ -6,7 +6,6 @@
 #include <cstdint>
 
 #include "edgeflight/geometry/camera_model.hpp"
-#include "edgeflight/geometry/gyro_integrator.hpp"
 
 namespace edgeflight::controller {
 
@@ -72,7 +71,6 @@ struct ModeConfig {
 
 struct ControllerConfig {
   geometry::CameraConfig camera;
-  geometry::GyroConfig gyro;
   EstimatorConfig estimator;
   GuidanceConfig guidance;
   ModeConfig modes;

@@ -2,24 +2,25 @@
 // The controller core: everything between EdgeFlow results and attitude set-points, without DDS,
 // logging or clocks. The node calls
 //   on_imu / on_flow / on_reference / on_command  as inputs arrive (each returns why it was or
-//                                                  was not used; rejected inputs change nothing),
-//                                                  a flow result whose frame stamp the IMU does not
-//                                                  cover yet waits (gyro.max_wait_s) for it;
+//                                                  was not used; rejected inputs change nothing);
+//                                                  a flow result carries the body rotation over its
+//                                                  horizons (edgeflow_service integrated the gyro)
+//                                                  and is processed at once; the IMU only feeds the
+//                                                  IMU-stale failsafe and the ARM health check;
 //   estimate_count()                               grows by one per processed flow result (the
 //                                                  node publishes the estimate when it changes),
 //   step(now)                                      on every flow result and at a fixed rate, so
 //                                                  failsafes act even when inputs stop,
 //   status(now), estimate(), counters()            for publication.
-// `now_ns` is a monotonic receiver clock (ages, TTLs); sample stamps are sensor time (gyro
-// integration between frame stamps, filter intervals). Deterministic; no allocation after
-// construction; never throws after construction; outputs are always finite.
+// `now_ns` is a monotonic receiver clock (ages, TTLs); sample stamps are sensor time (filter
+// intervals, ordering). Deterministic; no allocation after construction; never throws after
+// construction; outputs are always finite.
 
 #include <cstdint>
 
 #include "edgeflight/geometry/camera_model.hpp"
 #include "edgeflight/controller/config.hpp"
 #include "edgeflight/controller/guidance.hpp"
-#include "edgeflight/geometry/gyro_integrator.hpp"
 #include "edgeflight/controller/mode_machine.hpp"
 #include "edgeflight/controller/types.hpp"
 #include "edgeflight/controller/velocity_estimator.hpp"
@@ -42,7 +43,6 @@ class Controller {
   Health health(std::uint64_t now_ns) const;
   const VelocityEstimate& estimate() const { return estimator_.estimate(); }
   std::uint64_t estimate_count() const { return estimates_; }
-  bool flow_pending() const { return pending_; }
   const AttitudeSetpoint& setpoint() const { return setpoint_; }
   const Counters& counters() const;
   Mode mode() const { return modes_.mode(); }
@@ -52,14 +52,12 @@ class Controller {
 
  private:
   void process_flow(const FlowInput& f, std::uint64_t now_ns);
-  void process_pending(std::uint64_t now_ns, bool deadline);
   Eigen::Vector3d reference_in_force(std::uint64_t now_ns) const;
   bool landed(std::uint64_t now_ns) const;
   static double age_s(std::uint64_t now_ns, std::uint64_t then_ns, bool ever);
 
   ControllerConfig config_;
   geometry::CameraModel camera_;
-  geometry::GyroIntegrator gyro_;
   VelocityEstimator estimator_;
   Guidance guidance_;
   ModeMachine modes_;
@@ -69,9 +67,7 @@ class Controller {
   bool have_imu_ = false, have_flow_ = false, have_good_flow_ = false, have_stereo_ = false;
   std::uint64_t imu_rx_ns_ = 0, flow_rx_ns_ = 0, good_flow_rx_ns_ = 0, stereo_rx_ns_ = 0;
   std::uint64_t last_flow_stamp_ns_ = 0;
-  bool pending_ = false;               // a flow result waiting for the IMU to cover its stamp
-  FlowInput pending_flow_;
-  geometry::CoverageWait wait_{0, 0};            // how long it has waited (set from gyro.max_wait_s)
+  std::uint64_t last_imu_stamp_ns_ = 0;
   std::uint64_t estimates_ = 0;
   bool have_reference_ = false;
   std::uint64_t reference_rx_ns_ = 0;

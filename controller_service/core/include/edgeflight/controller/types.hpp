@@ -55,6 +55,15 @@ struct ImuInput {
   bool accel_valid = false;
 };
 
+// Body rotation that came with an EdgeFlow result: edgeflow_service integrates the gyro between
+// the exact stamps of the frames each axis compared (the pipeline's one gyro integration).
+struct RotationOverFrame {
+  Eigen::Vector3d dtheta_x_B_rad = Eigen::Vector3d::Zero();  // over the x axis's horizon
+  Eigen::Vector3d dtheta_y_B_rad = Eigen::Vector3d::Zero();  // over the y axis's horizon
+  Eigen::Vector3d w_B_rad_s = Eigen::Vector3d::Zero();       // mean rate over the last frame (lever arm)
+  bool valid = false;                                        // false: the gyro did not cover the frame
+};
+
 // One EdgeFlow result (raw flow incl. rotation, per frame over the horizon used).
 struct FlowInput {
   std::uint64_t source_stamp_ns = 0;  // stamp of the frame (sensor clock)
@@ -69,6 +78,7 @@ struct FlowInput {
   int horizon_x = 1;                  // frames between the compared histograms
   int horizon_y = 1;
   double dt_s = 0.0;                  // per-frame interval over the horizon
+  RotationOverFrame rotation;         // what to remove from the flow
 };
 
 struct ReferenceInput {
@@ -100,7 +110,7 @@ struct VelocityEstimate {
   float quality = 0.f;                // min of the two axes' qualities, 0 if an axis was not used
   bool measured_x_C = false;          // image x axis gave a measurement this frame
   bool measured_y_C = false;
-  bool rotation_valid = false;        // gyro covered the frame interval
+  bool rotation_valid = false;        // the flow result's rotation was valid
   bool valid = false;                 // filter initialised and not stale
 };
 
@@ -138,7 +148,7 @@ struct InputTally {
 struct Counters {
   InputTally imu, flow, reference;
   std::uint64_t command_accepted = 0, command_rejected = 0, command_invalid = 0;
-  std::uint64_t rotation_invalid = 0;      // frames the gyro could not de-rotate (not measured)
+  std::uint64_t rotation_invalid = 0;      // flow results without a valid rotation (not measured)
   std::uint64_t axis_low_quality = 0;      // axis measurements skipped for quality / range
   std::uint64_t innovation_rejected = 0;
   std::uint64_t filter_resets = 0;

@@ -1,7 +1,8 @@
 #pragma once
 // Metric velocity from one EdgeFlow result:
-//   1. de-rotation: flow_trans = flow_raw - flow_rot, flow_rot from the gyro integrated over each
-//      axis's horizon (divided by the horizon: EdgeFlow's flows are per frame);
+//   1. de-rotation: flow_trans = flow_raw - flow_rot, flow_rot from the body rotation over each
+//      axis's horizon that came with the flow result (divided by the horizon: EdgeFlow's flows
+//      are per frame);
 //   2. V_C = geometry::velocity_from_flow(flow_trans, Z, FOV, w, dt) per image axis (camera
 //      velocity along +x_C / +y_C; content moves the other way), Z = stereo depth, else the last
 //      valid stereo depth for height_hold_s, else the set-point height (flagged);
@@ -21,13 +22,6 @@
 
 namespace edgeflight::controller {
 
-struct RotationOverFrame {
-  Eigen::Vector3d dtheta_x_B_rad = Eigen::Vector3d::Zero();  // over the x axis's horizon
-  Eigen::Vector3d dtheta_y_B_rad = Eigen::Vector3d::Zero();  // over the y axis's horizon
-  Eigen::Vector3d w_B_rad_s = Eigen::Vector3d::Zero();       // mean rate over the last frame (lever arm)
-  bool valid = false;
-};
-
 class VelocityEstimator {
  public:
   VelocityEstimator(const EstimatorConfig& config, const geometry::CameraModel& camera);  // validates
@@ -35,9 +29,8 @@ class VelocityEstimator {
 
   // `flow` must already be checked finite with increasing stamps (Controller does it).
   // a_model_B: acceleration the model predicts (tilt set-point), ignored unless use_tilt_model.
-  const VelocityEstimate& update(const FlowInput& flow, const RotationOverFrame& rotation,
-                                 double setpoint_height_m, const Eigen::Vector3d& a_model_B_m_s2,
-                                 Counters& counters);
+  const VelocityEstimate& update(const FlowInput& flow, double setpoint_height_m,
+                                 const Eigen::Vector3d& a_model_B_m_s2, Counters& counters);
   const VelocityEstimate& estimate() const { return estimate_; }
 
   // Height that update() would use for a frame at `stamp_ns` without valid stereo.

@@ -1,15 +1,17 @@
 #pragma once
 // controller_service's DDS adapter around controller::Controller.
 //
-// Inputs:  <vehicle>/edgeflow/flow (sensor)              EdgeFlowResult
-//          <vehicle>/hw/imu (sensor)                     ImuSample
+// Inputs:  <vehicle>/edgeflow/flow (sensor)              EdgeFlowResult, with the body rotation over
+//                                                        its horizons (de-rotation input)
+//          <vehicle>/hw/imu (sensor)                     ImuSample, for IMU liveness only (read
+//                                                        at setpoint_rate_hz, never wakes the loop)
 //          <vehicle>/ground/velocity_reference (command) VelocityReference (TTL from its stamp)
 //          <vehicle>/ground/command (command)            Command (acknowledged by seq in the status)
 // Outputs: <vehicle>/control/velocity (sensor)           VelocityEstimate, one per processed flow result
-//          <vehicle>/control/attitude_setpoint (command) on every processed flow result (a result
-//                                                        may wait up to gyro.max_wait_s for the IMU
-//                                                        to cover its frame) and at setpoint_rate_hz,
-//                                                        so failsafes act when the flow stops
+//          <vehicle>/control/attitude_setpoint (command) at once on every accepted flow result
+//                                                        (before the estimate) and at
+//                                                        setpoint_rate_hz, so failsafes act when
+//                                                        the flow stops
 //          <vehicle>/control/status (state)              at status_rate_hz and on every change of
 //                                                        mode, reason or acknowledged command
 // Outputs carry the frame stamp they came from (source_stamp_ns). Ages and TTLs use the
@@ -26,6 +28,7 @@
 #include "VelocityEstimate.h"
 #include "VelocityReference.h"
 #include "edgeflight/controller/controller.hpp"
+#include "edgeflight/geometry/gyro_integrator.hpp"
 #include "edgeflight/runtime/config.hpp"
 #include "edgeflight/runtime/logging.hpp"
 #include "edgeflight/runtime/node.hpp"
@@ -43,7 +46,8 @@ struct NodeConfig {
 // validates both. Unknown keys are left for YamlOverrides::reject_unknown().
 void load_config(runtime::YamlOverrides& y, controller::ControllerConfig& core, NodeConfig& node);
 // The camera and gyro sections under `prefix` (e.g. "controller.camera."); edgeflow_service reads
-// the same sections under "node.camera." / "node.gyro.".
+// them under "node.camera." / "node.gyro." (the controller has no gyro section: it integrates
+// nothing).
 void load_camera_config(runtime::YamlOverrides& y, const std::string& prefix, geometry::CameraConfig& camera);
 void load_gyro_config(runtime::YamlOverrides& y, const std::string& prefix, geometry::GyroConfig& gyro);
 
@@ -71,6 +75,7 @@ class ControllerNode {
   runtime::Node& node_;
   NodeConfig config_;
   controller::Controller core_;
+  runtime::Subscription<msg::ImuSample>* imu_sub_ = nullptr;  // drained by the set-point timer
   runtime::Publisher<msg::VelocityEstimate>& velocity_pub_;
   runtime::Publisher<msg::AttitudeSetpoint>& setpoint_pub_;
   runtime::Publisher<msg::ControllerStatus>& status_pub_;

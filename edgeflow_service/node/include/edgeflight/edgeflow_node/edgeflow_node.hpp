@@ -2,7 +2,10 @@
 // edgeflow_service's DDS adapter: StereoFrame + ImuSample in, EdgeFlowResult out.
 //
 // Inputs:  <vehicle>/hw/stereo_frame (sensor), <vehicle>/hw/imu (sensor)
-// Output:  <vehicle>/edgeflow/flow (sensor), stamped with the frame's stamp and seq
+// Output:  <vehicle>/edgeflow/flow (sensor), stamped with the frame's stamp and seq, with the
+//          body rotation over each axis's horizon (gyro integrated from the stamp of the frame
+//          that axis was compared with to this frame's stamp) and the mean rate over the last
+//          frame interval: de-rotation is computed here once, the controller only applies it.
 // Rejects (counted in the heartbeat, logged at most once a second): malformed frames (data
 // length != width*height, zero or oversized dimensions), non-increasing frame stamps, non-finite
 // or out-of-order IMU samples. A size change resets the core (logged).
@@ -20,22 +23,25 @@
 #include "edgeflight/edgeflow/edgeflow.hpp"
 #include "edgeflight/geometry/camera_model.hpp"
 #include "edgeflight/geometry/gyro_integrator.hpp"
+#include "edgeflight/geometry/horizon_rotation.hpp"
 #include "edgeflight/runtime/config.hpp"
 #include "edgeflight/runtime/logging.hpp"
 #include "edgeflight/runtime/node.hpp"
 
 namespace edgeflight::edgeflow_node {
 
-// The search centre uses the controller's own gyro integration and camera model, so that the
-// rotation EdgeFlow centres on is exactly the rotation the controller later removes.
+// The search centre and the published rotation come from one gyro integration and one camera
+// model, so the rotation EdgeFlow centres on is exactly the rotation the controller removes.
 struct NodeConfig {
   bool use_gyro = true;                    // centre the search on the gyro-predicted rotation shift
+                                           // (the rotation is published either way)
   int imu_queue_depth = runtime::kDeepSensorDepth;  // IMU samples the reader may queue (stalls, frames waiting)
   geometry::CameraConfig camera;         // mounting R_BC and FOV (width/height follow the frames)
   // Frames wait for the IMU samples up to their stamp for gyro.max_wait_s (stalls discounted), at
-  // most max_waiting_frames deep. Longer than the controller's 0.03 s: a computer that holds one
-  // core off for 0.1 s (seen on shared VMs) would otherwise give up on samples already on their
-  // way, and the search offset would depend on the machine's hiccups, not on the inputs.
+  // most max_waiting_frames deep: the pipeline's only wait for the IMU. Longer than the 0.03 s
+  // default: a computer that holds one core off for 0.1 s (seen on shared VMs) would otherwise
+  // give up on samples already on their way, and the search offset and the published rotation
+  // would depend on the machine's hiccups, not on the inputs.
   geometry::GyroConfig gyro = [] {
     geometry::GyroConfig g;
     g.max_wait_s = 0.2;
@@ -63,6 +69,7 @@ struct NodeStats {
   std::uint64_t size_changes = 0;
   std::uint64_t imu_rejected = 0;
   std::uint64_t no_gyro_offset = 0;  // frames processed without a rotation offset
+  std::uint64_t no_rotation = 0;     // results published with rotation_valid false
   std::uint64_t imu_late = 0;        // frames that stopped waiting for the IMU (gyro.max_wait_s)
 };
 
@@ -84,6 +91,9 @@ class EdgeFlowNode {
   // make_room also the oldest when the queue is full.
   void release_pending(std::uint64_t now_ns, bool make_room);
   void heartbeat_state(runtime::NodeState& state, std::string& detail);  // the node's StateSource
+  // Body rotation over each axis's horizon and the last interval into out_ (rotation_valid false
+  // when the gyro does not cover them); the current frame is the newest in stamps_.
+  void fill_rotation(const edgeflow::FlowResult& r);
 
   static constexpr std::uint64_t kWaitTickNs = 2'000'000;  // looks at a waiting frame
 
@@ -92,6 +102,9 @@ class EdgeFlowNode {
   edgeflow::EdgeFlow core_;
   geometry::GyroIntegrator gyro_;
   geometry::CameraModel camera_;  // rebuilt when the frame size changes
+  // Stamps of the frames the core's history holds (horizon_max + 1, the core's own ring size):
+  // the horizons the core reports count back in it.
+  geometry::FrameStamps stamps_;
   runtime::Publisher<msg::EdgeFlowResult>& pub_;
   runtime::Subscription<msg::ImuSample>* imu_sub_ = nullptr;
   msg::EdgeFlowResult out_;
@@ -99,6 +112,7 @@ class EdgeFlowNode {
   std::array<runtime::RateLimitedLog, static_cast<std::size_t>(Malformed::kCount)> malformed_log_;
   runtime::RateLimitedLog stamp_log_;
   runtime::RateLimitedLog imu_log_;
+  runtime::RateLimitedLog rotation_log_;
   std::uint64_t last_frame_stamp_ns_ = 0;  // last frame given to the core
   bool have_frame_ = false;
   std::uint64_t last_accepted_stamp_ns_ = 0;  // last frame that passed the checks (maybe pending)
