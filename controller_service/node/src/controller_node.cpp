@@ -114,24 +114,14 @@ ControllerNode::ControllerNode(runtime::Node& node, const ctl::ControllerConfig&
   node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
                                       [this](const msg::EdgeFlowResult& m, const runtime::SampleMeta& meta) { on_flow(m, meta); });
   // The IMU only tells the controller that it is alive (IMU-stale failsafe, ARM health): the
-  // rotation to remove comes integrated inside each flow result. Its 500 Hz samples therefore do
-  // not wake the executor (they would compete with the flow results for the CPU); the set-point
-  // timer drains them, so the reader holds a set-point period's worth and more.
-  auto imu_qos = runtime::reader_qos(runtime::QosPreset::kSensor, node.dds_subscriber());
-  imu_qos.history().depth = std::max(imu_qos.history().depth, runtime::kDeepSensorDepth);
-  imu_sub_ = &node.subscribe<msg::ImuSample>(node.topic(runtime::topic::kImu), imu_qos,
-                                             [this](const msg::ImuSample& m, const runtime::SampleMeta& meta) { on_imu(m, meta); });
-  // Same listener, without data_available: matches and losses are still tracked.
-  imu_sub_->reader()->set_listener(imu_sub_, eprosima::fastdds::dds::StatusMask::subscription_matched()
-                                                 << eprosima::fastdds::dds::StatusMask::sample_lost());
+  // rotation to remove comes integrated inside each flow result.
+  node.subscribe<msg::ImuSample>(node.topic(runtime::topic::kImu), runtime::QosPreset::kSensor,
+                                 [this](const msg::ImuSample& m, const runtime::SampleMeta& meta) { on_imu(m, meta); });
   node.subscribe<msg::VelocityReference>(node.topic(runtime::topic::kVelocityReference), runtime::QosPreset::kCommand,
                                          [this](const msg::VelocityReference& m, const runtime::SampleMeta& meta) { on_reference(m, meta); });
   node.subscribe<msg::Command>(node.topic(runtime::topic::kCommand), runtime::QosPreset::kCommand,
                                [this](const msg::Command& m, const runtime::SampleMeta& meta) { on_command(m, meta); });
-  node.executor().add_timer(period_ns(config_.setpoint_rate_hz), [this] {
-    imu_sub_->drain();  // IMU liveness, before the step judges it
-    step_and_publish(runtime::monotonic_ns());
-  });
+  node.executor().add_timer(period_ns(config_.setpoint_rate_hz), [this] { step_and_publish(runtime::monotonic_ns()); });
   node.executor().add_timer(period_ns(config_.status_rate_hz), [this] { publish_status(runtime::monotonic_ns()); });
   const auto now = runtime::monotonic_ns();
   core_.step(now);

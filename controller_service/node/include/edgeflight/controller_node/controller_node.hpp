@@ -3,8 +3,7 @@
 //
 // Inputs:  <vehicle>/edgeflow/flow (sensor)              EdgeFlowResult, with the body rotation over
 //                                                        its horizons (de-rotation input)
-//          <vehicle>/hw/imu (sensor)                     ImuSample, for IMU liveness only (read
-//                                                        at setpoint_rate_hz, never wakes the loop)
+//          <vehicle>/hw/imu (sensor)                     ImuSample, for IMU liveness only
 //          <vehicle>/ground/velocity_reference (command) VelocityReference (TTL from its stamp)
 //          <vehicle>/ground/command (command)            Command (acknowledged by seq in the status)
 // Outputs: <vehicle>/control/velocity (sensor)           VelocityEstimate, one per processed flow result
@@ -75,7 +74,6 @@ class ControllerNode {
   runtime::Node& node_;
   NodeConfig config_;
   controller::Controller core_;
-  runtime::Subscription<msg::ImuSample>* imu_sub_ = nullptr;  // drained by the set-point timer
   runtime::Publisher<msg::VelocityEstimate>& velocity_pub_;
   runtime::Publisher<msg::AttitudeSetpoint>& setpoint_pub_;
   runtime::Publisher<msg::ControllerStatus>& status_pub_;
