@@ -67,10 +67,15 @@ dds::DataWriterQos qos_from_metadata(const mcap::Metadata& meta, int min_depth) 
     q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 2'000'000);
   }
   if (find(kMetaDurability, "volatile") == "transient_local") q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  int depth = 5;
-  try {
-    depth = std::stoi(find(kMetaHistoryDepth, "5"));
-  } catch (const std::exception&) {
+  // Without (readable) metadata: the sensor preset's own depth.
+  int depth = runtime::summarize(q).depth;
+  if (const auto it = meta.find(kMetaHistoryDepth); it != meta.end()) {
+    try {
+      depth = std::stoi(it->second);
+    } catch (const std::exception&) {
+      spdlog::warn("play: channel metadata {} '{}' is not a number: using depth {}", kMetaHistoryDepth, it->second,
+                   depth);
+    }
   }
   // A reliable volatile writer with the preset's depth 1 would replace unacknowledged samples when
   // a burst is replayed faster than it was recorded; only transient-local keeps the recorded depth
@@ -241,9 +246,7 @@ int run_play(const PlayArgs& a) {
 
 void add_play_command(CLI::App& app) {
   auto a = std::make_shared<PlayArgs>();
-  auto* c = app.add_subcommand("play", "republish an MCAP recording with its recorded timing and QoS");
-  runtime::add_common_options(*c, a->common, false);
-  a->common.log_level = "warn";
+  auto* c = add_tool_subcommand(app, "play", "republish an MCAP recording with its recorded timing and QoS", a->common);
   c->add_option("file", a->file, "MCAP file")->required();
   c->add_option("--rate", a->rate, "speed factor (2 = twice as fast)")->capture_default_str()
       ->check(CLI::Range(0.001, 1000.0));

@@ -1,7 +1,7 @@
 #pragma once
 // Plain data in and out of the controller core. Two time bases, never mixed:
-//  - sensor stamps (`*stamp_ns`): the clock the camera and IMU are stamped with (frame <-> gyro
-//    integration, filter intervals);
+//  - sensor stamps (`*stamp_ns`): the clock the camera and IMU are stamped with (ordering, filter
+//    intervals; edgeflow_service integrates the gyro between frame stamps);
 //  - `now_ns` arguments: a monotonic receiver clock for ages, time-outs and TTLs.
 // Sign conventions (DESIGN.md): image x right, y down; flow +x = content moved toward +x;
 // body B forward-right-down; velocities are of the vehicle, expressed in B.
@@ -9,6 +9,8 @@
 #include <cstdint>
 
 #include <Eigen/Core>
+
+#include "edgeflight/commands/command_kind.hpp"
 
 namespace edgeflight::controller {
 
@@ -22,11 +24,11 @@ enum class FailsafeReason : std::uint8_t {
   kHeightInvalid,
   kCommanded,       // reserved (no command raises it yet)
 };
-enum class CommandKind : std::uint8_t { kArm, kDisarm, kEngage, kHover, kLand };
+using commands::CommandKind;
 
 const char* to_string(Mode m);
 const char* to_string(FailsafeReason r);
-const char* to_string(CommandKind k);
+using commands::to_string;  // CommandKind
 
 // Why an input was (not) used.
 enum class InputStatus : std::uint8_t {
