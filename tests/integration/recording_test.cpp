@@ -486,7 +486,7 @@ TEST_F(RecordingTest, ReplayIntoFreshEdgeflowServiceReproducesTheFlow) {
     if (!same && differing++ == 0) first_diff = intro::to_json(v) + "\n vs \n" + intro::to_json(it->second);
   }
   EXPECT_EQ(differing, 0u) << "first difference:\n" << first_diff;
-  std::printf("determinism: %zu results compared (%zu of them near the start without search offsets), %zu differ\n",
+  std::printf("determinism: %zu results compared (%zu of them near the start without the gyro-derived fields), %zu differ\n",
               original.size(), start_up, differing);
 }
 
