@@ -1,7 +1,7 @@
 #pragma once
 // Plain data in and out of the controller core. Two time bases, never mixed:
-//  - sensor stamps (`*stamp_ns`): the clock the camera and IMU are stamped with (frame <-> gyro
-//    integration, filter intervals);
+//  - sensor stamps (`*stamp_ns`): the clock the camera and IMU are stamped with (ordering, filter
+//    intervals; edgeflow_service integrates the gyro between frame stamps);
 //  - `now_ns` arguments: a monotonic receiver clock for ages, time-outs and TTLs.
 // Sign conventions (DESIGN.md): image x right, y down; flow +x = content moved toward +x;
 // body B forward-right-down; velocities are of the vehicle, expressed in B.
@@ -86,6 +86,15 @@ struct ImuInput {
   bool accel_valid = false;
 };
 
+// Body rotation that came with an EdgeFlow result: edgeflow_service integrates the gyro between
+// the exact stamps of the frames each axis compared (the pipeline's one gyro integration).
+struct RotationOverFrame {
+  Eigen::Vector3d dtheta_x_B_rad = Eigen::Vector3d::Zero();  // over the x axis's horizon
+  Eigen::Vector3d dtheta_y_B_rad = Eigen::Vector3d::Zero();  // over the y axis's horizon
+  Eigen::Vector3d w_B_rad_s = Eigen::Vector3d::Zero();       // mean rate over the last frame (lever arm)
+  bool valid = false;                                        // false: the gyro did not cover the frame
+};
+
 // One EdgeFlow result (raw flow incl. rotation, per frame over the horizon used).
 struct FlowInput {
   std::uint64_t source_stamp_ns = 0;  // stamp of the frame (sensor clock)
@@ -100,6 +109,7 @@ struct FlowInput {
   int horizon_x = 1;                  // frames between the compared histograms
   int horizon_y = 1;
   double dt_s = 0.0;                  // per-frame interval over the horizon
+  RotationOverFrame rotation;         // what to remove from the flow
 };
 
 struct ReferenceInput {
@@ -133,7 +143,7 @@ struct VelocityEstimate {
   float quality = 0.f;                // min of the two axes' qualities, 0 if an axis was not used
   bool measured_x_C = false;          // image x axis gave a measurement this frame
   bool measured_y_C = false;
-  bool rotation_valid = false;        // gyro covered the frame interval
+  bool rotation_valid = false;        // the flow result's rotation was valid
   bool valid = false;                 // filter initialised and not stale
 };
 
@@ -186,7 +196,7 @@ struct Counters {
   std::uint64_t command_not_holder = 0;    // refused: the issuer does not hold control
   std::uint64_t takeovers = 0;             // TAKE_CONTROL that changed the holder
   std::uint64_t recoveries = 0;            // FAILSAFE -> HOVER in the air once inputs were healthy again
-  std::uint64_t rotation_invalid = 0;      // frames the gyro could not de-rotate (not measured)
+  std::uint64_t rotation_invalid = 0;      // flow results without a valid rotation (not measured)
   std::uint64_t axis_low_quality = 0;      // axis measurements skipped for quality / range
   std::uint64_t innovation_rejected = 0;
   std::uint64_t filter_resets = 0;
