@@ -12,6 +12,14 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
+# The fuzz run (tests/fuzz) uses the tools built with AddressSanitizer and UndefinedBehaviorSanitizer
+# in a tree of their own (target sanitized_tools); this switch makes such a tree.
+option(EDGEFLIGHT_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(EDGEFLIGHT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(EdgeFlight)
 

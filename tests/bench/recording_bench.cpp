@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
   std::int64_t last_seq = -1;
   std::string gap_at;  // first missing seq ranges
   if (reader.open(file.string(), err)) {
-    reader.read_indexed([&](const edgeflight::mcap::MessageView& m) {
+    reader.read([&](const edgeflight::mcap::MessageView& m) {
       const auto v = edgeflight::introspection::decode_cdr(edgeflight::introspection::builtin_registry(), m.schema->name, m.data);
       const auto seq = static_cast<std::int64_t>(v.value.find("seq")->u);
       if (last_seq >= 0 && seq > last_seq + 1) {
@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
       if (frames++ == 0) first_log = m.log_time_ns;
       last_log = m.log_time_ns;
       return true;
-    }, err);
+    });
   }
   const double span_s = static_cast<double>(last_log - first_log) * 1e-9;
   const auto info = edgeflight::mcap::info(file.string());

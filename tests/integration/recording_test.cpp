@@ -38,7 +38,7 @@ struct Msg {
 
 struct Read {
   std::vector<Msg> msgs;
-  mc::ScanResult scan;
+  mc::ReadReport scan;
 };
 
 // Every message of a file by a tolerant scan (what a reader can get out of an unfinished file).
@@ -50,7 +50,10 @@ Read scan_file(const fs::path& p) {
     ADD_FAILURE() << p << ": " << err;
     return out;
   }
-  out.scan = r.scan([&](const mc::MessageView& m) {
+  mc::ReadOptions in_file_order;
+  in_file_order.log_time_order = false;
+  in_file_order.use_index = false;
+  out.scan = r.read([&](const mc::MessageView& m) {
     out.msgs.push_back({m.channel->topic, m.schema ? m.schema->name : "", m.log_time_ns, m.publish_time_ns,
                         std::vector<std::uint8_t>(m.data.begin(), m.data.end())});
     return true;

@@ -300,11 +300,11 @@ TEST_P(Interop, RecoveredTruncatedRecordingIsValidForTheOfficialReader) {
   o.compression = GetParam();
   const auto rr = em::recover(file.string(), fixed.string(), o);
   ASSERT_TRUE(rr.ok) << rr.error;
-  EXPECT_FALSE(rr.input_complete);
-  ASSERT_GT(rr.messages, 0u);
-  ASSERT_LT(rr.messages, all.size());
+  EXPECT_FALSE(rr.input.complete);
+  ASSERT_GT(rr.input.messages, 0u);
+  ASSERT_LT(rr.input.messages, all.size());
   // The recording is in write order, so the survivors are a prefix of what was published.
-  const std::vector<Recorded> survivors(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(rr.messages));
+  const std::vector<Recorded> survivors(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(rr.input.messages));
   write_expected(dir_ / "survivors.json", survivors);
   std::string out;
   EXPECT_EQ(run_verifier(fixed, dir_ / "survivors.json", out), 0) << out;

@@ -20,12 +20,12 @@ struct ExportArgs {
   std::string file;
   std::string topic;
   std::string csv;
+  bool tolerate_damage = false;
 };
 
 int run_export(const ExportArgs& a) {
   mcap::Reader reader;
   if (!open_recording(reader, a.file, "export")) return 1;
-  std::string error;
   std::ofstream file;
   if (!a.csv.empty()) {
     file.open(a.csv, std::ios::binary | std::ios::trunc);
@@ -39,7 +39,7 @@ int run_export(const ExportArgs& a) {
   std::string type;
   std::uint64_t rows = 0, undecodable = 0;
   std::vector<std::string> cells;
-  const bool ok = read_messages(reader, [&](const mcap::MessageView& m) {
+  const mcap::ReadReport read = read_messages(reader, [&](const mcap::MessageView& m) {
     if (m.channel == nullptr || m.schema == nullptr || !topic_is(a.topic, m.channel->topic)) return true;
     if (type.empty()) {
       type = m.schema->name;
@@ -59,9 +59,10 @@ int run_export(const ExportArgs& a) {
     out << intro::csv_line(cells) << "\n";
     ++rows;
     return true;
-  }, error);
+  }, "export", a.file);
   out.flush();
-  if (!ok) std::cerr << "efctl export: " << a.file << ": " << error << " (exported what was readable)\n";
+  const int read_rc = read_status(read, "export", a.file, a.tolerate_damage);
+  if (read_rc == 1) return 1;
   if (type.empty()) {
     std::cerr << "efctl export: no topic '" << a.topic << "' in " << a.file << "\n";
     return 1;
@@ -71,7 +72,8 @@ int run_export(const ExportArgs& a) {
     std::printf("exported %llu rows of %s [%s] to %s\n", static_cast<unsigned long long>(rows), a.topic.c_str(),
                 type.c_str(), a.csv.c_str());
   }
-  return ok && undecodable == 0 && out.good() ? 0 : 1;
+  if (undecodable > 0 || !out.good()) return 1;
+  return read_rc;
 }
 
 }  // namespace
@@ -82,6 +84,7 @@ void add_export_command(CLI::App& app) {
   c->add_option("file", a->file, "MCAP file")->required();
   c->add_option("--topic", a->topic, "topic, with or without the vehicle prefix")->required();
   c->add_option("--csv", a->csv, "CSV file to write (default: stdout)");
+  c->add_flag("--tolerate-damage", a->tolerate_damage, "exit 0 even when damaged chunks were skipped");
   c->final_callback([a] { exit_status() = run_export(*a); });
 }
 

@@ -42,6 +42,7 @@ struct PlayArgs {
   double settle_s = 0.5;
   int realtime_priority = 0;  // SCHED_FIFO priority of the sending thread, 0 = normal scheduling
   bool dry_run = false;       // follow the timing without writing: what this machine's scheduling allows
+  bool tolerate_damage = false;
 };
 
 struct Message {
@@ -94,7 +95,6 @@ void sleep_until_ns(std::uint64_t t_ns) {
 int run_play(const PlayArgs& a) {
   mcap::Reader reader;
   if (!open_recording(reader, a.file, "play")) return 1;
-  std::string error;
   ToolNode tool(a.common, "efctl_play");
   struct Channel {
     std::string topic, type;
@@ -106,8 +106,7 @@ int run_play(const PlayArgs& a) {
   std::map<std::uint16_t, std::size_t> pub_of_channel;
   std::vector<Message> messages;
   std::uint64_t first_ns = UINT64_MAX;
-  bool indexed = false;
-  const bool ok = read_messages(reader, [&](const mcap::MessageView& m) {
+  const mcap::ReadReport read = read_messages(reader, [&](const mcap::MessageView& m) {
     if (m.channel == nullptr || m.schema == nullptr || m.data.size() < 4) return true;
     if (!topic_matches(a.topics, m.channel->topic, a.common.vehicle)) return true;
     auto it = pub_of_channel.find(m.channel->id);
@@ -133,11 +132,11 @@ int run_play(const PlayArgs& a) {
     msg.sample.bytes.assign(m.data.begin(), m.data.end());
     messages.push_back(std::move(msg));
     return true;
-  }, error, &indexed);
-  if (!ok && messages.empty()) {
-    std::cerr << "efctl play: " << a.file << ": " << error << "\n";
-    return 1;
-  }
+  }, "play", a.file);
+  // Damage is told before anything is sent: a replay that lacks part of the flight is not taken
+  // for the flight unless the user says so.
+  const int read_rc = read_status(read, "play", a.file, a.tolerate_damage);
+  if (read_rc != 0) return read_rc;
   // A best-effort writer keeps a quarter of a second of its topic (at the recorded rate, within
   // 64 MiB of samples of the type's maximum size): a reader that the machine holds off the CPU for
   // a moment, and the burst play sends after a stall of its own, would otherwise overrun the
@@ -150,10 +149,6 @@ int run_play(const PlayArgs& a) {
     const int by_memory = static_cast<int>(std::max<std::uint64_t>(1, (64ull << 20) / std::max<std::uint32_t>(c.max_bytes, 1)));
     pubs.push_back(&tool.node().advertise_raw(c.topic, c.type, c.max_bytes,
                                               qos_from_metadata(c.metadata, std::clamp(by_rate, 1, std::min(by_memory, 10000)))));
-  }
-  if (!indexed) {
-    spdlog::warn("play: {} has no index (unfinished recording?): playing in file order", a.file);
-    std::stable_sort(messages.begin(), messages.end(), [](const Message& x, const Message& y) { return x.log_ns < y.log_ns; });
   }
   const std::uint64_t start_ns = first_ns + static_cast<std::uint64_t>(a.start_offset_s * 1e9);
   messages.erase(std::remove_if(messages.begin(), messages.end(), [&](const Message& m) { return m.log_ns < start_ns; }),
@@ -255,6 +250,7 @@ void add_play_command(CLI::App& app) {
       ->capture_default_str()->check(CLI::Range(0.0, 600.0));
   c->add_option("--settle", a->settle_s, "seconds to wait after matching, before the first message")
       ->capture_default_str()->check(CLI::Range(0.0, 60.0));
+  c->add_flag("--tolerate-damage", a->tolerate_damage, "play what is readable even when damaged chunks were skipped");
   c->add_flag("--dry-run", a->dry_run, "follow the recorded timing without writing (the timing this machine allows)");
   c->add_option("--realtime", a->realtime_priority, "SCHED_FIFO priority of the sending thread (0 = off)")
       ->capture_default_str()->check(CLI::Range(0, 99));

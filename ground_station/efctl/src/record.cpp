@@ -85,15 +85,44 @@ bool open_recording(mcap::Reader& reader, const std::string& file, const char* c
   return false;
 }
 
-bool read_messages(const mcap::Reader& reader, const mcap::MessageCallback& cb, std::string& error, bool* used_index) {
-  if (used_index != nullptr) *used_index = reader.has_index();
-  if (reader.has_index()) return reader.read_indexed(cb, error);
-  const auto r = reader.scan(cb);
-  if (!r.ok) {
-    error = r.error;
-    return false;
+mcap::ReadReport read_messages(const mcap::Reader& reader, const mcap::MessageCallback& cb, const char* command,
+                               const std::string& file) {
+  mcap::ReadOptions o;
+  o.on_problem = [&](const std::string& p) { std::cerr << "efctl " << command << ": " << file << ": warning: " << p << "\n"; };
+  return reader.read(cb, o);
+}
+
+namespace {
+
+std::string loss_line(const mcap::ReadReport& r) {
+  std::string s = "messages: read " + std::to_string(r.messages) + ", lost " + std::to_string(r.lost_messages);
+  if (r.lost_uncounted) s += " (+ an unknown number)";
+  s += "; damaged chunks " + std::to_string(r.damaged_chunks);
+  if (!r.complete) s += "; the file is unfinished";
+  return s;
+}
+
+}  // namespace
+
+int read_status(const mcap::ReadReport& r, const char* command, const std::string& file, bool tolerate_damage,
+                bool unfinished_is_loss) {
+  std::cerr << "efctl " << command << ": " << file << ": " << loss_line(r) << "\n";
+  if (!r.ok) return 1;
+  if (r.messages == 0) {
+    std::cerr << "efctl " << command << ": " << file << ": no readable message"
+              << (r.problems.empty() ? "" : " (" + r.problems.front() + ")") << "\n";
+    return 1;
   }
-  return true;
+  // An unfinished file ends where the recorder stopped: what it held in memory then, and what a
+  // cut copy lost, leaves no trace, so a reader of it cannot say it has the whole recording.
+  const bool lost = r.data_lost() || (unfinished_is_loss && !r.complete);
+  if (lost && !tolerate_damage) {
+    std::cerr << "efctl " << command << ": " << file << ": "
+              << (r.data_lost() ? "data was lost" : "the recording is unfinished (`efctl recover` makes it whole)")
+              << " (exit status " << kExitDataLost << "; --tolerate-damage accepts it)\n";
+    return kExitDataLost;
+  }
+  return 0;
 }
 
 namespace {
@@ -386,22 +415,32 @@ int run_record(const RecordArgs& a) {
 
 struct InfoArgs {
   std::string file;
+  bool quick = false;
 };
 
 int run_info(const InfoArgs& a) {
-  const auto info = mcap::info(a.file);
+  const auto info = mcap::info(a.file, a.quick);
   if (!info.ok) {
     std::cerr << "efctl info: " << a.file << ": " << info.error << "\n";
     return 1;
   }
   std::cout << "file:        " << a.file << "\n" << mcap::format_info(info);
-  return 0;
+  std::cerr << "efctl info: " << a.file << ": messages: read " << info.message_count << ", lost " << info.lost_messages
+            << (info.lost_uncounted ? " (+ an unknown number)" : "") << "; damaged chunks " << info.damaged_chunks
+            << (info.complete ? "" : "; the file is unfinished") << "\n";
+  if (info.message_count == 0) {
+    std::cerr << "efctl info: " << a.file << ": no readable message\n";
+    return 1;
+  }
+  const bool damaged = info.damaged_chunks > 0 || info.lost_messages > 0 || info.lost_uncounted;
+  return damaged || !info.complete ? kExitDataLost : 0;
 }
 
 struct RecoverArgs {
   std::string input;
   std::string output;
   std::string compression = "zstd";
+  bool tolerate_damage = false;
 };
 
 int run_recover(const RecoverArgs& a) {
@@ -412,11 +451,20 @@ int run_recover(const RecoverArgs& a) {
     std::cerr << "efctl recover: " << r.error << "\n";
     return 1;
   }
-  std::printf("recovered %llu messages from %llu chunks (%llu unreadable chunks skipped; input was %s) into %s\n",
-              static_cast<unsigned long long>(r.messages), static_cast<unsigned long long>(r.chunks_read),
-              static_cast<unsigned long long>(r.bad_chunks), r.input_complete ? "complete" : "unfinished",
-              a.output.c_str());
-  return 0;
+  const auto& in = r.input;
+  for (const auto& p : in.problems) std::cerr << "efctl recover: " << a.input << ": warning: " << p << "\n";
+  const std::string summary =
+      in.expected_known ? ", its summary counts " + std::to_string(in.expected_messages) + " messages" : "";
+  std::printf("recovered %llu messages from %llu chunks into %s (input %s%s; chunks found through %s); lost %llu "
+              "messages%s in %llu damaged chunks\n",
+              static_cast<unsigned long long>(in.messages), static_cast<unsigned long long>(in.chunks),
+              a.output.c_str(), in.complete ? "complete" : "unfinished", summary.c_str(),
+              in.used_index ? "its summary's chunk index" : "a scan of its records",
+              static_cast<unsigned long long>(in.lost_messages), in.lost_uncounted ? " and an unknown number more" : "",
+              static_cast<unsigned long long>(in.damaged_chunks));
+  // An unfinished input whose end is clean is what a killed recorder leaves: the copy loses
+  // nothing that is in the file, so that alone is not an error.
+  return read_status(in, "recover", a.input, a.tolerate_damage, false);
 }
 
 }  // namespace
@@ -441,8 +489,9 @@ void add_record_commands(CLI::App& app) {
   }
   {
     auto a = std::make_shared<InfoArgs>();
-    auto* c = app.add_subcommand("info", "topics, types, counts, rates, compression and completeness of an MCAP file");
+    auto* c = app.add_subcommand("info", "topics, types, counts, rates, compression, completeness and damage of an MCAP file (every chunk checked)");
     c->add_option("file", a->file, "MCAP file")->required();
+    c->add_flag("--quick", a->quick, "from the summary alone (no chunk is read or checked)");
     c->final_callback([a] { exit_status() = run_info(*a); });
   }
   {
@@ -452,6 +501,7 @@ void add_record_commands(CLI::App& app) {
     c->add_option("-o,--output", a->output, "MCAP file to write")->required();
     c->add_option("--compression", a->compression, "zstd | lz4 | none")->capture_default_str()
         ->check(CLI::IsMember({"zstd", "lz4", "none"}));
+    c->add_flag("--tolerate-damage", a->tolerate_damage, "exit 0 even when messages were lost");
     c->final_callback([a] { exit_status() = run_recover(*a); });
   }
 }

@@ -29,10 +29,22 @@ bool topic_is(const std::string& wanted, const std::string& topic);
 // Opens `file` for `command` (e.g. "export"); on failure prints "efctl <command>: <file>: <why>".
 bool open_recording(mcap::Reader& reader, const std::string& file, const char* command);
 
-// Messages in log-time order: through the index when the file has one, else by a tolerant scan
-// (an unfinished recording), which is in file order. Returns false with `error` if unreadable.
-bool read_messages(const mcap::Reader& reader, const mcap::MessageCallback& cb, std::string& error,
-                   bool* used_index = nullptr);
+// Exit status of a reading command that did its job but could not read everything: the data
+// lost is never hidden behind 0 (unless the user said --tolerate-damage).
+inline constexpr int kExitDataLost = 3;
+
+// Every readable message in log-time order (see mcap::Reader::read: damaged chunks are skipped
+// and counted). Each problem is printed as it is met: "efctl COMMAND: FILE: warning: ...".
+mcap::ReadReport read_messages(const mcap::Reader& reader, const mcap::MessageCallback& cb, const char* command,
+                               const std::string& file);
+
+// Prints the one line every reading command ends with (on stderr)
+//   efctl COMMAND: FILE: messages: read R, lost L (+ an unknown number); damaged chunks K[; the file is unfinished]
+// and returns the exit status: 1 when no message was readable (never a report of zeros),
+// kExitDataLost when data was lost, or the file is unfinished and unfinished_is_loss (0 with
+// tolerate_damage), else 0.
+int read_status(const mcap::ReadReport& r, const char* command, const std::string& file, bool tolerate_damage,
+                bool unfinished_is_loss = true);
 
 // Channel metadata keys the recorder writes and play reads.
 inline constexpr const char* kMetaReliability = "reliability";    // "reliable" | "best_effort"

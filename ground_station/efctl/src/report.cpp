@@ -39,6 +39,7 @@ struct ReportArgs {
   std::string file;
   std::string plot;
   int axes = 2;
+  bool tolerate_damage = false;
 };
 
 struct Vec3Sample {
@@ -101,7 +102,7 @@ int run_report(const ReportArgs& a) {
   std::vector<Setpoint> setpoints;
   std::uint64_t undecodable = 0;
   std::uint64_t t0_ns = 0;
-  const bool ok = read_messages(reader, [&](const mcap::MessageView& m) {
+  const mcap::ReadReport read = read_messages(reader, [&](const mcap::MessageView& m) {
     if (m.channel == nullptr || m.schema == nullptr) return true;
     const std::string& topic = m.channel->topic;
     const bool is_est = topic_is("control/velocity", topic), is_truth = topic_is("hw/ground_truth", topic),
@@ -140,8 +141,14 @@ int run_report(const ReportArgs& a) {
     }
     if (t0_ns == 0) t0_ns = m.log_time_ns;
     return true;
-  }, error);
-  if (!ok) std::cerr << "efctl report: " << a.file << ": " << error << " (reporting what was readable)\n";
+  }, "report", a.file);
+  const int read_rc = read_status(read, "report", a.file, a.tolerate_damage);
+  if (read_rc == 1) return 1;
+  if (est.empty()) {
+    std::cerr << "efctl report: " << a.file << ": nothing to report: no valid control/velocity estimate in "
+              << read.messages << " readable messages\n";
+    return 1;
+  }
   auto by_t = [](const Vec3Sample& x, const Vec3Sample& y) { return x.t_s < y.t_s; };
   std::stable_sort(est.begin(), est.end(), by_t);
   std::stable_sort(truth.begin(), truth.end(), by_t);
@@ -268,7 +275,7 @@ int run_report(const ReportArgs& a) {
     std::printf("plot written to %s\n", a.plot.c_str());
   }
   std::fflush(stdout);
-  return ok ? 0 : 1;
+  return read_rc;
 }
 
 }  // namespace
@@ -279,6 +286,7 @@ void add_report_command(CLI::App& app) {
   c->add_option("file", a->file, "MCAP file")->required();
   c->add_option("--plot", a->plot, "PNG with estimate, truth and reference over time per axis");
   c->add_option("--axes", a->axes, "axes to report (2 = x, y; 3 = with z)")->capture_default_str()->check(CLI::Range(1, 3));
+  c->add_flag("--tolerate-damage", a->tolerate_damage, "exit 0 even when damaged chunks were skipped");
   c->final_callback([a] { exit_status() = run_report(*a); });
 }
 

@@ -107,7 +107,7 @@ void BM_ReadIndexed(benchmark::State& state) {
   r.open(path, error);
   for (auto _ : state) {
     std::size_t n = 0;
-    r.read_indexed([&](const em::MessageView& v) { n += v.data.size(); return true; }, error);
+    r.read([&](const em::MessageView& v) { n += v.data.size(); return true; });
     benchmark::DoNotOptimize(n);
   }
   std::filesystem::remove(path);

@@ -81,6 +81,20 @@ bool decompress(std::string_view name, std::span<const std::uint8_t> in, std::ui
     out.assign(in.begin(), in.end());
     return true;
   }
+  // A damaged size field must not make the reader allocate (and clear) gigabytes: the size has to
+  // agree with the zstd frame header, and LZ4 cannot expand more than 255:1.
+  if (name == "zstd") {
+    const unsigned long long declared = ZSTD_getFrameContentSize(in.data(), in.size());
+    if (declared == ZSTD_CONTENTSIZE_ERROR || (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != uncompressed_size) ||
+        (declared == ZSTD_CONTENTSIZE_UNKNOWN && uncompressed_size > 2048 * static_cast<std::uint64_t>(in.size()) + 4096)) {
+      error = "zstd: chunk claims " + std::to_string(uncompressed_size) + " uncompressed bytes, its frame does not";
+      return false;
+    }
+  } else if (name == "lz4" && uncompressed_size > 255 * static_cast<std::uint64_t>(in.size()) + 4096) {
+    error = "lz4: chunk claims " + std::to_string(uncompressed_size) + " uncompressed bytes from " +
+            std::to_string(in.size());
+    return false;
+  }
   out.resize(static_cast<std::size_t>(uncompressed_size));
   if (name == "zstd") {
     const std::size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());

@@ -6,22 +6,17 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <set>
 
 #include "records.hpp"
 
 namespace edgeflight::mcap {
 
+using detail::ChunkIndexEntry;
 using detail::In;
 
 namespace {
 
-struct ChunkIndexEntry {
-  std::uint64_t start_ns = 0, end_ns = 0, offset = 0, length = 0;
-  std::map<std::uint16_t, std::uint64_t> index_offsets;
-  std::uint64_t index_length = 0;
-  std::string compression;
-  std::uint64_t compressed_size = 0, uncompressed_size = 0;
-};
 
 struct Statistics {
   bool present = false;
@@ -30,6 +25,27 @@ struct Statistics {
   std::uint64_t start_ns = 0, end_ns = 0;
   std::map<std::uint16_t, std::uint64_t> per_channel;
 };
+
+Statistics parse_statistics(std::span<const std::uint8_t> body) {
+  Statistics stats;
+  In b(body);
+  stats.message_count = b.u64();
+  b.u16();
+  b.u32();
+  b.u32();
+  b.u32();
+  stats.chunk_count = b.u32();
+  stats.start_ns = b.u64();
+  stats.end_ns = b.u64();
+  In map(b.take(b.u32()));
+  while (map.ok() && map.left() > 0) {
+    const auto id = map.u16();
+    const auto n = map.u64();
+    if (map.ok()) stats.per_channel[id] = n;
+  }
+  stats.present = b.ok() && map.ok();
+  return stats;
+}
 
 struct ChunkHeader {
   std::uint64_t start_ns = 0, end_ns = 0, uncompressed_size = 0;
@@ -84,6 +100,87 @@ bool parse_message(std::span<const std::uint8_t> body, RawMessage& m) {
   m.publish_ns = in.u64();
   m.data = in.take(in.left());
   return in.ok();
+}
+
+
+// A chunk the read will open, found through the summary or by scanning.
+struct ChunkSite {
+  std::uint64_t offset = 0;                // of the chunk record
+  std::span<const std::uint8_t> body;      // empty: the record could not be framed
+  std::uint64_t start_ns = 0;
+  std::int64_t indexed_messages = -1;      // messages its MessageIndex records list (-1: unknown)
+  bool have_index_records = false;
+  std::string framing_problem;             // set when the record itself is unusable
+};
+
+std::string offset_text(std::uint64_t off) { return "offset " + std::to_string(off); }
+
+// Entries of a MessageIndex record body (16 bytes each); -1 when malformed.
+std::int64_t message_index_entries(std::span<const std::uint8_t> body) {
+  In b(body);
+  b.u16();
+  const std::uint32_t n = b.u32();
+  if (!b.ok() || n % 16 != 0 || b.left() != n) return -1;
+  return static_cast<std::int64_t>(n / 16);
+}
+
+// A chunk record recognised by its shape alone: opcode, a length that fits, and header fields
+// that add up to exactly that length with a known compression. Used to find the next chunk after
+// a record whose framing is damaged.
+bool looks_like_chunk(std::span<const std::uint8_t> file, std::uint64_t at) {
+  if (at + detail::kRecordPrefix > file.size() || file[at] != detail::kChunk) return false;
+  In in(file.subspan(at + 1));
+  const std::uint64_t len = in.u64();
+  if (!in.ok() || len > in.left() || len < 8 + 8 + 8 + 4 + 4 + 8) return false;
+  In b(file.subspan(at + detail::kRecordPrefix, len));
+  b.u64();
+  b.u64();
+  b.u64();
+  b.u32();
+  const auto comp = b.take(std::min<std::uint64_t>(b.u32(), 16));
+  const std::string_view name(reinterpret_cast<const char*>(comp.data()), comp.size());
+  if (!b.ok() || !(name.empty() || name == "zstd" || name == "lz4")) return false;
+  const std::uint64_t records = b.u64();
+  return b.ok() && records == b.left();
+}
+
+bool looks_like_data_end(std::span<const std::uint8_t> file, std::uint64_t at) {
+  if (at + detail::kRecordPrefix + 4 > file.size() || file[at] != detail::kDataEnd) return false;
+  In in(file.subspan(at + 1));
+  return in.u64() == 4;
+}
+
+// The first position at or after `from` where a chunk (or the data end) starts; file.size() if none.
+std::uint64_t find_resync_point(std::span<const std::uint8_t> file, std::uint64_t from) {
+  for (std::uint64_t p = from; p < file.size(); ++p) {
+    const std::uint8_t b = file[p];
+    if ((b == detail::kChunk && looks_like_chunk(file, p)) || (b == detail::kDataEnd && looks_like_data_end(file, p)))
+      return p;
+  }
+  return file.size();
+}
+
+// A run of intact MessageIndex records that ends exactly at `end`, starting somewhere in
+// [from, end): returns its start and the entries it lists, or {end, -1}.
+std::pair<std::uint64_t, std::int64_t> index_run_before(std::span<const std::uint8_t> file, std::uint64_t from,
+                                                        std::uint64_t end) {
+  for (std::uint64_t q = from; q < end; ++q) {
+    if (file[q] != detail::kMessageIndex) continue;
+    std::int64_t n = 0;
+    std::uint64_t r = q;
+    while (r < end) {
+      if (r + detail::kRecordPrefix > end || file[r] != detail::kMessageIndex) break;
+      In in(file.subspan(r + 1));
+      const std::uint64_t len = in.u64();
+      if (len > end - r - detail::kRecordPrefix) break;
+      const std::int64_t e = message_index_entries(file.subspan(r + detail::kRecordPrefix, len));
+      if (e < 0) break;
+      n += e;
+      r += detail::kRecordPrefix + len;
+    }
+    if (r == end) return {q, n};
+  }
+  return {end, -1};
 }
 
 }  // namespace
@@ -154,22 +251,7 @@ struct Reader::Impl {
         ChannelRecord c;
         if (parse_channel(body, c)) channels[c.id] = std::move(c);
       } else if (op == detail::kStatistics) {
-        In b(body);
-        stats.message_count = b.u64();
-        b.u16();
-        b.u32();
-        b.u32();
-        b.u32();
-        stats.chunk_count = b.u32();
-        stats.start_ns = b.u64();
-        stats.end_ns = b.u64();
-        In map(b.take(b.u32()));
-        while (map.ok() && map.left() > 0) {
-          const auto id = map.u16();
-          const auto n = map.u64();
-          if (map.ok()) stats.per_channel[id] = n;
-        }
-        stats.present = b.ok() && map.ok();
+        stats = parse_statistics(body);
       } else if (op == detail::kChunkIndex) {
         In b(body);
         ChunkIndexEntry c;
@@ -198,6 +280,9 @@ struct Reader::Impl {
                      [](const auto& a, const auto& b) { return a.start_ns < b.start_ns; });
     index_ok = true;
   }
+
+  void locate_by_index(std::vector<ChunkSite>& sites, ReadReport& r) const;
+  void locate_by_scan(std::vector<ChunkSite>& sites, std::vector<RawMessage>& loose, ReadReport& r) const;
 
   // Decompresses and CRC-checks one chunk body into `out`.
   static bool open_chunk(std::span<const std::uint8_t> body, ChunkHeader& h, std::vector<std::uint8_t>& out,
@@ -253,31 +338,246 @@ bool Reader::open(const std::string& path, std::string& error) {
   return true;
 }
 
-ScanResult Reader::scan(const MessageCallback& on_message) const {
+
+// Finds every chunk through the summary's chunk index; MessageIndex records say what each held.
+void Reader::Impl::locate_by_index(std::vector<ChunkSite>& sites, ReadReport& r) const {
+  const std::span<const std::uint8_t> file(data, size);
+  for (const auto& ci : chunk_indexes) {
+    ChunkSite s;
+    s.offset = ci.offset;
+    s.start_ns = ci.start_ns;
+    std::int64_t n = 0;
+    for (const auto& [id, off] : ci.index_offsets) {
+      In rec(bytes(off, detail::kRecordPrefix));
+      const std::uint8_t op = rec.u8();
+      const std::uint64_t len = rec.u64();
+      const std::int64_t e = rec.ok() && op == detail::kMessageIndex
+                                 ? message_index_entries(bytes(off + detail::kRecordPrefix, len))
+                                 : -1;
+      if (e < 0 || n < 0) n = -1;
+      else n += e;
+    }
+    s.indexed_messages = n;
+    s.have_index_records = !ci.index_offsets.empty();
+    if (ci.length < detail::kRecordPrefix || bytes(ci.offset, ci.length).empty()) {
+      s.framing_problem = "the chunk index points outside the file";
+    } else if (file[ci.offset] != detail::kChunk) {
+      s.framing_problem = "the chunk index points at a record that is not a chunk";
+    } else {
+      In rec(bytes(ci.offset + 1, 8));
+      if (rec.u64() != ci.length - detail::kRecordPrefix) {
+        r.problems.push_back("chunk at " + offset_text(ci.offset) + ": damaged length field (the index's length is used)");
+      }
+      s.body = bytes(ci.offset + detail::kRecordPrefix, ci.length - detail::kRecordPrefix);
+    }
+    sites.push_back(std::move(s));
+  }
+}
+
+// Walks the records from the start. After a record whose framing is damaged it goes on at the next
+// record shaped like a chunk; the MessageIndex records met after a chunk say what it held.
+void Reader::Impl::locate_by_scan(std::vector<ChunkSite>& sites, std::vector<RawMessage>& loose, ReadReport& r) const {
+  const std::span<const std::uint8_t> file(data, size);
+  auto note = [&r](std::string e) { r.problems.push_back(std::move(e)); };
+  // A damaged stretch [from, to): attributed to the chunk before it when that chunk has not met
+  // its MessageIndex records yet (its own framing is what broke), else it is a damaged chunk of its own.
+  auto damaged_stretch = [&](std::uint64_t from, std::uint64_t to, const std::string& why) {
+    const auto [run_at, run_n] = index_run_before(file, from, to);
+    if (!sites.empty() && !sites.back().have_index_records && sites.back().framing_problem.empty()) {
+      ChunkSite& prev = sites.back();
+      prev.indexed_messages = run_n;
+      prev.have_index_records = run_n >= 0;
+      note("records after the chunk at " + offset_text(prev.offset) + " are damaged (" + why + "); skipped " +
+           std::to_string(to - from) + " bytes to " + offset_text(to));
+      return;
+    }
+    if (file[from] == detail::kChunk || run_at - from > 64) {
+      ChunkSite s;
+      s.offset = from;
+      s.indexed_messages = run_n;
+      s.have_index_records = run_n >= 0;
+      s.framing_problem = why;
+      sites.push_back(std::move(s));
+    } else {
+      note("damaged record at " + offset_text(from) + " (" + why + "); skipped " + std::to_string(to - from) +
+           " bytes to " + offset_text(to));
+    }
+  };
+  std::uint64_t at = sizeof(detail::kMagic);
+  bool first = true;
+  // The summary met in the scan (after DataEnd). Trusted only when the footer's CRC matches it
+  // where it really starts: then only its position is off (bytes were removed or added before
+  // it), and its Statistics still say how many messages were written.
+  std::uint64_t summary_at = 0;
+  Statistics scanned_stats;
+  while (true) {
+    if (at >= size) {
+      note("unfinished: the file ends at " + offset_text(at) + " without a footer");
+      break;
+    }
+    In in(file.subspan(at));
+    const std::uint8_t op = in.u8();
+    const std::uint64_t len = in.u64();
+    const bool known_op = op >= detail::kHeader && op <= detail::kDataEnd;
+    if (!in.ok() || !known_op || len > in.left()) {
+      const std::string why = !in.ok() ? "a truncated record prefix"
+                              : !known_op ? "unknown opcode " + std::to_string(op)
+                                          : "its length claims " + std::to_string(len) + " bytes, " +
+                                                std::to_string(in.left()) + " are left";
+      const std::uint64_t next = find_resync_point(file, at + 1);
+      if (next >= size) {
+        // Nothing readable follows: the file was cut here (or the rest is damaged beyond use).
+        if (!sites.empty() && !sites.back().have_index_records && sites.back().framing_problem.empty() &&
+            op == detail::kMessageIndex) {
+          note("unfinished: the MessageIndex records after the chunk at " + offset_text(sites.back().offset) +
+               " are cut off");
+        } else {
+          note("unfinished: record at " + offset_text(at) + " is cut off or damaged (" + why + "); " +
+               std::to_string(size - at) + " bytes at the end are unreadable");
+          r.lost_uncounted = true;
+        }
+        break;
+      }
+      damaged_stretch(at, next, why);
+      at = next;
+      continue;
+    }
+    const auto body = file.subspan(at + detail::kRecordPrefix, len);
+    const std::uint64_t record_at = at;
+    at += detail::kRecordPrefix + len;
+    r.end_offset = at;
+    if (first && op != detail::kHeader) note("the first record is not a Header");
+    first = false;
+    switch (op) {
+      case detail::kHeader: {
+        In h(body);
+        profile = h.str();
+        library = h.str();
+        break;
+      }
+      case detail::kChunk: {
+        ChunkSite s;
+        s.offset = record_at;
+        s.body = body;
+        In h(body);
+        s.start_ns = h.u64();
+        sites.push_back(std::move(s));
+        break;
+      }
+      case detail::kMessageIndex: {
+        if (sites.empty()) break;
+        const std::int64_t e = message_index_entries(body);
+        ChunkSite& c = sites.back();
+        if (!c.have_index_records) c.indexed_messages = 0;
+        c.have_index_records = true;
+        if (e < 0 || c.indexed_messages < 0) c.indexed_messages = -1;
+        else c.indexed_messages += e;
+        break;
+      }
+      case detail::kSchema: {
+        SchemaRecord sc;
+        if (parse_schema(body, sc)) schemas[sc.id] = std::move(sc);
+        else note("malformed schema record at " + offset_text(record_at));
+        break;
+      }
+      case detail::kChannel: {
+        ChannelRecord c;
+        if (parse_channel(body, c)) channels[c.id] = std::move(c);
+        else note("malformed channel record at " + offset_text(record_at));
+        break;
+      }
+      case detail::kMessage: {
+        RawMessage m;
+        if (parse_message(body, m)) loose.push_back(m);
+        else {
+          note("malformed message record at " + offset_text(record_at));
+          ++r.lost_messages;
+        }
+        break;
+      }
+      case detail::kDataEnd:
+        summary_at = at;
+        break;
+      case detail::kStatistics:
+        if (summary_at != 0) scanned_stats = parse_statistics(body);
+        break;
+      case detail::kFooter:
+        if (size - at == sizeof(detail::kMagic) && std::memcmp(data + at, detail::kMagic, sizeof(detail::kMagic)) == 0) {
+          r.complete = true;
+          r.end_offset = size;
+          In f(body);
+          f.u64();
+          f.u64();
+          const std::uint32_t crc = f.u32();
+          if (f.ok() && crc != 0 && summary_at != 0 && scanned_stats.present && record_at + 25 > summary_at &&
+              detail::crc32(file.subspan(summary_at, record_at + 25 - summary_at)) == crc) {
+            r.expected_known = true;
+            r.expected_messages = scanned_stats.message_count;
+          }
+        } else {
+          note("the footer is not followed by the closing magic");
+        }
+        return;
+      default:
+        break;  // DataEnd, summary records, attachments, metadata: nothing to deliver
+    }
+  }
+}
+
+ReadReport Reader::read(const MessageCallback& on_message, const ReadOptions& options) const {
   const auto& m = *impl_;
-  ScanResult r;
+  ReadReport r;
   if (m.data == nullptr) {
     r.error = "file is not open";
+    r.problems.push_back(r.error);
     return r;
   }
   r.ok = true;
   m.scan_compression.clear();
   m.scan_compressed = m.scan_uncompressed = 0;
-  std::vector<std::uint8_t> chunk_buf;
-  auto note = [&r](std::string e) {
-    if (r.error.empty()) r.error = std::move(e);
+  std::vector<ChunkSite> sites;
+  std::vector<RawMessage> loose;
+  if (options.use_index && m.index_ok) {
+    r.used_index = true;
+    r.complete = true;
+    r.end_offset = m.size;
+    m.locate_by_index(sites, r);
+  } else {
+    if (m.footer_ok && !m.index_error.empty()) r.problems.push_back("summary not used: " + m.index_error);
+    m.locate_by_scan(sites, loose, r);
+  }
+  if (m.stats.present && m.index_ok && r.used_index) {
+    r.expected_known = true;
+    r.expected_messages = m.stats.message_count;
+  }
+  auto report_problem = [&](std::string e) {
+    r.problems.push_back(std::move(e));
   };
+  // Problems met while locating go out first, in the order met.
+  std::size_t told = 0;
+  auto tell = [&] {
+    for (; told < r.problems.size(); ++told)
+      if (options.on_problem) options.on_problem(r.problems[told]);
+  };
+  tell();
 
-  // Returns false when the callback asked to stop.
-  auto deliver = [&](std::span<const std::uint8_t> body, std::uint64_t where) {
+  if (options.log_time_order) {
+    std::stable_sort(sites.begin(), sites.end(), [](const ChunkSite& a, const ChunkSite& b) { return a.start_ns < b.start_ns; });
+  }
+  struct Pending {
     RawMessage raw;
-    if (!parse_message(body, raw)) {
-      note("malformed message record at " + std::to_string(where));
-      return true;
-    }
+    std::vector<std::uint8_t> data;
+  };
+  std::vector<Pending> pending;
+  std::set<std::uint16_t> unknown_channels;
+  auto in_window = [&](std::uint64_t t) { return t >= options.start_ns && t < options.end_ns; };
+  // Delivers one message; false when the callback asked to stop.
+  auto deliver = [&](const RawMessage& raw, std::span<const std::uint8_t> payload) {
     const auto ch = m.channels.find(raw.channel);
     if (ch == m.channels.end()) {
-      note("message on unknown channel " + std::to_string(raw.channel) + " at " + std::to_string(where));
+      ++r.lost_messages;
+      if (unknown_channels.insert(raw.channel).second)
+        report_problem("messages on channel " + std::to_string(raw.channel) + ", which has no readable Channel record, are skipped");
       return true;
     }
     MessageView v;
@@ -287,7 +587,7 @@ ScanResult Reader::scan(const MessageCallback& on_message) const {
     v.sequence = raw.sequence;
     v.log_time_ns = raw.log_ns;
     v.publish_time_ns = raw.publish_ns;
-    v.data = raw.data;
+    v.data = payload;
     ++r.messages;
     if (on_message && !on_message(v)) {
       r.stopped_by_callback = true;
@@ -295,124 +595,12 @@ ScanResult Reader::scan(const MessageCallback& on_message) const {
     }
     return true;
   };
-
-  // Schemas, channels and messages appear both at top level and inside chunks.
-  auto common = [&](std::uint8_t op, std::span<const std::uint8_t> body, std::uint64_t where) {
-    if (op == detail::kSchema) {
-      SchemaRecord s;
-      if (parse_schema(body, s)) m.schemas[s.id] = std::move(s);
-      else note("malformed schema record at " + std::to_string(where));
-    } else if (op == detail::kChannel) {
-      ChannelRecord c;
-      if (parse_channel(body, c)) m.channels[c.id] = std::move(c);
-      else note("malformed channel record at " + std::to_string(where));
-    } else if (op == detail::kMessage) {
-      return deliver(body, where);
-    }
-    return true;
-  };
-
-  In in(m.data, m.size);
-  in.take(sizeof(detail::kMagic));
-  bool first = true;
-  while (true) {
-    const std::uint64_t at = in.pos();
-    if (in.left() == 0) {
-      note("unfinished: file ends at " + std::to_string(at) + " without a footer");
-      break;
-    }
-    if (in.left() < detail::kRecordPrefix) {
-      note("unfinished: truncated record at " + std::to_string(at));
-      break;
-    }
-    const std::uint8_t op = in.u8();
-    const std::uint64_t len = in.u64();
-    if (len > in.left()) {
-      note("unfinished: record at " + std::to_string(at) + " is cut off (" + std::to_string(len) + " bytes claimed, " +
-           std::to_string(in.left()) + " left)");
-      break;
-    }
-    const auto body = in.take(len);
-    r.end_offset = in.pos();
-    if (first && op != detail::kHeader) {
-      note("first record is not a Header");
-    }
-    first = false;
-    if (op == detail::kHeader) {
-      In h(body);
-      m.profile = h.str();
-      m.library = h.str();
-    } else if (op == detail::kChunk) {
-      ChunkHeader h;
-      std::string error;
-      if (!Impl::open_chunk(body, h, chunk_buf, error)) {
-        ++r.bad_chunks;
-        note(error + " in chunk at " + std::to_string(at));
-        continue;
-      }
-      ++r.chunks;
-      m.scan_compression[h.compression.empty() ? "none" : h.compression]++;
-      m.scan_compressed += h.records.size();
-      m.scan_uncompressed += chunk_buf.size();
-      In c(chunk_buf);
-      while (c.left() > 0) {
-        const std::uint64_t inner_at = c.pos();
-        const std::uint8_t iop = c.u8();
-        const auto ibody = c.take(c.u64());
-        if (!c.ok()) {
-          note("malformed record inside chunk at " + std::to_string(at) + "+" + std::to_string(inner_at));
-          break;
-        }
-        if (!common(iop, ibody, at)) return r;
-      }
-    } else if (op == detail::kFooter) {
-      if (in.left() >= 8 && std::memcmp(m.data + in.pos(), detail::kMagic, 8) == 0) {
-        r.complete = true;
-        r.end_offset = in.pos() + 8;
-      } else {
-        note("footer is not followed by the closing magic");
-      }
-      break;
-    } else if (!common(op, body, at)) {
-      return r;
-    }
-  }
-  return r;
-}
-
-bool Reader::has_index() const { return impl_->index_ok; }
-
-bool Reader::read_indexed(const MessageCallback& on_message, std::string& error, std::uint64_t start_ns,
-                          std::uint64_t end_ns) const {
-  const auto& m = *impl_;
-  if (!m.index_ok) {
-    error = m.index_error.empty() ? "file has no footer/summary" : m.index_error;
-    return false;
-  }
-  struct Pending {
-    RawMessage raw;
-    std::vector<std::uint8_t> data;
-  };
-  std::vector<Pending> pending;
-  std::vector<std::uint8_t> chunk_buf;
   auto emit_until = [&](std::uint64_t limit) {
-    std::stable_sort(pending.begin(), pending.end(),
-                     [](const Pending& a, const Pending& b) { return a.raw.log_ns < b.raw.log_ns; });
+    std::stable_sort(pending.begin(), pending.end(), [](const Pending& a, const Pending& b) { return a.raw.log_ns < b.raw.log_ns; });
     std::size_t n = 0;
     bool go_on = true;
     for (; n < pending.size() && pending[n].raw.log_ns < limit; ++n) {
-      const auto& p = pending[n];
-      const auto ch = m.channels.find(p.raw.channel);
-      if (ch == m.channels.end()) continue;
-      MessageView v;
-      v.channel = &ch->second;
-      const auto sc = m.schemas.find(ch->second.schema_id);
-      v.schema = sc == m.schemas.end() ? nullptr : &sc->second;
-      v.sequence = p.raw.sequence;
-      v.log_time_ns = p.raw.log_ns;
-      v.publish_time_ns = p.raw.publish_ns;
-      v.data = p.data;
-      if (on_message && !on_message(v)) {
+      if (!deliver(pending[n].raw, pending[n].data)) {
         go_on = false;
         break;
       }
@@ -420,48 +608,107 @@ bool Reader::read_indexed(const MessageCallback& on_message, std::string& error,
     pending.erase(pending.begin(), pending.begin() + static_cast<std::ptrdiff_t>(go_on ? n : pending.size()));
     return go_on;
   };
-  for (const auto& ci : m.chunk_indexes) {
-    if (ci.end_ns < start_ns || ci.start_ns >= end_ns) continue;
-    if (!emit_until(ci.start_ns)) return true;
-    In rec(m.bytes(ci.offset, ci.length));
-    const std::uint8_t op = rec.u8();
-    const auto body = rec.take(rec.u64());
-    if (!rec.ok() || op != detail::kChunk) {
-      error = "chunk index points at offset " + std::to_string(ci.offset) + " where there is no chunk";
-      return false;
+  auto take = [&](const RawMessage& raw) {
+    if (!in_window(raw.log_ns)) return true;
+    if (!options.log_time_order) return deliver(raw, raw.data);
+    Pending p;
+    p.raw = raw;
+    p.data.assign(raw.data.begin(), raw.data.end());
+    pending.push_back(std::move(p));
+    return true;
+  };
+  for (const auto& raw : loose)
+    if (!take(raw)) return r;
+
+  auto lose_chunk = [&](const ChunkSite& s, const std::string& why, std::uint64_t delivered) {
+    ++r.damaged_chunks;
+    std::string held;
+    if (s.indexed_messages >= 0) {
+      const auto lost = static_cast<std::uint64_t>(s.indexed_messages) > delivered ? s.indexed_messages - static_cast<std::int64_t>(delivered) : 0;
+      r.lost_messages += static_cast<std::uint64_t>(lost);
+      held = std::to_string(lost) + " messages skipped";
+    } else {
+      r.lost_uncounted = true;
+      held = "the number of messages it held is unknown";
+    }
+    report_problem("damaged chunk at " + offset_text(s.offset) + ": " + why + "; " + held);
+  };
+
+  std::vector<std::uint8_t> chunk_buf;
+  for (const auto& s : sites) {
+    tell();
+    if (options.log_time_order && !emit_until(s.start_ns)) return r;
+    if (!s.framing_problem.empty()) {
+      lose_chunk(s, s.framing_problem, 0);
+      continue;
     }
     ChunkHeader h;
-    if (!Impl::open_chunk(body, h, chunk_buf, error)) {
-      error += " in chunk at " + std::to_string(ci.offset);
-      return false;
+    std::string error;
+    if (!Impl::open_chunk(s.body, h, chunk_buf, error)) {
+      lose_chunk(s, error, 0);
+      continue;
     }
+    ++r.chunks;
+    m.scan_compression[h.compression.empty() ? "none" : h.compression]++;
+    m.scan_compressed += h.records.size();
+    m.scan_uncompressed += chunk_buf.size();
     In c(chunk_buf);
+    std::uint64_t got = 0;
+    bool broken = false;
     while (c.left() > 0) {
+      const std::uint64_t inner_at = c.pos();
       const std::uint8_t iop = c.u8();
       const auto ibody = c.take(c.u64());
       if (!c.ok()) {
-        error = "malformed record inside chunk at " + std::to_string(ci.offset);
-        return false;
+        lose_chunk(s, "malformed record inside it at +" + std::to_string(inner_at), got);
+        --r.chunks;
+        broken = true;
+        break;
       }
-      if (iop != detail::kMessage) continue;
-      Pending p;
-      if (!parse_message(ibody, p.raw)) {
-        error = "malformed message inside chunk at " + std::to_string(ci.offset);
-        return false;
+      if (iop == detail::kSchema) {
+        SchemaRecord sc;
+        if (parse_schema(ibody, sc)) m.schemas[sc.id] = std::move(sc);
+      } else if (iop == detail::kChannel) {
+        ChannelRecord ch;
+        if (parse_channel(ibody, ch)) m.channels[ch.id] = std::move(ch);
+      } else if (iop == detail::kMessage) {
+        RawMessage raw;
+        if (!parse_message(ibody, raw)) {
+          ++r.lost_messages;
+          report_problem("malformed message inside the chunk at " + offset_text(s.offset));
+          continue;
+        }
+        ++got;
+        if (!take(raw)) return r;
       }
-      if (p.raw.log_ns < start_ns || p.raw.log_ns >= end_ns) continue;
-      p.data.assign(p.raw.data.begin(), p.raw.data.end());
-      pending.push_back(std::move(p));
+    }
+    if (!broken && s.indexed_messages >= 0 && got != static_cast<std::uint64_t>(s.indexed_messages)) {
+      report_problem("chunk at " + offset_text(s.offset) + " holds " + std::to_string(got) + " messages, its index lists " +
+                     std::to_string(s.indexed_messages));
     }
   }
-  emit_until(UINT64_MAX);
-  return true;
+  if (options.log_time_order) emit_until(UINT64_MAX);
+  tell();
+  if (r.expected_known && options.start_ns == 0 && options.end_ns == UINT64_MAX && !r.stopped_by_callback &&
+      r.messages <= r.expected_messages && r.messages + r.lost_messages != r.expected_messages) {
+    // The (CRC-checked) summary counts what was written: loss nothing else accounted for, or
+    // damaged parts whose own index records over-counted, is settled by it.
+    if (r.messages + r.lost_messages < r.expected_messages)
+      report_problem("the summary counts " + std::to_string(r.expected_messages) + " messages, " +
+                     std::to_string(r.messages) + " were readable");
+    r.lost_messages = r.expected_messages - r.messages;
+    r.lost_uncounted = false;
+    tell();
+  }
+  if (!r.problems.empty()) r.error = r.problems.front();
+  return r;
 }
+bool Reader::has_index() const { return impl_->index_ok; }
 
 const std::map<std::uint16_t, SchemaRecord>& Reader::schemas() const { return impl_->schemas; }
 const std::map<std::uint16_t, ChannelRecord>& Reader::channels() const { return impl_->channels; }
 
-Info Reader::info() const {
+Info Reader::info(bool quick) const {
   const auto& m = *impl_;
   Info out;
   if (m.data == nullptr) {
@@ -486,8 +733,13 @@ Info Reader::info() const {
     }
     return t;
   };
+  auto span_of = [](TopicSummary& t, std::uint64_t ts) {
+    if (t.count == 0 || ts < t.first_log_time_ns) t.first_log_time_ns = ts;
+    if (t.count == 0 || ts > t.last_log_time_ns) t.last_log_time_ns = ts;
+    ++t.count;
+  };
   bool from_index = false;
-  if (m.index_ok && m.stats.present) {
+  if (quick && m.index_ok && m.stats.present) {
     // Per-channel first/last times come from the small MessageIndex records; chunks stay untouched.
     from_index = true;
     for (const auto& ci : m.chunk_indexes) {
@@ -507,11 +759,8 @@ Info Reader::info() const {
         In list(body.take(body.u32()));
         auto& t = topic_of(id);
         while (list.ok() && list.left() >= 16) {
-          const std::uint64_t ts = list.u64();
+          span_of(t, list.u64());
           list.u64();
-          if (t.count == 0 || ts < t.first_log_time_ns) t.first_log_time_ns = ts;
-          if (t.count == 0 || ts > t.last_log_time_ns) t.last_log_time_ns = ts;
-          ++t.count;
         }
       }
       if (!from_index) break;
@@ -530,31 +779,37 @@ Info Reader::info() const {
     out.compression.clear();
     out.compressed_bytes = out.uncompressed_bytes = 0;
     bool any = false;
-    const ScanResult r = scan([&](const MessageView& v) {
-      auto& t = topic_of(v.channel->id);
-      if (t.count == 0 || v.log_time_ns < t.first_log_time_ns) t.first_log_time_ns = v.log_time_ns;
-      if (t.count == 0 || v.log_time_ns > t.last_log_time_ns) t.last_log_time_ns = v.log_time_ns;
-      ++t.count;
+    ReadOptions ro;
+    ro.log_time_order = false;  // counting needs no order; nothing is buffered
+    const ReadReport r = read([&](const MessageView& v) {
+      span_of(topic_of(v.channel->id), v.log_time_ns);
       if (!any || v.log_time_ns < out.start_time_ns) out.start_time_ns = v.log_time_ns;
       if (!any || v.log_time_ns > out.end_time_ns) out.end_time_ns = v.log_time_ns;
       any = true;
       return true;
-    });
+    }, ro);
+    out.verified = true;
+    out.indexed = r.used_index;
     out.message_count = r.messages;
     out.chunk_count = r.chunks;
-    out.bad_chunks = r.bad_chunks;
+    out.damaged_chunks = r.damaged_chunks;
+    out.lost_messages = r.lost_messages;
+    out.lost_uncounted = r.lost_uncounted;
+    out.problems = r.problems;
     out.compression = m.scan_compression;
     out.compressed_bytes = m.scan_compressed;
     out.uncompressed_bytes = m.scan_uncompressed;
-    if (!r.complete || r.bad_chunks > 0) out.error = r.error;
+    if (!r.problems.empty()) out.error = r.error;
   }
   for (const auto& [id, ch] : m.channels) topic_of(id);
   out.profile = m.profile;
   out.library = m.library;
   out.complete = m.footer_ok && m.index_ok;
+  const bool damaged = out.damaged_chunks > 0 || out.lost_messages > 0 || out.lost_uncounted;
   if (out.complete) out.status = "complete";
   else if (m.footer_ok) out.status = "complete, not indexed (" + m.index_error + ")";
   else out.status = "unfinished: no footer/summary (interrupted recording; `efctl recover` writes an indexed copy)";
+  if (damaged) out.status = "damaged (" + out.status + ")";
   if (out.end_time_ns > out.start_time_ns) out.duration_s = static_cast<double>(out.end_time_ns - out.start_time_ns) * 1e-9;
   for (auto& [id, t] : topics) {
     if (t.count >= 2 && t.last_log_time_ns > t.first_log_time_ns)
@@ -565,7 +820,7 @@ Info Reader::info() const {
   return out;
 }
 
-Info info(const std::string& path) {
+Info info(const std::string& path, bool quick) {
   Reader r;
   std::string error;
   if (!r.open(path, error)) {
@@ -574,7 +829,7 @@ Info info(const std::string& path) {
     out.status = "unreadable";
     return out;
   }
-  return r.info();
+  return r.info(quick);
 }
 
 }  // namespace edgeflight::mcap

@@ -2,6 +2,7 @@
 // Internal: MCAP record opcodes, little-endian field encoding and bounds-checked decoding.
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -17,6 +18,15 @@ enum Op : std::uint8_t {
   kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
   kMessageIndex = 0x07, kChunkIndex = 0x08, kAttachment = 0x09, kAttachmentIndex = 0x0A,
   kStatistics = 0x0B, kMetadata = 0x0C, kMetadataIndex = 0x0D, kSummaryOffset = 0x0E, kDataEnd = 0x0F
+};
+
+// One ChunkIndex record of the summary (the writer builds them, the reader follows them).
+struct ChunkIndexEntry {
+  std::uint64_t start_ns = 0, end_ns = 0, offset = 0, length = 0;
+  std::map<std::uint16_t, std::uint64_t> index_offsets;  // channel -> offset of its MessageIndex record
+  std::uint64_t index_length = 0;
+  std::string compression;
+  std::uint64_t compressed_size = 0, uncompressed_size = 0;
 };
 
 inline constexpr std::size_t kRecordPrefix = 9;        // opcode + uint64 length

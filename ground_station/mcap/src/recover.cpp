@@ -36,18 +36,16 @@ RecoverResult recover(const std::string& in_path, const std::string& out_path, c
     return channel_map[c.id] = writer.add_channel(map_schema(c.schema_id), c.topic, c.message_encoding, c.metadata);
   };
   bool write_ok = true;
-  const ScanResult scan = reader.scan([&](const MessageView& v) {
+  ReadOptions ro;
+  ro.log_time_order = true;  // the copy comes out in log-time order, whatever order the input had
+  result.input = reader.read([&](const MessageView& v) {
     const std::uint16_t ch = map_channel(*v.channel);
     write_ok = ch != 0 && writer.write(ch, v.sequence, v.log_time_ns, v.publish_time_ns, v.data);
-    if (write_ok) ++result.messages;
     return write_ok;
-  });
+  }, ro);
   // Channels that never carried a message are kept too: they document what was subscribed.
   for (const auto& [id, c] : reader.channels())
     if (write_ok) write_ok = map_channel(c) != 0;
-  result.chunks_read = scan.chunks;
-  result.bad_chunks = scan.bad_chunks;
-  result.input_complete = scan.complete;
   if (!writer.close() || !write_ok) {
     result.error = writer.error().empty() ? "recover: writing failed" : writer.error();
     return result;
@@ -81,7 +79,7 @@ std::string format_info(const Info& info) {
     return out;
   }
   add("status:", info.status);
-  if (!info.error.empty()) add("problem:", info.error);
+  if (!info.verified && !info.error.empty()) add("problem:", info.error);
   add("size:", human_bytes(info.file_size));
   if (!info.library.empty()) add("library:", info.library);
   if (!info.profile.empty()) add("profile:", info.profile);
@@ -96,8 +94,14 @@ std::string format_info(const Info& info) {
     }
     chunks += ")";
   }
-  if (info.bad_chunks > 0) chunks += ", " + std::to_string(info.bad_chunks) + " unreadable";
+  if (info.damaged_chunks > 0) chunks += ", " + std::to_string(info.damaged_chunks) + " damaged";
   add("chunks:", chunks);
+  if (info.verified) {
+    std::string lost = std::to_string(info.lost_messages);
+    if (info.lost_uncounted) lost += (info.lost_messages > 0 ? " and more" : "") + std::string(" (an unknown number)");
+    add("lost:", lost + (info.lost_messages > 0 || info.lost_uncounted ? " messages unreadable" : " (every chunk checked)"));
+  }
+  for (const auto& p : info.problems) add("problem:", p);
   if (info.uncompressed_bytes > 0) {
     std::snprintf(line, sizeof line, "%s -> %s (%.1f%%)", human_bytes(info.uncompressed_bytes).c_str(),
                   human_bytes(info.compressed_bytes).c_str(),

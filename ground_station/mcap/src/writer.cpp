@@ -22,18 +22,6 @@ void WriterOptions::validate() const {
     throw std::invalid_argument("chunk_duration_ns: 0 is outside [1, 2^64)");
 }
 
-namespace {
-
-struct ChunkIndexEntry {
-  std::uint64_t start_ns = 0, end_ns = 0, offset = 0, length = 0;
-  std::map<std::uint16_t, std::uint64_t> index_offsets;
-  std::uint64_t index_length = 0;
-  std::string compression;
-  std::uint64_t compressed_size = 0, uncompressed_size = 0;
-};
-
-}  // namespace
-
 struct Writer::Impl {
   int fd = -1;
   std::string path;
@@ -51,7 +39,7 @@ struct Writer::Impl {
   std::uint64_t chunk_start_ns = UINT64_MAX, chunk_end_ns = 0;
   std::vector<std::uint8_t> compressed, record;
 
-  std::vector<ChunkIndexEntry> chunk_indexes;
+  std::vector<detail::ChunkIndexEntry> chunk_indexes;
   std::uint64_t message_count = 0;
   std::uint64_t start_ns = UINT64_MAX, end_ns = 0;
   std::map<std::uint16_t, std::uint64_t> per_channel;
@@ -108,7 +96,7 @@ struct Writer::Impl {
   bool flush_chunk() {
     if (failed) return false;
     if (chunk.empty()) return true;
-    ChunkIndexEntry entry;
+    detail::ChunkIndexEntry entry;
     entry.start_ns = chunk_start_ns;
     entry.end_ns = chunk_end_ns;
     entry.compression = std::string(compression_name(options.compression));

@@ -44,27 +44,32 @@ void write_file(const fs::path& p, const std::vector<std::uint8_t>& b, std::size
   f.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(n));
 }
 
-std::vector<Msg> collect_scan(const em::Reader& r, em::ScanResult* result = nullptr) {
+// Every message in file order, found by scanning the records (the summary is not used).
+std::vector<Msg> collect_scan(const em::Reader& r, em::ReadReport* result = nullptr) {
   std::vector<Msg> out;
-  const auto res = r.scan([&](const em::MessageView& v) {
+  em::ReadOptions o;
+  o.log_time_order = false;
+  o.use_index = false;
+  const auto res = r.read([&](const em::MessageView& v) {
     out.push_back({v.channel->topic, v.sequence, v.log_time_ns, v.publish_time_ns,
                    std::vector<std::uint8_t>(v.data.begin(), v.data.end())});
     return true;
-  });
+  }, o);
   if (result != nullptr) *result = res;
   return out;
 }
 
-std::vector<Msg> collect_indexed(const em::Reader& r, std::string& error) {
+// Every message in log-time order through the summary's chunk index (empty if the file has none).
+std::vector<Msg> collect_indexed(const em::Reader& r, std::string& error, em::ReadReport* result = nullptr) {
   std::vector<Msg> out;
-  const bool ok = r.read_indexed(
-      [&](const em::MessageView& v) {
-        out.push_back({v.channel->topic, v.sequence, v.log_time_ns, v.publish_time_ns,
-                       std::vector<std::uint8_t>(v.data.begin(), v.data.end())});
-        return true;
-      },
-      error);
-  if (!ok) out.clear();
+  const auto res = r.read([&](const em::MessageView& v) {
+    out.push_back({v.channel->topic, v.sequence, v.log_time_ns, v.publish_time_ns,
+                   std::vector<std::uint8_t>(v.data.begin(), v.data.end())});
+    return true;
+  });
+  error = res.error;
+  if (result != nullptr) *result = res;
+  if (!res.used_index) out.clear();
   return out;
 }
 
@@ -147,6 +152,21 @@ std::vector<std::uint64_t> chunk_ends(const std::vector<std::uint8_t>& b) {
   return ends;
 }
 
+// Offsets of the top-level chunk records.
+std::vector<std::uint64_t> chunk_starts(const std::vector<std::uint8_t>& b) {
+  std::vector<std::uint64_t> starts;
+  std::size_t pos = 8;
+  while (pos + 9 <= b.size()) {
+    std::uint64_t len = 0;
+    for (int k = 0; k < 8; ++k) len |= static_cast<std::uint64_t>(b[pos + 1 + static_cast<std::size_t>(k)]) << (8 * k);
+    if (len > b.size() - pos - 9) break;
+    if (b[pos] == 0x06) starts.push_back(pos);
+    if (b[pos] == 0x02) break;
+    pos += 9 + static_cast<std::size_t>(len);
+  }
+  return starts;
+}
+
 std::vector<Msg> sorted_by_log_time(std::vector<Msg> m) {
   std::stable_sort(m.begin(), m.end(), [](const Msg& a, const Msg& b) { return a.log_ns < b.log_ns; });
   return m;
@@ -164,10 +184,12 @@ TEST_P(McapCompression, RoundTripIndexedAndStreaming) {
   std::string error;
   ASSERT_TRUE(r.open(path.string(), error)) << error;
   ASSERT_TRUE(r.has_index());
-  em::ScanResult scan;
+  em::ReadReport scan;
   EXPECT_EQ(collect_scan(r, &scan), messages);  // file order = write order
   EXPECT_TRUE(scan.complete);
-  EXPECT_EQ(scan.bad_chunks, 0u);
+  EXPECT_EQ(scan.damaged_chunks, 0u);
+  EXPECT_FALSE(scan.data_lost());
+  EXPECT_TRUE(scan.problems.empty()) << scan.error;
   EXPECT_GT(scan.chunks, 3u);
   EXPECT_EQ(collect_indexed(r, error), sorted_by_log_time(messages)) << error;
 
@@ -193,14 +215,17 @@ TEST_P(McapCompression, RoundTripIndexedAndStreaming) {
   EXPECT_NE(em::format_info(info).find("pocket1/b"), std::string::npos);
 
   // A time window returns exactly the messages inside it.
-  std::string ranged_error;
   std::vector<Msg> ranged;
-  ASSERT_TRUE(r.read_indexed(
+  em::ReadOptions window;
+  window.start_ns = 1'100'000'000ull;
+  window.end_ns = 1'200'000'000ull;
+  const auto ranged_report = r.read(
       [&](const em::MessageView& v) {
         ranged.push_back({v.channel->topic, v.sequence, v.log_time_ns, v.publish_time_ns, {}});
         return true;
       },
-      ranged_error, 1'100'000'000ull, 1'200'000'000ull));
+      window);
+  EXPECT_FALSE(ranged_report.data_lost());
   ASSERT_FALSE(ranged.empty());
   for (const auto& m : ranged) {
     EXPECT_GE(m.log_ns, 1'100'000'000ull);
@@ -230,8 +255,9 @@ TEST_P(McapCompression, SigkillLeavesEveryFinishedChunkReadable) {
   const fs::path fixed = dir / "recovered.mcap";
   const auto rr = em::recover(path.string(), fixed.string());
   ASSERT_TRUE(rr.ok) << rr.error;
-  EXPECT_FALSE(rr.input_complete);
-  EXPECT_EQ(rr.messages, 90u);
+  EXPECT_FALSE(rr.input.complete);
+  EXPECT_EQ(rr.input.messages, 90u);
+  EXPECT_FALSE(rr.input.data_lost()) << "a clean cut loses nothing that is in the file: " << rr.input.error;
   em::Reader r;
   std::string error;
   ASSERT_TRUE(r.open(fixed.string(), error)) << error;
@@ -270,7 +296,7 @@ TEST_P(McapCompression, TruncationAtManyOffsetsNeverCrashesAndRecoverKeepsComple
       EXPECT_LT(n, 8u) << "only files shorter than the magic may be refused: " << error;
       continue;
     }
-    em::ScanResult scan;
+    em::ReadReport scan;
     EXPECT_EQ(collect_scan(r, &scan), want) << "cut at " << n;
     EXPECT_EQ(scan.complete, n == bytes.size()) << n;
     std::error_code ec;
@@ -291,7 +317,7 @@ INSTANTIATE_TEST_SUITE_P(All, McapCompression,
                                                                     : std::string(em::compression_name(p.param));
                          });
 
-TEST(Mcap, ChunkCrcIsChecked) {
+TEST(Mcap, ChunkCrcIsCheckedAndTheReadGoesOnPastTheDamagedChunk) {
   const fs::path dir = temp_dir();
   const fs::path path = dir / "crc.mcap";
   const auto messages = make_messages(30);
@@ -304,15 +330,85 @@ TEST(Mcap, ChunkCrcIsChecked) {
   em::Reader r;
   std::string error;
   ASSERT_TRUE(r.open(path.string(), error));
-  em::ScanResult scan;
-  auto got = collect_scan(r, &scan);
-  EXPECT_EQ(scan.bad_chunks, 1u);
-  EXPECT_NE(scan.error.find("CRC"), std::string::npos) << scan.error;
   std::vector<Msg> want(messages.begin(), messages.begin() + 10);
   want.insert(want.end(), messages.begin() + 20, messages.end());
-  EXPECT_EQ(got, want);
-  EXPECT_FALSE(collect_indexed(r, error).size() == 30);
-  EXPECT_NE(error.find("CRC"), std::string::npos) << error;
+  for (const bool use_index : {false, true}) {
+    em::ReadReport rep;
+    const auto got = use_index ? collect_indexed(r, error, &rep) : collect_scan(r, &rep);
+    EXPECT_EQ(got, use_index ? sorted_by_log_time(want) : want) << use_index;
+    EXPECT_EQ(rep.damaged_chunks, 1u);
+    EXPECT_EQ(rep.lost_messages, 10u) << "its MessageIndex records say what it held";
+    EXPECT_FALSE(rep.lost_uncounted);
+    EXPECT_NE(rep.error.find("CRC"), std::string::npos) << rep.error;
+  }
+  const em::Info info = r.info();
+  EXPECT_TRUE(info.verified);
+  EXPECT_EQ(info.damaged_chunks, 1u);
+  EXPECT_EQ(info.lost_messages, 10u);
+  EXPECT_EQ(info.message_count, 20u);
+  EXPECT_EQ(info.status.rfind("damaged", 0), 0u) << info.status;
+  EXPECT_EQ(r.info(true).message_count, 30u) << "--quick trusts the summary";
+}
+
+// The length field of the second chunk record is corrupted (a huge value, and a too-short one).
+// With the summary intact the index's length is used and nothing is lost; without it the scan
+// finds the next chunk and counts exactly what the broken one held.
+TEST(Mcap, CorruptChunkLengthIsSkippedAndCounted) {
+  const fs::path dir = temp_dir();
+  const auto messages = make_messages(50);
+  const fs::path clean = dir / "len_clean.mcap";
+  ASSERT_TRUE(write_recording(clean, em::Compression::kZstd, messages, 10));
+  const auto original = read_file(clean);
+  const auto starts = chunk_starts(original);
+  ASSERT_EQ(starts.size(), 5u);
+  const std::size_t second = starts[1];
+  for (const std::uint64_t bad_len : {0x0000FFFF00000000ull, 40ull}) {
+    auto bytes = original;
+    for (int k = 0; k < 8; ++k) bytes[second + 1 + k] = static_cast<std::uint8_t>(bad_len >> (8 * k));
+    const fs::path path = dir / "len_bad.mcap";
+    write_file(path, bytes, bytes.size());
+    em::Reader r;
+    std::string error;
+    ASSERT_TRUE(r.open(path.string(), error));
+    em::ReadReport with_index;
+    EXPECT_EQ(collect_indexed(r, error, &with_index), sorted_by_log_time(messages)) << bad_len;
+    EXPECT_FALSE(with_index.data_lost()) << with_index.error;
+    em::ReadReport scan;
+    const auto got = collect_scan(r, &scan);
+    std::vector<Msg> want(messages.begin(), messages.begin() + 10);
+    want.insert(want.end(), messages.begin() + 20, messages.end());
+    EXPECT_EQ(got, want) << bad_len;
+    EXPECT_EQ(scan.lost_messages, 10u) << bad_len << ": " << scan.error;
+    EXPECT_FALSE(scan.lost_uncounted) << bad_len;
+    EXPECT_EQ(scan.messages + scan.lost_messages, 50u);
+    // recover uses the intact summary: the copy holds everything.
+    const fs::path out = dir / "len_recovered.mcap";
+    const auto rr = em::recover(path.string(), out.string());
+    ASSERT_TRUE(rr.ok) << rr.error;
+    EXPECT_EQ(rr.input.messages, 50u);
+    EXPECT_TRUE(rr.input.used_index);
+  }
+}
+
+TEST(Mcap, MagicFollowedByGarbageHasNoReadableMessage) {
+  const fs::path dir = temp_dir();
+  const fs::path path = dir / "garbage.mcap";
+  std::vector<std::uint8_t> bytes = {0x89, 'M', 'C', 'A', 'P', 0x30, '\r', '\n'};
+  std::uint32_t x = 12345;
+  for (int k = 0; k < 200000; ++k) {
+    x = x * 1664525u + 1013904223u;
+    bytes.push_back(static_cast<std::uint8_t>(x >> 24));
+  }
+  write_file(path, bytes, bytes.size());
+  em::Reader r;
+  std::string error;
+  ASSERT_TRUE(r.open(path.string(), error)) << error;
+  em::ReadReport rep;
+  EXPECT_TRUE(collect_scan(r, &rep).empty());
+  EXPECT_EQ(rep.messages, 0u);
+  EXPECT_FALSE(rep.complete);
+  EXPECT_TRUE(rep.lost_uncounted) << "unreadable bytes may have held messages";
+  EXPECT_FALSE(rep.problems.empty());
 }
 
 TEST(Mcap, SummaryCrcIsChecked) {
@@ -326,9 +422,11 @@ TEST(Mcap, SummaryCrcIsChecked) {
   std::string error;
   ASSERT_TRUE(r.open(path.string(), error));
   EXPECT_FALSE(r.has_index());
-  EXPECT_FALSE(r.read_indexed({}, error));
-  EXPECT_NE(error.find("summary CRC"), std::string::npos) << error;
-  EXPECT_EQ(collect_scan(r).size(), 30u) << "the data section is still readable";
+  const auto rep = r.read({});
+  EXPECT_FALSE(rep.used_index);
+  EXPECT_NE(rep.error.find("summary CRC"), std::string::npos) << rep.error;
+  EXPECT_EQ(rep.messages, 30u) << "the data section is still readable";
+  EXPECT_FALSE(rep.data_lost());
 }
 
 TEST(Mcap, UnwritablePathGivesAClearError) {
@@ -376,7 +474,7 @@ TEST(Mcap, DiskFullKeepsWhatWasWritten) {
   EXPECT_LE(info.message_count, accepted);
   const auto rr = em::recover(path.string(), (dir / "full_disk_recovered.mcap").string());
   ASSERT_TRUE(rr.ok) << rr.error;
-  EXPECT_EQ(rr.messages, info.message_count);
+  EXPECT_EQ(rr.input.messages, info.message_count);
 }
 
 TEST(Mcap, UnchunkedMessagesAndGarbageAreHandled) {
@@ -399,7 +497,7 @@ TEST(Mcap, UnchunkedMessagesAndGarbageAreHandled) {
   em::Reader r;
   std::string error;
   ASSERT_TRUE(r.open(path.string(), error)) << error;
-  em::ScanResult scan;
+  em::ReadReport scan;
   const auto got = collect_scan(r, &scan);
   ASSERT_EQ(got.size(), 2u);
   EXPECT_EQ(got[1].data, (std::vector<std::uint8_t>{1, 2, 1}));
@@ -407,7 +505,8 @@ TEST(Mcap, UnchunkedMessagesAndGarbageAreHandled) {
   EXPECT_NE(scan.error.find("cut off"), std::string::npos) << scan.error;
   const auto rr = em::recover(path.string(), (temp_dir() / "handmade_recovered.mcap").string());
   EXPECT_TRUE(rr.ok) << rr.error;
-  EXPECT_EQ(rr.messages, 2u);
+  EXPECT_EQ(rr.input.messages, 2u);
+  EXPECT_TRUE(rr.input.lost_uncounted) << "a cut-off chunk may have held messages";
   EXPECT_FALSE(em::recover(path.string(), path.string()).ok) << "recover must never overwrite its input";
 }
 
@@ -444,6 +543,7 @@ TEST(Mcap, CorruptedBytesNeverCrashTheReader) {
   const fs::path path = dir / "fuzz_src.mcap";
   ASSERT_TRUE(write_recording(path, em::Compression::kZstd, make_messages(60), 10));
   const auto good = read_file(path);
+  const std::uint64_t good_messages = 60;
   std::mt19937 rng(11);
   const fs::path bad = dir / "fuzz.mcap";
   const fs::path out = dir / "fuzz_out.mcap";
@@ -456,8 +556,17 @@ TEST(Mcap, CorruptedBytesNeverCrashTheReader) {
     std::string error;
     if (!r.open(bad.string(), error)) continue;
     std::size_t n = 0;
-    r.scan([&](const em::MessageView& v) { n += v.data.size(); return true; });
-    r.read_indexed([&](const em::MessageView& v) { n += v.data.size(); return true; }, error);
+    em::ReadOptions scan_only;
+    scan_only.use_index = false;
+    const auto by_scan = r.read([&](const em::MessageView& v) { n += v.data.size(); return true; }, scan_only);
+    const auto by_index = r.read([&](const em::MessageView& v) { n += v.data.size(); return true; });
+    // What was read and what is reported lost never exceed what was written (30 per file here
+    // is checked by the exact-count tests; this one asserts the bound on random damage).
+    EXPECT_LE(by_scan.messages, good_messages);
+    EXPECT_LE(by_index.messages, good_messages);
+    if (!by_scan.data_lost() && by_scan.complete) {
+      EXPECT_EQ(by_scan.messages, good_messages) << trial;
+    }
     const auto info = r.info();
     EXPECT_LE(info.topics.size(), 70000u);
     std::error_code ec;

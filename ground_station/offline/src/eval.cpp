@@ -1,5 +1,6 @@
 #include "edgeflight/offline/eval.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -196,6 +197,14 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
       out.common[i] = 1;
       ++out.common_frames;
     }
+  }
+  if (out.common_frames == 0) {
+    const auto truth = std::count(out.gt_valid.begin(), out.gt_valid.end(), 1);
+    throw std::runtime_error(dir + ": no frame could be scored: of " + std::to_string(n) + " frames " +
+                             std::to_string(truth) + " have OptiTrack truth, " + std::to_string(out.edgeflow.frames_valid) +
+                             " a valid EdgeFlow velocity" +
+                             (out.have_lk ? ", " + std::to_string(out.lk.frames_valid) + " a valid LK velocity" : std::string()) +
+                             ", and none has all of them");
   }
   for (MethodResult* m : {&out.edgeflow, &out.lk}) {
     if (m == &out.lk && !out.have_lk) break;

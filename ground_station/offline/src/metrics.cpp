@@ -7,7 +7,7 @@ namespace edgeflight::offline {
 
 double mse(const std::vector<double>& est, const std::vector<double>& gt) {
   const std::size_t n = std::min(est.size(), gt.size());
-  if (n == 0) return 0.0;
+  if (n == 0) return std::nan("");
   double s = 0.0;
   for (std::size_t i = 0; i < n; ++i) s += (est[i] - gt[i]) * (est[i] - gt[i]);
   return s / static_cast<double>(n);
@@ -16,6 +16,7 @@ double mse(const std::vector<double>& est, const std::vector<double>& gt) {
 double nmxm(const std::vector<double>& est, const std::vector<double>& gt, int* best_lag) {
   const auto n = static_cast<long>(std::min(est.size(), gt.size()));
   if (best_lag != nullptr) *best_lag = 0;
+  if (n == 0) return std::nan("");
   double ee = 0.0, gg = 0.0;
   for (long i = 0; i < n; ++i) {
     ee += est[static_cast<std::size_t>(i)] * est[static_cast<std::size_t>(i)];

@@ -18,7 +18,8 @@ using edgeflight::edgeflow::HistValue;
 TEST(Metrics, MseHandComputed) {
   EXPECT_DOUBLE_EQ(mse({1, 2, 3}, {1, 1, 1}), 5.0 / 3.0);
   EXPECT_DOUBLE_EQ(mse({0.5, -0.5}, {0.0, 0.0}), 0.25);
-  EXPECT_DOUBLE_EQ(mse({}, {}), 0.0);
+  EXPECT_TRUE(std::isnan(mse({}, {}))) << "no score for nothing";
+  EXPECT_TRUE(std::isnan(nmxm({}, {})));
 }
 
 TEST(Metrics, NmxmHandComputed) {
@@ -34,7 +35,6 @@ TEST(Metrics, NmxmHandComputed) {
   // No mean removal: constant offset signals correlate.
   EXPECT_NEAR(nmxm({1, 1, 1, 1}, {2, 2, 2, 2}), 1.0, 1e-12);
   EXPECT_DOUBLE_EQ(nmxm({0, 0}, {1, 2}), 0.0);
-  EXPECT_DOUBLE_EQ(nmxm({}, {}), 0.0);
 }
 
 TEST(Histograms, ParsesAllSeparatorsAndRejectsJunk) {

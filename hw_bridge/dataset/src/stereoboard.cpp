@@ -116,10 +116,22 @@ bool open_stereoboard(const fs::path& dir, Sequence& out, std::string& error) {
     fr.path = (dir / fr.name).string();
     fr.stamp_s = t;
     if (!fs::exists(fr.path)) {
-      // Stamps beyond the last image (logger wrote a stamp, the image never arrived): stop there.
+      // Stamps beyond the last image (logger wrote a stamp, the image never arrived): stop there,
+      // and say how many (the loaders print it).
+      out.stamps_without_image = static_cast<int>(rows.size() - k);
       break;
     }
     out.frames.push_back(std::move(fr));
+  }
+  // Images past the last stamp have no time: a velocity needs one, so a stamp file that does not
+  // cover the images is an error, not a silently shorter sequence.
+  std::size_t uncovered = 0;
+  while (fs::exists(dir / (std::to_string(rows.size() + uncovered + 1) + ".bmp"))) ++uncovered;
+  if (uncovered > 0) {
+    error = (dir / kStereoBoardStamps).string() + ": " + std::to_string(rows.size()) + " stamps for " +
+            std::to_string(rows.size() + uncovered) + " images (" + std::to_string(rows.size() + 1) + ".bmp to " +
+            std::to_string(rows.size() + uncovered) + ".bmp have no stamp)";
+    return false;
   }
   out.layout = Layout::kStereoBoard;
   out.side_by_side = SideBySide::kLeftIsRightHalf;
@@ -146,7 +158,10 @@ bool open_generic(const fs::path& dir, const SequenceOptions& options, Sequence&
   } else if (fs::exists(dir / "times.txt")) {
     stamps = dir / "times.txt";
   } else {
-    error = dir.string() + ": no stamps file (stamps.txt or times.txt; see --stamps)";
+    const bool board_like = fs::exists(dir / "1.bmp");
+    error = dir.string() + ": no stamps file: expected " +
+            std::string(board_like ? std::string(kStereoBoardStamps) + " (stereo-board layout: 1.bmp, 2.bmp, ...) or " : "") +
+            "stamps.txt or times.txt (generic folder; or name one with --stamps)";
     return false;
   }
   std::vector<std::vector<std::string>> rows;
@@ -250,6 +265,17 @@ bool open_sequence(const std::string& dir_str, const SequenceOptions& options, S
     return false;
   }
   scan_frames(out, options.scan_repeats);
+  // A stamp now and then that is not after its predecessor is a logger glitch: that frame is
+  // skipped (counted). Stamps that mostly run backwards are a broken time base: nothing from them
+  // would be a velocity.
+  if (out.frames.size() >= 2 && out.non_increasing_stamps * 2 > static_cast<int>(out.frames.size() - 1)) {
+    std::size_t first = 1;
+    while (first < out.frames.size() && !out.frames[first].stamp_not_increasing) ++first;
+    error = dir_str + ": stamps do not increase: " + std::to_string(out.non_increasing_stamps) + " of " +
+            std::to_string(out.frames.size() - 1) + " steps go backwards or stand still (first at " +
+            out.frames[first].name + ")";
+    return false;
+  }
   return true;
 }
 

@@ -109,12 +109,12 @@ TEST(Sequence, GenericFolderStampForms) {
   EXPECT_EQ(f.left.width, 6);
   EXPECT_EQ(f.right.width, 0);  // mono
 
-  write_text(d / "pairs.txt", "f10.png 3.0\nf1.png 1.0\n");
+  write_text(d / "pairs.txt", "f10.png 3.0\nf1.png 1.0\nf2.png 4.0\n");
   SequenceOptions opt;
   opt.stamps_file = "pairs.txt";
   opt.side_by_side = SideBySide::kLeftIsLeftHalf;
   ASSERT_TRUE(open_sequence(d.string(), opt, seq, err)) << err;
-  ASSERT_EQ(seq.frames.size(), 2u);
+  ASSERT_EQ(seq.frames.size(), 3u);
   EXPECT_EQ(seq.frames[0].name, "f10.png");
   EXPECT_TRUE(seq.frames[1].stamp_not_increasing);
   ASSERT_TRUE(load_frame(seq, 0, f, err)) << err;
@@ -154,6 +154,36 @@ TEST(Sequence, ErrorsNameTheProblem) {
   EXPECT_FALSE(load_frame(seq, 0, f, err));
   EXPECT_NE(err.find("a.pgm"), std::string::npos) << err;
   EXPECT_FALSE(load_frame(seq, 5, f, err));
+}
+
+// The stereo-board layout's stamp file must cover the images, run forwards, and be there.
+TEST(Sequence, StereoBoardStampsThatDoNotCoverTheImagesAreErrors) {
+  const fs::path d = fresh_dir("board_stamps");
+  std::string err;
+  for (int n = 1; n <= 6; ++n) ASSERT_TRUE(write_pgm((d / (std::to_string(n) + ".bmp")).string(), filled(8, 2, n), err)) << err;
+  Sequence seq;
+  // No stamp file: the message names the board's own file first.
+  EXPECT_FALSE(open_sequence(d.string(), {}, seq, err));
+  EXPECT_NE(err.find("%i.bmp.tme"), std::string::npos) << err;
+  // Fewer stamps than images: the uncovered images are named, nothing is dropped silently.
+  write_text(d / "%i.bmp.tme", "1.0\n1.1\n");
+  EXPECT_FALSE(open_sequence(d.string(), {}, seq, err));
+  EXPECT_NE(err.find("2 stamps for 6 images"), std::string::npos) << err;
+  EXPECT_NE(err.find("3.bmp to 6.bmp"), std::string::npos) << err;
+  // Stamps running backwards: a broken time base, not six glitches.
+  write_text(d / "%i.bmp.tme", "1.5\n1.4\n1.3\n1.2\n1.1\n1.0\n");
+  EXPECT_FALSE(open_sequence(d.string(), {}, seq, err));
+  EXPECT_NE(err.find("stamps do not increase: 5 of 5"), std::string::npos) << err;
+  // One glitch among forward stamps is flagged (that frame is skipped), not an error.
+  write_text(d / "%i.bmp.tme", "1.0\n1.1\n1.05\n1.3\n1.4\n1.5\n");
+  ASSERT_TRUE(open_sequence(d.string(), {}, seq, err)) << err;
+  EXPECT_EQ(seq.non_increasing_stamps, 1);
+  EXPECT_TRUE(seq.frames[2].stamp_not_increasing);
+  // More stamps than images (the logger wrote a stamp, the image never came): loaded, counted.
+  write_text(d / "%i.bmp.tme", "1.0\n1.1\n1.2\n1.3\n1.4\n1.5\n1.6\n1.7\n");
+  ASSERT_TRUE(open_sequence(d.string(), {}, seq, err)) << err;
+  EXPECT_EQ(seq.frames.size(), 6u);
+  EXPECT_EQ(seq.stamps_without_image, 2);
 }
 
 // --- OptiTrack ----------------------------------------------------------------------------------

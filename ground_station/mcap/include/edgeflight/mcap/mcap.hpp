@@ -99,15 +99,35 @@ struct MessageView {
 // Return false to stop early.
 using MessageCallback = std::function<bool(const MessageView&)>;
 
-struct ScanResult {
-  bool ok = false;              // file opened and had the leading magic
-  bool complete = false;        // footer and trailing magic found
+// What a read delivered and what it met that it could not deliver. A damaged chunk (CRC mismatch,
+// undecodable, broken framing) is skipped and the read goes on with the next chunk: found through
+// the summary's chunk index where the file has an intact one, else by scanning for the next chunk
+// record. Lost messages are counted exactly where the file says what the damaged part held (its
+// MessageIndex records, which follow every chunk); where nothing says, lost_uncounted is set.
+struct ReadReport {
+  bool ok = false;                 // the file was open and had the leading magic
+  bool complete = false;           // footer and closing magic found
+  bool used_index = false;         // chunks were found through the summary's chunk index
   bool stopped_by_callback = false;
-  std::string error;            // first problem met (truncation, bad CRC, unknown compression...)
-  std::uint64_t messages = 0;
-  std::uint64_t chunks = 0;     // complete chunks read
-  std::uint64_t bad_chunks = 0; // chunks skipped: CRC mismatch or undecodable
-  std::uint64_t end_offset = 0; // end of the last complete record
+  std::uint64_t messages = 0;      // delivered to the callback
+  std::uint64_t chunks = 0;        // chunks read
+  std::uint64_t damaged_chunks = 0;
+  std::uint64_t lost_messages = 0; // messages known to have been in damaged parts
+  bool lost_uncounted = false;     // damage whose message count nothing in the file tells
+  bool expected_known = false;     // the summary's Statistics said how many messages were written
+  std::uint64_t expected_messages = 0;
+  std::uint64_t end_offset = 0;    // end of the last complete record met in file order
+  std::vector<std::string> problems;  // one line each, in the order met
+  std::string error;               // first problem (or why the file could not be read)
+  bool data_lost() const { return lost_messages > 0 || lost_uncounted; }
+};
+
+struct ReadOptions {
+  bool log_time_order = true;      // false: file order (faster, no buffering of whole chunks)
+  bool use_index = true;           // false: find chunks by scanning even when a summary exists
+  std::uint64_t start_ns = 0;      // only messages with log time in [start_ns, end_ns)
+  std::uint64_t end_ns = UINT64_MAX;
+  std::function<void(const std::string&)> on_problem;  // called once per problem as it is met
 };
 
 struct TopicSummary {
@@ -132,7 +152,11 @@ struct Info {
   std::uint64_t file_size = 0;
   std::uint64_t message_count = 0;
   std::uint64_t chunk_count = 0;
-  std::uint64_t bad_chunks = 0;
+  bool verified = false;        // every chunk was read and checked (not --quick)
+  std::uint64_t damaged_chunks = 0;
+  std::uint64_t lost_messages = 0;   // messages the damaged chunks held (where the file tells)
+  bool lost_uncounted = false;
+  std::vector<std::string> problems;
   std::uint64_t start_time_ns = 0;
   std::uint64_t end_time_ns = 0;
   double duration_s = 0.0;
@@ -152,39 +176,34 @@ class Reader {
   Reader& operator=(const Reader&) = delete;
 
   bool open(const std::string& path, std::string& error);
-  // Record by record from the start; tolerates truncation (stops at the last complete record)
-  // and skips chunks whose CRC does not match (counted in bad_chunks).
-  ScanResult scan(const MessageCallback& on_message) const;
-  // True when the footer points at a summary with chunk indexes.
+  // Every readable message (see ReadReport for what is skipped and how it is counted).
+  ReadReport read(const MessageCallback& on_message, const ReadOptions& options = {}) const;
+  // True when the footer points at an intact summary with chunk indexes.
   bool has_index() const;
-  // Messages in log-time order via the summary's chunk indexes, optionally limited to
-  // [start_ns, end_ns). Returns false with `error` when the file has no usable index.
-  bool read_indexed(const MessageCallback& on_message, std::string& error, std::uint64_t start_ns = 0,
-                    std::uint64_t end_ns = UINT64_MAX) const;
   // Schemas/channels known after open() (from the summary) or after scan().
   const std::map<std::uint16_t, SchemaRecord>& schemas() const;
   const std::map<std::uint16_t, ChannelRecord>& channels() const;
-  Info info() const;
+  // quick: from the summary alone where it is intact (no chunk is opened); otherwise every chunk
+  // is read and checked (CRC, decompressed size, record framing).
+  Info info(bool quick = false) const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
-Info info(const std::string& path);
+Info info(const std::string& path, bool quick = false);
 std::string format_info(const Info& info);  // the text `efctl info` prints
 
 struct RecoverResult {
-  bool ok = false;
+  bool ok = false;       // the output was written
   std::string error;
-  std::uint64_t messages = 0;
-  std::uint64_t chunks_read = 0;
-  std::uint64_t bad_chunks = 0;
-  bool input_complete = false;
+  ReadReport input;      // what was read from the input: kept = input.messages, lost = the rest
 };
 
-// Writes to `out_path` a valid, indexed copy holding every message of every complete chunk
-// (and every complete unchunked message record) of `in_path`. Compression of `options` is used.
+// Writes to `out_path` a valid, indexed copy holding every readable message of `in_path` in
+// log-time order: chunks are found through the input's summary where it is intact, else by
+// scanning for chunk records (past damaged ones). Compression of `options` is used.
 RecoverResult recover(const std::string& in_path, const std::string& out_path, const WriterOptions& options = {});
 
 }  // namespace edgeflight::mcap

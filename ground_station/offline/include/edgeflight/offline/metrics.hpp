@@ -5,12 +5,13 @@
 
 namespace edgeflight::offline {
 
-// mean (est - gt)^2; NaN-free: returns 0 for empty input.
+// mean (est - gt)^2; NaN for empty input (no score for nothing: callers must say why).
 double mse(const std::vector<double>& est, const std::vector<double>& gt);
 
 // Normalised maximum cross-correlation magnitude:
 //   max over lags L in [-(n-1), n-1] of |sum_t est(t) * gt(t + L)| / sqrt(sum est^2 * sum gt^2)
-// (no mean removal, sums over the overlapping samples). In [0, 1]; 0 when either is all zero.
+// (no mean removal, sums over the overlapping samples). In [0, 1]; 0 when either is all zero,
+// NaN for empty input.
 // `best_lag` (optional) receives the maximising L.
 double nmxm(const std::vector<double>& est, const std::vector<double>& gt, int* best_lag = nullptr);
 

@@ -76,11 +76,14 @@ struct Sequence {
   int short_intervals = 0;
   double median_interval_s = 0.0;  // of the positive stamp increments
   int unreadable_files = 0;
+  int stamps_without_image = 0;    // stereo-board layout: stamps past the last image (not loaded)
   bool stereo() const { return side_by_side != SideBySide::kNone; }
 };
 
 // Lists the frames of `dir` (layout auto-detected). False + one-line error: missing dir, no images,
-// stamps file missing / malformed / count mismatch, unknown image named in a stamps file.
+// stamps file missing / malformed / not covering every image, unknown image named in a stamps
+// file, stamps that mostly do not increase (more than half the steps). Single non-increasing
+// stamps are flagged per frame (skip_for_flow) and counted.
 bool open_sequence(const std::string& dir, const SequenceOptions& options, Sequence& out, std::string& error);
 
 // One decoded frame split into cameras. For mono sequences `right` is empty (width 0).
