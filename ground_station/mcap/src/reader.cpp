@@ -17,7 +17,6 @@ using detail::In;
 
 namespace {
 
-
 struct Statistics {
   bool present = false;
   std::uint64_t message_count = 0;

@@ -10,6 +10,7 @@
 
 namespace edgeflight::mcap {
 
+using detail::ChunkIndexEntry;
 using detail::Out;
 
 void WriterOptions::validate() const {
