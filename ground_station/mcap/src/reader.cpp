@@ -109,6 +109,11 @@ struct ChunkSite {
   std::uint64_t start_ns = 0;
   std::int64_t indexed_messages = -1;      // messages its MessageIndex records list (-1: unknown)
   bool have_index_records = false;
+  // Damaged bytes follow the chunk where its MessageIndex records are: if the chunk is damaged
+  // too, its count may be short (unless those bytes were its own tail, cut off by a length
+  // field that was too small).
+  bool index_maybe_partial = false;
+  bool tail_in_stretch = false;            // the damaged bytes right after it were attributed to it
   std::string framing_problem;             // set when the record itself is unusable
 };
 
@@ -378,14 +383,20 @@ void Reader::Impl::locate_by_index(std::vector<ChunkSite>& sites, ReadReport& r)
 void Reader::Impl::locate_by_scan(std::vector<ChunkSite>& sites, std::vector<RawMessage>& loose, ReadReport& r) const {
   const std::span<const std::uint8_t> file(data, size);
   auto note = [&r](std::string e) { r.problems.push_back(std::move(e)); };
+  // MessageIndex records belong to the chunk right before them. A run of them after anything
+  // else means the record before was a chunk whose opcode is damaged: what they list is lost.
+  std::uint8_t previous_op = 0;
+  bool orphan_run = false;
   // A damaged stretch [from, to): attributed to the chunk before it when that chunk has not met
   // its MessageIndex records yet (its own framing is what broke), else it is a damaged chunk of its own.
   auto damaged_stretch = [&](std::uint64_t from, std::uint64_t to, const std::string& why) {
     const auto [run_at, run_n] = index_run_before(file, from, to);
-    if (!sites.empty() && !sites.back().have_index_records && sites.back().framing_problem.empty()) {
+    if (previous_op == detail::kChunk && !sites.empty() && !sites.back().have_index_records &&
+        sites.back().framing_problem.empty()) {
       ChunkSite& prev = sites.back();
       prev.indexed_messages = run_n;
       prev.have_index_records = run_n >= 0;
+      prev.tail_in_stretch = true;
       note("records after the chunk at " + offset_text(prev.offset) + " are damaged (" + why + "); skipped " +
            std::to_string(to - from) + " bytes to " + offset_text(to));
       return;
@@ -398,6 +409,7 @@ void Reader::Impl::locate_by_scan(std::vector<ChunkSite>& sites, std::vector<Raw
       s.framing_problem = why;
       sites.push_back(std::move(s));
     } else {
+      if (previous_op == detail::kChunk && !sites.empty()) sites.back().index_maybe_partial = true;
       note("damaged record at " + offset_text(from) + " (" + why + "); skipped " + std::to_string(to - from) +
            " bytes to " + offset_text(to));
     }
@@ -438,6 +450,7 @@ void Reader::Impl::locate_by_scan(std::vector<ChunkSite>& sites, std::vector<Raw
         break;
       }
       damaged_stretch(at, next, why);
+      previous_op = 0;
       at = next;
       continue;
     }
@@ -445,6 +458,9 @@ void Reader::Impl::locate_by_scan(std::vector<ChunkSite>& sites, std::vector<Raw
     const std::uint64_t record_at = at;
     at += detail::kRecordPrefix + len;
     r.end_offset = at;
+    const std::uint8_t op_before = previous_op;
+    previous_op = op == detail::kMessageIndex && op_before == detail::kChunk ? detail::kChunk : op;
+    if (op != detail::kMessageIndex) orphan_run = false;
     if (first && op != detail::kHeader) note("the first record is not a Header");
     first = false;
     switch (op) {
@@ -464,8 +480,23 @@ void Reader::Impl::locate_by_scan(std::vector<ChunkSite>& sites, std::vector<Raw
         break;
       }
       case detail::kMessageIndex: {
-        if (sites.empty()) break;
         const std::int64_t e = message_index_entries(body);
+        if (op_before != detail::kChunk) {
+          if (!orphan_run) {
+            ++r.damaged_chunks;
+            // The unreadable record right before was most likely that chunk: a message it
+            // seemed to be is not one.
+            if (op_before == detail::kMessage && !loose.empty()) loose.pop_back();
+            note("MessageIndex records at " + offset_text(record_at) +
+                 " follow no chunk: the record before them is a damaged chunk");
+          }
+          orphan_run = true;
+          previous_op = detail::kMessageIndex;
+          if (e >= 0) r.lost_messages += static_cast<std::uint64_t>(e);
+          else r.lost_uncounted = true;
+          break;
+        }
+        if (sites.empty()) break;
         ChunkSite& c = sites.back();
         if (!c.have_index_records) c.indexed_messages = 0;
         c.have_index_records = true;
@@ -619,10 +650,15 @@ ReadReport Reader::read(const MessageCallback& on_message, const ReadOptions& op
   for (const auto& raw : loose)
     if (!take(raw)) return r;
 
-  auto lose_chunk = [&](const ChunkSite& s, const std::string& why, std::uint64_t delivered) {
+  auto lose_chunk = [&](const ChunkSite& s, const std::string& why, std::uint64_t delivered, bool header_malformed = false) {
     ++r.damaged_chunks;
     std::string held;
-    if (s.indexed_messages >= 0) {
+    const bool partial = s.index_maybe_partial || (s.tail_in_stretch && !header_malformed);
+    if (s.indexed_messages >= 0 && partial) {
+      r.lost_uncounted = true;
+      r.lost_messages += static_cast<std::uint64_t>(s.indexed_messages) > delivered ? static_cast<std::uint64_t>(s.indexed_messages) - delivered : 0;
+      held = "at least " + std::to_string(s.indexed_messages) + " messages skipped (its index records are damaged too)";
+    } else if (s.indexed_messages >= 0) {
       const auto lost = static_cast<std::uint64_t>(s.indexed_messages) > delivered ? s.indexed_messages - static_cast<std::int64_t>(delivered) : 0;
       r.lost_messages += static_cast<std::uint64_t>(lost);
       held = std::to_string(lost) + " messages skipped";
@@ -644,7 +680,7 @@ ReadReport Reader::read(const MessageCallback& on_message, const ReadOptions& op
     ChunkHeader h;
     std::string error;
     if (!Impl::open_chunk(s.body, h, chunk_buf, error)) {
-      lose_chunk(s, error, 0);
+      lose_chunk(s, error, 0, error == "malformed chunk header");
       continue;
     }
     ++r.chunks;

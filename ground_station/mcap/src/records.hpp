@@ -34,15 +34,6 @@ inline constexpr std::size_t kFooterRecord = 9 + 20;   // summary_start, summary
 // A chunk claiming more than this is treated as corrupt instead of being allocated.
 inline constexpr std::uint64_t kMaxChunkBytes = 1ull << 31;
 
-// One Chunk Index record of the summary section: written per closed chunk, read to seek.
-struct ChunkIndexEntry {
-  std::uint64_t start_ns = 0, end_ns = 0, offset = 0, length = 0;
-  std::map<std::uint16_t, std::uint64_t> index_offsets;
-  std::uint64_t index_length = 0;
-  std::string compression;
-  std::uint64_t compressed_size = 0, uncompressed_size = 0;
-};
-
 std::uint32_t crc32_update(std::uint32_t crc, std::span<const std::uint8_t> data);  // crc 0 = start
 inline std::uint32_t crc32(std::span<const std::uint8_t> data) { return crc32_update(0, data); }
 

@@ -584,7 +584,9 @@ TEST(Mcap, CorruptedBytesNeverCrashTheReader) {
           << "trial " << trial << ": " << messages.size() - scanned.size() << " messages lost without a sign";
     }
     if (scan.complete && !scan.lost_uncounted) {
-      EXPECT_EQ(scan.messages + scan.lost_messages, good_messages) << "trial " << trial << ": exact counts add up";
+      std::string told;
+      for (const auto& p : scan.problems) told += "\n  " + p;
+      EXPECT_EQ(scan.messages + scan.lost_messages, good_messages) << "trial " << trial << ": exact counts add up" << told;
     }
     const auto indexed = collect_indexed(r, error);
     std::fill(seen.begin(), seen.end(), false);
