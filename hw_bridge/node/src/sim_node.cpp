@@ -99,6 +99,7 @@ void SimNode::on_setpoint(const msg::AttitudeSetpoint& s) {
   sp.pitch_rad = s.pitch_rad();
   sp.yaw_rate_rad_s = s.yaw_rate_rad_s();
   sp.height_ref_m = s.height_ref_m();
+  sp.armed = s.armed();
   if (sim_->set_attitude_setpoint(sp)) {
     node_.counters().received.fetch_add(1);
   } else {
@@ -167,6 +168,8 @@ void SimNode::publish_truth(const sim::GroundTruth& t) {
   truth_msg_.rpy_rad(t.rpy_rad);
   truth_msg_.w_B_rad_s(t.w_B_rad_s);
   truth_msg_.height_m(t.height_m);
+  truth_msg_.on_ground(t.on_ground);
+  truth_msg_.touchdown_speed_m_s(t.touchdown_speed_m_s);
   if (truth_pub_.publish(truth_msg_)) {
     ++stats_.ground_truth;
   } else {
@@ -198,6 +201,9 @@ void SimNode::update_detail() {
       sim_->time_s(), stats_.frames, stats_.imu, static_cast<double>(stats_.lag_ns) * 1e-6,
       static_cast<double>(stats_.max_lag_ns) * 1e-6, stats_.late_ticks, c.setpoints_accepted, c.setpoints_rejected,
       hovering ? "hovering" : "following set-points");
+  const sim::VehicleState& v = sim_->vehicle_state();
+  d += v.on_ground ? ", on the ground" : fmt::format(", airborne at {:.2f} m", -v.p_W_m.z());
+  if (c.touchdowns > 0) d += fmt::format(", touchdowns {} (last {:.2f} m/s)", c.touchdowns, v.touchdown_speed_m_s);
   if (stats_.publish_failed > 0) d += fmt::format(", publish failed {}", stats_.publish_failed);
   if (stats_.truth_late > 0) d += fmt::format(", truth out of order {}", stats_.truth_late);
   node_.set_state(lagging_ ? runtime::NodeState::kDegraded : runtime::NodeState::kActive, d);
