@@ -23,6 +23,7 @@ const char* to_string(FailsafeReason r) {
     case FailsafeReason::kLowQuality: return "low_quality";
     case FailsafeReason::kHeightInvalid: return "height_invalid";
     case FailsafeReason::kCommanded: return "commanded";
+    case FailsafeReason::kLinkLost: return "link_lost";
   }
   return "?";
 }
@@ -35,6 +36,8 @@ const char* to_string(InputStatus s) {
     case InputStatus::kOutOfOrder: return "out_of_order";
     case InputStatus::kExpired: return "expired";
     case InputStatus::kDuplicate: return "duplicate";
+    case InputStatus::kNotHolder: return "not_holder";
+    case InputStatus::kFromFuture: return "from_future";
   }
   return "?";
 }
@@ -45,6 +48,7 @@ const char* to_string(CommandResult r) {
     case CommandResult::kNotAllowed: return "not_allowed";
     case CommandResult::kUnhealthy: return "unhealthy";
     case CommandResult::kInvalid: return "invalid";
+    case CommandResult::kNotHolder: return "not_holder";
   }
   return "?";
 }

@@ -24,6 +24,7 @@ std::string_view to_string(FailsafeReason r) {
     case FailsafeReason::kLowQuality: return "LOW_QUALITY";
     case FailsafeReason::kHeightInvalid: return "HEIGHT_INVALID";
     case FailsafeReason::kCommanded: return "COMMANDED";
+    case FailsafeReason::kLinkLost: return "LINK_LOST";
     case FailsafeReason::kUnknown: break;
   }
   return "UNKNOWN";
@@ -36,6 +37,18 @@ std::string_view to_string(NodeState s) {
     case NodeState::kDegraded: return "DEGRADED";
     case NodeState::kStopping: return "STOPPING";
     case NodeState::kUnknown: break;
+  }
+  return "UNKNOWN";
+}
+
+std::string_view to_string(CommandResult r) {
+  switch (r) {
+    case CommandResult::kAccepted: return "ACCEPTED";
+    case CommandResult::kNotAllowed: return "NOT_ALLOWED";
+    case CommandResult::kUnhealthy: return "UNHEALTHY";
+    case CommandResult::kInvalid: return "INVALID";
+    case CommandResult::kNotHolder: return "NOT_HOLDER";
+    case CommandResult::kUnknown: break;
   }
   return "UNKNOWN";
 }

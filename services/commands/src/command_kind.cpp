@@ -9,6 +9,8 @@ const char* to_string(CommandKind k) {
     case CommandKind::kEngage: return "ENGAGE";
     case CommandKind::kHover: return "HOVER";
     case CommandKind::kLand: return "LAND";
+    case CommandKind::kTakeControl: return "TAKE_CONTROL";
+    case CommandKind::kKill: return "KILL";
   }
   return "?";
 }
@@ -18,7 +20,10 @@ bool parse_command(std::string_view text, CommandKind& out) {
     const std::string_view name = to_string(k);
     if (name.size() != text.size()) continue;
     bool same = true;
-    for (std::size_t i = 0; i < name.size() && same; ++i) same = text[i] == name[i] - 'A' + 'a';
+    for (std::size_t i = 0; i < name.size() && same; ++i) {
+      const char c = name[i];
+      same = text[i] == (c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c);
+    }
     if (same) {
       out = k;
       return true;

@@ -13,7 +13,7 @@ TEST(CommandKind, NamesAreDistinctUpperCase) {
   for (const CommandKind k : kAllCommandKinds) {
     const std::string name = to_string(k);
     EXPECT_NE(name, "?");
-    for (const char c : name) EXPECT_TRUE(c >= 'A' && c <= 'Z') << name;
+    for (const char c : name) EXPECT_TRUE((c >= 'A' && c <= 'Z') || c == '_') << name;
     EXPECT_TRUE(seen.insert(name).second) << name;
   }
   EXPECT_STREQ(to_string(CommandKind::kEngage), "ENGAGE");
@@ -23,13 +23,13 @@ TEST(CommandKind, NamesAreDistinctUpperCase) {
 TEST(CommandKind, ParsesLowerCaseNamesOnly) {
   for (const CommandKind k : kAllCommandKinds) {
     std::string lower = to_string(k);
-    for (char& c : lower) c = static_cast<char>(c - 'A' + 'a');
+    for (char& c : lower) c = c == '_' ? c : static_cast<char>(c - 'A' + 'a');
     CommandKind out = k == CommandKind::kArm ? CommandKind::kLand : CommandKind::kArm;
     ASSERT_TRUE(parse_command(lower, out)) << lower;
     EXPECT_EQ(out, k);
   }
   CommandKind out = CommandKind::kHover;
-  for (const char* bad : {"", "ARM", "arm ", "ar", "takeoff", "lane"}) {
+  for (const char* bad : {"", "ARM", "arm ", "ar", "takeoff", "lane", "take-control", "TAKE_CONTROL"}) {
     EXPECT_FALSE(parse_command(bad, out)) << bad;
     EXPECT_EQ(out, CommandKind::kHover) << "untouched after '" << bad << "'";
   }

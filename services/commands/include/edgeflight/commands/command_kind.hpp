@@ -7,13 +7,17 @@
 
 namespace edgeflight::commands {
 
-enum class CommandKind : std::uint8_t { kArm, kDisarm, kEngage, kHover, kLand };
-inline constexpr CommandKind kAllCommandKinds[] = {CommandKind::kArm, CommandKind::kDisarm, CommandKind::kEngage,
-                                                  CommandKind::kHover, CommandKind::kLand};
+// kTakeControl: the issuer becomes the one ground station the vehicle obeys; kKill: emergency
+// motor stop in any mode (kDisarm is refused in the air).
+enum class CommandKind : std::uint8_t { kArm, kDisarm, kEngage, kHover, kLand, kTakeControl, kKill };
+inline constexpr CommandKind kAllCommandKinds[] = {CommandKind::kArm,   CommandKind::kDisarm, CommandKind::kEngage,
+                                                  CommandKind::kHover, CommandKind::kLand,   CommandKind::kTakeControl,
+                                                  CommandKind::kKill};
 
-// "ARM", "DISARM", "ENGAGE", "HOVER", "LAND"; "?" for a value outside the enum.
+// "ARM", "DISARM", "ENGAGE", "HOVER", "LAND", "TAKE_CONTROL", "KILL"; "?" for a value outside the enum.
 const char* to_string(CommandKind k);
-// The lower-case form of the names above (arm, disarm, engage, hover, land), as scripts write them.
+// The lower-case form of the names above (arm, disarm, engage, hover, land, take_control, kill),
+// as scripts write them.
 // False (and `out` untouched) for anything else.
 bool parse_command(std::string_view text, CommandKind& out);
 
