@@ -6,6 +6,7 @@ endif()
 add_subdirectory(support)
 add_subdirectory(integration)
 add_subdirectory(bench)
+add_subdirectory(fuzz)
 
 # Layering of the tree (includes and CMake links: no upward arrow, no service using another) and
 # link hygiene of the flight executables (no OpenCV / PNG / ground-station code in the services).

@@ -40,7 +40,7 @@ struct Writer::Impl {
   std::uint64_t chunk_start_ns = UINT64_MAX, chunk_end_ns = 0;
   std::vector<std::uint8_t> compressed, record;
 
-  std::vector<ChunkIndexEntry> chunk_indexes;
+  std::vector<detail::ChunkIndexEntry> chunk_indexes;
   std::uint64_t message_count = 0;
   std::uint64_t start_ns = UINT64_MAX, end_ns = 0;
   std::map<std::uint16_t, std::uint64_t> per_channel;
@@ -97,7 +97,7 @@ struct Writer::Impl {
   bool flush_chunk() {
     if (failed) return false;
     if (chunk.empty()) return true;
-    ChunkIndexEntry entry;
+    detail::ChunkIndexEntry entry;
     entry.start_ns = chunk_start_ns;
     entry.end_ns = chunk_end_ns;
     entry.compression = std::string(compression_name(options.compression));
