@@ -11,13 +11,10 @@ int main(int argc, char** argv) {
   runtime::CommonOptions common;
   runtime::add_common_options(app, common);
   return runtime::run_main("controller_service", argc, argv, app, common, [&] {
-    auto overrides = runtime::load_overrides(common);
-    edgeflight::controller::ControllerConfig core;
-    edgeflight::controller_node::NodeConfig config;
-    edgeflight::controller_node::load_config(overrides, core, config);
-    overrides.reject_unknown();
+    edgeflight::controller_node::ServiceConfig config;
+    if (runtime::configure(common, config)) return 0;
     runtime::Node node(runtime::node_options(common, "controller"));
-    edgeflight::controller_node::ControllerNode controller(node, core, config);
+    edgeflight::controller_node::ControllerNode controller(node, config.core, config.node);
     return node.spin();
   });
 }

@@ -10,12 +10,10 @@ int main(int argc, char** argv) {
   runtime::CommonOptions common;
   runtime::add_common_options(app, common);
   return runtime::run_main("edgeflow_service", argc, argv, app, common, [&] {
-    edgeflight::edgeflow_node::NodeConfig config;
-    edgeflight::edgeflow::Config core = edgeflight::edgeflow_node::service_core_config();
-    auto overrides = runtime::load_overrides(common);
-    edgeflight::edgeflow_node::load_config(overrides, config, core);
+    edgeflight::edgeflow_node::ServiceConfig config;
+    if (runtime::configure(common, config)) return 0;
     runtime::Node node(runtime::node_options(common, "edgeflow_service"));
-    edgeflight::edgeflow_node::EdgeFlowNode flow(node, config, core);
+    edgeflight::edgeflow_node::EdgeFlowNode flow(node, config.node, config.edgeflow);
     const int rc = node.spin();
     spdlog::info("edgeflow_service: {}", flow.summary());
     return rc;

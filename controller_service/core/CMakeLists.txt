@@ -1,7 +1,6 @@
 # Controller algorithm core: no DDS, no logging, no clocks, no per-step allocation.
 ef_library(ef_controller_core
   SOURCES
-    src/config.cpp
     src/types.cpp
     src/velocity_estimator.cpp
     src/guidance.cpp

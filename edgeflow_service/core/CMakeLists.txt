@@ -8,7 +8,8 @@ ef_library(ef_edgeflow_core
     src/stereo.cpp
     src/horizon.cpp
     src/quality.cpp
-    src/refine.cpp)
+    src/refine.cpp
+  PUBLIC_DEPS ef_config)
 
 # Synthetic renderer shared by the tests and tests/bench (photo + exact known motion).
 ef_library(ef_edgeflow_test_support

@@ -2,5 +2,6 @@
 # camera model come from ef_geometry, shared with the controller, so both agree on rotation.
 ef_library(ef_edgeflow_node
   SOURCES src/edgeflow_node.cpp
-  PUBLIC_DEPS ef_edgeflow_core ef_geometry ef_runtime Eigen3::Eigen
-  DEPS ef_offline ef_controller_node)
+  PUBLIC_DEPS ef_edgeflow_core ef_geometry ef_runtime Eigen3::Eigen)
+
+ef_test(ef_edgeflow_node_test SOURCES test/config_test.cpp DEPS ef_edgeflow_node LABELS unit)

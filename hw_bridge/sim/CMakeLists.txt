@@ -1,8 +1,8 @@
 # ef_sim: pocket-drone simulator core (vehicle, wind, IMU, ray-cast stereo camera, facade).
 # Plain C++ + Eigen: no DDS, no logging, no clocks; the hw_bridge node wraps it.
 ef_library(ef_sim
-  SOURCES src/config.cpp src/texture.cpp src/renderer.cpp src/vehicle.cpp src/imu.cpp src/simulator.cpp
-  PUBLIC_DEPS Eigen3::Eigen
+  SOURCES src/texture.cpp src/renderer.cpp src/vehicle.cpp src/imu.cpp src/simulator.cpp
+  PUBLIC_DEPS ef_config Eigen3::Eigen
   DEPS ef_dataset)
 # Lets GCC/Clang vectorise the renderer's branch-free geometry pass. It changes no result
 # (no reassociation, no fast-math): only the assumption that FP exceptions are not trapped.

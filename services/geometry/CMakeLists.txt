@@ -1,8 +1,8 @@
 # ef_geometry: camera geometry (mounting, rotational flow, velocity from flow) and gyro
 # integration over frame intervals. Plain C++ + Eigen, shared by the services that need them.
 ef_library(ef_geometry
-  SOURCES src/config.cpp src/camera_model.cpp src/gyro_integrator.cpp
-  PUBLIC_DEPS Eigen3::Eigen)
+  SOURCES src/camera_model.cpp src/gyro_integrator.cpp
+  PUBLIC_DEPS ef_config Eigen3::Eigen)
 
 ef_test(ef_geometry_test SOURCES test/camera_model_test.cpp test/gyro_integrator_test.cpp
   DEPS ef_geometry ef_testsupport LABELS unit)

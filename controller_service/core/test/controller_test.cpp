@@ -395,7 +395,7 @@ TEST(Controller, ConfigValidationRejectsBadValues) {
   EXPECT_THROW(ctl::Controller c(cfg), std::invalid_argument);
   cfg = {};
   cfg.modes.flow_timeout_s = -1.0;
-  expect_invalid_naming([&] { cfg.validate(); }, "controller.modes.flow_timeout_s: value -1");
+  expect_invalid_naming([&] { cfg.validate(); }, "modes.flow_timeout_s: value -1");
 }
 
 }  // namespace

@@ -40,8 +40,7 @@ TEST(Config, ValidateNamesTheKeyAndRange) {
     c.validate();
     FAIL() << "no throw";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("half_window = 0"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("[1, 64]"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()), "half_window: value 0 outside allowed range [1, 64]");
   }
   c = Config{};
   c.max_width = 20;  // too small for W = 9, D = 10

@@ -4,37 +4,16 @@
 
 #include <cmath>
 
-#include "edgeflight/controller_node/controller_node.hpp"
-#include "edgeflight/offline/config_file.hpp"
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/topics.hpp"
 
 namespace edgeflight::edgeflow_node {
-
-void NodeConfig::validate() const {
-  runtime::require_range("node.imu_queue_depth", imu_queue_depth, 1, 10000);
-  runtime::require_range("node.max_waiting_frames", max_waiting_frames, 1, 16);
-  camera.validate();
-  gyro.validate();
-}
 
 edgeflow::Config service_core_config() {
   edgeflow::Config c;
   c.max_width = 640;
   c.max_height = 480;
   return c;
-}
-
-void load_config(runtime::YamlOverrides& y, NodeConfig& c, edgeflow::Config& core) {
-  y.get("node.use_gyro", c.use_gyro);
-  y.get("node.imu_queue_depth", c.imu_queue_depth);
-  y.get("node.max_waiting_frames", c.max_waiting_frames);
-  controller_node::load_camera_config(y, "node.camera.", c.camera);
-  controller_node::load_gyro_config(y, "node.gyro.", c.gyro);
-  offline::apply_config_overrides(y, "edgeflow.", core);
-  y.reject_unknown();
-  c.validate();
-  core.validate();
 }
 
 EdgeFlowNode::EdgeFlowNode(runtime::Node& node, const NodeConfig& config, const edgeflow::Config& core)

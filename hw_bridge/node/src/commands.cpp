@@ -65,16 +65,14 @@ int Commands::run() {
 }
 
 int run_sim(const runtime::CommonOptions& common, const SimArgs& args) {
-  sim::SimConfig config;
-  SimBridgeConfig bridge;
-  auto overrides = runtime::load_overrides(common);
-  load_sim_config(overrides, config, bridge);
-  overrides.reject_unknown();
-  if (args.seed) config.seed = *args.seed;
-  config.validate();
-  bridge.validate();
+  SimSourceConfig config;
+  if (runtime::configure<SimSourceConfig>(common, config, [&](SimSourceConfig& c) {
+        if (args.seed) c.sim.seed = *args.seed;
+      })) {
+    return 0;
+  }
   runtime::Node node(runtime::node_options(common, "hw_bridge_sim"));
-  SimNode sim(node, config, bridge);
+  SimNode sim(node, config.sim, config.bridge);
   return node.spin();
 }
 

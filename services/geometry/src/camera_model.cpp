@@ -2,6 +2,8 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
+
 namespace edgeflight::geometry {
 
 Eigen::Matrix3d rotation_from_rpy(double roll_rad, double pitch_rad, double yaw_rad) {
@@ -25,6 +27,14 @@ Eigen::Vector3d CameraModel::camera_to_body_velocity(const Eigen::Vector3d& v_C_
                                                      const Eigen::Vector3d& w_B_rad_s) const {
   // v_camera_B = v_B + w_B x p_BC
   return R_BC_ * v_C_m_s - w_B_rad_s.cross(p_BC_m_);
+}
+
+double velocity_from_flow(double flow_px, double height_m, double fov_rad, int width_px, double dt_s) {
+  if (!std::isfinite(flow_px) || !std::isfinite(height_m) || !std::isfinite(fov_rad) || !std::isfinite(dt_s) ||
+      width_px <= 0 || !(dt_s > 0.0)) {
+    return 0.0;
+  }
+  return -height_m * std::tan(flow_px * fov_rad / width_px) / dt_s;
 }
 
 }  // namespace edgeflight::geometry

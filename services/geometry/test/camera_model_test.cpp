@@ -96,7 +96,7 @@ TEST(CameraModel, ConfigValidationNamesTheKey) {
   EXPECT_THROW(c.validate(), std::invalid_argument);
   c = ctl::CameraConfig{};
   c.width_px = 2;
-  expect_invalid_naming([&] { c.validate(); }, "camera.width_px: value 2");
+  expect_invalid_naming([&] { c.validate(); }, "width_px: value 2 outside allowed range [8, 4096]");
 }
 
 }  // namespace

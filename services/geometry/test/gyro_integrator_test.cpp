@@ -114,7 +114,7 @@ TEST(GyroIntegrator, RingOverflowKeepsTheNewestSamples) {
 TEST(GyroIntegrator, ConfigValidationNamesTheKey) {
   ctl::GyroConfig c;
   c.buffer_size = 0;
-  expect_invalid_naming([&] { c.validate(); }, "gyro.buffer_size");
+  expect_invalid_naming([&] { c.validate(); }, "buffer_size: value 0 outside allowed range [2, 100000]");
 }
 
 TEST(CoverageWait, CountsRunningTimeAndAtMostOneStepPerStall) {

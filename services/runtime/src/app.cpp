@@ -7,6 +7,12 @@
 
 namespace edgeflight::runtime {
 
+void add_config_options(CLI::App& app, CommonOptions& o) {
+  app.add_option("--config", o.config_file, "YAML file overriding configuration defaults")->check(CLI::ExistingFile);
+  app.add_flag("--print-config", o.print_config,
+               "print the configuration in force (defaults, --config, options) as YAML and exit");
+}
+
 void add_common_options(CLI::App& app, CommonOptions& o, bool with_config) {
   if (const char* env = std::getenv("EF_DOMAIN_ID"); env != nullptr && *env != '\0') {
     o.domain_id = std::atoi(env);
@@ -18,10 +24,7 @@ void add_common_options(CLI::App& app, CommonOptions& o, bool with_config) {
   app.add_option("--participant-profile", o.participant_profile, "participant profile name in the XML file");
   app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error|critical|off (env EF_LOG_LEVEL)")
       ->capture_default_str();
-  if (with_config) {
-    app.add_option("--config", o.config_file, "YAML file overriding configuration defaults")
-        ->check(CLI::ExistingFile);
-  }
+  if (with_config) add_config_options(app, o);
 }
 
 NodeOptions node_options(const CommonOptions& o, const std::string& node_name) {
@@ -32,11 +35,6 @@ NodeOptions node_options(const CommonOptions& o, const std::string& node_name) {
   n.profile_file = o.profile_file;
   n.participant_profile = o.participant_profile;
   return n;
-}
-
-YamlOverrides load_overrides(const CommonOptions& o) {
-  if (o.config_file.empty()) return {};
-  return YamlOverrides::from_file(o.config_file);
 }
 
 int parse_command_line(const std::string& process_name, CLI::App& app, int argc, char** argv) {

@@ -1,11 +1,13 @@
 #pragma once
 // Configuration of the controller core. Defaults live here and only here (in-class initialisers);
-// YAML files (keys "controller.<section>.<field>", see node/config_keys) only override them.
-// Every validate() throws std::invalid_argument naming the key, the bad value and the allowed range.
+// Each struct declares its keys once in visit() (name, unit, range, doc; see
+// edgeflight/config/param.hpp); controller_service reads them under "controller.<section>.<key>".
+// Every validate() throws config::ConfigError naming the key, the bad value and the allowed range.
 
 #include <cstdint>
 
 #include "edgeflight/geometry/camera_model.hpp"
+#include "edgeflight/config/param.hpp"
 #include "edgeflight/geometry/gyro_integrator.hpp"
 
 namespace edgeflight::controller {
@@ -34,7 +36,28 @@ struct EstimatorConfig {
   bool estimate_vertical = true;    // v_z from divergence (v_z_C = Z * div / dt)
   double max_prediction_s = 0.5;    // an axis predicted this long without a measurement: estimate invalid
 
-  void validate() const;
+  template <class V>
+  void visit(V& v) {
+    v("min_quality", min_quality, {.min = 0, .max = 1, .doc = "per-axis EdgeFlow quality below this: axis not measured"});
+    v("min_height_m", min_height_m, {.unit = "m", .min = 0.01, .max = 100.0, .doc = "stereo height below this: invalid"});
+    v("max_height_m", max_height_m, {.unit = "m", .min = 0.01, .max = 1000.0, .doc = "stereo height above this: invalid"});
+    v.check("max_height_m", max_height_m, max_height_m >= min_height_m, "at least $min_height_m");
+    v("height_hold_s", height_hold_s, {.unit = "s", .min = 0.0, .max = 10.0, .doc = "last valid stereo height reused this long"});
+    v("max_flow_px", max_flow_px, {.unit = "px/frame", .min = 0.1, .max = 1000.0, .doc = "larger |flow| is not a measurement"});
+    v("max_dt_s", max_dt_s, {.unit = "s", .min = 1e-3, .max = 5.0, .doc = "frame interval outside (0, max]: frame rejected"});
+    v("flow_scale_x", flow_scale_x, {.min = 0.5, .max = 2.0, .doc = "calibration factor on the flow velocity along image x"});
+    v("flow_scale_y", flow_scale_y, {.min = 0.5, .max = 2.0, .doc = "calibration factor on the flow velocity along image y"});
+    v("use_tilt_model", use_tilt_model, {.doc = "filter model acceleration from the tilt set-point"});
+    v("drag_per_s", drag_per_s, {.unit = "1/s", .min = 0.0, .max = 10.0, .doc = "linear drag of the filter model"});
+    v("accel_std_m_s2", accel_std_m_s2, {.unit = "m/s^2", .min = 1e-3, .max = 100.0, .doc = "model error (process noise)"});
+    v("meas_std_m_s", meas_std_m_s, {.unit = "m/s", .min = 1e-4, .max = 10.0, .doc = "flow velocity noise at quality 1"});
+    v("innovation_gate_sigma", innovation_gate_sigma, {.min = 1.0, .max = 1000.0, .doc = "innovations beyond this many sigma are rejected"});
+    v("max_consecutive_rejections", max_consecutive_rejections, {.min = 1, .max = 1000, .doc = "this many rejections in a row re-initialise the filter"});
+    v("estimate_vertical", estimate_vertical, {.doc = "v_z from divergence"});
+    v("max_prediction_s", max_prediction_s, {.unit = "s", .min = 0.01, .max = 10.0, .doc = "axis predicted this long without a measurement: invalid"});
+  }
+  void validate() const { config::validate(*this); }
+  bool operator==(const EstimatorConfig&) const = default;
 };
 
 struct GuidanceConfig {
@@ -49,7 +72,24 @@ struct GuidanceConfig {
   double min_height_ref_m = 0.3;    // height reference range in flight modes
   double max_height_ref_m = 3.0;
 
-  void validate() const;
+  template <class V>
+  void visit(V& v) {
+    v("kp_per_s", kp_per_s, {.unit = "1/s", .min = 0.0, .max = 50.0, .doc = "proportional gain, a_cmd per m/s of velocity error"});
+    v("ki_per_s2", ki_per_s2, {.unit = "1/s^2", .min = 0.0, .max = 50.0, .doc = "integral gain"});
+    v("max_integral_m_s2", max_integral_m_s2, {.unit = "m/s^2", .min = 0.0, .max = 20.0, .doc = "integrator clamp"});
+    v("max_tilt_rad", max_tilt_rad, {.unit = "rad", .min = 0.01, .max = 0.8, .doc = "tilt set-point limit per axis"});
+    v("max_speed_m_s", max_speed_m_s, {.unit = "m/s", .min = 0.0, .max = 10.0, .doc = "references clamped per horizontal axis"});
+    v("max_climb_rate_m_s", max_climb_rate_m_s, {.unit = "m/s", .min = 0.0, .max = 5.0, .doc = "|v_ref z| clamp"});
+    v("gravity_m_s2", gravity_m_s2, {.unit = "m/s^2", .min = 1.0, .max = 20.0, .doc = "gravity"});
+    v("hover_height_m", hover_height_m, {.unit = "m", .min = 0.0, .max = 100.0, .doc = "height reference after ARM"});
+    v("min_height_ref_m", min_height_ref_m, {.unit = "m", .min = 0.0, .max = 100.0, .doc = "lowest height reference in flight modes"});
+    v("max_height_ref_m", max_height_ref_m, {.unit = "m", .min = 0.0, .max = 100.0, .doc = "highest height reference in flight modes"});
+    v.check("max_height_ref_m", max_height_ref_m, max_height_ref_m >= min_height_ref_m, "at least $min_height_ref_m");
+    v.check("hover_height_m", hover_height_m, hover_height_m >= min_height_ref_m && hover_height_m <= max_height_ref_m,
+            "within [$min_height_ref_m, $max_height_ref_m]");
+  }
+  void validate() const { config::validate(*this); }
+  bool operator==(const GuidanceConfig&) const = default;
 };
 
 struct ModeConfig {
@@ -67,7 +107,24 @@ struct ModeConfig {
   double land_disarm_height_m = 0.25;  // valid stereo height below this while landing -> DISARMED
   double land_settle_s = 1.0;       // or height reference at 0 for this long -> DISARMED
 
-  void validate() const;
+  template <class V>
+  void visit(V& v) {
+    v("flow_timeout_s", flow_timeout_s, {.unit = "s", .min = 0.01, .max = 10.0, .doc = "no flow for longer: FAILSAFE (FLOW_STALE)"});
+    v("imu_timeout_s", imu_timeout_s, {.unit = "s", .min = 0.001, .max = 10.0, .doc = "no IMU for longer: FAILSAFE (IMU_STALE)"});
+    v("low_quality_timeout_s", low_quality_timeout_s, {.unit = "s", .min = 0.01, .max = 60.0, .doc = "no usable flow for longer (flight modes): FAILSAFE"});
+    v("height_invalid_timeout_s", height_invalid_timeout_s, {.unit = "s", .min = 0.01, .max = 60.0, .doc = "no valid stereo height for longer (flight modes): FAILSAFE"});
+    v("engage_grace_s", engage_grace_s, {.unit = "s", .min = 0.0, .max = 10.0, .doc = "after ENGAGE without a reference: zero velocity this long, then HOVER"});
+    v("resume_on_reference", resume_on_reference, {.doc = "a fresh reference after a link-loss HOVER re-engages VELOCITY"});
+    v("max_reference_ttl_s", max_reference_ttl_s, {.unit = "s", .min = 0.01, .max = 60.0, .doc = "longer reference TTLs are shortened to this"});
+    v("command_max_age_s", command_max_age_s, {.unit = "s", .min = 0.01, .max = 60.0, .doc = "older commands are rejected"});
+    v("require_healthy_to_arm", require_healthy_to_arm, {.doc = "ARM only with fresh flow and IMU"});
+    v("land_rate_m_s", land_rate_m_s, {.unit = "m/s", .min = 0.01, .max = 5.0, .doc = "LAND: height reference descent rate"});
+    v("failsafe_descent_rate_m_s", failsafe_descent_rate_m_s, {.unit = "m/s", .min = 0.01, .max = 5.0, .doc = "FAILSAFE: height reference descent rate"});
+    v("land_disarm_height_m", land_disarm_height_m, {.unit = "m", .min = 0.0, .max = 5.0, .doc = "valid stereo height below this while landing: DISARMED"});
+    v("land_settle_s", land_settle_s, {.unit = "s", .min = 0.0, .max = 60.0, .doc = "or height reference at 0 this long: DISARMED"});
+  }
+  void validate() const { config::validate(*this); }
+  bool operator==(const ModeConfig&) const = default;
 };
 
 struct ControllerConfig {
@@ -77,7 +134,18 @@ struct ControllerConfig {
   GuidanceConfig guidance;
   ModeConfig modes;
 
-  void validate() const;  // all sections plus cross-field checks
+  template <class V>
+  void visit(V& v) {
+    v.section("camera", camera);
+    v.section("gyro", gyro);
+    v.section("estimator", estimator);
+    v.section("guidance", guidance);
+    v.section("modes", modes);
+    // A gap the integrator tolerates longer than the IMU time-out would never be seen.
+    v.check("gyro.max_gap_s", gyro.max_gap_s, gyro.max_gap_s <= modes.imu_timeout_s, "at most $modes.imu_timeout_s");
+  }
+  void validate() const { config::validate(*this); }  // all sections plus cross-field checks
+  bool operator==(const ControllerConfig&) const = default;
 };
 
 }  // namespace edgeflight::controller

@@ -26,7 +26,7 @@
 #include "VelocityEstimate.h"
 #include "VelocityReference.h"
 #include "edgeflight/controller/controller.hpp"
-#include "edgeflight/runtime/config.hpp"
+#include "edgeflight/config/param.hpp"
 #include "edgeflight/runtime/logging.hpp"
 #include "edgeflight/runtime/node.hpp"
 
@@ -36,16 +36,31 @@ struct NodeConfig {
   double setpoint_rate_hz = 50.0;  // fixed-rate set-points (in addition to one per flow result)
   double status_rate_hz = 10.0;
 
-  void validate() const;  // throws std::invalid_argument naming the key
+  template <class V>
+  void visit(V& v) {
+    v("setpoint_rate_hz", setpoint_rate_hz, {.unit = "Hz", .min = 1.0, .max = 1000.0, .doc = "fixed-rate set-points, besides one per flow result"});
+    v("status_rate_hz", status_rate_hz, {.unit = "Hz", .min = 0.1, .max = 100.0, .doc = "status publication rate (and on every change)"});
+  }
+  void validate() const { config::validate(*this); }
+  bool operator==(const NodeConfig&) const = default;
 };
 
-// Reads every `controller.*` key (see README.md for the list) into `core` and `node`, then
-// validates both. Unknown keys are left for YamlOverrides::reject_unknown().
-void load_config(runtime::YamlOverrides& y, controller::ControllerConfig& core, NodeConfig& node);
-// The camera and gyro sections under `prefix` (e.g. "controller.camera."); edgeflow_service reads
-// the same sections under "node.camera." / "node.gyro.".
-void load_camera_config(runtime::YamlOverrides& y, const std::string& prefix, geometry::CameraConfig& camera);
-void load_gyro_config(runtime::YamlOverrides& y, const std::string& prefix, geometry::GyroConfig& gyro);
+// Everything controller_service reads from its --config file: the core's sections and the
+// node's, all under `controller:` (controller.camera.*, controller.gyro.*, controller.estimator.*,
+// controller.guidance.*, controller.modes.*, controller.node.*).
+struct ServiceConfig {
+  controller::ControllerConfig core;
+  NodeConfig node;
+
+  template <class V>
+  void visit(V& v) {
+    v.group("controller", [&] {
+      core.visit(v);
+      v.section("node", node);
+    });
+  }
+  bool operator==(const ServiceConfig&) const = default;
+};
 
 class ControllerNode {
  public:

@@ -17,7 +17,17 @@
 #include <limits>
 #include <vector>
 
+#include "edgeflight/config/param.hpp"
+
 namespace edgeflight::edgeflow {
+
+// Fixed bounds of the core's buffers (histogram.hpp, matching.hpp, stereo.hpp); here because the
+// configuration's declared ranges need them.
+inline constexpr int kMaxImageWidth = 640;
+inline constexpr int kMaxImageHeight = 480;
+inline constexpr int kMaxSearch = 32;
+inline constexpr int kMaxHalfWindow = 64;
+inline constexpr int kMaxDisparityRange = 128;  // d_max - d_min + 1
 
 // Non-owning 8-bit grayscale image, row-major; stride in bytes (>= width).
 struct ImageView {
@@ -102,8 +112,60 @@ struct Config {
   float texture_ref = 4.0f;       // mean |gradient| per pixel [gray levels] counted as full texture
   float residual_ref_px = 0.5f;   // line-fit RMS residual [px over the horizon] that halves quality
 
-  // Throws std::invalid_argument naming the key, the bad value and the allowed range.
+  // Throws config::ConfigError naming the key, the bad value and the allowed range.
   void validate() const;
+  bool operator==(const Config&) const = default;
+
+  template <class V>
+  void visit(V& v) {
+    constexpr double kPi = 3.14159265358979323846;
+    v("max_width", max_width, {.unit = "px", .min = 3, .max = kMaxImageWidth, .doc = "buffers sized for frames up to this width; larger frames are rejected"});
+    v("max_height", max_height, {.unit = "px", .min = 3, .max = kMaxImageHeight, .doc = "buffers sized for frames up to this height"});
+    v("half_window", half_window, {.unit = "bins", .min = 1, .max = kMaxHalfWindow, .doc = "W: SAD window is 2W+1 bins"});
+    v("search", search, {.unit = "px", .min = 1, .max = kMaxSearch, .doc = "D: displacements -D..D around the search centre"});
+    const int need_px = 2 * (half_window + search) + 2;
+    v.check("max_width", max_width, max_width >= need_px, "at least 2 ($half_window + $search) + 2");
+    v.check("max_height", max_height, max_height >= need_px, "at least 2 ($half_window + $search) + 2");
+    v("subpixel", subpixel, {.doc = "sub-pixel interpolation of the SAD minimum"});
+    v.choice("subpixel_method", subpixel_method,
+             {{"parabola", SubpixelMethod::kParabola}, {"equiangular", SubpixelMethod::kEquiangular}},
+             {.doc = "interpolation through the SAD minimum"});
+    v.choice("gradient", gradient, {{"central_difference", GradientKind::kCentralDifference}, {"sobel", GradientKind::kSobel}},
+             {.doc = "edge filter"});
+    v("refine_iterations", refine_iterations, {.min = 0, .max = 10, .doc = "Gauss-Newton refinement steps of the fitted line (0: the paper's method)"});
+    v("horizon_max", horizon_max, {.unit = "frames", .min = 1, .max = 64, .doc = "N: longest time horizon"});
+    v("adaptive_horizon", adaptive_horizon, {.doc = "false: always compare with the previous frame"});
+    v("cross_axis_fraction", cross_axis_fraction, {.min = 0, .max = 1, .min_open = true, .max_open = true, .doc = "cross-axis limit on the horizon, fraction of the other axis's extent"});
+    v("cross_compensation_px", cross_compensation_px, {.unit = "px", .min = 0, .max = kMaxSearch, .doc = "edge strips subtracted for cross-axis motion (n = 1); 0 disables"});
+    v.check("cross_compensation_px", cross_compensation_px, cross_compensation_px <= (max_width < max_height ? max_width : max_height) / 4,
+            "at most min($max_width, $max_height) / 4");
+    v("cross_compensation_min_px", cross_compensation_min_px, {.unit = "px", .min = 0, .max = 1000, .min_open = true, .max_open = true, .doc = "other-axis motion from which strips are subtracted"});
+    v("band_compensation_fraction", band_compensation_fraction, {.min = 0, .max = 0.5, .max_open = true, .doc = "long-horizon band compensation, fraction of the other axis's extent; 0 disables"});
+    v("band_compensation_min_px", band_compensation_min_px, {.unit = "px/frame", .min = 0, .max = 1000, .min_open = true, .max_open = true, .doc = "other-axis speed from which bands are kept"});
+    v("baseline_m", baseline_m, {.unit = "m", .min = 0, .max = 10, .min_open = true, .max_open = true, .doc = "stereo baseline"});
+    v("fov_x_rad", fov_x_rad, {.unit = "rad", .min = 0, .max = kPi, .min_open = true, .max_open = true, .doc = "field of view along image x"});
+    v("fov_y_rad", fov_y_rad, {.unit = "rad", .min = 0, .max = kPi, .min_open = true, .max_open = true, .doc = "field of view along image y"});
+    v("stereo", stereo, {.doc = "stereo height from the right image"});
+    v("disparity_min_px", disparity_min_px, {.unit = "px", .min = -kMaxImageWidth / 2, .max = kMaxImageWidth / 2, .doc = "raw disparity search range (left x - right x), lower end"});
+    v("disparity_max_px", disparity_max_px, {.unit = "px", .min = -kMaxImageWidth / 2, .max = kMaxImageWidth / 2, .doc = "raw disparity search range, upper end"});
+    v.check("disparity_min_px", disparity_min_px, 2 * disparity_min_px >= -max_width && 2 * disparity_min_px <= max_width,
+            "within +-$max_width / 2");
+    v.check("disparity_max_px", disparity_max_px,
+            disparity_max_px >= disparity_min_px + 2 && disparity_max_px <= disparity_min_px + kMaxDisparityRange - 1 &&
+                2 * disparity_max_px <= max_width,
+            "in [$disparity_min_px + 2, $disparity_min_px + 127] and at most $max_width / 2");
+    // The fixed set of compared left bins must keep at least a third of the image.
+    const int bins = (max_width - 2 + (disparity_min_px < 0 ? disparity_min_px : 0)) - (1 + (disparity_max_px > 0 ? disparity_max_px : 0)) + 1;
+    v.check("disparity_max_px", disparity_max_px, !stereo || bins >= max_width / 3,
+            "a range $disparity_min_px..$disparity_max_px leaving at least $max_width / 3 compared bins");
+    v("disparity_offset_px", disparity_offset_px, {.unit = "px", .min = -kMaxImageWidth / 2.0, .max = kMaxImageWidth / 2.0, .min_open = true, .max_open = true, .doc = "subtracted from the raw disparity (unrectified boards)"});
+    v.check("disparity_offset_px", disparity_offset_px, 2.0 * disparity_offset_px > -max_width && 2.0 * disparity_offset_px < max_width,
+            "within +-$max_width / 2 (exclusive)");
+    v("min_disparity_px", min_disparity_px, {.unit = "px", .min = 0, .max = kMaxImageWidth / 2.0, .min_open = true, .max_open = true, .doc = "corrected disparity below this: height invalid"});
+    v.check("min_disparity_px", min_disparity_px, 2.0 * min_disparity_px < max_width, "below $max_width / 2");
+    v("texture_ref", texture_ref, {.unit = "gray levels", .min = 0, .max = 1020, .min_open = true, .max_open = true, .doc = "mean |gradient| per pixel counted as full texture"});
+    v("residual_ref_px", residual_ref_px, {.unit = "px", .min = 0, .max = 100, .min_open = true, .max_open = true, .doc = "line-fit RMS residual that halves quality"});
+  }
 };
 
 enum class Status : std::uint8_t {

@@ -13,9 +13,6 @@
 
 namespace edgeflight::edgeflow {
 
-inline constexpr int kMaxImageWidth = 640;
-inline constexpr int kMaxImageHeight = 480;
-
 // Gain of the gradient on a unit ramp relative to the central difference (texture normalisation).
 inline constexpr int gradient_gain(GradientKind kind) { return kind == GradientKind::kSobel ? 4 : 1; }
 

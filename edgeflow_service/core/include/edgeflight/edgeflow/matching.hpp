@@ -14,9 +14,6 @@
 
 namespace edgeflight::edgeflow {
 
-inline constexpr int kMaxSearch = 32;
-inline constexpr int kMaxHalfWindow = 64;
-
 struct MatchParams {
   int half_window = 9;  // W
   int search = 10;      // D (<= kMaxSearch)

@@ -16,8 +16,6 @@
 
 namespace edgeflight::edgeflow {
 
-inline constexpr int kMaxDisparityRange = 128;  // d_max - d_min + 1
-
 struct StereoParams {
   int disparity_min_px = -8;
   int disparity_max_px = 40;

@@ -20,7 +20,7 @@
 #include "edgeflight/edgeflow/edgeflow.hpp"
 #include "edgeflight/geometry/camera_model.hpp"
 #include "edgeflight/geometry/gyro_integrator.hpp"
-#include "edgeflight/runtime/config.hpp"
+#include "edgeflight/config/param.hpp"
 #include "edgeflight/runtime/logging.hpp"
 #include "edgeflight/runtime/node.hpp"
 
@@ -43,17 +43,35 @@ struct NodeConfig {
   }();
   int max_waiting_frames = 4;  // each holds a copy of a frame of the largest size (2 x 640 x 480 B)
 
-  void validate() const;
+  template <class V>
+  void visit(V& v) {
+    v("use_gyro", use_gyro, {.doc = "centre the search on the gyro-predicted rotation shift"});
+    v("imu_queue_depth", imu_queue_depth, {.unit = "samples", .min = 1, .max = 10000, .doc = "IMU samples the reader may queue"});
+    v("max_waiting_frames", max_waiting_frames, {.unit = "frames", .min = 1, .max = 16, .doc = "frames waiting for the IMU to cover their stamp"});
+    v.section("camera", camera);
+    v.section("gyro", gyro);
+  }
+  void validate() const { config::validate(*this); }
+  bool operator==(const NodeConfig&) const = default;
 };
 
 // The core's defaults, except that the service accepts any frame size a StereoFrame can carry
 // (640x480): the core's own default is sized for the 128x96 reference camera.
 edgeflow::Config service_core_config();
 
-// Reads `node.*` keys (node.use_gyro, node.imu_queue_depth, node.max_waiting_frames, node.camera.*,
-// node.gyro.*) into `c`
-// and the core's keys (`edgeflow.*`) into `core`.
-void load_config(runtime::YamlOverrides& y, NodeConfig& c, edgeflow::Config& core);
+// Everything edgeflow_service reads from its --config file: `node:` (node.use_gyro,
+// node.camera.*, node.gyro.*, ...) and the core's keys under `edgeflow:`.
+struct ServiceConfig {
+  NodeConfig node;
+  edgeflow::Config edgeflow = service_core_config();
+
+  template <class V>
+  void visit(V& v) {
+    v.section("node", node);
+    v.section("edgeflow", edgeflow);
+  }
+  bool operator==(const ServiceConfig&) const = default;
+};
 
 struct NodeStats {
   std::uint64_t frames = 0;

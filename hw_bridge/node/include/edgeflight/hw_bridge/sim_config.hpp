@@ -1,19 +1,9 @@
 #pragma once
-// YAML keys for the simulator source (`hw_bridge sim --config FILE`).
-//
-// Every public field of sim::SimConfig has a key; its default stays in sim/config.hpp (only
-// there). Keys are the struct path with the SimConfig top-level fields under `sim.`:
-//   sim.physics_rate_hz, sim.seed
-//   vehicle.<field>   (vehicle.mass_kg, vehicle.initial_position_xy_m: [x, y], ...)
-//   wind.<field>      (wind.mean_W_m_s: [n, e, d], wind.gust_std_m_s, ...)
-//   imu.<field>, camera.<field> (camera.mount_rpy_rad: [r, p, y], camera.p_BC_m: [x, y, z]),
-//   texture.<field>   (texture.image_path, ...)
-//   bridge.<field>    (the node's own pacing settings, SimBridgeConfig below)
-// sim.start_time_ns is not a key: the node sets it to the wall-clock epoch at start.
+// Configuration of the simulator source (`hw_bridge sim --config FILE`): sim::SimConfig's keys
+// (sim.physics_rate_hz, sim.seed, vehicle.*, wind.*, imu.*, camera.*, texture.*, declared in
+// sim/config.hpp) and the node's own pacing settings under bridge.* (SimBridgeConfig below).
 // Arrays are YAML lists of exactly their length.
-#include <cstdint>
-
-#include "edgeflight/runtime/config.hpp"
+#include "edgeflight/config/param.hpp"
 #include "edgeflight/sim/config.hpp"
 
 namespace edgeflight::hw_bridge {
@@ -24,11 +14,28 @@ struct SimBridgeConfig {
   double max_step_per_tick_s = 0.05;  // simulated time one tick may advance (keeps set-points flowing while catching up)
   double lag_warn_s = 0.02;         // lag behind the wall clock above which the node reports it
 
-  void validate() const;  // runtime::ConfigError naming the key, the value and the range
+  template <class V>
+  void visit(V& v) {
+    v("tick_s", tick_s, {.unit = "s", .min = 1e-4, .max = 0.1, .doc = "pacing timer period"});
+    v("max_step_per_tick_s", max_step_per_tick_s, {.unit = "s", .min = 1e-4, .max = 1.0, .doc = "simulated time one tick may advance"});
+    v.check("max_step_per_tick_s", max_step_per_tick_s, max_step_per_tick_s >= tick_s, "at least $tick_s");
+    v("lag_warn_s", lag_warn_s, {.unit = "s", .min = 1e-3, .max = 10.0, .doc = "lag behind the wall clock that is reported"});
+  }
+  void validate() const { config::validate(*this, "bridge"); }
+  bool operator==(const SimBridgeConfig&) const = default;
 };
 
-// Reads every SimConfig key and the bridge.* keys present in `y` (does not reject unknown keys
-// nor validate: the caller does both once all readers have run).
-void load_sim_config(runtime::YamlOverrides& y, sim::SimConfig& sim, SimBridgeConfig& bridge);
+// Everything `hw_bridge sim` reads from its --config file.
+struct SimSourceConfig {
+  sim::SimConfig sim;
+  SimBridgeConfig bridge;
+
+  template <class V>
+  void visit(V& v) {
+    sim.visit(v);  // its sections are at the top level of the file
+    v.section("bridge", bridge);
+  }
+  bool operator==(const SimSourceConfig&) const = default;
+};
 
 }  // namespace edgeflight::hw_bridge

@@ -1,20 +1,29 @@
 #pragma once
 // Configuration of the pocket-drone simulator. Every field is public and has its default here
-// (and only here); the runtime fills these from YAML and calls validate(), which throws
-// std::invalid_argument naming the key, the bad value and the allowed range.
+// (and only here); each struct declares its keys in visit() (unit, range, doc; see
+// edgeflight/config/param.hpp). validate() throws config::ConfigError naming the key, the bad
+// value and the allowed range.
 //
 // Frames: world W is north-east-down (z down, the ground plane is z_W = 0); body B is
 // forward-right-down; camera C has x to the image right (columns), y to the image bottom (rows)
 // and z along the optical axis.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
+
+#include "edgeflight/config/param.hpp"
 
 namespace edgeflight::sim {
 
 inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double deg_to_rad(double deg) { return deg * kPi / 180.0; }
+// True when slow_hz is a whole divisor of fast_hz (sensor rates against the physics rate).
+inline bool rate_divides(double fast_hz, double slow_hz) {
+  const double ratio = fast_hz / slow_hz;
+  return std::fabs(ratio - std::round(ratio)) < 1e-9 * ratio && std::round(ratio) >= 1.0;
+}
 
 struct VehicleConfig {
   double mass_kg = 0.040;
@@ -40,7 +49,28 @@ struct VehicleConfig {
   double initial_height_m = 1.0;
   double initial_yaw_rad = 0.0;
 
-  void validate() const;
+  template <class V>
+  void visit(V& v) {
+    v("mass_kg", mass_kg, {.unit = "kg", .min = 0.001, .max = 100.0, .doc = "vehicle mass"});
+    v("size_m", size_m, {.unit = "m", .min = 0.01, .max = 5.0, .doc = "motor-to-motor; bounds the camera lever arm"});
+    v("gravity_m_s2", gravity_m_s2, {.unit = "m/s^2", .min = 0.1, .max = 100.0, .doc = "gravity"});
+    v("max_thrust_to_weight", max_thrust_to_weight, {.min = 1.05, .max = 20.0, .doc = "thrust saturates at this multiple of m g"});
+    v("attitude_bandwidth_hz", attitude_bandwidth_hz, {.unit = "Hz", .min = 0.1, .max = 50.0, .doc = "natural frequency of the roll/pitch response"});
+    v("attitude_damping", attitude_damping, {.min = 0.05, .max = 5.0, .doc = "damping of the roll/pitch response"});
+    v("yaw_rate_bandwidth_hz", yaw_rate_bandwidth_hz, {.unit = "Hz", .min = 0.1, .max = 50.0, .doc = "yaw rate first-order lag"});
+    v("max_tilt_rad", max_tilt_rad, {.unit = "rad", .min = 0.0, .max = deg_to_rad(60.0), .doc = "set-points clamped to +-this per axis"});
+    v("max_yaw_rate_rad_s", max_yaw_rate_rad_s, {.unit = "rad/s", .min = 0.0, .max = 20.0, .doc = "yaw rate set-point clamp"});
+    v("height_bandwidth_hz", height_bandwidth_hz, {.unit = "Hz", .min = 0.01, .max = 20.0, .doc = "height controller bandwidth"});
+    v("height_damping", height_damping, {.min = 0.05, .max = 5.0, .doc = "height controller damping"});
+    v("drag_xy_n_s_m", drag_xy_n_s_m, {.unit = "N s/m", .min = 0.0, .max = 100.0, .doc = "horizontal linear drag"});
+    v("drag_z_n_s_m", drag_z_n_s_m, {.unit = "N s/m", .min = 0.0, .max = 100.0, .doc = "vertical linear drag"});
+    v("setpoint_timeout_s", setpoint_timeout_s, {.unit = "s", .min = 0.001, .max = 60.0, .doc = "older set-points are ignored: hover level"});
+    v("initial_position_xy_m", initial_position_xy_m, {.unit = "m", .min = -1e4, .max = 1e4, .doc = "initial north, east"});
+    v("initial_height_m", initial_height_m, {.unit = "m", .min = 0.0, .max = 1000.0, .doc = "initial (and hover) height"});
+    v("initial_yaw_rad", initial_yaw_rad, {.unit = "rad", .min = -kPi, .max = kPi, .doc = "initial heading"});
+  }
+  void validate() const { config::validate(*this); }
+  bool operator==(const VehicleConfig&) const = default;
 };
 
 struct WindConfig {
@@ -50,7 +80,15 @@ struct WindConfig {
   double gust_vertical_ratio = 0.5;      // vertical std = ratio * horizontal std
   double gust_time_constant_s = 2.0;
 
-  void validate() const;
+  template <class V>
+  void visit(V& v) {
+    v("mean_W_m_s", mean_W_m_s, {.unit = "m/s", .min = -50.0, .max = 50.0, .doc = "steady wind north, east, down"});
+    v("gust_std_m_s", gust_std_m_s, {.unit = "m/s", .min = 0.0, .max = 20.0, .doc = "gust standard deviation, horizontal"});
+    v("gust_vertical_ratio", gust_vertical_ratio, {.min = 0.0, .max = 2.0, .doc = "vertical gust std / horizontal"});
+    v("gust_time_constant_s", gust_time_constant_s, {.unit = "s", .min = 0.01, .max = 1000.0, .doc = "gust correlation time"});
+  }
+  void validate() const { config::validate(*this); }
+  bool operator==(const WindConfig&) const = default;
 };
 
 struct ImuConfig {
@@ -60,7 +98,16 @@ struct ImuConfig {
   double accel_noise_density_m_s2_sqrt_hz = 4.0e-3;
   double accel_bias_random_walk_m_s3_sqrt_hz = 3.0e-4;
 
-  void validate() const;
+  template <class V>
+  void visit(V& v) {
+    v("rate_hz", rate_hz, {.unit = "Hz", .min = 1.0, .max = 10000.0, .doc = "sample rate (a whole divisor of sim.physics_rate_hz)"});
+    v("gyro_noise_density_rad_s_sqrt_hz", gyro_noise_density_rad_s_sqrt_hz, {.unit = "rad/s/sqrt(Hz)", .min = 0.0, .max = 1.0, .doc = "gyro white noise"});
+    v("gyro_bias_random_walk_rad_s2_sqrt_hz", gyro_bias_random_walk_rad_s2_sqrt_hz, {.unit = "rad/s^2/sqrt(Hz)", .min = 0.0, .max = 1.0, .doc = "gyro bias random walk"});
+    v("accel_noise_density_m_s2_sqrt_hz", accel_noise_density_m_s2_sqrt_hz, {.unit = "m/s^2/sqrt(Hz)", .min = 0.0, .max = 10.0, .doc = "accelerometer white noise"});
+    v("accel_bias_random_walk_m_s3_sqrt_hz", accel_bias_random_walk_m_s3_sqrt_hz, {.unit = "m/s^3/sqrt(Hz)", .min = 0.0, .max = 10.0, .doc = "accelerometer bias random walk"});
+  }
+  void validate() const { config::validate(*this); }
+  bool operator==(const ImuConfig&) const = default;
 };
 
 struct CameraConfig {
@@ -82,7 +129,26 @@ struct CameraConfig {
   std::array<double, 3> mount_rpy_rad{0.0, 0.0, kPi / 2.0};
   std::array<double, 3> p_BC_m{0.0, 0.0, 0.0};  // stereo-rig centre in B
 
-  void validate() const;
+  template <class V>
+  void visit(V& v) {
+    v("width_px", width_px, {.unit = "px", .min = 8, .max = 640, .doc = "per camera (640x480: the StereoFrame bound)"});
+    v("height_px", height_px, {.unit = "px", .min = 8, .max = 480, .doc = "per camera"});
+    v("fov_x_rad", fov_x_rad, {.unit = "rad", .min = deg_to_rad(1.0), .max = deg_to_rad(150.0), .doc = "field of view along image x"});
+    v("fov_y_rad", fov_y_rad, {.unit = "rad", .min = deg_to_rad(1.0), .max = deg_to_rad(150.0), .doc = "field of view along image y"});
+    v("baseline_m", baseline_m, {.unit = "m", .min = 0.0, .max = 1.0, .doc = "stereo baseline along x_C"});
+    v("rate_hz", rate_hz, {.unit = "Hz", .min = 0.1, .max = 1000.0, .doc = "frame rate (a whole divisor of sim.physics_rate_hz)"});
+    v("exposure_s", exposure_s, {.unit = "s", .min = 0.0, .max = 0.1, .doc = "frames are stamped at mid-exposure"});
+    v.check("exposure_s", exposure_s, exposure_s * rate_hz <= 1.0, "at most one frame period 1/$rate_hz");
+    v("motion_blur_samples", motion_blur_samples, {.min = 1, .max = 16, .doc = "sub-exposure renders averaged; 1 = no motion blur"});
+    v("read_noise_std_dn", read_noise_std_dn, {.unit = "DN", .min = 0.0, .max = 50.0, .doc = "Gaussian read noise"});
+    v("vignetting", vignetting, {.min = 0.0, .max = 0.95, .doc = "relative gain loss at the image corners"});
+    v("gain", gain, {.unit = "DN", .min = 0.01, .max = 100.0, .doc = "texture value to digital number"});
+    v("sky_dn", sky_dn, {.unit = "DN", .min = 0.0, .max = 255.0, .doc = "value of rays that miss the ground"});
+    v("mount_rpy_rad", mount_rpy_rad, {.unit = "rad", .min = -2.0 * kPi, .max = 2.0 * kPi, .doc = "mounting R_BC as roll, pitch, yaw (ZYX) of C in B"});
+    v("p_BC_m", p_BC_m, {.unit = "m", .min = -1.0, .max = 1.0, .doc = "stereo-rig centre in B"});
+  }
+  void validate() const { config::validate(*this); }
+  bool operator==(const CameraConfig&) const = default;
 };
 
 struct TextureConfig {
@@ -94,7 +160,17 @@ struct TextureConfig {
   int procedural_size_px = 1024;         // power of two
   double procedural_metres_per_texel = 0.005;
 
-  void validate() const;
+  template <class V>
+  void visit(V& v) {
+    v("image_path", image_path, {.doc = "PGM/PNG/BMP tiled over the ground; empty = procedural play mat"});
+    v("image_metres_per_pixel", image_metres_per_pixel, {.unit = "m", .min = 1e-5, .max = 10.0, .doc = "ground size of one image pixel"});
+    v("procedural_seed", procedural_seed, {.doc = "seed of the procedural play mat"});
+    v("procedural_size_px", procedural_size_px, {.unit = "px", .min = 16, .max = 8192, .doc = "procedural texture size (a power of two)"});
+    v.check("procedural_size_px", procedural_size_px, (procedural_size_px & (procedural_size_px - 1)) == 0, "a power of two");
+    v("procedural_metres_per_texel", procedural_metres_per_texel, {.unit = "m", .min = 1e-5, .max = 10.0, .doc = "ground size of one procedural texel"});
+  }
+  void validate() const { config::validate(*this); }
+  bool operator==(const TextureConfig&) const = default;
 };
 
 struct SimConfig {
@@ -107,7 +183,30 @@ struct SimConfig {
   CameraConfig camera;
   TextureConfig texture;
 
-  void validate() const;  // also checks the cross-field constraints (rates dividing, exposure)
+  // The file layout: sim.physics_rate_hz, sim.seed, then vehicle.*, wind.*, imu.*, camera.*,
+  // texture.* at the top level. start_time_ns is not a key (the node sets it to the wall clock).
+  template <class V>
+  void visit(V& v) {
+    v.group("sim", [&] {
+      v("physics_rate_hz", physics_rate_hz, {.unit = "Hz", .min = 500.0, .max = 100000.0, .doc = "fixed integration rate"});
+      const double dt_ns = 1e9 / physics_rate_hz;
+      v.check("physics_rate_hz", physics_rate_hz, std::fabs(dt_ns - std::round(dt_ns)) <= 1e-6,
+              "a rate whose period is a whole number of nanoseconds");
+      v("seed", seed, {.doc = "wind, IMU noise and camera noise (--seed overrides)"});
+    });
+    v.section("vehicle", vehicle);
+    v.section("wind", wind);
+    v.section("imu", imu);
+    v.section("camera", camera);
+    v.section("texture", texture);
+    v.check("imu.rate_hz", imu.rate_hz, rate_divides(physics_rate_hz, imu.rate_hz), "a whole divisor of $sim.physics_rate_hz");
+    v.check("camera.rate_hz", camera.rate_hz, rate_divides(physics_rate_hz, camera.rate_hz), "a whole divisor of $sim.physics_rate_hz");
+    const double lever_m = std::sqrt(camera.p_BC_m[0] * camera.p_BC_m[0] + camera.p_BC_m[1] * camera.p_BC_m[1] +
+                                     camera.p_BC_m[2] * camera.p_BC_m[2]);
+    v.check("camera.p_BC_m", lever_m, lever_m <= vehicle.size_m, "a lever arm (norm) no longer than $vehicle.size_m");
+  }
+  void validate() const { config::validate(*this); }  // also the cross-field rules
+  bool operator==(const SimConfig&) const = default;
 };
 
 }  // namespace edgeflight::sim

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "edgeflight/config/param.hpp"
 
 namespace edgeflight::geometry {
 
@@ -38,7 +39,21 @@ struct CameraConfig {
   double lever_y_m = 0.0;
   double lever_z_m = 0.0;
 
-  void validate() const;
+  template <class V>
+  void visit(V& v) {
+    v("width_px", width_px, {.unit = "px", .min = 8, .max = 4096, .doc = "image width (the frames' width where they carry it)"});
+    v("height_px", height_px, {.unit = "px", .min = 8, .max = 4096, .doc = "image height"});
+    v("fov_x_rad", fov_x_rad, {.unit = "rad", .min = 0.01, .max = 3.0, .doc = "field of view along image x"});
+    v("fov_y_rad", fov_y_rad, {.unit = "rad", .min = 0.01, .max = 3.0, .doc = "field of view along image y"});
+    v("mount_roll_rad", mount_roll_rad, {.unit = "rad", .min = -kPi, .max = kPi, .doc = "mounting roll of C in B (ZYX)"});
+    v("mount_pitch_rad", mount_pitch_rad, {.unit = "rad", .min = -kPi, .max = kPi, .doc = "mounting pitch of C in B"});
+    v("mount_yaw_rad", mount_yaw_rad, {.unit = "rad", .min = -kPi, .max = kPi, .doc = "mounting yaw of C in B (+90 deg: image top = forward)"});
+    v("lever_x_m", lever_x_m, {.unit = "m", .min = -1.0, .max = 1.0, .doc = "stereo-rig centre in B, x (forward)"});
+    v("lever_y_m", lever_y_m, {.unit = "m", .min = -1.0, .max = 1.0, .doc = "stereo-rig centre in B, y (right)"});
+    v("lever_z_m", lever_z_m, {.unit = "m", .min = -1.0, .max = 1.0, .doc = "stereo-rig centre in B, z (down)"});
+  }
+  void validate() const { config::validate(*this); }  // keys relative to the struct
+  bool operator==(const CameraConfig&) const = default;
 };
 
 

@@ -11,6 +11,8 @@
 
 #include <Eigen/Core>
 
+#include "edgeflight/config/param.hpp"
+
 
 namespace edgeflight::geometry {
 
@@ -24,7 +26,15 @@ struct GyroConfig {
   double max_wait_s = 0.03;
   double max_extrapolation_s = 0.02;
 
-  void validate() const;
+  template <class V>
+  void visit(V& v) {
+    v("buffer_size", buffer_size, {.unit = "samples", .min = 2, .max = 100000, .doc = "IMU samples kept in the ring"});
+    v("max_gap_s", max_gap_s, {.unit = "s", .min = 1e-4, .max = 1.0, .doc = "larger spacing between samples inside an interval: invalid"});
+    v("max_wait_s", max_wait_s, {.unit = "s", .min = 0.0, .max = 0.2, .doc = "an input waits this long for the IMU to cover its stamp"});
+    v("max_extrapolation_s", max_extrapolation_s, {.unit = "s", .min = 0.0, .max = 0.1, .doc = "interval end at most this beyond the newest sample (rate held)"});
+  }
+  void validate() const { config::validate(*this); }  // keys relative to the struct
+  bool operator==(const GyroConfig&) const = default;
 };
 
 

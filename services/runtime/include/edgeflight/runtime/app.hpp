@@ -2,10 +2,11 @@
 // What every EdgeFlight main shares: common options, logging set-up, one-line start-up errors.
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <functional>
 #include <string>
 
-#include "edgeflight/runtime/config.hpp"
+#include "edgeflight/config/yaml.hpp"
 #include "edgeflight/runtime/node.hpp"
 
 namespace edgeflight::runtime {
@@ -17,16 +18,33 @@ struct CommonOptions {
   std::string participant_profile;
   std::string log_level = "info";
   std::string config_file;
+  bool print_config = false;
 };
 
-// Adds --domain, --vehicle, --profile, --participant-profile, --log-level, --config.
-// EF_DOMAIN_ID, when set, gives the default domain (so a whole launch can move domains).
+// Adds --domain, --vehicle, --profile, --participant-profile, --log-level and (with_config)
+// --config, --print-config. EF_DOMAIN_ID, when set, gives the default domain (so a whole launch
+// can move domains).
 void add_common_options(CLI::App& app, CommonOptions& o, bool with_config = true);
+// Only --config and --print-config, for tools without DDS (efctl flow / eval).
+void add_config_options(CLI::App& app, CommonOptions& o);
 
 NodeOptions node_options(const CommonOptions& o, const std::string& node_name);
 
-// The YAML overrides named by --config (empty when none).
-YamlOverrides load_overrides(const CommonOptions& o);
+// The configuration in force: `cfg` (its defaults) overridden by the --config file, then by
+// `cli` (command-line options that override keys), validated. With --print-config it is printed
+// to stdout as YAML that --config accepts back, and configure() returns true: the caller exits 0.
+// Throws config::ConfigError naming the file and the full key path.
+template <typename T>
+bool configure(const CommonOptions& o, T& cfg, const std::function<void(T&)>& cli = {}) {
+  if (!o.config_file.empty()) config::load_yaml_file(o.config_file, cfg);
+  if (cli) cli(cfg);
+  config::validate(cfg);
+  if (!o.print_config) return false;
+  const std::string text = config::to_yaml(cfg);
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  std::fflush(stdout);
+  return true;
+}
 
 // Parses the command line. Returns the exit status when the process should stop here (help: 0,
 // bad usage: 2, after a one-line message on stderr), or -1 to go on.
