@@ -3,7 +3,7 @@
 ef_library(ef_console_core
   SOURCES src/types.cpp src/fleet.cpp src/operator.cpp src/keymap.cpp src/script.cpp src/console.cpp
           src/render.cpp
-  PUBLIC_DEPS yaml-cpp)
+  PUBLIC_DEPS ef_config yaml-cpp)
 
 ef_test(console_core_test
   SOURCES test/fleet_test.cpp test/operator_test.cpp test/keymap_test.cpp test/script_test.cpp

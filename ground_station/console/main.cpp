@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "edgeflight/console/console.hpp"
 #include "edgeflight/console/render.hpp"
@@ -31,31 +32,16 @@ struct Options {
   double ttl_s = 0.0;  // 0: keep the configured default
 };
 
-// Defaults live in the config structs; a --config file may override them.
-con::ConsoleConfig load_config(const Options& o) {
+// Defaults live in the config structs (their visit() declares the keys); --config overrides
+// them, --ttl overrides operator.ttl_s. Returns nothing after --print-config (exit 0).
+std::optional<con::ConsoleConfig> load_config(const Options& o) {
   con::ConsoleConfig c;
   c.vehicle = o.common.vehicle;
-  auto y = runtime::load_overrides(o.common);
-  y.get("operator.step_m_s", c.op.step_m_s);
-  y.get("operator.max_vx_m_s", c.op.max_vx_m_s);
-  y.get("operator.max_vy_m_s", c.op.max_vy_m_s);
-  y.get("operator.ttl_s", c.op.ttl_s);
-  y.get("operator.resend_period_s", c.op.resend_period_s);
-  y.get("operator.confirm_timeout_s", c.op.confirm_timeout_s);
-  y.get("operator.command_retry_s", c.op.command_retry_s);
-  y.get("operator.command_attempts", c.op.command_attempts);
-  y.get("fleet.stale_after_s", c.fleet.stale_after_s);
-  y.get("fleet.lost_after_s", c.fleet.lost_after_s);
-  y.get("fleet.rate_window_s", c.fleet.rate_window_s);
-  y.get("fleet.history_period_s", c.fleet.history_period_s);
-  y.get("fleet.history_capacity", c.fleet.history_capacity);
-  y.get("fleet.max_vehicles", c.fleet.max_vehicles);
-  y.get("fleet.status_fresh_s", c.fleet.status_fresh_s);
-  y.get("console.script_settle_s", c.script_settle_s);
-  y.get("console.script_wait_s", c.script_wait_s);
-  y.get("console.script_input_age_s", c.script_input_age_s);
-  y.reject_unknown();
-  if (o.ttl_s > 0) c.op.ttl_s = o.ttl_s;
+  if (runtime::configure<con::ConsoleConfig>(o.common, c, [&](con::ConsoleConfig& k) {
+        if (o.ttl_s > 0) k.op.ttl_s = o.ttl_s;
+      })) {
+    return std::nullopt;
+  }
   c.validate();
   return c;
 }
@@ -76,7 +62,9 @@ int check_script(const Options& o, const con::ConsoleConfig& cfg) {
 }
 
 int run(const Options& o) {
-  const con::ConsoleConfig cfg = load_config(o);
+  const std::optional<con::ConsoleConfig> loaded = load_config(o);
+  if (!loaded) return 0;
+  const con::ConsoleConfig& cfg = *loaded;
   if (o.check) return check_script(o, cfg);
   std::optional<con::Script> script;
   if (!o.script.empty()) script = con::load_script(o.script, limits_of(cfg));  // errors before the screen

@@ -4,9 +4,8 @@ set(EF_OFFLINE_SOURCES
   src/eval.cpp src/lk_baseline.cpp src/flow_cmd.cpp src/eval_cmd.cpp)
 ef_library(ef_offline
   SOURCES ${EF_OFFLINE_SOURCES}
-  # ef_runtime is public: config_file.hpp exposes rt::YamlOverrides (edgeflow_service uses it).
-  PUBLIC_DEPS ef_edgeflow_core ef_geometry ef_dataset ef_runtime CLI11::CLI11
-  DEPS ef_plot ef_introspection yaml-cpp)
+  PUBLIC_DEPS ef_edgeflow_core ef_geometry ef_dataset CLI11::CLI11
+  DEPS ef_config_yaml ef_plot ef_introspection yaml-cpp)
 if(OpenCV_FOUND)
   # Only the Lucas-Kanade baseline of `efctl eval` uses OpenCV; everything else builds without it.
   target_compile_definitions(ef_offline PRIVATE EF_HAVE_OPENCV)

@@ -48,3 +48,10 @@ ef_test(recording_test
   DEPS ef_testsupport ef_mcap ef_introspection
   LABELS integration TIMEOUT 600)
 add_dependencies(recording_test recording_test_pub efctl ef_testnode edgeflow_service hw_bridge)
+
+# Every executable's --print-config output fed back with --config (no DDS traffic).
+ef_test(print_config_test
+  SOURCES print_config_test.cpp
+  DEPS ef_testsupport ef_dataset
+  LABELS integration TIMEOUT 300)
+add_dependencies(print_config_test hw_bridge edgeflow_service controller_service ground_console efctl)

@@ -4,11 +4,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "validate.hpp"
 
 namespace edgeflight::console {
 
-using detail::require;
 
 std::string_view to_string(ScriptState s) {
   switch (s) {
@@ -23,17 +21,9 @@ std::string_view to_string(ScriptState s) {
 }
 
 void ConsoleConfig::validate() const {
-  if (vehicle.empty()) throw std::invalid_argument("console.vehicle: must not be empty");
-  fleet.validate();
-  op.validate();
-  require(std::isfinite(script_settle_s) && script_settle_s >= 0 && script_settle_s <= 60,
-          "console.script_settle_s", script_settle_s, "[0, 60]");
-  require(std::isfinite(script_wait_s) && script_wait_s > 0 && script_wait_s <= 3600, "console.script_wait_s",
-          script_wait_s, "(0, 3600]");
-  require(std::isfinite(script_input_age_s) && script_input_age_s > 0 && script_input_age_s <= 60,
-          "console.script_input_age_s", script_input_age_s, "(0, 60]");
-  require(event_log_size >= 1 && event_log_size <= 10000, "console.event_log_size", event_log_size,
-          "[1, 10000]");
+  // The vehicle comes from --vehicle, not from a key.
+  if (vehicle.empty()) throw config::ConfigError("--vehicle: must not be empty");
+  config::validate(*this);
 }
 
 Console::Console(const ConsoleConfig& config, std::uint64_t now_ns)

@@ -3,13 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "validate.hpp"
 
 namespace edgeflight::console {
 
 namespace {
 
-using detail::require;
 
 bool finite3(const double v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
@@ -38,21 +36,6 @@ std::string_view to_string(Input i) {
   return "?";
 }
 
-void FleetConfig::validate() const {
-  require(std::isfinite(stale_after_s) && stale_after_s > 0 && stale_after_s <= 60, "fleet.stale_after_s",
-          stale_after_s, "(0, 60]");
-  require(std::isfinite(lost_after_s) && lost_after_s > stale_after_s && lost_after_s <= 600,
-          "fleet.lost_after_s", lost_after_s, "(fleet.stale_after_s, 600]");
-  require(std::isfinite(rate_window_s) && rate_window_s >= 0.1 && rate_window_s <= 60, "fleet.rate_window_s",
-          rate_window_s, "[0.1, 60]");
-  require(std::isfinite(history_period_s) && history_period_s >= 0.01 && history_period_s <= 10,
-          "fleet.history_period_s", history_period_s, "[0.01, 10]");
-  require(history_capacity >= 2 && history_capacity <= 100000, "fleet.history_capacity", history_capacity,
-          "[2, 100000]");
-  require(max_vehicles >= 1 && max_vehicles <= 256, "fleet.max_vehicles", max_vehicles, "[1, 256]");
-  require(std::isfinite(status_fresh_s) && status_fresh_s > 0 && status_fresh_s <= 60, "fleet.status_fresh_s",
-          status_fresh_s, "(0, 60]");
-}
 
 // ---------------------------------------------------------------- RateMeter
 

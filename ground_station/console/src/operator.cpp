@@ -3,31 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "validate.hpp"
 
 namespace edgeflight::console {
 
-using detail::require;
 
-void OperatorConfig::validate() const {
-  require(std::isfinite(step_m_s) && step_m_s >= 0.01 && step_m_s <= 1.0, "operator.step_m_s", step_m_s,
-          "[0.01, 1]");
-  require(std::isfinite(max_vx_m_s) && max_vx_m_s >= 0 && max_vx_m_s <= 5.0, "operator.max_vx_m_s", max_vx_m_s,
-          "[0, 5]");
-  require(std::isfinite(max_vy_m_s) && max_vy_m_s >= 0 && max_vy_m_s <= 5.0, "operator.max_vy_m_s", max_vy_m_s,
-          "[0, 5]");
-  require(std::isfinite(resend_period_s) && resend_period_s >= 0.01 && resend_period_s <= 1.0,
-          "operator.resend_period_s", resend_period_s, "[0.01, 1]");
-  // A TTL shorter than the resend period would let every reference lapse before the next one.
-  require(std::isfinite(ttl_s) && ttl_s > resend_period_s && ttl_s <= 10.0, "operator.ttl_s", ttl_s,
-          "(operator.resend_period_s, 10]");
-  require(std::isfinite(confirm_timeout_s) && confirm_timeout_s >= 0.5 && confirm_timeout_s <= 60,
-          "operator.confirm_timeout_s", confirm_timeout_s, "[0.5, 60]");
-  require(std::isfinite(command_retry_s) && command_retry_s >= 0.05 && command_retry_s <= 10,
-          "operator.command_retry_s", command_retry_s, "[0.05, 10]");
-  require(command_attempts >= 1 && command_attempts <= 100, "operator.command_attempts", command_attempts,
-          "[1, 100]");
-}
 
 VehicleControl::VehicleControl(std::string vehicle, const OperatorConfig& config)
     : vehicle_(std::move(vehicle)), config_(config) {

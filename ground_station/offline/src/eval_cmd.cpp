@@ -21,6 +21,7 @@ struct EvalArgs {
   std::string csv;
   std::string plot;
   std::string config;
+  bool print_config = false;
   bool json = false;
   bool no_lk = false;
 };
@@ -99,6 +100,10 @@ void run_eval(const EvalArgs& a) {
   } catch (const std::exception& e) {
     fail("eval", e.what());
   }
+  if (a.print_config) {
+    std::cout << config_yaml(opt.config);
+    return;
+  }
   std::vector<TakeResult> takes;
   Progress progress("eval");
   for (std::size_t k = 0; k < a.dirs.size(); ++k) {
@@ -169,6 +174,7 @@ void add_eval_command(CLI::App& app) {
   sub->add_option("--csv", args->csv, "Per-frame estimates and truth of every take");
   sub->add_option("--plot", args->plot, "PNG with estimate vs truth per take and axis");
   sub->add_option("--config", args->config, "YAML file with EdgeFlow Config keys");
+  sub->add_flag("--print-config", args->print_config, "print the EdgeFlow configuration in force and exit");
   sub->add_flag("--json", args->json, "Print the table as JSON");
   sub->add_flag("--no-lk", args->no_lk, "Skip the Lucas-Kanade baseline");
   sub->callback([args] { run_eval(*args); });

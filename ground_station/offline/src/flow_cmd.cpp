@@ -22,6 +22,7 @@ struct FlowArgs {
   std::string csv;
   bool json = false;
   std::string config;
+  bool print_config = false;
   std::optional<double> disparity_offset;
   std::string calibrate_height;
   int calibrate_frames = 10;
@@ -110,6 +111,10 @@ void run_sequence(const FlowArgs& a) {
   } catch (const std::exception& e) {
     fail("flow", e.what());
   }
+  if (a.print_config) {
+    std::cout << config_yaml(opt.config);
+    return;
+  }
   opt.fixed_height_m = a.height;
   if (a.height && !(*a.height > 0.0 && std::isfinite(*a.height))) fail("flow", "--height must be a positive number of metres");
 
@@ -182,6 +187,8 @@ void add_flow_command(CLI::App& app) {
   sub->add_option("--csv", args->csv, "Write the per-image CSV here (default: stdout unless --json)");
   sub->add_flag("--json", args->json, "Print JSON (summary + rows, or the histogram match)");
   sub->add_option("--config", args->config, "YAML file with EdgeFlow Config keys");
+  sub->add_flag("--print-config", args->print_config,
+                "print the EdgeFlow configuration in force (after --config, options and the image size) and exit");
   sub->add_option("--disparity-offset", args->disparity_offset, "Stereo disparity offset [px] subtracted from the raw disparity");
   sub->add_option("--calibrate-height", args->calibrate_height,
                   "Estimate the disparity offset: H = known height [m] of the first frames, or 'optitrack'");

@@ -152,6 +152,26 @@ TEST(ConfigFile, KnownKeysApplyUnknownKeyNamed) {
   EXPECT_EQ(d.search, 6);  // a failed file leaves the config untouched
 }
 
+TEST(ConfigFile, PrintedConfigLoadsBack) {
+  edgeflight::edgeflow::Config c;
+  c.half_window = 6;
+  c.gradient = edgeflight::edgeflow::GradientKind::kSobel;
+  c.band_compensation_fraction = 0.f;
+  c.min_disparity_px = 0.4;
+  const std::string printed = config_yaml(c);
+  EXPECT_EQ(printed.rfind("edgeflow:\n", 0), 0u) << printed;
+  edgeflight::edgeflow::Config back;
+  apply_config_text(printed, "printed.yaml", back);
+  EXPECT_EQ(back, c);
+  EXPECT_EQ(config_yaml(back), printed);
+  try {
+    apply_config_text("edgeflow:\n  max_width: 2\n", "w.yaml", back);
+    FAIL() << "bad value accepted";
+  } catch (const std::exception& e) {
+    EXPECT_EQ(std::string(e.what()), "edgeflow.max_width: value 2 outside allowed range [3, 640]");
+  }
+}
+
 TEST(Eval, HeadingFrameRotates) {
   const auto a = heading_frame(1.0, 0.0, M_PI / 2, 1);
   EXPECT_NEAR(a[0], 0.0, 1e-12);

@@ -31,14 +31,6 @@ bool parse_row(const std::string& line, std::array<double, 8>& row, bool& blank)
 
 }  // namespace
 
-void OptiTrackConfig::validate() const {
-  if (!(max_gap_s > 0.0 && max_gap_s <= 10.0)) {
-    throw std::invalid_argument("optitrack.max_gap_s = " + std::to_string(max_gap_s) + " outside (0, 10] s");
-  }
-  if (!std::isfinite(no_tracking_value)) {
-    throw std::invalid_argument("optitrack.no_tracking_value must be finite");
-  }
-}
 
 OptiTrackTrack::OptiTrackTrack(const std::vector<std::array<double, 8>>& rows, int malformed_rows, const OptiTrackConfig& config)
     : config_(config) {

@@ -15,7 +15,7 @@ void Commands::add_to(CLI::App& app) {
   sim_cmd_->add_option("--seed", sim_.seed, "random seed (wind, IMU and camera noise); overrides sim.seed");
 
   dataset_cmd_ = app.add_subcommand("dataset", "Replay a recorded stereo-board take (images, OptiTrack)");
-  runtime::add_common_options(*dataset_cmd_, common_, false);
+  runtime::add_common_options(*dataset_cmd_, common_);
   dataset_cmd_->add_option("dir", dataset_.dir, "take folder (stereo-board layout or images + stamps file)")
       ->required()
       ->check(CLI::ExistingDirectory);
@@ -40,8 +40,8 @@ void Commands::add_to(CLI::App& app) {
       ->check(CLI::Range(0.005, 2.0));
 
   v4l2_cmd_ = app.add_subcommand("v4l2", "A USB camera through Video4Linux2 (mono or side-by-side stereo)");
-  runtime::add_common_options(*v4l2_cmd_, common_, false);
-  v4l2_cmd_->add_option("--device", v4l2_.device, "V4L2 device, e.g. /dev/video0")->required();
+  runtime::add_common_options(*v4l2_cmd_, common_);
+  v4l2_cmd_->add_option("--device", v4l2_.device, "V4L2 device, e.g. /dev/video0 (or v4l2.device in --config)");
   v4l2_cmd_->add_option("--width", v4l2_.width, "output width per camera [px]")->capture_default_str()
       ->check(CLI::Range(3, 640));
   v4l2_cmd_->add_option("--height", v4l2_.height, "output height per camera [px]")->capture_default_str()
@@ -57,10 +57,51 @@ void Commands::add_to(CLI::App& app) {
       ->check(CLI::Range(0.0, 1000.0));
 }
 
+namespace {
+// A command-line option overrides the key of the same meaning only when it was given, so that
+// the order is always: defaults, --config file, options.
+template <typename T>
+void take_if_given(const CLI::App& cmd, const char* option, const T& from, T& to) {
+  if (cmd.count(option) > 0) to = from;
+}
+}  // namespace
+
 int Commands::run() {
   if (sim_cmd_->parsed()) return run_sim(common_, sim_);
-  if (dataset_cmd_->parsed()) return run_dataset(common_, dataset_);
-  if (v4l2_cmd_->parsed()) return run_v4l2(common_, v4l2_);
+  if (dataset_cmd_->parsed()) {
+    const CLI::App& cmd = *dataset_cmd_;
+    DatasetArgs config;
+    if (runtime::configure<DatasetArgs>(common_, config, [&](DatasetArgs& c) {
+          c.dir = dataset_.dir;
+          take_if_given(cmd, "--rate", dataset_.rate, c.rate);
+          take_if_given(cmd, "--loop", dataset_.loop, c.loop);
+          take_if_given(cmd, "--keep-flagged", dataset_.keep_flagged, c.keep_flagged);
+          take_if_given(cmd, "--wait-subscribers", dataset_.wait_subscribers, c.wait_subscribers);
+          take_if_given(cmd, "--wait-timeout", dataset_.wait_timeout_s, c.wait_timeout_s);
+          take_if_given(cmd, "--imu-rate", dataset_.imu_rate_hz, c.imu_rate_hz);
+          take_if_given(cmd, "--derivative-window", dataset_.derivative_half_window_s, c.derivative_half_window_s);
+        })) {
+      return 0;
+    }
+    return run_dataset(common_, config);
+  }
+  if (v4l2_cmd_->parsed()) {
+    const CLI::App& cmd = *v4l2_cmd_;
+    V4l2Args config;
+    if (runtime::configure<V4l2Args>(common_, config, [&](V4l2Args& c) {
+          take_if_given(cmd, "--device", v4l2_.device, c.device);
+          take_if_given(cmd, "--width", v4l2_.width, c.width);
+          take_if_given(cmd, "--height", v4l2_.height, c.height);
+          take_if_given(cmd, "--capture-width", v4l2_.capture_width, c.capture_width);
+          take_if_given(cmd, "--capture-height", v4l2_.capture_height, c.capture_height);
+          take_if_given(cmd, "--stereo", v4l2_.stereo, c.stereo);
+          take_if_given(cmd, "--left-is-right-half", v4l2_.left_is_right_half, c.left_is_right_half);
+          take_if_given(cmd, "--rate", v4l2_.rate, c.rate);
+        })) {
+      return 0;
+    }
+    return run_v4l2(common_, config);
+  }
   throw std::logic_error("no subcommand");
 }
 

@@ -58,7 +58,7 @@ DatasetPlayer::DatasetPlayer(runtime::Node& node, const DatasetArgs& args)
 
   dataset::OptiTrackTrack track;
   if (!seq.optitrack_path.empty()) {
-    if (!dataset::read_optitrack(seq.optitrack_path, {}, track, err)) throw std::runtime_error(err);
+    if (!dataset::read_optitrack(seq.optitrack_path, args.optitrack, track, err)) throw std::runtime_error(err);
     const double hw = args.derivative_half_window_s;
     for (const dataset::OptiTrackSample& s : track.samples()) {
       msg::GroundTruth g;

@@ -66,19 +66,6 @@ const char* to_string(V4l2Error code) {
   return "?";
 }
 
-void V4l2Config::validate() const {
-  auto fail = [](const std::string& key, const std::string& value, const std::string& allowed) {
-    throw std::invalid_argument("v4l2." + key + " = " + value + " is invalid: allowed " + allowed);
-  };
-  if (device.empty()) fail("device", "\"\"", "a device path such as /dev/video0");
-  if (width_px < 1 || width_px > 8192) fail("width_px", std::to_string(width_px), "[1, 8192]");
-  if (height_px < 1 || height_px > 8192) fail("height_px", std::to_string(height_px), "[1, 8192]");
-  if (formats.empty()) fail("formats", "[]", "at least one of GREY, YUYV");
-  if (buffer_count < 2 || buffer_count > 32) fail("buffer_count", std::to_string(buffer_count), "[2, 32]");
-  if (!std::isfinite(frame_rate_hz) || frame_rate_hz < 0.0 || frame_rate_hz > 1000.0) {
-    fail("frame_rate_hz", std::to_string(frame_rate_hz), "[0, 1000] (0 = driver default)");
-  }
-}
 
 V4l2Camera::~V4l2Camera() { close(); }
 

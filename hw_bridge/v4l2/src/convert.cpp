@@ -126,20 +126,6 @@ ConvertStatus AreaScaler::scale(const std::uint8_t* src, int src_stride, std::ui
   return ConvertStatus::kOk;
 }
 
-void FrameConverterConfig::validate() const {
-  auto fail = [](const std::string& key, int value, const std::string& allowed) {
-    throw std::invalid_argument(key + " = " + std::to_string(value) + " is invalid: allowed " + allowed);
-  };
-  if (input_width_px < 2 || input_width_px > 8192) fail("input_width_px", input_width_px, "[2, 8192]");
-  if (input_height_px < 1 || input_height_px > 8192) fail("input_height_px", input_height_px, "[1, 8192]");
-  if (format == PixelFormat::kYuyv && input_width_px % 2 != 0) fail("input_width_px", input_width_px, "an even width for YUYV");
-  if (layout == StereoLayout::kSideBySide && input_width_px % 2 != 0) {
-    fail("input_width_px", input_width_px, "an even width for side-by-side stereo");
-  }
-  // 640x480 per camera: the StereoFrame message bound.
-  if (output_width_px < 1 || output_width_px > 640) fail("output_width_px", output_width_px, "[1, 640]");
-  if (output_height_px < 1 || output_height_px > 480) fail("output_height_px", output_height_px, "[1, 480]");
-}
 
 namespace {
 const FrameConverterConfig& validated(const FrameConverterConfig& c) {

@@ -181,7 +181,7 @@ TEST(FrameConverter, ConfigValidation) {
     c.validate();
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("input_width_px = 641"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("input_width_px: value 641 not allowed: an even width for YUYV"), std::string::npos) << e.what();
   }
   c = {};
   c.output_height_px = 0;

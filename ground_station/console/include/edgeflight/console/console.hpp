@@ -16,6 +16,8 @@
 #include "edgeflight/console/operator.hpp"
 #include "edgeflight/console/script.hpp"
 
+#include "edgeflight/config/param.hpp"
+
 namespace edgeflight::console {
 
 struct ConsoleConfig {
@@ -30,7 +32,21 @@ struct ConsoleConfig {
   // then fly nothing.
   double script_input_age_s = 0.25;
   int event_log_size = 50;
+  // File layout: operator.*, fleet.*, console.* (the vehicle comes from --vehicle; ignore_nodes
+  // is not a key).
+  template <class V>
+  void visit(V& v) {
+    v.section("operator", op);
+    v.section("fleet", fleet);
+    v.group("console", [&] {
+      v("script_settle_s", script_settle_s, {.unit = "s", .min = 0, .max = 60, .doc = "vehicle found and matched this long before a script's t = 0"});
+      v("script_wait_s", script_wait_s, {.unit = "s", .min = 0, .max = 3600, .min_open = true, .doc = "give up when the vehicle is not found within this"});
+      v("script_input_age_s", script_input_age_s, {.unit = "s", .min = 0, .max = 60, .min_open = true, .doc = "script starts once the controller's flow and IMU are at most this old"});
+      v("event_log_size", event_log_size, {.unit = "lines", .min = 1, .max = 10000, .doc = "events kept for the screen"});
+    });
+  }
   void validate() const;         // throws std::invalid_argument naming the key
+  bool operator==(const ConsoleConfig&) const = default;
 };
 
 enum class ScriptState { kNone, kWaiting, kRunning, kDone, kAborted, kFailed };

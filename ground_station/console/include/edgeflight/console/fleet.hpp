@@ -11,6 +11,8 @@
 
 #include "edgeflight/console/types.hpp"
 
+#include "edgeflight/config/param.hpp"
+
 namespace edgeflight::console {
 
 enum class LinkState : std::uint8_t { kWaiting, kOk, kStale, kLost };  // kWaiting: no heartbeat yet
@@ -28,7 +30,19 @@ struct FleetConfig {
   int history_capacity = 300;      // plot points kept per vehicle (60 s at the default period)
   int max_vehicles = 16;           // further vehicles are counted, not tracked
   double status_fresh_s = 1.0;     // a status older than this no longer gives the plotted reference
-  void validate() const;           // throws std::invalid_argument naming the key
+  template <class V>
+  void visit(V& v) {
+    v("stale_after_s", stale_after_s, {.unit = "s", .min = 0, .max = 60, .min_open = true, .doc = "heartbeat age beyond which the link is STALE"});
+    v("lost_after_s", lost_after_s, {.unit = "s", .min = 0, .max = 600, .min_open = true, .doc = "heartbeat age beyond which the link is LOST"});
+    v.check("lost_after_s", lost_after_s, lost_after_s > stale_after_s, "more than $stale_after_s");
+    v("rate_window_s", rate_window_s, {.unit = "s", .min = 0.1, .max = 60, .doc = "arrivals older than this do not count towards a rate"});
+    v("history_period_s", history_period_s, {.unit = "s", .min = 0.01, .max = 10, .doc = "one plot point per period"});
+    v("history_capacity", history_capacity, {.unit = "points", .min = 2, .max = 100000, .doc = "plot points kept per vehicle"});
+    v("max_vehicles", max_vehicles, {.min = 1, .max = 256, .doc = "further vehicles are counted, not tracked"});
+    v("status_fresh_s", status_fresh_s, {.unit = "s", .min = 0, .max = 60, .min_open = true, .doc = "an older status no longer gives the plotted reference"});
+  }
+  void validate() const { config::validate(*this, "fleet"); }  // ConfigError naming the key
+  bool operator==(const FleetConfig&) const = default;
 };
 
 // Rate and age of one input, from its arrival times (fixed ring, no allocation after construction).

@@ -11,6 +11,8 @@
 
 #include "edgeflight/console/types.hpp"
 
+#include "edgeflight/config/param.hpp"
+
 namespace edgeflight::console {
 
 struct OperatorConfig {
@@ -22,7 +24,21 @@ struct OperatorConfig {
   double confirm_timeout_s = 3.0;  // an unconfirmed arm/disarm/quit lapses after this
   double command_retry_s = 0.3;    // re-send an unacknowledged command after this
   int command_attempts = 5;        // then give up and say so
-  void validate() const;           // throws std::invalid_argument naming the key
+  template <class V>
+  void visit(V& v) {
+    v("step_m_s", step_m_s, {.unit = "m/s", .min = 0.01, .max = 1.0, .doc = "reference change per arrow press"});
+    v("max_vx_m_s", max_vx_m_s, {.unit = "m/s", .min = 0, .max = 5.0, .doc = "|forward| reference limit"});
+    v("max_vy_m_s", max_vy_m_s, {.unit = "m/s", .min = 0, .max = 5.0, .doc = "|sideways| reference limit"});
+    v("ttl_s", ttl_s, {.unit = "s", .min = 0, .max = 10.0, .min_open = true, .doc = "VelocityReference time-to-live (--ttl overrides)"});
+    v("resend_period_s", resend_period_s, {.unit = "s", .min = 0.01, .max = 1.0, .doc = "references re-sent at this period"});
+    // A TTL shorter than the resend period would let every reference lapse before the next one.
+    v.check("ttl_s", ttl_s, ttl_s > resend_period_s, "more than $resend_period_s");
+    v("confirm_timeout_s", confirm_timeout_s, {.unit = "s", .min = 0.5, .max = 60, .doc = "an unconfirmed arm/disarm/quit lapses after this"});
+    v("command_retry_s", command_retry_s, {.unit = "s", .min = 0.05, .max = 10, .doc = "re-send an unacknowledged command after this"});
+    v("command_attempts", command_attempts, {.min = 1, .max = 100, .doc = "then give up and say so"});
+  }
+  void validate() const { config::validate(*this, "operator"); }  // ConfigError naming the key
+  bool operator==(const OperatorConfig&) const = default;
 };
 
 struct Outbox {

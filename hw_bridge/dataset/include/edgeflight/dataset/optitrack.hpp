@@ -22,13 +22,22 @@
 #include <string>
 #include <vector>
 
+#include "edgeflight/config/param.hpp"
+
 namespace edgeflight::dataset {
 
 struct OptiTrackConfig {
   double no_tracking_value = -431602080.0;
   double max_gap_s = 0.25;  // > ~5 missed tracker updates at 20-30 Hz: treat as tracking lost
-  // Throws std::invalid_argument naming the key, the value and the allowed range.
-  void validate() const;
+
+  template <class V>
+  void visit(V& v) {
+    v("no_tracking_value", no_tracking_value, {.min = -1e300, .max = 1e300, .doc = "value the tracker logs while it has no pose"});
+    v("max_gap_s", max_gap_s, {.unit = "s", .min = 0.0, .max = 10.0, .min_open = true, .doc = "longer gaps between samples: tracking lost"});
+  }
+  // Throws config::ConfigError naming the key, the value and the allowed range.
+  void validate() const { config::validate(*this, "optitrack"); }
+  bool operator==(const OptiTrackConfig&) const = default;
 };
 
 struct OptiTrackSample {

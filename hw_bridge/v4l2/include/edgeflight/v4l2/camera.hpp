@@ -24,6 +24,8 @@
 
 #include "edgeflight/v4l2/convert.hpp"
 
+#include "edgeflight/config/param.hpp"
+
 namespace edgeflight::v4l2 {
 
 enum class V4l2Error : std::uint8_t {
@@ -56,7 +58,16 @@ struct V4l2Config {
   int buffer_count = 4;            // mmap buffers requested (the driver may grant more or fewer)
   double frame_rate_hz = 0.0;      // 0 = leave the driver's rate
 
-  void validate() const;  // std::invalid_argument naming the key, value and range
+  template <class V>
+  void visit(V& v) {
+    v.check("device", device, !device.empty(), "a device path such as /dev/video0");
+    v("width_px", width_px, {.unit = "px", .min = 1, .max = 8192, .doc = "width requested from the driver"});
+    v("height_px", height_px, {.unit = "px", .min = 1, .max = 8192, .doc = "height requested from the driver"});
+    v.check("formats", formats.size(), !formats.empty(), "at least one of GREY, YUYV");
+    v("buffer_count", buffer_count, {.min = 2, .max = 32, .doc = "mmap buffers requested"});
+    v("frame_rate_hz", frame_rate_hz, {.unit = "Hz", .min = 0.0, .max = 1000.0, .doc = "frame rate requested (0 = the driver's)"});
+  }
+  void validate() const { config::validate(*this, "v4l2"); }  // ConfigError naming the key, value and range
 };
 
 struct CapturedFrame {

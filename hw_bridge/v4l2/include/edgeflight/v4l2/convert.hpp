@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "edgeflight/config/param.hpp"
+
 namespace edgeflight::v4l2 {
 
 enum class PixelFormat : std::uint8_t {
@@ -72,7 +74,21 @@ struct FrameConverterConfig {
   int output_width_px = 128;  // per camera
   int output_height_px = 96;
 
-  void validate() const;  // std::invalid_argument naming the key, the value and the range
+  template <class V>
+  void visit(V& v) {
+    v("input_width_px", input_width_px, {.unit = "px", .min = 2, .max = 8192, .doc = "whole camera frame width"});
+    v("input_height_px", input_height_px, {.unit = "px", .min = 1, .max = 8192, .doc = "whole camera frame height"});
+    v.check("input_width_px", input_width_px, format != PixelFormat::kYuyv || input_width_px % 2 == 0, "an even width for YUYV");
+    v.check("input_width_px", input_width_px, layout != StereoLayout::kSideBySide || input_width_px % 2 == 0,
+            "an even width for side-by-side stereo");
+    v.choice("format", format, {{"grey", PixelFormat::kGrey}, {"yuyv", PixelFormat::kYuyv}}, {.doc = "driver pixel format"});
+    v.choice("layout", layout, {{"mono", StereoLayout::kMono}, {"side_by_side", StereoLayout::kSideBySide}}, {.doc = "cameras in the frame"});
+    v("left_camera_is_right_half", left_camera_is_right_half, {.doc = "side by side: the left camera is the right half"});
+    // 640x480 per camera: the StereoFrame message bound.
+    v("output_width_px", output_width_px, {.unit = "px", .min = 1, .max = 640, .doc = "output width per camera"});
+    v("output_height_px", output_height_px, {.unit = "px", .min = 1, .max = 480, .doc = "output height per camera"});
+  }
+  void validate() const { config::validate(*this); }  // ConfigError naming the key, the value and the range
 };
 
 // The whole per-frame path: camera buffer -> gray -> split -> area-averaged to the output size.
