@@ -3,3 +3,4 @@
 add_subdirectory(config)
 add_subdirectory(runtime)
 add_subdirectory(geometry)
+add_subdirectory(commands)
