@@ -1,7 +1,9 @@
 # Example configuration for `hw_bridge sim --config deploy/config/sim_default.yaml`.
 # Only keys you want to change need to appear; every default lives in
-# hw_bridge/sim/include/sim/config.hpp (SimConfig) and hw_bridge/node/include/hw_bridge/sim_config.hpp
-# (bridge.*). An unknown key is an error naming it; values are range-checked at start-up.
+# hw_bridge/sim/include/edgeflight/sim/config.hpp (SimConfig) and
+# hw_bridge/node/include/edgeflight/hw_bridge/sim_config.hpp (bridge.*); `hw_bridge sim --print-config`
+# prints every key with its unit and range. An unknown key is an error naming it; values are
+# range-checked at start-up.
 # Keys: sim.{physics_rate_hz, seed}, vehicle.*, wind.*, imu.*, camera.*, texture.*, bridge.*
 # (the field names of the config structs); arrays are YAML lists of their exact length.
 sim:
