@@ -64,14 +64,21 @@ template <typename T>
 void take_if_given(const CLI::App& cmd, const char* option, const T& from, T& to) {
   if (cmd.count(option) > 0) to = from;
 }
+
+// Runs `run` with the configuration in force, or returns 0 after --print-config.
+template <typename Args, typename Options, typename Run>
+int run_configured(const runtime::CommonOptions& common, const Options& options, const Run& run) {
+  Args config;
+  if (runtime::configure<Args>(common, config, options)) return 0;
+  return run(common, config);
+}
 }  // namespace
 
 int Commands::run() {
   if (sim_cmd_->parsed()) return run_sim(common_, sim_);
   if (dataset_cmd_->parsed()) {
     const CLI::App& cmd = *dataset_cmd_;
-    DatasetArgs config;
-    if (runtime::configure<DatasetArgs>(common_, config, [&](DatasetArgs& c) {
+    return run_configured<DatasetArgs>(common_, [&](DatasetArgs& c) {
           c.dir = dataset_.dir;
           take_if_given(cmd, "--rate", dataset_.rate, c.rate);
           take_if_given(cmd, "--loop", dataset_.loop, c.loop);
@@ -80,15 +87,11 @@ int Commands::run() {
           take_if_given(cmd, "--wait-timeout", dataset_.wait_timeout_s, c.wait_timeout_s);
           take_if_given(cmd, "--imu-rate", dataset_.imu_rate_hz, c.imu_rate_hz);
           take_if_given(cmd, "--derivative-window", dataset_.derivative_half_window_s, c.derivative_half_window_s);
-        })) {
-      return 0;
-    }
-    return run_dataset(common_, config);
+        }, run_dataset);
   }
   if (v4l2_cmd_->parsed()) {
     const CLI::App& cmd = *v4l2_cmd_;
-    V4l2Args config;
-    if (runtime::configure<V4l2Args>(common_, config, [&](V4l2Args& c) {
+    return run_configured<V4l2Args>(common_, [&](V4l2Args& c) {
           take_if_given(cmd, "--device", v4l2_.device, c.device);
           take_if_given(cmd, "--width", v4l2_.width, c.width);
           take_if_given(cmd, "--height", v4l2_.height, c.height);
@@ -97,10 +100,7 @@ int Commands::run() {
           take_if_given(cmd, "--stereo", v4l2_.stereo, c.stereo);
           take_if_given(cmd, "--left-is-right-half", v4l2_.left_is_right_half, c.left_is_right_half);
           take_if_given(cmd, "--rate", v4l2_.rate, c.rate);
-        })) {
-      return 0;
-    }
-    return run_v4l2(common_, config);
+        }, run_v4l2);
   }
   throw std::logic_error("no subcommand");
 }
