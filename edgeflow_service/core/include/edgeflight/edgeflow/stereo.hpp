@@ -12,7 +12,8 @@
 #include <cstdint>
 #include <span>
 
-#include "edgeflight/edgeflow/edgeflow.hpp"
+#include "edgeflight/edgeflow/config.hpp"
+#include "edgeflight/edgeflow/types.hpp"
 
 namespace edgeflight::edgeflow {
 

@@ -18,12 +18,13 @@ struct CommonOptions {
   std::string participant_profile;
   std::string log_level = "info";
   std::string config_file;
+  std::string security;  // DIR/ROLE (deploy/security/make-pki.sh), empty: no DDS Security
   bool print_config = false;
 };
 
-// Adds --domain, --vehicle, --profile, --participant-profile, --log-level and (with_config)
-// --config, --print-config. EF_DOMAIN_ID, when set, gives the default domain (so a whole launch
-// can move domains).
+// Adds --domain, --vehicle, --profile, --participant-profile, --log-level, --security and
+// (with_config) --config, --print-config. EF_DOMAIN_ID, when set, gives the default domain (so a
+// whole launch can move domains).
 void add_common_options(CLI::App& app, CommonOptions& o, bool with_config = true);
 // Only --config and --print-config, for tools without DDS (efctl flow / eval).
 void add_config_options(CLI::App& app, CommonOptions& o);
