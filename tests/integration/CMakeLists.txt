@@ -65,6 +65,13 @@ ef_test(failsafe_test
   LABELS integration TIMEOUT 600)
 add_dependencies(failsafe_test hw_bridge edgeflow_service controller_service ground_console)
 
+# Every executable's --print-config output fed back with --config (no DDS traffic).
+ef_test(print_config_test
+  SOURCES print_config_test.cpp
+  DEPS ef_testsupport ef_dataset
+  LABELS integration TIMEOUT 300)
+add_dependencies(print_config_test hw_bridge edgeflow_service controller_service ground_console efctl)
+
 # DDS Security: the secured stack flies; strangers, the viewer's writes, an expired identity and
 # an impostor from another CA are refused (domains 120-129; makes its PKI with make-pki.sh).
 ef_test(security_test
