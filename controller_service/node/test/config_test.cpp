@@ -60,7 +60,7 @@ TEST(ControllerConfig, UnknownKeyIsRejectedByItsPath) {
 
 TEST(ControllerConfig, GyroKeysAreGoneTheControllerIntegratesNothing) {
   // The rotation arrives integrated in the flow result (edgeflow_service's node.gyro.* keys).
-  EXPECT_EQ(error_of("controller: {gyro: {max_wait_s: 0.05}}"), "test.yaml: unknown key(s): controller.gyro.max_wait_s");
+  EXPECT_EQ(error_of("controller: {gyro: {max_wait_s: 0.05}}"), "test.yaml: unknown key(s): controller.gyro");
 }
 
 TEST(ControllerConfig, BadValueNamesTheFullKeyPath) {

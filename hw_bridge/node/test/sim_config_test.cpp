@@ -44,7 +44,7 @@ TEST(SimConfigYaml, ValuesReachTheirFields) {
       "vehicle: {mass_kg: 0.05, initial_position_xy_m: [1.5, -2], initial_height_m: 2.5}\n"
       "wind: {mean_W_m_s: [1, 2, 0.5], gust_time_constant_s: 3}\n"
       "imu: {rate_hz: 250}\n"
-      "camera: {rate_hz: 50, width_px: 64, mount_rpy_rad: [0.1, 0.2, 0.3], p_BC_m: [0.01, 0, 0.02]}\n"
+      "camera: {rate_hz: 50, width_px: 64, mount_rpy_rad: [0.1, 0.2, 0.3], p_BC_m: [0.01, 0, -0.02]}\n"
       "texture: {image_path: /tmp/x.png, image_metres_per_pixel: 0.01}\n"
       "bridge: {tick_s: 0.002, lag_warn_s: 0.05}\n");
   const sim::SimConfig& c = s.sim;
@@ -60,7 +60,7 @@ TEST(SimConfigYaml, ValuesReachTheirFields) {
   EXPECT_EQ(c.camera.rate_hz, 50.0);
   EXPECT_EQ(c.camera.width_px, 64);
   EXPECT_EQ(c.camera.mount_rpy_rad[2], 0.3);
-  EXPECT_EQ(c.camera.p_BC_m[2], 0.02);
+  EXPECT_EQ(c.camera.p_BC_m[2], -0.02);
   EXPECT_EQ(c.texture.image_path, "/tmp/x.png");
   EXPECT_EQ(c.texture.image_metres_per_pixel, 0.01);
   EXPECT_EQ(s.bridge.tick_s, 0.002);

@@ -224,6 +224,9 @@ struct SimConfig {
     const double lever_m = std::sqrt(camera.p_BC_m[0] * camera.p_BC_m[0] + camera.p_BC_m[1] * camera.p_BC_m[1] +
                                      camera.p_BC_m[2] * camera.p_BC_m[2]);
     v.check("camera.p_BC_m", lever_m, lever_m <= vehicle.size_m, "a lever arm (norm) no longer than $vehicle.size_m");
+    // Standing level on the floor the camera must be above it (a ray cast from the floor sees nothing).
+    v.check("camera.p_BC_m[2]", camera.p_BC_m[2], vehicle.landing_gear_height_m - camera.p_BC_m[2] >= 0.001,
+            "less than $vehicle.landing_gear_height_m - 0.001 m: standing on the floor the camera is below 1 mm");
   }
   void validate() const { config::validate(*this); }  // also the cross-field rules
   bool operator==(const SimConfig&) const = default;
