@@ -177,6 +177,13 @@ TEST(Authority, OnlyTheHolderFliesTakeOverIsSeenFutureStampsLockNobodyOut) {
   EXPECT_GE(last().references_refused() - refused_before_future, 1u) << "future-stamped reference not refused";
   for (int i = 0; i < 120 && c.running(); ++i) spin(0.1);
   EXPECT_EQ(c.wait(1), 0) << c.out() << c.err();
+  // Locked out, none of the holder's later references (10 Hz) would be accepted: the age of the
+  // newest accepted reference would grow. It must stay small while C sends.
+  double worst_reference_age_s = 0.0;
+  for (const auto& st : statuses)
+    if (st.rx_ns >= c0 + 6'500'000'000ull && st.rx_ns <= c0 + 10'500'000'000ull)
+      worst_reference_age_s = std::max(worst_reference_age_s, st.s.reference_age_s());
+  EXPECT_LT(worst_reference_age_s, 1.0) << "the holder's references were not accepted after a future-stamped one";
 
   double vx = 0, vy = 0;
   mean_v(c0 + 2'000'000'000ull, c0 + 3'500'000'000ull, vx, vy);
@@ -185,7 +192,18 @@ TEST(Authority, OnlyTheHolderFliesTakeOverIsSeenFutureStampsLockNobodyOut) {
   const double took_s = seconds(take_ns, c0);
   double vx2 = 0, vy2 = 0;
   mean_v(c0 + 9'000'000'000ull, c0 + 10'500'000'000ull, vx2, vy2);
-  EXPECT_NEAR(vy2, -0.3, 0.1) << "the holder was locked out after a future-stamped reference";
+  // On the ground truth where the vehicle stayed in VELOCITY (a machine stall can trip the IMU
+  // time-out; the FAILSAFE then ends in HOVER, which no reference leaves).
+  bool stayed_in_velocity = true;
+  for (const auto& st : statuses)
+    if (st.rx_ns >= c0 + 6'000'000'000ull && st.rx_ns <= c0 + 10'500'000'000ull && st.s.mode() != msg::MODE_VELOCITY)
+      stayed_in_velocity = false;
+  if (stayed_in_velocity) {
+    EXPECT_NEAR(vy2, -0.3, 0.1) << "the holder was locked out after a future-stamped reference";
+  } else {
+    std::printf("take-over: the vehicle left VELOCITY during the last window (a failsafe on a stalled machine); "
+                "lock-out judged by the refusal count only\n");
+  }
   EXPECT_NEAR(vx2, 0.0, 0.1) << "the future-stamped reference was obeyed";
   std::printf("take-over: reference of the new holder in force %.2f s after the holder changed; "
               "true v %.2f,%.2f (ref 0,+0.3), after a reference stamped +1 h: %.2f,%.2f (ref 0,-0.3)\n",

@@ -115,9 +115,10 @@ class RecordingTest : public ::testing::Test {
     return std::make_unique<ts::Process>(efctl(a));
   }
 
-  static std::string info(const fs::path& file) {
+  // efctl info's exit status: 0 for a whole recording, 3 for an unfinished or damaged one.
+  static std::string info(const fs::path& file, int expected_status = 0) {
     std::string out, err;
-    EXPECT_EQ(ts::run(efctl({"info", file.string()}), 60, &out, &err), 0) << err;
+    EXPECT_EQ(ts::run(efctl({"info", file.string()}), 60, &out, &err), expected_status) << err;
     return out;
   }
 
@@ -253,7 +254,8 @@ TEST_F(RecordingTest, SigkillLeavesFinishedChunksThatRecoverRestores) {
   pub.signal(SIGINT);
   EXPECT_EQ(pub.wait(30), 0) << pub.err();
 
-  const std::string text = info(file);
+  // Unfinished: the messages the recorder still held when it was killed leave no trace.
+  const std::string text = info(file, 3);
   EXPECT_NE(text.find("unfinished"), std::string::npos) << text;
   const auto killed = scan_file(file);
   EXPECT_FALSE(killed.scan.complete);

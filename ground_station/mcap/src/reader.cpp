@@ -401,7 +401,16 @@ void Reader::Impl::locate_by_scan(std::vector<ChunkSite>& sites, std::vector<Raw
            std::to_string(to - from) + " bytes to " + offset_text(to));
       return;
     }
-    if (file[from] == detail::kChunk || run_at - from > 64) {
+    const bool after_chunk_records = previous_op == detail::kChunk && !sites.empty();
+    if (file[from] != detail::kChunk && after_chunk_records && run_at - from > 64) {
+      // Where the chunk's MessageIndex records are: damaged index records of it, or a chunk whose
+      // opcode is damaged. Nothing tells which, so the loss (if any) is not counted.
+      sites.back().index_maybe_partial = true;
+      r.lost_uncounted = true;
+      note("damaged records at " + offset_text(from) + " after the chunk at " + offset_text(sites.back().offset) + " (" +
+           why + "); skipped " + std::to_string(to - from) + " bytes to " + offset_text(to) +
+           ": they may have held a chunk");
+    } else if (file[from] == detail::kChunk || run_at - from > 64) {
       ChunkSite s;
       s.offset = from;
       s.indexed_messages = run_n;
