@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- UDPv4 only: no shared memory. For hosts where SHM is unavailable, and to test the network path on one host. -->
+<!-- UDPv4 only, written out: what the processes use without a profile (see shared_memory.xml for why). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>

@@ -1,6 +1,7 @@
 // Multi-process tests of the runtime over real Fast DDS: separate publisher and subscriber
-// processes, default transports and UDP only, transient-local late joiners, clean shutdown on
-// SIGTERM without leftover shared memory, and efctl finding what runs on the domain.
+// processes, default transports (loopback UDP), UDP only and opt-in shared memory, transient-local
+// late joiners, a stopped peer that must not take the others down, clean shutdown on SIGTERM
+// without leftover shared memory, and efctl finding what runs on the domain.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -45,6 +46,36 @@ TEST(DdsIntegration, ThousandStereoFramesUdpOnly) {
   run_frame_transfer({"--profile", ts::source_path("deploy/profiles/udp_only.xml")});
 }
 
+TEST(DdsIntegration, ThousandStereoFramesSharedMemory) {
+  run_frame_transfer({"--profile", ts::source_path("deploy/profiles/shared_memory.xml")});
+}
+
+// A publisher stopped (SIGSTOP) for 3 s while it streams frames: the subscriber lives on and
+// gets frames again once the publisher resumes. With Fast DDS's shared memory on, a peer stopped
+// while holding a port mutex makes the others abort ("Interprocess mutex timeout"); the default
+// transports must not share that fate.
+TEST(DdsIntegration, StoppedPeerDoesNotTakeTheOthersDown) {
+  const int dom = domain();
+  ts::Process sub(node_args("frames-sub", dom, {"--count", "0"}));
+  ts::Process pub(node_args("frames-pub", dom, {"--count", "0", "--rate", "200"}));
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  EXPECT_TRUE(ts::mapped_shm_files(sub.pid()).empty()) << "the default transports map shared memory";
+  for (int i = 0; i < 3; ++i) {
+    pub.signal(SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    pub.signal(SIGCONT);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    ASSERT_TRUE(sub.running()) << "subscriber died while the publisher was stopped: " << sub.err();
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  sub.signal(SIGTERM);
+  pub.signal(SIGTERM);
+  EXPECT_EQ(sub.wait(20), 0) << sub.err();
+  EXPECT_EQ(pub.wait(20), 0) << pub.err();
+  EXPECT_NE(sub.out().find("bad=0"), std::string::npos) << sub.out();
+  EXPECT_EQ(sub.out().find("received=0 "), std::string::npos) << sub.out();
+}
+
 TEST(DdsIntegration, BestEffortFramesArriveIntactAndInOrder) {
   const int dom = domain();
   ts::Process sub(node_args("frames-sub", dom, {"--count", "0"}));
@@ -78,13 +109,18 @@ TEST(DdsIntegration, LateJoinerGetsLastStateSample) {
 
 TEST(DdsIntegration, SigtermExitsCleanlyAndRemovesSharedMemory) {
   const int dom = domain();
-  ts::Process sub(node_args("frames-sub", dom, {"--count", "0"}));
-  ts::Process pub(node_args("frames-pub", dom, {"--count", "0", "--rate", "50"}));
+  const std::vector<std::string> shm = {"--profile", ts::source_path("deploy/profiles/shared_memory.xml")};
+  auto sub_args = node_args("frames-sub", dom, {"--count", "0"});
+  auto pub_args = node_args("frames-pub", dom, {"--count", "0", "--rate", "50"});
+  sub_args.insert(sub_args.end(), shm.begin(), shm.end());
+  pub_args.insert(pub_args.end(), shm.begin(), shm.end());
+  ts::Process sub(sub_args);
+  ts::Process pub(pub_args);
   std::this_thread::sleep_for(std::chrono::seconds(2));
   auto files = ts::mapped_shm_files(sub.pid());
   const auto pub_files = ts::mapped_shm_files(pub.pid());
   files.insert(files.end(), pub_files.begin(), pub_files.end());
-  ASSERT_FALSE(files.empty()) << "the participants use no shared memory at all?";
+  ASSERT_FALSE(files.empty()) << "the shared-memory profile maps no shared memory?";
   sub.signal(SIGTERM);
   pub.signal(SIGTERM);
   EXPECT_EQ(sub.wait(20), 0) << sub.err();

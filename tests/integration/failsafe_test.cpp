@@ -53,7 +53,8 @@ double seconds(std::uint64_t a, std::uint64_t b) { return (static_cast<double>(b
 
 class Flight {
  public:
-  explicit Flight(int domain) : d_(std::to_string(domain)) {
+  // `controller_modes`: extra YAML lines under controller.modes for this flight.
+  explicit Flight(int domain, const std::string& controller_modes = "") : d_(std::to_string(domain)) {
     runtime::NodeOptions o;
     o.name = "failsafe_observer";
     o.domain_id = domain;
@@ -70,7 +71,8 @@ class Flight {
       }
     });
     const std::string cfg = write_file("failsafe_ctrl_" + d_ + ".yaml",
-                                       "controller:\n  modes:\n    link_loss_land_s: " + std::to_string(kLinkLossLandS) + "\n");
+                                       "controller:\n  modes:\n    link_loss_land_s: " + std::to_string(kLinkLossLandS) + "\n" +
+                                           controller_modes);
     sim = std::make_unique<ts::Process>(std::vector<std::string>{ts::bin("hw_bridge"), "sim", "--domain", d_, "--seed", "5"});
     start_flow();
     ctrl = std::make_unique<ts::Process>(
@@ -166,7 +168,11 @@ class Flight {
 };
 
 TEST(Failsafe, EdgeflowKilledAndRestartedRecoversInTheAir) {
-  Flight f(ts::unique_domain(150));
+  // How long a restarted edgeflow_service takes to publish again depends on the machine's load
+  // (1.2 s here idle, over 2.5 s with a sanitizer run beside it); at the default 0.3 m/s blind
+  // descent from 1 m the vehicle is below land_disarm_height_m after 2.5 s and lands. The
+  // property under test is the recovery, so the descent is slowed to leave a wide window.
+  Flight f(ts::unique_domain(150), "    failsafe_descent_rate_m_s: 0.1\n");
   std::uint64_t t0 = 0, fs = 0;
   ASSERT_NO_FATAL_FAILURE(f.kill_flow(t0, fs));
   f.spin(1.0);
@@ -233,7 +239,12 @@ TEST(Failsafe, HwBridgeStoppedForTwoSeconds) {
               rec != 0 ? ("HOVER " + std::to_string(seconds(resumed, rec)) + " s after it resumed").c_str()
                        : "no recovery",
               v < 0 ? "none" : (std::to_string(v) + " m/s").c_str());
-  EXPECT_NE(rec, 0u) << "no recovery in the air: " << f.modes();
+  std::size_t truths_after = 0;
+  for (const auto& t : f.truth) truths_after += t.rx_ns >= resumed ? 1 : 0;
+  EXPECT_NE(rec, 0u) << "no recovery in the air: " << f.modes() << "; " << truths_after
+                     << " ground truths after the resume, hw_bridge " << (f.sim->running() ? "running" : "gone")
+                     << "\n--- hw_bridge:\n" << f.sim->err() << "\n--- edgeflow_service:\n" << f.flow->err()
+                     << "\n--- controller_service:\n" << f.ctrl->err();
 }
 
 void link_loss(Flight& f, bool kill, const char* what) {

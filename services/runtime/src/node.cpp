@@ -1,10 +1,12 @@
 #include "edgeflight/runtime/node.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <filesystem>
+#include <memory>
 #include <stdexcept>
 
 #include "edgeflight/runtime/security.hpp"
@@ -33,7 +35,18 @@ void load_profiles(const NodeOptions& o) {
     if (factory->load_XML_profiles_file(o.profile_file) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("Fast DDS profile file '" + o.profile_file + "' could not be parsed");
     }
+    // Fast DDS takes the default participant profile from the first load only (load_profiles
+    // above); re-reading it makes the file's is_default_profile apply.
+    factory->set_default_participant_qos(dds::PARTICIPANT_QOS_DEFAULT);
   }
+}
+// Data sharing (Fast DDS's default AUTO picks it for fixed-size types between processes on one
+// host) rests on the same interprocess mutexes as the shared-memory transport, with the same
+// failure: a stopped peer aborts the others. Off unless a profile asks for it explicitly.
+template <typename Qos>
+Qos without_auto_data_sharing(Qos qos) {
+  if (qos.data_sharing().kind() == dds::AUTO) qos.data_sharing().off();
+  return qos;
 }
 }  // namespace
 
@@ -51,6 +64,16 @@ Node::Node(NodeOptions options) : options_(std::move(options)) {
   if (!options_.participant_profile.empty() &&
       factory->get_participant_qos_from_profile(options_.participant_profile, pqos) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("participant profile '" + options_.participant_profile + "' not found in the loaded XML profiles");
+  }
+  // Fast DDS's built-in transports are UDPv4 plus shared memory. Its shared-memory ports are
+  // guarded by interprocess mutexes: a peer stopped or killed while holding one makes every
+  // other process on the host abort ("Interprocess mutex timeout when locking") a second later,
+  // so one stalled hw_bridge would take the controller down with it. Unless a profile chooses
+  // the transports, loopback UDP carries the traffic (a 24 kB frame at 25 Hz is nothing to it);
+  // a profile that lists a SHM descriptor in userTransports gets shared memory back.
+  if (pqos.transport().use_builtin_transports && pqos.transport().user_transports.empty()) {
+    pqos.transport().use_builtin_transports = false;
+    pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
   }
   pqos.name(options_.vehicle + "/" + options_.name);
   if (!options_.security.empty()) enable_security(security_files(options_.security), pqos);
@@ -123,7 +146,8 @@ void Node::create_writer(const std::string& topic_name, std::unique_ptr<dds::Top
                          const dds::DataWriterQos& qos, dds::DataWriterListener* listener,
                          dds::DataWriter*& out) {
   dds::Topic* t = get_topic(topic_name, std::move(support));
-  out = publisher_->create_datawriter(t, qos, listener, dds::StatusMask::publication_matched());
+  out = publisher_->create_datawriter(t, without_auto_data_sharing(qos), listener,
+                                      dds::StatusMask::publication_matched());
   if (out == nullptr) {
     throw std::runtime_error("cannot create a writer for '" + topic_name + "'" +
                              (options_.security.empty() ? std::string() : " (do the permissions of '" + options_.security + "' allow publishing it?)"));
@@ -135,7 +159,7 @@ dds::DataReader* Node::create_reader(const std::string& topic_name, std::unique_
   dds::Topic* t = get_topic(topic_name, std::move(support));
   auto mask = dds::StatusMask::data_available() << dds::StatusMask::subscription_matched()
                                                 << dds::StatusMask::sample_lost();
-  dds::DataReader* r = subscriber_->create_datareader(t, qos, listener, mask);
+  dds::DataReader* r = subscriber_->create_datareader(t, without_auto_data_sharing(qos), listener, mask);
   if (r == nullptr) {
     throw std::runtime_error("cannot create a reader for '" + topic_name + "'" +
                              (options_.security.empty() ? std::string() : " (do the permissions of '" + options_.security + "' allow subscribing to it?)"));
