@@ -45,9 +45,11 @@ ControllerNode::ControllerNode(runtime::Node& node, const ctl::ControllerConfig&
   node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
                                       [this](const msg::EdgeFlowResult& m, const runtime::SampleMeta& meta) { on_flow(m, meta); });
   // The IMU only tells the controller that it is alive (IMU-stale failsafe, ARM health): the
-  // rotation to remove comes integrated inside each flow result.
-  node.subscribe<msg::ImuSample>(node.topic(runtime::topic::kImu), runtime::QosPreset::kSensor,
-                                 [this](const msg::ImuSample& m, const runtime::SampleMeta& meta) { on_imu(m, meta); });
+  // rotation to remove comes integrated inside each flow result. So its 500 samples a second do
+  // not wake the executor; they are read before every step, with their reception times.
+  imu_sub_ = &node.subscribe<msg::ImuSample>(node.topic(runtime::topic::kImu), runtime::QosPreset::kSensor,
+                                             [this](const msg::ImuSample& m, const runtime::SampleMeta& meta) { on_imu(m, meta); });
+  imu_sub_->set_wakes(false);
   node.subscribe<msg::VelocityReference>(node.topic(runtime::topic::kVelocityReference), runtime::QosPreset::kCommand,
                                          [this](const msg::VelocityReference& m, const runtime::SampleMeta& meta) { on_reference(m, meta); });
   node.subscribe<msg::Command>(node.topic(runtime::topic::kCommand), runtime::QosPreset::kCommand,
@@ -125,8 +127,15 @@ void ControllerNode::publish_velocity() {
   velocity_pub_.publish(velocity_msg_);
 }
 
-void ControllerNode::on_imu(const msg::ImuSample& m, const runtime::SampleMeta&) {
-  const auto now = runtime::monotonic_ns();
+void ControllerNode::on_imu(const msg::ImuSample& m, const runtime::SampleMeta& meta) {
+  // When it arrived (DDS's reception time, on the wall clock) on the monotonic clock: the sample
+  // may have waited in the reader for up to a step.
+  const auto mono = runtime::monotonic_ns();
+  const auto real = runtime::realtime_ns();
+  const std::uint64_t waited = meta.reception_stamp_ns != 0 && meta.reception_stamp_ns <= real
+                                   ? std::min<std::uint64_t>(real - meta.reception_stamp_ns, mono)
+                                   : 0;
+  const auto now = mono - waited;
   ctl::ImuInput in;
   in.stamp_ns = m.stamp_ns();
   in.w_B_rad_s = Eigen::Vector3d(m.gyro_rad_s()[0], m.gyro_rad_s()[1], m.gyro_rad_s()[2]);
@@ -188,6 +197,7 @@ void ControllerNode::on_command(const msg::Command& m, const runtime::SampleMeta
 }
 
 void ControllerNode::step_and_publish(std::uint64_t now_ns) {
+  imu_sub_->drain();  // the IMU samples that came since the last step (they do not wake us)
   const ctl::Mode before = core_.mode();
   const auto& sp = core_.step(now_ns);
   setpoint_msg_.stamp_ns(runtime::realtime_ns());

@@ -43,13 +43,21 @@ EdgeFlowNode::EdgeFlowNode(runtime::Node& node, const NodeConfig& config, const 
   node.subscribe<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), runtime::QosPreset::kSensor,
                                    [this](const msg::StereoFrame& f, const runtime::SampleMeta& m) { on_frame(f, m); });
   node.set_state_source([this](runtime::NodeState& state, std::string& detail) { heartbeat_state(state, detail); });
-  node.executor().add_timer(kWaitTickNs, [this] {
+  wait_timer_ = node.executor().add_timer(kWaitTickNs, [this] {
     if (pending_count_ == 0) return;
     // After a stall the executor runs timers before it drains readers: take the IMU samples that
     // may already be waiting before declaring them late.
     imu_sub_->drain();
     release_pending(runtime::monotonic_ns(), false);
   });
+  arm_wait(false);
+}
+
+void EdgeFlowNode::arm_wait(bool waiting) {
+  if (waiting == wait_armed_) return;
+  wait_armed_ = waiting;
+  imu_sub_->set_wakes(waiting);
+  node_.executor().set_timer_active(wait_timer_, waiting);
 }
 
 EdgeFlowNode::Malformed EdgeFlowNode::check(const msg::StereoFrame& f, std::string& why) const {
@@ -143,6 +151,7 @@ void EdgeFlowNode::release_pending(std::uint64_t now_ns, bool make_room) {
     --pending_count_;
     process(p.frame);
   }
+  arm_wait(pending_count_ > 0);
 }
 
 void EdgeFlowNode::process(const msg::StereoFrame& f) {

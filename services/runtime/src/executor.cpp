@@ -57,6 +57,12 @@ Executor::TimerId Executor::add_timer(std::uint64_t period_ns, std::function<voi
 
 std::uint64_t Executor::missed_ticks(TimerId id) const { return id < timers_.size() ? timers_[id].missed : 0; }
 
+void Executor::set_timer_active(TimerId id, bool active) {
+  if (id >= timers_.size() || timers_[id].active == active) return;
+  timers_[id].active = active;
+  if (active) timers_[id].next_ns = monotonic_ns() + timers_[id].period_ns;
+}
+
 void Executor::add_source(Source* source) {
   sources_.push_back(source);
 }
@@ -67,6 +73,7 @@ void Executor::remove_source(Source* source) {
 
 void Executor::notify(Source* source) {
   source->ready_.store(true, std::memory_order_release);
+  if (!source->wakes_.load(std::memory_order_relaxed)) return;
   const std::uint64_t one = 1;
   [[maybe_unused]] auto n = write(event_fd_, &one, sizeof one);
 }
@@ -94,15 +101,18 @@ int Executor::spin_until(std::uint64_t deadline_ns) {
     const std::uint64_t now = monotonic_ns();
     if (now >= deadline_ns) return 0;
     std::uint64_t wake = deadline_ns;
-    for (auto& t : timers_) {
-      if (t.next_ns <= now) {
-        t.callback();
+    // By index: a callback may add a timer (and so grow the vector) or pause one.
+    for (std::size_t i = 0; i < timers_.size(); ++i) {
+      if (!timers_[i].active) continue;
+      if (timers_[i].next_ns <= now) {
+        timers_[i].callback();
+        Timer& t = timers_[i];
         const std::uint64_t late = now - t.next_ns;
         const std::uint64_t skipped = late / t.period_ns;
         t.missed += skipped;
         t.next_ns += (skipped + 1) * t.period_ns;
       }
-      wake = std::min(wake, t.next_ns);
+      if (timers_[i].active) wake = std::min(wake, timers_[i].next_ns);
     }
     if (stop_.load()) break;
     const std::uint64_t now2 = monotonic_ns();

@@ -98,6 +98,7 @@ class ControllerNode {
   msg::ControllerStatus status_msg_;
   std::uint32_t velocity_seq_ = 0, setpoint_seq_ = 0, status_seq_ = 0;
   runtime::RateLimitedLog flow_log_, imu_log_, reference_log_, command_log_;
+  runtime::Subscription<msg::ImuSample>* imu_sub_ = nullptr;
   // What the last published status said, to publish on change.
   controller::Mode published_mode_ = controller::Mode::kDisarmed;
   controller::FailsafeReason published_reason_ = controller::FailsafeReason::kNone;

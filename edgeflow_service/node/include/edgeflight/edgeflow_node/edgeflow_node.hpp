@@ -108,6 +108,9 @@ class EdgeFlowNode {
   // Processes waiting frames, oldest first, that the gyro covers or that waited long enough; with
   // make_room also the oldest when the queue is full.
   void release_pending(std::uint64_t now_ns, bool make_room);
+  // Only while a frame waits do IMU samples wake the executor and the wait timer tick; otherwise
+  // the samples are read when the next frame arrives (500 fewer wake-ups a second each).
+  void arm_wait(bool waiting);
   void heartbeat_state(runtime::NodeState& state, std::string& detail);  // the node's StateSource
   // Body rotation over each axis's horizon and the last interval into out_ (rotation_valid false
   // when the gyro does not cover them); the current frame is the newest in stamps_.
@@ -125,6 +128,8 @@ class EdgeFlowNode {
   geometry::FrameStamps stamps_;
   runtime::Publisher<msg::EdgeFlowResult>& pub_;
   runtime::Subscription<msg::ImuSample>* imu_sub_ = nullptr;
+  runtime::Executor::TimerId wait_timer_ = 0;
+  bool wait_armed_ = true;
   msg::EdgeFlowResult out_;
   NodeStats stats_;
   std::array<runtime::RateLimitedLog, static_cast<std::size_t>(Malformed::kCount)> malformed_log_;

@@ -21,10 +21,17 @@ class Executor {
    public:
     virtual ~Source() = default;
     virtual void drain() = 0;
+    // A source that does not wake the executor is still drained on every wake-up that something
+    // else causes (or explicitly by its owner): for a stream the owner needs only now and then,
+    // such as 500 Hz IMU samples read when a frame arrives, whose every sample would otherwise
+    // cost a thread switch.
+    void set_wakes(bool wakes) { wakes_.store(wakes, std::memory_order_relaxed); }
+    bool wakes() const { return wakes_.load(std::memory_order_relaxed); }
 
    private:
     friend class Executor;
-    std::atomic<bool> ready_{false};  // the only state a DDS thread touches
+    std::atomic<bool> ready_{false};  // with wakes_, the only state a DDS thread touches
+    std::atomic<bool> wakes_{true};
   };
 
   Executor();
@@ -37,6 +44,9 @@ class Executor {
   // bursting, and counts them.
   TimerId add_timer(std::uint64_t period_ns, std::function<void()> callback);
   std::uint64_t missed_ticks(TimerId id) const;
+  // A paused timer neither runs nor wakes the executor; resuming it schedules the next call one
+  // period from now. Executor thread only.
+  void set_timer_active(TimerId id, bool active);
 
   void add_source(Source* source);
   void remove_source(Source* source);
@@ -61,6 +71,7 @@ class Executor {
     std::uint64_t next_ns;
     std::function<void()> callback;
     std::uint64_t missed = 0;
+    bool active = true;
   };
 
   int event_fd_ = -1;
