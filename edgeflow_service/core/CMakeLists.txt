@@ -9,6 +9,7 @@ ef_library(ef_edgeflow_core
     src/matching.cpp
     src/line_fit.cpp
     src/stereo.cpp
+    src/height_filter.cpp
     src/horizon.cpp
     src/quality.cpp
     src/refine.cpp
@@ -26,7 +27,7 @@ ef_test(ef_edgeflow_synthetic_test SOURCES test/synthetic_test.cpp
 
 ef_test(ef_edgeflow_core_test
   SOURCES test/histogram_test.cpp test/matching_test.cpp test/line_fit_test.cpp test/stereo_test.cpp
-          test/edgeflow_test.cpp test/compensation_test.cpp
+          test/edgeflow_test.cpp test/compensation_test.cpp test/height_filter_test.cpp
   DEPS ef_edgeflow_core ef_edgeflow_test_support LABELS unit)
 
 # Own binary: it replaces the global operator new/delete to count allocations.

@@ -32,7 +32,7 @@ const char* to_string(Status s) {
   return "unknown";
 }
 
-EdgeFlow::EdgeFlow(const Config& config) : config_(config) {
+EdgeFlow::EdgeFlow(const Config& config) : config_(config), height_filter_(config.height_filter) {
   config_.validate();
   ring_capacity_ = config_.horizon_max + 1;
   // Largest possible bin: every summed pixel at the maximal gradient.
@@ -76,6 +76,7 @@ void EdgeFlow::reset() {
     a.strips.reset();
     a.band.reset();
   }
+  height_filter_.reset();
 }
 
 double EdgeFlow::focal_x_px(int width_px) const {
@@ -127,7 +128,7 @@ FlowResult EdgeFlow::update(const ImageView& left, const ImageView& right, const
   const int n_x = frames_ > 1 ? horizon_for(axes_[0], frames_ - 1) : 1;
   const int n_y = frames_ > 1 ? horizon_for(axes_[1], frames_ - 1) : 1;
   prepare_strips(left, n_x, n_y);
-  if (have_right) measure_height(right, r);  // stereo needs no history
+  if (have_right) measure_height(right, t_s, r);  // stereo needs no history
 
   if (frames_ == 1) {
     r.status = size_changed ? Status::kSizeChanged : Status::kFirstFrame;
@@ -198,21 +199,35 @@ void EdgeFlow::prepare_strips(const ImageView& left, int n_x, int n_y) {
   }
 }
 
-void EdgeFlow::measure_height(const ImageView& right, FlowResult& r) {
+void EdgeFlow::measure_height(const ImageView& right, double t_s, FlowResult& r) {
   const int width = axes_[0].length;
   edge_histogram_x(right, config_.gradient, right_x_.data());
   const StereoMatch m = match_stereo(axes_[0].cur.data(), right_x_.data(), width, stereo_params(config_));
+  const double bf = config_.baseline_m * focal_x_px(width);
+  bool matched = false;
+  double d = 0.0;
   if (m.valid) {
     r.raw_disparity_px = m.raw_disparity_px;
-    const double d = m.raw_disparity_px - config_.disparity_offset_px;
+    d = m.raw_disparity_px - config_.disparity_offset_px;
     r.disparity_px = static_cast<float>(d);
     if (d >= config_.min_disparity_px) {
-      r.height_m = static_cast<float>(height_from_disparity(d, config_.baseline_m, focal_x_px(width)));
-      r.height_valid = std::isfinite(r.height_m);
-      r.quality_stereo = r.height_valid ? m.contrast : 0.f;
+      r.raw_height_m = static_cast<float>(height_from_disparity(d, config_.baseline_m, focal_x_px(width)));
+      matched = std::isfinite(r.raw_height_m);
+      r.quality_stereo = matched ? m.contrast : 0.f;
     }
   }
-  if (!r.height_valid) r.height_m = kNaN;
+  if (!config_.height_filter.enabled) {
+    r.height_valid = matched;
+    r.height_measured = matched;
+    r.height_m = matched ? r.raw_height_m : kNaN;
+    return;
+  }
+  const HeightEstimate e = height_filter_.update(t_s, matched, d, bf);
+  if (!height_filter_.initialised()) return;  // height_m stays NaN until the first measurement
+  r.height_m = static_cast<float>(e.height_m);
+  r.height_std_m = static_cast<float>(e.height_std_m);
+  r.height_valid = e.valid;
+  r.height_measured = e.measured;
 }
 
 // Band-compensated long horizon first; else the paper's horizon n_paper; a long horizon can fail

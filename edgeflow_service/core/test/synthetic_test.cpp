@@ -163,6 +163,49 @@ TEST_P(SyntheticStereo, DisparityWithinFifthOfPixel) {
   }
 }
 
+// One frame whose right image is shifted by another disparity (a wrong match, as near the
+// disparity floor on the real board): the raw height jumps, the filtered one does not move, and the frame
+// counts as not measured. With the filter off the height is that raw value (the paper's way).
+TEST(SyntheticStereoOverTime, OneBadMatchDoesNotMoveTheHeight) {
+  Motion m;
+  m.frames = 24;
+  m.vx_px = 0.3;
+  m.stereo_disparity_px = 7.25;
+  RenderedSequence seq, other;
+  std::string err;
+  ASSERT_TRUE(testing::render_sequence(photo("grass.png"), m, seq, err)) << err;
+  Motion o = m;
+  o.stereo_disparity_px = 23.5;
+  ASSERT_TRUE(testing::render_sequence(photo("grass.png"), o, other, err)) << err;
+  for (const bool filtered : {true, false}) {
+    Config cfg;
+    cfg.disparity_offset_px = 0.0;
+    cfg.height_filter.enabled = filtered;
+    EdgeFlow ef(cfg);
+    const double h_true = cfg.baseline_m * ef.focal_x_px(128) / m.stereo_disparity_px;
+    constexpr std::size_t kBad = 15;
+    for (std::size_t t = 0; t < seq.left.size(); ++t) {
+      const auto& right = t == kBad ? other.right[t] : seq.right[t];
+      const FlowResult r = ef.update(testing::view(seq.left[t]), testing::view(right), Shift{}, 0.04 * static_cast<double>(t));
+      if (t != kBad) {
+        ASSERT_TRUE(r.height_valid) << t;
+        EXPECT_NEAR(r.height_m, h_true, 0.05 * h_true) << t;
+        continue;
+      }
+      ASSERT_TRUE(std::isfinite(r.raw_height_m));
+      EXPECT_GT(std::fabs(r.raw_height_m - h_true), 0.2 * h_true) << "the planted match is not bad";
+      if (filtered) {
+        EXPECT_FALSE(r.height_measured);
+        EXPECT_TRUE(r.height_valid);
+        EXPECT_NEAR(r.height_m, h_true, 0.05 * h_true);
+        EXPECT_GT(r.height_std_m, 0.f);
+      } else {
+        EXPECT_FLOAT_EQ(r.height_m, r.raw_height_m);
+      }
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Pairs, SyntheticStereo,
                          ::testing::Values(StereoCase{"gravel.png", 2.0}, StereoCase{"gravel.png", 5.4},
                                            StereoCase{"grass.png", 7.25}, StereoCase{"brick.png", 12.6},

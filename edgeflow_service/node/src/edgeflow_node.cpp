@@ -225,6 +225,9 @@ void EdgeFlowNode::process(const msg::StereoFrame& f) {
   const bool height_ok = r.height_valid && std::isfinite(r.height_m);
   out_.height_valid(height_ok);
   out_.height_m(height_ok ? r.height_m : 0.f);
+  out_.height_std_m(height_ok ? finite_or_zero(r.height_std_m) : 0.f);
+  out_.height_measured(r.height_measured);
+  out_.raw_height_m(finite_or_zero(r.raw_height_m));
   out_.disparity_px(finite_or_zero(r.disparity_px));
   out_.quality_x(r.flow_x_valid ? finite_or_zero(r.quality_x) : 0.f);
   out_.quality_y(r.flow_y_valid ? finite_or_zero(r.quality_y) : 0.f);

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "edgeflight/offline/cli_util.hpp"
@@ -24,6 +25,7 @@ struct EvalArgs {
   bool print_config = false;
   bool json = false;
   bool no_lk = false;
+  std::optional<double> disparity_offset_px;
 };
 
 std::string fmt(const char* f, double v) {
@@ -95,6 +97,7 @@ void write_plot(const std::string& path, const std::vector<TakeResult>& takes) {
 void run_eval(const EvalArgs& a) {
   EvalOptions opt;
   opt.run_lk = !a.no_lk;
+  opt.disparity_offset_px = a.disparity_offset_px;
   if (opt.run_lk && !lk_available()) {
     std::cerr << "eval: the Lucas-Kanade baseline is not built into this program (ef_baselines needs OpenCV: "
                  "./edgeflight setup --with-baselines, then configure again with -DEDGEFLIGHT_BUILD_BASELINES=ON "
@@ -152,7 +155,8 @@ void run_eval(const EvalArgs& a) {
     }
     if (lk) os << table_row("pooled", pooled_frames, "Lucas-Kanade", pooled_metrics(takes, true), NAN);
     os << table_row("pooled", pooled_frames, "EdgeFlow", pooled_metrics(takes, false), NAN);
-    os << "\n# per take: disparity offset (calibrated from OptiTrack height), image-axis mapping\n";
+    os << "\n# per take: disparity offset (" << (a.disparity_offset_px ? "given" : "calibrated on the take's own OptiTrack height")
+       << "), image-axis mapping\n";
     for (const TakeResult& t : takes) {
       os << "# " << t.name << ": offset " << fmt("%.3f", t.disparity_offset_px) << " px (" << t.calibration_frames
          << " frames); heading = R(" << (t.yaw_sign == 0 ? "none" : t.yaw_sign > 0 ? "+yaw" : "-yaw") << ") * (vX, vZ); "
@@ -182,6 +186,9 @@ void add_eval_command(CLI::App& app) {
   sub->add_flag("--print-config", args->print_config, "print the EdgeFlow configuration in force and exit");
   sub->add_flag("--json", args->json, "Print the table as JSON");
   sub->add_flag("--no-lk", args->no_lk, "Skip the Lucas-Kanade baseline");
+  sub->add_option("--disparity-offset", args->disparity_offset_px,
+                  "The board's disparity offset [px] calibrated elsewhere (efctl flow TAKE --calibrate-height); "
+                  "default: each take calibrated on its own OptiTrack heights");
   sub->callback([args] { run_eval(*args); });
 }
 

@@ -123,6 +123,8 @@ std::vector<FlowRow> run_flow(const dataset::Sequence& seq, const FlowRunOptions
         h = r.height_m;
       } else if (options.fixed_height_m) {
         h = *options.fixed_height_m;
+      } else if (std::isfinite(r.height_m)) {
+        h = r.height_m;  // held by the height filter through frames without a usable match
       }
       if (std::isfinite(h)) {
         row.height_used_m = h;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "edgeflight/config/param.hpp"
+#include "edgeflight/edgeflow/height_filter.hpp"
 #include "edgeflight/edgeflow/types.hpp"
 
 namespace edgeflight::edgeflow {
@@ -55,6 +56,7 @@ struct Config {
   int disparity_max_px = 40;
   double disparity_offset_px = 0.0;   // subtracted from the raw disparity (unrectified boards)
   double min_disparity_px = 0.25;     // corrected disparity below this -> height invalid
+  HeightFilterConfig height_filter;   // stereo height over time (height_filter.hpp)
 
   // Quality scales (see quality.hpp for the formula).
   float texture_ref = 4.0f;       // mean |gradient| per pixel [gray levels] counted as full texture
@@ -111,6 +113,7 @@ struct Config {
             "within +-$max_width / 2 (exclusive)");
     v("min_disparity_px", min_disparity_px, {.unit = "px", .min = 0, .max = kMaxImageWidth / 2.0, .min_open = true, .max_open = true, .doc = "corrected disparity below this: height invalid"});
     v.check("min_disparity_px", min_disparity_px, 2.0 * min_disparity_px < max_width, "below $max_width / 2");
+    v.section("height_filter", height_filter);
     v("texture_ref", texture_ref, {.unit = "gray levels", .min = 0, .max = 1020, .min_open = true, .max_open = true, .doc = "mean |gradient| per pixel counted as full texture"});
     v("residual_ref_px", residual_ref_px, {.unit = "px", .min = 0, .max = 100, .min_open = true, .max_open = true, .doc = "line-fit RMS residual that halves quality"});
   }

@@ -59,9 +59,15 @@ struct FlowResult {
   double dt_x_s = 0.0;
   double dt_y_s = 0.0;
 
-  // Stereo. Invalid -> height_valid = false, height_m = NaN (core only: nodes never publish NaN).
+  // Stereo. height_m is the filtered height (height_filter.hpp; the raw one when the filter is
+  // off): finite from the first measurement on, also while held; height_valid says whether it
+  // is certain enough to use (the raw one: whether this frame matched). Before any measurement,
+  // height_m = NaN (core only: nodes never publish NaN).
   float height_m = std::numeric_limits<float>::quiet_NaN();
   bool height_valid = false;
+  float height_std_m = std::numeric_limits<float>::quiet_NaN();
+  bool height_measured = false;  // this frame's stereo measurement went into height_m
+  float raw_height_m = std::numeric_limits<float>::quiet_NaN();  // this frame's own B*f/d
   float disparity_px = std::numeric_limits<float>::quiet_NaN();      // after offset
   float raw_disparity_px = std::numeric_limits<float>::quiet_NaN();  // before offset
   float quality_stereo = 0.f;
@@ -133,7 +139,7 @@ class EdgeFlow {
   Status check_input(const ImageView& left, const ImageView& right, double t_s, bool have_right);
   void store_frame(const ImageView& left, const Shift& rotation_shift_px, double t_s);
   void prepare_strips(const ImageView& left, int n_x, int n_y);
-  void measure_height(const ImageView& right, FlowResult& r);
+  void measure_height(const ImageView& right, double t_s, FlowResult& r);
   AxisResult measure_axis(AxisState& a, int n_paper, float other_shift_px, const ImageView& left);
   void fill_flow(const AxisResult& x, const AxisResult& y, double t_s, FlowResult& r) const;
   void finish_frame(const ImageView& left, const AxisResult& x, const AxisResult& y);
@@ -160,6 +166,7 @@ class EdgeFlow {
 
   // Scratch used within one update (sized once in the constructor).
   std::vector<HistValue> right_x_;
+  HeightFilter height_filter_;
   std::vector<HistValue> prev_buf_;    // compared histograms (widened, compensated)
   std::vector<HistValue> cur_buf_;
   std::vector<float> disp_;

@@ -18,6 +18,7 @@
 //     mapped to image axes by a 2x2 orthogonal matrix fitted per take (see fit below).
 //  5. Metrics on the frames where truth and BOTH methods are valid (same frames for both).
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,9 @@ struct TakeResult {
 struct EvalOptions {
   edgeflow::Config config;
   bool run_lk = true;           // ignored without ef_baselines (lk_available())
+  // The board's disparity offset, calibrated elsewhere (another take of the session); unset: each
+  // take is calibrated on its own OptiTrack heights (optimistic: the truth scores itself).
+  std::optional<double> disparity_offset_px;
   dataset::OptiTrackConfig optitrack;
 };
 

@@ -8,8 +8,11 @@
 //     dataset::FrameEntry::interval_too_short)    -> skipped, counted in skipped_stamp;
 //   - unreadable / corrupt / wrong-size image     -> skipped, counted in corrupted;
 //   - otherwise EdgeFlow::update(left, right, {0, 0}, stamp) (no gyro offline: no de-rotation
-//     offset) and, where flow and stereo height are valid, the camera velocity
-//     vx = velocity_from_flow(flow_x, height, fov_x, width, dt_x), vy likewise with fov_y, height.
+//     offset) and, where flow is valid, the camera velocity
+//     vx = velocity_from_flow(flow_x, height, fov_x, width, dt_x), vy likewise with fov_y, height,
+//     with the stereo height when it is valid, else the fixed fallback height if one is given,
+//     else the height filter's held estimate (finite from the first stereo match on, so no NaN
+//     velocity after it). The CSV's height_m column is the valid stereo height only.
 // Skipped frames still get a row (processed = false) so there is one row per image.
 #include <cstddef>
 #include <functional>
