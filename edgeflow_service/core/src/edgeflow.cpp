@@ -330,7 +330,9 @@ EdgeFlow::AxisResult EdgeFlow::fit_axis(const AxisState& a, int n, std::int32_t 
   out.horizon = n;
   out.offset_px = offset_px;
   if (matched < 2) return out;
-  LineFit fit = fit_line_trimmed(disp_.data(), valid_.data(), a.length);  // clears the trimmed positions
+  LineFit fit = config_.fit == LineFitKind::kTrimmed
+                    ? fit_line_trimmed(disp_.data(), valid_.data(), a.length)  // clears the trimmed positions
+                    : fit_line(disp_.data(), valid_.data(), a.length);
   if (!fit.valid) return out;
   if (config_.refine_iterations > 0) {
     // Over n >= 2 frames the displacement error is divided by n: one step is enough there.

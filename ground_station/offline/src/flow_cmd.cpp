@@ -32,6 +32,7 @@ struct FlowArgs {
   std::vector<std::string> histograms;
   std::optional<int> half_window;
   std::optional<int> search;
+  std::string fit = "trimmed";
 };
 
 void run_histograms(const FlowArgs& a) {
@@ -41,7 +42,8 @@ void run_histograms(const FlowArgs& a) {
   HistogramMatch m;
   edgeflow::Config defaults;
   if (!match_histograms(prev, cur, a.half_window.value_or(defaults.half_window), a.search.value_or(defaults.search),
-                        defaults.subpixel, m, err)) {
+                        defaults.subpixel, m, err,
+                        a.fit == "ols" ? edgeflow::LineFitKind::kOls : edgeflow::LineFitKind::kTrimmed)) {
     fail("flow", err);
   }
   std::cout << (a.json ? histogram_match_json(m) : histogram_match_text(m));
@@ -200,6 +202,8 @@ void add_flow_command(CLI::App& app) {
   auto* hist = sub->add_option("--histograms", args->histograms, "Match two histogram text files PREV CUR")->expected(2);
   sub->add_option("--half-window", args->half_window, "SAD half window W (default 9)");
   sub->add_option("--search", args->search, "Search range D (default 10)");
+  sub->add_option("--fit", args->fit, "with --histograms: ols (the paper's least-squares line) or trimmed (default)")
+      ->check(CLI::IsMember({"ols", "trimmed"}));
   hist->excludes(dir);
   sub->callback([args] {
     if (!args->histograms.empty()) {

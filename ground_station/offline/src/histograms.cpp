@@ -76,7 +76,8 @@ bool read_histogram_file(const std::string& path, std::vector<edgeflow::HistValu
 }
 
 bool match_histograms(const std::vector<edgeflow::HistValue>& prev, const std::vector<edgeflow::HistValue>& cur,
-                      int half_window, int search, bool subpixel, HistogramMatch& out, std::string& error) {
+                      int half_window, int search, bool subpixel, HistogramMatch& out, std::string& error,
+                      edgeflow::LineFitKind fit) {
   if (prev.size() != cur.size()) {
     error = "histograms differ in length (" + std::to_string(prev.size()) + " vs " + std::to_string(cur.size()) + ")";
     return false;
@@ -98,7 +99,8 @@ bool match_histograms(const std::vector<edgeflow::HistValue>& prev, const std::v
   mp.subpixel = subpixel;
   edgeflow::match_local(prev.data(), cur.data(), len, mp, out.displacement.data(), out.valid.data(), nullptr);
   std::vector<std::uint8_t> used = out.valid;  // the trimmed fit drops outliers from its own copy
-  out.fit = edgeflow::fit_line_trimmed(out.displacement.data(), used.data(), len);
+  out.fit = fit == edgeflow::LineFitKind::kTrimmed ? edgeflow::fit_line_trimmed(out.displacement.data(), used.data(), len)
+                                                   : edgeflow::fit_line(out.displacement.data(), used.data(), len);
   return true;
 }
 

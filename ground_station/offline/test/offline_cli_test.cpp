@@ -134,6 +134,17 @@ TEST(FlowHistograms, KnownShiftTextAndJson) {
     }
   }
   EXPECT_TRUE(found_flow) << r.out;
+  // The paper's plain least-squares line: on a clean 2 px shift the same flow.
+  const CliRun ols = run("flow --histograms " + files + " --fit ols");
+  ASSERT_EQ(ols.code, 0) << ols.err;
+  bool ols_flow = false;
+  for (const auto& l : lines(ols.out)) {
+    if (l.rfind("flow ", 0) != 0) continue;
+    ols_flow = true;
+    EXPECT_NEAR(std::stod(l.substr(5)), 2.0, 0.1) << l;
+  }
+  EXPECT_TRUE(ols_flow) << ols.out;
+  EXPECT_NE(run("flow --histograms " + files + " --fit median").code, 0);
   r = run("flow --histograms " + files + " --json --half-window 5 --search 4");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out.rfind("{\"displacement\":[0,", 0), 0u) << r.out.substr(0, 80);

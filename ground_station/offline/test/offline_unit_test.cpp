@@ -1,6 +1,8 @@
 // Unit tests of the offline helpers: metrics, histogram parsing/matching, CSV writer, YAML config.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -99,6 +101,29 @@ TEST(Histograms, KnownShiftGivesDisplacementAndFlow) {
   EXPECT_FALSE(match_histograms(prev, cur, 0, 10, true, m, err));
   EXPECT_NE(err.find("--half-window"), std::string::npos);
   EXPECT_FALSE(match_histograms(prev, cur, 9, 1000, true, m, err));
+}
+
+// A stretch of the current histogram that matches nothing (here: flattened to zero texture, so
+// those positions match at the search edge): the trimmed fit drops its outliers, the plain
+// least-squares line (the paper's) is pulled by them.
+TEST(Histograms, OlsKeepsOutliersTrimmedDropsThem) {
+  const int len = 128, shift = 3;
+  const std::vector<HistValue> base = texture(len + shift, 7);
+  std::vector<HistValue> prev(base.begin() + shift, base.end());
+  std::vector<HistValue> cur(base.begin(), base.begin() + len);
+  const std::vector<HistValue> other = texture(len, 99);
+  for (int x = 90; x < 100; ++x) cur[static_cast<std::size_t>(x)] = other[static_cast<std::size_t>(x)];
+  HistogramMatch ols, trimmed;
+  std::string err;
+  ASSERT_TRUE(match_histograms(prev, cur, 4, 10, true, ols, err, edgeflight::edgeflow::LineFitKind::kOls)) << err;
+  ASSERT_TRUE(match_histograms(prev, cur, 4, 10, true, trimmed, err, edgeflight::edgeflow::LineFitKind::kTrimmed)) << err;
+  ASSERT_TRUE(ols.fit.valid);
+  ASSERT_TRUE(trimmed.fit.valid);
+  EXPECT_EQ(ols.valid, trimmed.valid);  // the same matches; only the fit differs
+  EXPECT_LT(trimmed.fit.count, ols.fit.count);
+  std::printf("ols: centre %.3f slope %.4f n %d; trimmed: centre %.3f slope %.4f n %d\n", ols.fit.centre_value,
+              ols.fit.slope, ols.fit.count, trimmed.fit.centre_value, trimmed.fit.slope, trimmed.fit.count);
+  EXPECT_LT(std::abs(trimmed.fit.centre_value - shift), std::abs(ols.fit.centre_value - shift));
 }
 
 TEST(Histograms, TooShortGivesInvalidFitNotNan) {

@@ -22,6 +22,7 @@ struct Config {
   // pixel-locking bias of SAD interpolation. 0 iterations = the paper's method as is. Stereo uses
   // one step (enough there, measured).
   int refine_iterations = 2;
+  LineFitKind fit = LineFitKind::kTrimmed;  // line through the displacements (line_fit.hpp)
 
   // Adaptive time horizon (ring of the last horizon_max histograms).
   int horizon_max = 10;  // N
@@ -82,6 +83,8 @@ struct Config {
              {.doc = "interpolation through the SAD minimum"});
     v.choice("gradient", gradient, {{"central_difference", GradientKind::kCentralDifference}, {"sobel", GradientKind::kSobel}},
              {.doc = "edge filter"});
+    v.choice("fit", fit, {{"trimmed", LineFitKind::kTrimmed}, {"ols", LineFitKind::kOls}},
+             {.doc = "line through the displacements: ols (the paper's) or trimmed (one outlier-rejection pass)"});
     v("refine_iterations", refine_iterations, {.min = 0, .max = 10, .doc = "Gauss-Newton refinement steps of the fitted line (0: the paper's method)"});
     v("horizon_max", horizon_max, {.unit = "frames", .min = 1, .max = kMaxHorizon, .doc = "N: longest time horizon"});
     v("adaptive_horizon", adaptive_horizon, {.doc = "false: always compare with the previous frame"});

@@ -36,6 +36,11 @@ enum class SubpixelMethod : std::uint8_t {
   kEquiangular,  // symmetric V ("equiangular line") fit; unbiased for V-shaped SAD costs
 };
 
+enum class LineFitKind : std::uint8_t {
+  kOls,      // plain least squares over every matched position (the paper's fit)
+  kTrimmed,  // least squares, then one pass without the positions whose residual is an outlier
+};
+
 // Histogram sample type for computation. int32 because Sobel column sums exceed uint16
 // (96 rows * 1020 = 97920) and 640x480 central-difference sums exceed it (480 * 255 = 122400).
 // The ring stores uint16 (sum >> s, s chosen so the largest possible sum fits: s = 0 for 128x96

@@ -20,12 +20,14 @@ bool read_histogram_file(const std::string& path, std::vector<edgeflow::HistValu
 struct HistogramMatch {
   std::vector<float> displacement;   // per 0-based position, 0 where invalid
   std::vector<std::uint8_t> valid;   // match validity (window and search inside the histogram)
-  edgeflow::LineFit fit;             // trimmed fit over the valid positions
+  edgeflow::LineFit fit;             // fit (ols or trimmed) over the valid positions
 };
 
-// False + error for different lengths or out-of-range W / D.
+// False + error for different lengths or out-of-range W / D. `fit`: kOls is the paper's plain
+// least-squares line, kTrimmed what the EdgeFlow core uses by default (Config::fit).
 bool match_histograms(const std::vector<edgeflow::HistValue>& prev, const std::vector<edgeflow::HistValue>& cur,
-                      int half_window, int search, bool subpixel, HistogramMatch& out, std::string& error);
+                      int half_window, int search, bool subpixel, HistogramMatch& out, std::string& error,
+                      edgeflow::LineFitKind fit = edgeflow::LineFitKind::kTrimmed);
 
 std::string histogram_match_text(const HistogramMatch& m);
 std::string histogram_match_json(const HistogramMatch& m);
