@@ -203,7 +203,8 @@ void EdgeFlow::measure_height(const ImageView& right, double t_s, FlowResult& r)
   const int width = axes_[0].length;
   edge_histogram_x(right, config_.gradient, right_x_.data());
   const StereoMatch m = match_stereo(axes_[0].cur.data(), right_x_.data(), width, stereo_params(config_));
-  const double bf = config_.baseline_m * focal_x_px(width);
+  const double focal_px = focal_x_px(width);
+  const double bf = config_.baseline_m * focal_px;
   bool matched = false;
   double d = 0.0;
   if (m.valid) {
@@ -211,7 +212,7 @@ void EdgeFlow::measure_height(const ImageView& right, double t_s, FlowResult& r)
     d = m.raw_disparity_px - config_.disparity_offset_px;
     r.disparity_px = static_cast<float>(d);
     if (d >= config_.min_disparity_px) {
-      r.raw_height_m = static_cast<float>(height_from_disparity(d, config_.baseline_m, focal_x_px(width)));
+      r.raw_height_m = static_cast<float>(height_from_disparity(d, config_.baseline_m, focal_px));
       matched = std::isfinite(r.raw_height_m);
       r.quality_stereo = matched ? m.contrast : 0.f;
     }

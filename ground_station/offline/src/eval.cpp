@@ -91,17 +91,16 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   // from OptiTrack height.
   FlowRunOptions fo;
   fo.config = options.config;
+  out.calibration_frames = 0;
   if (options.disparity_offset_px) {
-    fo.config.disparity_offset_px = *options.disparity_offset_px;
     out.disparity_offset_px = *options.disparity_offset_px;
-    out.calibration_frames = 0;
   } else {
     const CalibrationResult cal = calibrate_from_heights(seq, fo.config, out.gt_height_m);
     if (!cal.valid) throw std::runtime_error(dir + ": disparity-offset calibration failed (no valid stereo match)");
-    fo.config.disparity_offset_px = cal.offset_px;
     out.disparity_offset_px = cal.offset_px;
     out.calibration_frames = cal.used;
   }
+  fo.config.disparity_offset_px = out.disparity_offset_px;
   FlowRunStats st;
   const std::vector<FlowRow> rows = run_flow(seq, fo, st);
   int width = 0, height = 0;
