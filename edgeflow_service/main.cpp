@@ -5,17 +5,13 @@
 #include <spdlog/spdlog.h>
 
 int main(int argc, char** argv) {
-  namespace runtime = edgeflight::runtime;
-  CLI::App app{"edgeflow_service: optical flow, divergence and stereo height from edge histograms"};
-  runtime::CommonOptions common;
-  runtime::add_common_options(app, common);
-  return runtime::run_main("edgeflow_service", argc, argv, app, common, [&] {
-    edgeflight::edgeflow_node::ServiceConfig config;
-    if (runtime::configure(common, config)) return 0;
-    runtime::Node node(runtime::node_options(common, "edgeflow_service"));
-    edgeflight::edgeflow_node::EdgeFlowNode flow(node, config.node, config.edgeflow);
-    const int rc = node.spin();
-    spdlog::info("edgeflow_service: {}", flow.summary());
-    return rc;
-  });
+  using edgeflight::edgeflow_node::ServiceConfig;
+  return edgeflight::runtime::run_service<ServiceConfig>(
+      "edgeflow_service", "edgeflow_service: optical flow, divergence and stereo height from edge histograms",
+      "edgeflow_service", argc, argv, [](edgeflight::runtime::Node& node, const ServiceConfig& config) {
+        edgeflight::edgeflow_node::EdgeFlowNode flow(node, config.node, config.edgeflow);
+        const int rc = node.spin();
+        spdlog::info("edgeflow_service: {}", flow.summary());
+        return rc;
+      });
 }

@@ -3,12 +3,20 @@
 # ground-station script; stops everything with SIGINT and prints the flight report.
 #
 #   deploy/launch/stack.sh [--domain N] [--out DIR] [--script FILE.yaml] [--bin DIR] [--sim-config FILE]
-#                          [--security PKI_DIR]
+#                          [--security PKI_DIR] [--air-cpus LIST|none] [--ground-cpus LIST|none]
+#                          [--realtime auto|none]
 #
 # Logs, the recording (flight.mcap), the report and its plot land in --out (default out/demo).
 # --security PKI_DIR (made by deploy/security/make-pki.sh) runs every process with DDS Security in
 # its role: air for the simulator, EdgeFlow and the controller, ground for the console, recorder
 # for efctl record (see deploy/security/README.md).
+# The air side (simulator, EdgeFlow, controller) shares one core and the ground tools get the
+# others (--cpus of each process): a frame then crosses the pipeline without waking an idle core,
+# which on a VM costs tens of microseconds per hop. Default: the last CPU this shell may use for
+# the air side, the rest for the ground; with one CPU, or with "none", nothing is pinned.
+# --realtime auto (default) runs EdgeFlow at SCHED_FIFO 20 and the controller at 30 when this
+# shell may (root or CAP_SYS_NICE), so that each stage takes its input the moment it lands
+# instead of after the sender has served every other reader; the simulator stays normal.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -18,6 +26,9 @@ DOMAIN="${EF_DOMAIN_ID:-42}"
 SCRIPT="$ROOT/deploy/launch/demo_flight.yaml"
 SIM_CONFIG="$ROOT/deploy/config/sim_default.yaml"
 SECURITY=""
+AIR_CPUS="default"
+GROUND_CPUS="default"
+REALTIME="auto"
 
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -27,7 +38,10 @@ while [[ $# -gt 0 ]]; do
     --bin) BIN="$2"; shift 2 ;;
     --sim-config) SIM_CONFIG="$2"; shift 2 ;;
     --security) SECURITY="$2"; shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    --air-cpus) AIR_CPUS="$2"; shift 2 ;;
+    --ground-cpus) GROUND_CPUS="$2"; shift 2 ;;
+    --realtime) REALTIME="$2"; shift 2 ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     *) echo "stack.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -42,6 +56,30 @@ if [[ -n "$SECURITY" ]]; then
   done
 fi
 
+# The CPUs this shell may use, one per word ("0-2,5" -> "0 1 2 5").
+allowed_cpus() {
+  local list item
+  list="$(awk '/^Cpus_allowed_list:/ {print $2}' /proc/self/status)"
+  for item in ${list//,/ }; do
+    if [[ "$item" == *-* ]]; then seq "${item%-*}" "${item#*-}"; else echo "$item"; fi
+  done | tr '\n' ' '
+}
+read -r -a CPUS <<< "$(allowed_cpus)"
+if (( ${#CPUS[@]} >= 2 )); then
+  LAST=$(( ${#CPUS[@]} - 1 ))
+  [[ "$AIR_CPUS" == default ]] && AIR_CPUS="${CPUS[$LAST]}"
+  if [[ "$GROUND_CPUS" == default ]]; then GROUND_CPUS="$(IFS=,; echo "${CPUS[*]:0:$LAST}")"; fi
+fi
+[[ "$AIR_CPUS" == default || "$AIR_CPUS" == none ]] && AIR_CPUS=""
+[[ "$GROUND_CPUS" == default || "$GROUND_CPUS" == none ]] && GROUND_CPUS=""
+case "$REALTIME" in
+  auto) if chrt -f 1 true 2>/dev/null; then REALTIME=on; else REALTIME=off; fi ;;
+  none) REALTIME=off ;;
+  *) echo "stack.sh: --realtime takes auto or none, not '$REALTIME'" >&2; exit 2 ;;
+esac
+EF_RT=() CTL_RT=()
+if [[ "$REALTIME" == on ]]; then EF_RT=(--rt-priority 20) CTL_RT=(--rt-priority 30); fi
+
 mkdir -p "$OUT"
 rm -f "$OUT/flight.mcap"
 export SKIP_DEFAULT_XML_FILE=1
@@ -53,6 +91,8 @@ AIR=() GROUND=() RECORDER=()
 if [[ -n "$SECURITY" ]]; then
   AIR=(--security "$SECURITY/air") GROUND=(--security "$SECURITY/ground") RECORDER=(--security "$SECURITY/recorder")
 fi
+if [[ -n "$AIR_CPUS" ]]; then AIR+=(--cpus "$AIR_CPUS"); fi
+if [[ -n "$GROUND_CPUS" ]]; then GROUND+=(--cpus "$GROUND_CPUS"); RECORDER+=(--cpus "$GROUND_CPUS"); fi
 
 stop_all() {
   for pid in "${PIDS[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
@@ -69,11 +109,11 @@ start() {  # start NAME ARGS... : runs in the background, log in $OUT/NAME.log
   PIDS+=($!)
 }
 
-echo "stack: domain $DOMAIN, output in $OUT${SECURITY:+, secured with $SECURITY}"
+echo "stack: domain $DOMAIN, output in $OUT${SECURITY:+, secured with $SECURITY}, air side on CPU ${AIR_CPUS:-any}, ground on CPU ${GROUND_CPUS:-any}, real-time priorities $REALTIME"
 start recorder "$BIN/efctl" record -o "$OUT/flight.mcap" "${COMMON[@]}" "${RECORDER[@]}"
 start hw_bridge "$BIN/hw_bridge" sim --config "$SIM_CONFIG" "${COMMON[@]}" "${AIR[@]}"
-start edgeflow_service "$BIN/edgeflow_service" "${COMMON[@]}" "${AIR[@]}"
-start controller_service "$BIN/controller_service" "${COMMON[@]}" "${AIR[@]}"
+start edgeflow_service "$BIN/edgeflow_service" "${COMMON[@]}" "${AIR[@]}" "${EF_RT[@]}"
+start controller_service "$BIN/controller_service" "${COMMON[@]}" "${AIR[@]}" "${CTL_RT[@]}"
 sleep 2
 echo "stack: flying $(basename "$SCRIPT") (ground_console --headless)"
 "$BIN/ground_console" --script "$SCRIPT" --headless "${COMMON[@]}" "${GROUND[@]}" | tee "$OUT/ground_console.log"

@@ -536,9 +536,11 @@ TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
     }
     return full;
   };
-  auto put = [&](const std::string& topic, const std::string& type, const V& v, std::uint64_t log_ns) {
+  // publish_ns 0: published when logged.
+  auto put = [&](const std::string& topic, const std::string& type, const V& v, std::uint64_t log_ns,
+                 std::uint64_t publish_ns = 0) {
     ASSERT_TRUE(intro::encode_cdr(reg, type, complete(type, v), buf, err)) << err;
-    ASSERT_TRUE(w.write(ch[topic], 0, log_ns, log_ns, buf));
+    ASSERT_TRUE(w.write(ch[topic], 0, log_ns, publish_ns != 0 ? publish_ns : log_ns, buf));
   };
   const std::uint64_t t0 = 1'000'000'000'000ull;
   // Truth at 500 Hz: v = (sin t, cos t, 0). Contact: touchdown at 2 s (1.5 m/s), a hop of a few
@@ -563,8 +565,9 @@ TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
     g.add("touchdown_speed_m_s", V::make_float(speed));
     put("pocket1/hw/ground_truth", "edgeflight::msg::GroundTruth", g, t);
   }
-  // Frames at 25 Hz (log time = stamp + 1 ms); estimate = truth + (0.1, -0.2) at the frame stamp;
-  // set-point 3 ms after the frame arrived, repeated 20 ms later with the same source stamp.
+  // Frames at 25 Hz (published at stamp + 0.5 ms, logged at stamp + 1 ms); estimate = truth +
+  // (0.1, -0.2) at the frame stamp; set-point published 2 ms after the frame was and logged 3 ms
+  // after the frame was, repeated 20 ms later with the same source stamp.
   double sq_track_x = 0.0, sq_track_y = 0.0;
   int tracked = 0;
   for (int k = 1; k < 100; ++k) {
@@ -572,7 +575,7 @@ TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
     const double ts = static_cast<double>(k) * 0.04;
     V f = V::make_struct();
     f.add("stamp_ns", V::make_uint(stamp));
-    put("pocket1/hw/stereo_frame", "edgeflight::msg::StereoFrame", f, stamp + 1'000'000);
+    put("pocket1/hw/stereo_frame", "edgeflight::msg::StereoFrame", f, stamp + 1'000'000, stamp + 500'000);
     const double ex = std::sin(ts) + 0.1, ey = std::cos(ts) - 0.2;
     V e = V::make_struct();
     e.add("source_stamp_ns", V::make_uint(stamp));
@@ -583,8 +586,9 @@ TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
     for (int r = 0; r < 2; ++r) {
       V sp = V::make_struct();
       sp.add("source_stamp_ns", V::make_uint(stamp));
+      const std::uint64_t later = static_cast<std::uint64_t>(r) * 20'000'000;
       put("pocket1/control/attitude_setpoint", "edgeflight::msg::AttitudeSetpoint", sp,
-          stamp + 4'000'000 + static_cast<std::uint64_t>(r) * 20'000'000);
+          stamp + 4'000'000 + later, stamp + 2'500'000 + later);
     }
     // References (0.5, -0.25) every 100 ms up to t = 2 s with a 0.5 s TTL: live until 2.5 s.
     if (k % 5 == 0 && ts < 2.0) {
@@ -616,7 +620,12 @@ TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
   EXPECT_NE(out.find(line), std::string::npos) << line << "\n" << out;
   std::snprintf(line, sizeof line, "vy: RMS %.4f m/s", std::sqrt(sq_track_y / tracked));
   EXPECT_NE(out.find(line), std::string::npos) << line << "\n" << out;
-  EXPECT_NE(out.find("set-point log time - frame log time (99): p50 3.00 ms  p90 3.00 ms  p99 3.00 ms  max 3.00 ms"),
+  EXPECT_NE(out.find("set-point publish time - frame publish time (vehicle clock) (99): p50 2.00 ms  p90 2.00 ms  "
+                     "p99 2.00 ms  max 2.00 ms"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("set-point log time - frame log time (recorder clock) (99): p50 3.00 ms  p90 3.00 ms  p99 3.00 ms  "
+                     "max 3.00 ms"),
             std::string::npos)
       << out;
   EXPECT_NE(out.find("touchdowns: 2 (on the ground at the end)\n  t 2.00 s: 1.50 m/s downward\n"

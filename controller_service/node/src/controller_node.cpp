@@ -42,8 +42,11 @@ ControllerNode::ControllerNode(runtime::Node& node, const ctl::ControllerConfig&
       velocity_pub_(node.advertise<msg::VelocityEstimate>(node.topic(runtime::topic::kVelocity), runtime::QosPreset::kSensor)),
       setpoint_pub_(node.advertise<msg::AttitudeSetpoint>(node.topic(runtime::topic::kAttitudeSetpoint), runtime::QosPreset::kCommand)),
       status_pub_(node.advertise<msg::ControllerStatus>(node.topic(runtime::topic::kControllerStatus), runtime::QosPreset::kState)) {
+  // A flow result is on the latency path (frame -> set-point): served by the DDS thread that
+  // received it when the executor is idle (Executor::Source::set_runs_inline).
   node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
-                                      [this](const msg::EdgeFlowResult& m, const runtime::SampleMeta& meta) { on_flow(m, meta); });
+                                      [this](const msg::EdgeFlowResult& m, const runtime::SampleMeta& meta) { on_flow(m, meta); })
+      .set_runs_inline(true);
   // The IMU only tells the controller that it is alive (IMU-stale failsafe, ARM health): the
   // rotation to remove comes integrated inside each flow result. So its 500 samples a second do
   // not wake the executor; they are read before every step, with their reception times.

@@ -40,8 +40,11 @@ EdgeFlowNode::EdgeFlowNode(runtime::Node& node, const NodeConfig& config, const 
   imu_qos.history().depth = config_.imu_queue_depth;
   imu_sub_ = &node.subscribe<msg::ImuSample>(node.topic(runtime::topic::kImu), imu_qos,
                                  [this](const msg::ImuSample& s, const runtime::SampleMeta& m) { on_imu(s, m); });
+  // Frames are on the latency path: served by the DDS thread that received them when the
+  // executor is idle (Executor::Source::set_runs_inline).
   node.subscribe<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), runtime::QosPreset::kSensor,
-                                   [this](const msg::StereoFrame& f, const runtime::SampleMeta& m) { on_frame(f, m); });
+                                   [this](const msg::StereoFrame& f, const runtime::SampleMeta& m) { on_frame(f, m); })
+      .set_runs_inline(true);
   node.set_state_source([this](runtime::NodeState& state, std::string& detail) { heartbeat_state(state, detail); });
   wait_timer_ = node.executor().add_timer(kWaitTickNs, [this] {
     if (pending_count_ == 0) return;
@@ -57,6 +60,7 @@ void EdgeFlowNode::arm_wait(bool waiting) {
   if (waiting == wait_armed_) return;
   wait_armed_ = waiting;
   imu_sub_->set_wakes(waiting);
+  imu_sub_->set_runs_inline(waiting);  // the sample that covers a waiting frame releases it at once
   node_.executor().set_timer_active(wait_timer_, waiting);
 }
 

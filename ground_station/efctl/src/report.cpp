@@ -8,12 +8,15 @@
 //   held from its log time until a newer one arrives or its TTL (ttl_s after its log time) ends;
 //   estimates without a live reference are not counted. Both times are the recorder's log times,
 //   so the ground station's clock does not need to agree with the vehicle's.
-// - Frame -> set-point latency: log time of control/attitude_setpoint minus the log time of the
-//   recorded hw/stereo_frame whose stamp_ns equals the set-point's source_stamp_ns (both stamped
-//   by the recorder's clock, so this is the pipeline's delay as an observer on the recording host
-//   saw it, transport included). Set-points whose frame is not in the recording fall back to
-//   log time - source_stamp_ns (needs the vehicle's and recorder's clocks to agree) and are counted
-//   separately.
+// - Frame -> set-point latency, first as the vehicle saw it: the publish time of
+//   control/attitude_setpoint minus the publish time of the recorded hw/stereo_frame whose
+//   stamp_ns equals the set-point's source_stamp_ns (both DDS source timestamps, written by the
+//   air-side processes on the vehicle's clock: the pipeline's own delay, both DDS hops included,
+//   the trip to the recorder not). Then as the recorder saw it: the same difference of log times
+//   (the recorder's clock), which adds how much later the set-point reached the recorder than the
+//   frame did, and so is skewed by the recorder's load and host. Set-points whose frame is not in
+//   the recording fall back to log time - source_stamp_ns (needs the vehicle's and recorder's
+//   clocks to agree) and are counted separately.
 // - Touchdowns: from hw/ground_truth's touchdown_speed_m_s (the speed of the most recent
 //   touchdown, 0 before any): a touchdown is a sample whose speed differs from the previous
 //   sample's, whether or not that sample is still on the ground (the contact instant may fall
@@ -101,9 +104,12 @@ int run_report(const ReportArgs& a) {
   std::string error;
   const auto& registry = intro::builtin_registry();
   std::vector<Vec3Sample> est, truth, ref;
-  std::unordered_map<std::uint64_t, std::uint64_t> frame_log_ns;  // frame stamp -> log time
+  struct FrameTimes {
+    std::uint64_t log_ns, publish_ns;
+  };
+  std::unordered_map<std::uint64_t, FrameTimes> frame_times;  // frame stamp -> its times
   struct Setpoint {
-    std::uint64_t source_ns, log_ns;
+    std::uint64_t source_ns, log_ns, publish_ns;
   };
   std::vector<Setpoint> setpoints;
   struct Touchdown {
@@ -128,11 +134,11 @@ int run_report(const ReportArgs& a) {
     }
     const auto& v = r.value;
     if (is_frame) {
-      frame_log_ns[unsigned_of(v.find("stamp_ns"))] = m.log_time_ns;
+      frame_times[unsigned_of(v.find("stamp_ns"))] = {m.log_time_ns, m.publish_time_ns};
       return true;
     }
     if (is_sp) {
-      setpoints.push_back({unsigned_of(v.find("source_stamp_ns")), m.log_time_ns});
+      setpoints.push_back({unsigned_of(v.find("source_stamp_ns")), m.log_time_ns, m.publish_time_ns});
       return true;
     }
     if (is_truth) {
@@ -231,15 +237,21 @@ int run_report(const ReportArgs& a) {
   // Frame -> set-point latency.
   // The controller re-sends set-points at its own rate from the newest estimate: only the first
   // set-point carrying a frame's stamp measures that frame's latency.
-  std::vector<double> lat_ms, lat_fallback_ms;
+  std::vector<double> lat_pub_ms, lat_ms, lat_fallback_ms;
   std::unordered_map<std::uint64_t, bool> seen_source;
+  const auto ms_between = [](std::uint64_t from_ns, std::uint64_t to_ns) {
+    return (static_cast<double>(to_ns) - static_cast<double>(from_ns)) * 1e-6;
+  };
   for (const auto& s : setpoints) {
     if (s.source_ns == 0 || !seen_source.emplace(s.source_ns, true).second) continue;
-    auto it = frame_log_ns.find(s.source_ns);
-    if (it != frame_log_ns.end()) {
-      lat_ms.push_back((static_cast<double>(s.log_ns) - static_cast<double>(it->second)) * 1e-6);
+    auto it = frame_times.find(s.source_ns);
+    if (it != frame_times.end()) {
+      if (s.publish_ns != 0 && it->second.publish_ns != 0) {
+        lat_pub_ms.push_back(ms_between(it->second.publish_ns, s.publish_ns));
+      }
+      lat_ms.push_back(ms_between(it->second.log_ns, s.log_ns));
     } else {
-      lat_fallback_ms.push_back((static_cast<double>(s.log_ns) - static_cast<double>(s.source_ns)) * 1e-6);
+      lat_fallback_ms.push_back(ms_between(s.source_ns, s.log_ns));
     }
   }
   auto print_lat = [](const char* what, const std::vector<double>& v) {
@@ -251,7 +263,8 @@ int run_report(const ReportArgs& a) {
     std::printf("frame -> set-point latency: no set-point with a source stamp\n");
   } else {
     std::printf("frame -> set-point latency:\n");
-    print_lat("set-point log time - frame log time", lat_ms);
+    print_lat("set-point publish time - frame publish time (vehicle clock)", lat_pub_ms);
+    print_lat("set-point log time - frame log time (recorder clock)", lat_ms);
     print_lat("set-point log time - frame stamp (frame not recorded)", lat_fallback_ms);
   }
 

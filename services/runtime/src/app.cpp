@@ -2,7 +2,11 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <vector>
 
+#include <spdlog/spdlog.h>
+
+#include "edgeflight/runtime/scheduling.hpp"
 #include "edgeflight/runtime/logging.hpp"
 
 namespace edgeflight::runtime {
@@ -27,6 +31,21 @@ void add_common_options(CLI::App& app, CommonOptions& o, bool with_config) {
   // Checked when the node starts, so that a missing file is named (CLI11 would only say "path").
   app.add_option("--security", o.security,
                  "DDS Security: DIR/ROLE made by deploy/security/make-pki.sh (e.g. out/pki/air); simple discovery only");
+  app.add_option("--cpus", o.cpus,
+                 "run every thread of this process on these CPUs, e.g. 1 or 0-1 (the air side shares one core: "
+                 "no cross-core wake-up between its processes)")
+      ->check([](const std::string& v) {
+        try {
+          parse_cpu_list(v);
+          return std::string();
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+      });
+  app.add_option("--rt-priority", o.rt_priority,
+                 "run every thread of this process SCHED_FIFO at this priority (needs root or CAP_SYS_NICE; "
+                 "downstream stages above upstream ones); 0: normal scheduling")
+      ->check(CLI::Range(0, kMaxRtPriority));
   if (with_config) add_config_options(app, o);
 }
 
@@ -72,6 +91,15 @@ int run_main(const std::string& process_name, int argc, char** argv, CLI::App& a
     return 2;
   }
   try {
+    if (!common.cpus.empty()) {
+      const std::vector<int> cpus = parse_cpu_list(common.cpus);
+      pin_to_cpus(cpus);  // before the first DDS entity: Fast DDS's threads inherit it
+      spdlog::info("running on CPU {}", format_cpu_list(cpus));
+    }
+    if (common.rt_priority > 0) {
+      set_realtime_priority(common.rt_priority);
+      spdlog::info("running at real-time priority {} (SCHED_FIFO)", common.rt_priority);
+    }
     return body();
   } catch (const std::exception& e) {
     std::cerr << process_name << ": " << e.what() << "\n";

@@ -52,6 +52,7 @@ Executor::~Executor() {
 Executor::TimerId Executor::add_timer(std::uint64_t period_ns, std::function<void()> callback) {
   if (period_ns == 0) throw std::invalid_argument("timer period must be > 0 ns");
   timers_.push_back({period_ns, monotonic_ns() + period_ns, std::move(callback)});
+  timers_changed_ = true;
   return timers_.size() - 1;
 }
 
@@ -61,6 +62,7 @@ void Executor::set_timer_active(TimerId id, bool active) {
   if (id >= timers_.size() || timers_[id].active == active) return;
   timers_[id].active = active;
   if (active) timers_[id].next_ns = monotonic_ns() + timers_[id].period_ns;
+  timers_changed_ = true;
 }
 
 void Executor::add_source(Source* source) {
@@ -73,15 +75,31 @@ void Executor::remove_source(Source* source) {
 
 void Executor::notify(Source* source) {
   source->ready_.store(true, std::memory_order_release);
-  if (!source->wakes_.load(std::memory_order_relaxed)) return;
+  if (source->inline_.load(std::memory_order_relaxed) && run_inline()) return;
+  if (source->wakes_.load(std::memory_order_relaxed)) wake();
+}
+
+bool Executor::run_inline() {
+  // Never blocks a DDS thread: if the spinning thread is running callbacks (or has not parked
+  // yet), it is woken instead and serves the source itself.
+  std::unique_lock lock(work_mutex_, std::try_to_lock);
+  if (!lock.owns_lock() || !parked_) return false;
+  timers_changed_ = false;
+  run_ready_sources();
+  inline_runs_.fetch_add(1, std::memory_order_relaxed);
+  // The parked thread computed its timeout from the timers as they were.
+  if (timers_changed_ || stop_.load()) wake();
+  return true;
+}
+
+void Executor::wake() {
   const std::uint64_t one = 1;
   [[maybe_unused]] auto n = write(event_fd_, &one, sizeof one);
 }
 
 void Executor::request_stop() {
   stop_.store(true);
-  const std::uint64_t one = 1;
-  [[maybe_unused]] auto n = write(event_fd_, &one, sizeof one);
+  wake();
 }
 
 void Executor::run_ready_sources() {
@@ -97,6 +115,7 @@ int Executor::spin() { return spin_until(std::numeric_limits<std::uint64_t>::max
 int Executor::spin_for(std::uint64_t duration_ns) { return spin_until(monotonic_ns() + duration_ns); }
 
 int Executor::spin_until(std::uint64_t deadline_ns) {
+  std::unique_lock lock(work_mutex_);
   while (!stop_.load()) {
     const std::uint64_t now = monotonic_ns();
     if (now >= deadline_ns) return 0;
@@ -119,7 +138,11 @@ int Executor::spin_until(std::uint64_t deadline_ns) {
     const std::uint64_t wait_ns = wake > now2 ? wake - now2 : 0;
     timespec ts{static_cast<time_t>(wait_ns / 1'000'000'000ull), static_cast<long>(wait_ns % 1'000'000'000ull)};
     pollfd fds[2] = {{event_fd_, POLLIN, 0}, {signal_fd_, POLLIN, 0}};
+    parked_ = true;
+    lock.unlock();
     const int rc = ppoll(fds, 2, &ts, nullptr);
+    lock.lock();
+    parked_ = false;
     if (rc < 0) {
       if (errno == EINTR) continue;
       return 0;

@@ -20,9 +20,11 @@ struct CommonOptions {
   std::string config_file;
   std::string security;  // DIR/ROLE (deploy/security/make-pki.sh), empty: no DDS Security
   bool print_config = false;
+  std::string cpus;      // CPU list for the whole process (scheduling.hpp), empty: wherever the kernel likes
+  int rt_priority = 0;   // SCHED_FIFO priority for the whole process, 0: the normal scheduler
 };
 
-// Adds --domain, --vehicle, --profile, --participant-profile, --log-level, --security and
+// Adds --domain, --vehicle, --profile, --participant-profile, --log-level, --security, --cpus, --rt-priority and
 // (with_config) --config, --print-config. EF_DOMAIN_ID, when set, gives the default domain (so a
 // whole launch can move domains).
 void add_common_options(CLI::App& app, CommonOptions& o, bool with_config = true);
@@ -51,10 +53,26 @@ bool configure(const CommonOptions& o, T& cfg, const std::function<void(T&)>& cl
 // bad usage: 2, after a one-line message on stderr), or -1 to go on.
 int parse_command_line(const std::string& process_name, CLI::App& app, int argc, char** argv);
 
-// Parses the command line, sets up logging, then runs `body`. Turns every start-up exception
+// Parses the command line, sets up logging, applies --cpus and --rt-priority, then runs `body`. Turns every start-up exception
 // into one line on stderr: exit 2 for bad usage, 1 for anything else. `body` returns the
 // process's exit status.
 int run_main(const std::string& process_name, int argc, char** argv, CLI::App& app,
              const CommonOptions& common, const std::function<int()>& body);
+
+// A service's whole main: the common options, its `Config` (--config, --print-config), a node
+// named `node_name`, then `run(node, config)`, which builds the service on the node and spins.
+template <typename Config>
+int run_service(const std::string& process_name, const std::string& description, const std::string& node_name,
+                int argc, char** argv, const std::function<int(Node&, const Config&)>& run) {
+  CLI::App app{description};
+  CommonOptions common;
+  add_common_options(app, common);
+  return run_main(process_name, argc, argv, app, common, [&] {
+    Config config;
+    if (configure(common, config)) return 0;
+    Node node(node_options(common, node_name));
+    return run(node, config);
+  });
+}
 
 }  // namespace edgeflight::runtime

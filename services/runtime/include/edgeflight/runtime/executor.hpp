@@ -1,11 +1,14 @@
 #pragma once
-// A small single-threaded executor. Timers and subscription callbacks all run on the thread
-// that calls spin(), so node code needs no locks. DDS listener threads only raise a flag and
-// write to an eventfd; SIGINT/SIGTERM arrive through a signalfd, so nothing runs inside a
-// signal handler.
+// A small executor. Timers and subscription callbacks run one at a time, never concurrently,
+// so node code needs no locks: on the thread that calls spin(), or, for a source marked
+// set_runs_inline, on the DDS thread that delivered the data while the spinning thread is parked
+// in its wait (it cannot wake before that callback returns). Other DDS listener calls only raise
+// a flag and write to an eventfd; SIGINT/SIGTERM arrive through a signalfd, so nothing runs
+// inside a signal handler.
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <vector>
 
 namespace edgeflight::runtime {
@@ -27,11 +30,18 @@ class Executor {
     // cost a thread switch.
     void set_wakes(bool wakes) { wakes_.store(wakes, std::memory_order_relaxed); }
     bool wakes() const { return wakes_.load(std::memory_order_relaxed); }
+    // A source on the latency path (a frame, a flow result) is served by the thread that
+    // notifies it when the executor is parked, as the spinning thread would have been after
+    // waking: one thread switch less per message, tens of microseconds on a VM. When the
+    // executor is busy it is woken as usual. Every ready source is served then, as on a wake-up.
+    void set_runs_inline(bool runs_inline) { inline_.store(runs_inline, std::memory_order_relaxed); }
+    bool runs_inline() const { return inline_.load(std::memory_order_relaxed); }
 
    private:
     friend class Executor;
     std::atomic<bool> ready_{false};  // with wakes_, the only state a DDS thread touches
     std::atomic<bool> wakes_{true};
+    std::atomic<bool> inline_{false};
   };
 
   Executor();
@@ -50,8 +60,10 @@ class Executor {
 
   void add_source(Source* source);
   void remove_source(Source* source);
-  // Thread-safe: marks `source` as ready and wakes spin().
+  // Thread-safe: marks `source` as ready and wakes spin() (or serves it inline, above).
   void notify(Source* source);
+  // How many notifications were served inline (tests, statistics).
+  std::uint64_t inline_runs() const { return inline_runs_.load(std::memory_order_relaxed); }
 
   // Runs until a shutdown signal or request_stop(). Returns the signal number that stopped it
   // (0 for request_stop()).
@@ -65,6 +77,8 @@ class Executor {
  private:
   int spin_until(std::uint64_t deadline_ns);
   void run_ready_sources();
+  bool run_inline();
+  void wake();
 
   struct Timer {
     std::uint64_t period_ns;
@@ -79,6 +93,13 @@ class Executor {
   std::atomic<bool> stop_{false};
   std::vector<Timer> timers_;
   std::vector<Source*> sources_;
+  // Held by whoever runs callbacks: the spinning thread, except while it waits in ppoll with
+  // parked_ set. Recursive: a callback may spin_for() (nested spins keep it held, so nothing
+  // runs inline then).
+  std::recursive_mutex work_mutex_;
+  bool parked_ = false;          // under work_mutex_
+  bool timers_changed_ = false;  // under work_mutex_: an inline callback moved a timer
+  std::atomic<std::uint64_t> inline_runs_{0};
 };
 
 }  // namespace edgeflight::runtime
