@@ -192,33 +192,31 @@ BENCHMARK(BM_Stereo);
 
 #ifdef EF_HAVE_BASELINES
 // The paper's baseline: Shi-Tomasi corners on the previous frame, single-level pyramidal LK.
-void BM_OpenCvLucasKanade(benchmark::State& state) {
+// One OpenCV baseline on consecutive left images, single-threaded like EdgeFlow.
+template <typename Flow>
+void run_baseline(benchmark::State& state, const Flow& flow) {
   if (!have_frames(state)) return;
   const Frames& f = frames();
   cv::setNumThreads(1);
-  edgeflight::baselines::LkParams params;
-  params.min_distance_px = 3.0;
-  edgeflight::baselines::LucasKanade lk(params);
   std::size_t i = 1;
   for (auto _ : state) {
-    const auto m = lk.track(f.left[i - 1].pixels.data(), f.left[i].pixels.data(), f.left[i].width, f.left[i].height);
+    const auto m = flow(f.left[i - 1].pixels.data(), f.left[i].pixels.data(), f.left[i].width, f.left[i].height);
     benchmark::DoNotOptimize(m);
     i = i + 1 < f.left.size() ? i + 1 : 1;
   }
 }
+
+void BM_OpenCvLucasKanade(benchmark::State& state) {
+  edgeflight::baselines::LkParams params;
+  params.min_distance_px = 3.0;
+  edgeflight::baselines::LucasKanade lk(params);
+  run_baseline(state, [&](const std::uint8_t* a, const std::uint8_t* b, int w, int h) { return lk.track(a, b, w, h); });
+}
 BENCHMARK(BM_OpenCvLucasKanade);
 
 void BM_OpenCvDis(benchmark::State& state) {
-  if (!have_frames(state)) return;
-  const Frames& f = frames();
-  cv::setNumThreads(1);
   edgeflight::baselines::Dis dis;
-  std::size_t i = 1;
-  for (auto _ : state) {
-    const auto m = dis.calc(f.left[i - 1].pixels.data(), f.left[i].pixels.data(), f.left[i].width, f.left[i].height);
-    benchmark::DoNotOptimize(m);
-    i = i + 1 < f.left.size() ? i + 1 : 1;
-  }
+  run_baseline(state, [&](const std::uint8_t* a, const std::uint8_t* b, int w, int h) { return dis.calc(a, b, w, h); });
 }
 BENCHMARK(BM_OpenCvDis);
 #endif

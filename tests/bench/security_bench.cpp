@@ -29,9 +29,6 @@ namespace msg = edgeflight::msg;
 
 namespace {
 
-constexpr int kWidth = 128;
-constexpr int kHeight = 96;
-
 struct SubArgs {
   runtime::CommonOptions common;
   int count = 0;
@@ -110,11 +107,11 @@ Figures run_pub(const std::string& self, int domain, const std::string& pki, con
   }
   node.executor().spin_for(1'000'000'000);  // the reader finishes matching the writer
   msg::StereoFrame f;
-  f.width_px(kWidth);
-  f.height_px(kHeight);
+  f.width_px(ts::kFrameWidthPx);
+  f.height_px(ts::kFrameHeightPx);
   f.source("bench");
-  f.left().assign(kWidth * kHeight, 0);
-  f.right().assign(kWidth * kHeight, 0);
+  f.left().assign(ts::kFrameWidthPx * ts::kFrameHeightPx, 0);
+  f.right().assign(ts::kFrameWidthPx * ts::kFrameHeightPx, 0);
   const auto period = std::chrono::nanoseconds(rate_hz > 0 ? static_cast<std::int64_t>(1e9 / rate_hz) : 0);
   auto next = std::chrono::steady_clock::now();
   for (int i = 0; i < frames; ++i) {
@@ -161,7 +158,7 @@ int run_bench(int domain, int frames_25hz, int frames_fast) {
     return 1;
   }
   std::printf("StereoFrame %dx%d stereo (%d B of pixels), publisher and subscriber in two processes, domain %d\n",
-              kWidth, kHeight, 2 * kWidth * kHeight, domain);
+              ts::kFrameWidthPx, ts::kFrameHeightPx, 2 * ts::kFrameWidthPx * ts::kFrameHeightPx, domain);
   if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
     char load[64] = {};
     if (std::fgets(load, sizeof load, f) != nullptr) std::printf("load average at start: %s", load);
@@ -189,7 +186,7 @@ int run_bench(int domain, int frames_25hz, int frames_fast) {
       const double fps = fig.span_s > 0 ? static_cast<double>(fig.received - 1) / fig.span_s : 0.0;
       std::printf("%-10s %-26s %9zu %9llu %9.1f %9.1f %9.1f %12.1f %9.1f\n", secured ? "on" : "off", r.name,
                   fig.received, static_cast<unsigned long long>(fig.write_failures), fig.p50_us, fig.p99_us, fig.max_us,
-                  fps, fps * 2.0 * kWidth * kHeight * 1e-6);
+                  fps, fps * 2.0 * ts::kFrameWidthPx * ts::kFrameHeightPx * 1e-6);
       std::fflush(stdout);
     }
   }

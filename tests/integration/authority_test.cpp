@@ -20,10 +20,7 @@
 #include "edgeflight/runtime/topics.hpp"
 #include "edgeflight/testsupport/process.hpp"
 
-namespace ts = edgeflight::testsupport;
-namespace runtime = edgeflight::runtime;
-namespace msg = edgeflight::msg;
-
+namespace edgeflight {
 namespace {
 
 struct Truth {
@@ -35,13 +32,7 @@ struct StatusAt {
   msg::ControllerStatus s;
 };
 
-std::string write_file(const std::string& name, const std::string& text) {
-  const std::string path = testing::TempDir() + name + "_" + std::to_string(getpid());
-  std::ofstream(path) << text;
-  return path;
-}
-
-std::string identity_of(const ts::Process& p) {
+std::string identity_of(const testsupport::Process& p) {
   char host[64] = {0};
   gethostname(host, sizeof host - 1);
   return "ground_console@" + std::string(host) + ":" + std::to_string(p.pid());
@@ -50,7 +41,7 @@ std::string identity_of(const ts::Process& p) {
 double seconds(std::uint64_t a, std::uint64_t b) { return (static_cast<double>(b) - static_cast<double>(a)) * 1e-9; }
 
 TEST(Authority, OnlyTheHolderFliesTakeOverIsSeenFutureStampsLockNobodyOut) {
-  const std::string d = std::to_string(ts::unique_domain(140));
+  const std::string d = std::to_string(testsupport::unique_domain(140));
   runtime::NodeOptions o;
   o.name = "authority_observer";
   o.domain_id = std::stoi(d);
@@ -102,17 +93,17 @@ TEST(Authority, OnlyTheHolderFliesTakeOverIsSeenFutureStampsLockNobodyOut) {
     return m;
   };
 
-  ts::Process sim({ts::bin("hw_bridge"), "sim", "--domain", d, "--seed", "11"});
-  ts::Process flow({ts::bin("edgeflow_service"), "--domain", d});
-  ts::Process ctrl({ts::bin("controller_service"), "--domain", d});
+  testsupport::Process sim({testsupport::bin("hw_bridge"), "sim", "--domain", d, "--seed", "11"});
+  testsupport::Process flow({testsupport::bin("edgeflow_service"), "--domain", d});
+  testsupport::Process ctrl({testsupport::bin("controller_service"), "--domain", d});
   spin(2.0);
 
   // Console A flies: takes control (implicitly), arms, engages, holds zero velocity for a minute.
-  const std::string script_a = write_file("auth_a.yaml",
+  const std::string script_a = testsupport::write_temp_file("auth_a.yaml",
                                           "steps:\n  - {t: 0, command: arm}\n  - {t: 3, command: engage}\n"  // ARM takes off from the floor
                                           "  - {t: 3, velocity: [0.0, 0.0]}\n  - {t: 5, command: engage}\n"
                                           "  - {t: 90, velocity: [0.0, 0.0]}\n");
-  ts::Process a({ts::bin("ground_console"), "--script", script_a, "--headless", "--domain", d});
+  testsupport::Process a({testsupport::bin("ground_console"), "--script", script_a, "--headless", "--domain", d});
   const std::string id_a = identity_of(a);
   ASSERT_TRUE(wait_until([&] { return !statuses.empty() && last().mode() == msg::MODE_VELOCITY; }, 40))
       << a.out() << a.err() << ctrl.err();
@@ -122,13 +113,13 @@ TEST(Authority, OnlyTheHolderFliesTakeOverIsSeenFutureStampsLockNobodyOut) {
   const auto refused_cmds_before = last().commands_refused();
 
   // Console B never takes control, then tries everything.
-  const std::string cfg_b = write_file("auth_b_config.yaml", "console:\n  script_take_control: false\n");
-  const std::string script_b = write_file("auth_b.yaml",
+  const std::string cfg_b = testsupport::write_temp_file("auth_b_config.yaml", "console:\n  script_take_control: false\n");
+  const std::string script_b = testsupport::write_temp_file("auth_b.yaml",
                                           "steps:\n  - {t: 0, command: disarm}\n  - {t: 1, command: kill}\n"
                                           "  - {t: 1.5, velocity: [0.5, -0.5]}\n  - {t: 4, command: land}\n"
                                           "  - {t: 5, velocity: [0.5, 0.5]}\n");
   const std::uint64_t b_start = runtime::monotonic_ns();
-  ts::Process b({ts::bin("ground_console"), "--script", script_b, "--headless", "--domain", d, "--config", cfg_b,
+  testsupport::Process b({testsupport::bin("ground_console"), "--script", script_b, "--headless", "--domain", d, "--config", cfg_b,
                  "--linger", "2"});
   for (int i = 0; i < 400 && b.running(); ++i) spin(0.1);
   ASSERT_EQ(b.wait(1), 0) << b.out() << b.err();
@@ -151,11 +142,11 @@ TEST(Authority, OnlyTheHolderFliesTakeOverIsSeenFutureStampsLockNobodyOut) {
               static_cast<unsigned long long>(last().references_refused() - refused_refs_before));
 
   // Console C takes over (implicitly, at its script start) and flies sideways, then back.
-  const std::string script_c = write_file("auth_c.yaml",
+  const std::string script_c = testsupport::write_temp_file("auth_c.yaml",
                                           "steps:\n  - {t: 0, command: engage}\n  - {t: 0, velocity: [0.0, 0.3]}\n"
                                           "  - {t: 4, velocity: [0.0, 0.0]}\n  - {t: 7, velocity: [0.0, -0.3]}\n"
                                           "  - {t: 11, velocity: [0.0, 0.0]}\n  - {t: 12, command: hover}\n");
-  ts::Process c({ts::bin("ground_console"), "--script", script_c, "--headless", "--domain", d, "--linger", "5"});
+  testsupport::Process c({testsupport::bin("ground_console"), "--script", script_c, "--headless", "--domain", d, "--linger", "5"});
   const std::string id_c = identity_of(c);
   ASSERT_TRUE(wait_until([&] { return last().control_holder().to_string() == id_c; }, 40)) << c.out() << c.err();
   const std::uint64_t take_ns = runtime::monotonic_ns();
@@ -218,3 +209,4 @@ TEST(Authority, OnlyTheHolderFliesTakeOverIsSeenFutureStampsLockNobodyOut) {
 }
 
 }  // namespace
+}  // namespace edgeflight

@@ -12,10 +12,7 @@
 #include "edgeflight/runtime/topics.hpp"
 #include "edgeflight/testsupport/process.hpp"
 
-namespace ts = edgeflight::testsupport;
-namespace runtime = edgeflight::runtime;
-namespace msg = edgeflight::msg;
-
+namespace edgeflight {
 namespace {
 
 struct TruthSample {
@@ -24,7 +21,7 @@ struct TruthSample {
 };
 
 TEST(EndToEnd, ClosedLoopVelocityControlOnSimulatedCamera) {
-  const int dom = ts::unique_domain(90);
+  const int dom = testsupport::unique_domain(90);
   const std::string d = std::to_string(dom);
   const std::string script = "/tmp/ef_e2e_script_" + d + ".yaml";
   {
@@ -62,11 +59,11 @@ TEST(EndToEnd, ClosedLoopVelocityControlOnSimulatedCamera) {
     have_status = true;
   });
 
-  ts::Process sim({ts::bin("hw_bridge"), "sim", "--domain", d, "--seed", "7"});
-  ts::Process flow({ts::bin("edgeflow_service"), "--domain", d});
-  ts::Process ctrl({ts::bin("controller_service"), "--domain", d});
+  testsupport::Process sim({testsupport::bin("hw_bridge"), "sim", "--domain", d, "--seed", "7"});
+  testsupport::Process flow({testsupport::bin("edgeflow_service"), "--domain", d});
+  testsupport::Process ctrl({testsupport::bin("controller_service"), "--domain", d});
   node.executor().spin_for(2'000'000'000);
-  ts::Process gs({ts::bin("ground_console"), "--script", script, "--headless", "--domain", d});
+  testsupport::Process gs({testsupport::bin("ground_console"), "--script", script, "--headless", "--domain", d});
   for (int i = 0; i < 400 && gs.running(); ++i) node.executor().spin_for(100'000'000);
   ASSERT_EQ(gs.wait(1), 0) << gs.out() << gs.err();
   EXPECT_EQ(status.mode(), msg::MODE_VELOCITY) << "mode while the ground station was alive";
@@ -132,3 +129,4 @@ TEST(EndToEnd, ClosedLoopVelocityControlOnSimulatedCamera) {
 }
 
 }  // namespace
+}  // namespace edgeflight

@@ -43,12 +43,6 @@ struct StatusAt {
   msg::FailsafeReason reason;
 };
 
-std::string write_file(const std::string& name, const std::string& text) {
-  const std::string path = testing::TempDir() + name + "_" + std::to_string(getpid());
-  std::ofstream(path) << text;
-  return path;
-}
-
 double seconds(std::uint64_t a, std::uint64_t b) { return (static_cast<double>(b) - static_cast<double>(a)) * 1e-9; }
 
 class Flight {
@@ -70,7 +64,7 @@ class Flight {
         statuses.push_back({runtime::monotonic_ns(), s.mode(), s.failsafe_reason()});
       }
     });
-    const std::string cfg = write_file("failsafe_ctrl_" + d_ + ".yaml",
+    const std::string cfg = ts::write_temp_file("failsafe_ctrl_" + d_ + ".yaml",
                                        "controller:\n  modes:\n    link_loss_land_s: " + std::to_string(kLinkLossLandS) + "\n" +
                                            controller_modes);
     sim = std::make_unique<ts::Process>(std::vector<std::string>{ts::bin("hw_bridge"), "sim", "--domain", d_, "--seed", "5"});
@@ -78,7 +72,7 @@ class Flight {
     ctrl = std::make_unique<ts::Process>(
         std::vector<std::string>{ts::bin("controller_service"), "--domain", d_, "--config", cfg});
     spin(2.0);
-    const std::string script = write_file("failsafe_script_" + d_ + ".yaml",
+    const std::string script = ts::write_temp_file("failsafe_script_" + d_ + ".yaml",
                                           "steps:\n  - {t: 0, command: arm}\n  - {t: 3, command: engage}\n"  // ARM takes off from the floor
                                           "  - {t: 3, velocity: [0.0, 0.0]}\n  - {t: 5, command: engage}\n"
                                           "  - {t: 120, velocity: [0.0, 0.0]}\n");

@@ -60,12 +60,6 @@ std::uint64_t fnv1a(const std::vector<std::uint8_t>& a, const std::vector<std::u
   return h;
 }
 
-std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = "/tmp/hw_bridge_test_" + std::to_string(::getpid()) + "_" + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
 // Everything one simulator run published, as seen by an in-process reader.
 struct SimCapture {
   std::unique_ptr<runtime::Node> node;
@@ -207,7 +201,7 @@ TEST(HwBridgeSim, StreamsRatesAndSameSeedSameFrames) {
 TEST(HwBridgeSim, PitchSetpointAcceleratesBackwardAndNoSetpointHovers) {
   // No gusts, so the hover check is about the vehicle, not the weather. Both start hovering at
   // 1 m (the default start is on the floor).
-  const std::string cfg = write_temp("calm.yaml", "wind:\n  gust_std_m_s: 0.0\nvehicle:\n  initial_height_m: 1.0\n");
+  const std::string cfg = ts::write_temp_file("calm.yaml", "wind:\n  gust_std_m_s: 0.0\nvehicle:\n  initial_height_m: 1.0\n");
   const int dom_pitch = ts::unique_domain(40);
   const int dom_hover = ts::unique_domain(40);
   SimCapture pitch(dom_pitch), hover(dom_hover);
@@ -257,7 +251,7 @@ TEST(HwBridgeSim, PitchSetpointAcceleratesBackwardAndNoSetpointHovers) {
 }
 
 TEST(HwBridgeSim, DisarmFallsToTheFloorAndTheDefaultStartStaysThere) {
-  const std::string cfg = write_temp("air.yaml", "wind:\n  gust_std_m_s: 0.0\nvehicle:\n  initial_height_m: 1.0\n");
+  const std::string cfg = ts::write_temp_file("air.yaml", "wind:\n  gust_std_m_s: 0.0\nvehicle:\n  initial_height_m: 1.0\n");
   const int dom_fall = ts::unique_domain(40);
   const int dom_floor = ts::unique_domain(40);
   SimCapture fall(dom_fall), floor(dom_floor);
@@ -445,7 +439,7 @@ TEST(HwBridgeRealData, ReplaysTakeAsRecordedAndEdgeFlowMatchesEfctlFlow) {
   // efctl flow runs the core with no rotation offset and a Config sized to the take (128x96);
   // the service gets the same: gyro off, the same maximum size (the histogram scaling depends on it).
   const std::string cfg =
-      write_temp("flow.yaml", "node:\n  use_gyro: false\nedgeflow:\n  max_width: 128\n  max_height: 96\n");
+      ts::write_temp_file("flow.yaml", "node:\n  use_gyro: false\nedgeflow:\n  max_width: 128\n  max_height: 96\n");
   ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom), "--config", cfg});
   ts::Process player({ts::bin("hw_bridge"), "dataset", dir, "--rate", "2", "--domain", std::to_string(dom),
                       "--wait-subscribers", "2"});
@@ -637,10 +631,10 @@ TEST(HwBridgeCli, BadOptionsExit2AndBadConfigNamesTheKey) {
   EXPECT_EQ(ts::run({ts::bin("hw_bridge")}, 30, &out, &err), 2);
   EXPECT_EQ(ts::run({ts::bin("hw_bridge"), "dataset", real_take(), "--rate", "0"}, 30, &out, &err), 2);
 
-  const std::string cfg = write_temp("typo.yaml", "camera:\n  rate_hzz: 30\n");
+  const std::string cfg = ts::write_temp_file("typo.yaml", "camera:\n  rate_hzz: 30\n");
   EXPECT_EQ(ts::run({ts::bin("hw_bridge"), "sim", "--config", cfg, "--domain", "49"}, 30, &out, &err), 1);
   EXPECT_NE(err.find("camera.rate_hzz"), std::string::npos) << err;
-  const std::string bad = write_temp("range.yaml", "vehicle:\n  mass_kg: -1\n");
+  const std::string bad = ts::write_temp_file("range.yaml", "vehicle:\n  mass_kg: -1\n");
   EXPECT_EQ(ts::run({ts::bin("hw_bridge"), "sim", "--config", bad, "--domain", "49"}, 30, &out, &err), 1);
   EXPECT_NE(err.find("vehicle.mass_kg"), std::string::npos) << err;
   std::remove(cfg.c_str());

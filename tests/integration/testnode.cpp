@@ -20,12 +20,9 @@ namespace msg = edgeflight::msg;
 
 namespace {
 
-constexpr int kWidth = 128;
-constexpr int kHeight = 96;
-
 // Deterministic bytes per (seq, camera): xorshift32 seeded from both.
 void fill_pattern(std::uint32_t seq, std::uint32_t camera, std::vector<std::uint8_t>& out) {
-  out.resize(kWidth * kHeight);
+  out.resize(testsupport::kFrameWidthPx * testsupport::kFrameHeightPx);
   std::uint32_t x = seq * 2654435761u ^ (camera + 1) * 40503u ^ 0x9e3779b9u;
   if (x == 0) x = 1;
   for (auto& b : out) {
@@ -69,8 +66,8 @@ int frames_pub(const Args& a) {
     node.executor().spin_for(1'000'000'000);
   }
   msg::StereoFrame f;
-  f.width_px(kWidth);
-  f.height_px(kHeight);
+  f.width_px(testsupport::kFrameWidthPx);
+  f.height_px(testsupport::kFrameHeightPx);
   f.source("test");
   std::uint32_t seq = 0;
   node.executor().add_timer(static_cast<std::uint64_t>(1e9 / a.rate_hz), [&] {
@@ -104,7 +101,7 @@ int frames_sub(const Args& a) {
   node.subscribe<msg::StereoFrame>(node.topic(runtime::topic::kStereoFrame), qos,
                                    [&](const msg::StereoFrame& f, const runtime::SampleMeta&) {
     ++received;
-    bool ok = f.width_px() == kWidth && f.height_px() == kHeight;
+    bool ok = f.width_px() == testsupport::kFrameWidthPx && f.height_px() == testsupport::kFrameHeightPx;
     fill_pattern(f.seq(), 0, expect);
     ok = ok && f.left() == expect;
     fill_pattern(f.seq(), 1, expect);
@@ -271,8 +268,8 @@ int imu_lag_script(const Args& a) {
   const int last_imu_tick = kFirstFrameTick + (a.count - 15) * kTicksPerFrame;
   msg::StereoFrame f;
   f.source("test");
-  f.width_px(kWidth);
-  f.height_px(kHeight);
+  f.width_px(testsupport::kFrameWidthPx);
+  f.height_px(testsupport::kFrameHeightPx);
   msg::ImuSample s;
   int tick = 0;
   const std::uint64_t t0 = runtime::monotonic_ns();
@@ -291,8 +288,8 @@ int imu_lag_script(const Args& a) {
       if (tick >= kFirstFrameTick && (tick - kFirstFrameTick) % kTicksPerFrame == 0 && i < a.count) {
         f.seq(static_cast<std::uint32_t>(i));
         f.stamp_ns(kBaseNs + static_cast<std::uint64_t>(tick) * kTickNs);
-        crop(tex, kTex, 100 + i, 200, kWidth, kHeight, f.left());
-        crop(tex, kTex, 106 + i, 200, kWidth, kHeight, f.right());
+        crop(tex, kTex, 100 + i, 200, testsupport::kFrameWidthPx, testsupport::kFrameHeightPx, f.left());
+        crop(tex, kTex, 106 + i, 200, testsupport::kFrameWidthPx, testsupport::kFrameHeightPx, f.right());
         frames.publish(f);
         std::printf("sent seq=%d mono_ns=%llu\n", i, static_cast<unsigned long long>(runtime::monotonic_ns()));
       }

@@ -24,6 +24,16 @@ std::string bin(const std::string& name) {
   return std::string(d != nullptr ? d : ".") + "/" + name;
 }
 
+std::string write_temp_file(const std::string& name, const std::string& text) {
+  const char* tmp = std::getenv("TMPDIR");
+  const std::string dir = tmp != nullptr && *tmp != '\0' ? tmp : "/tmp";
+  const std::string path = dir + "/ef_" + std::to_string(::getpid()) + "_" + name;
+  std::ofstream out(path, std::ios::trunc);
+  out << text;
+  if (!out.flush()) throw std::runtime_error("cannot write " + path);
+  return path;
+}
+
 std::string source_path(const std::string& relative) {
   const char* d = std::getenv("EF_SOURCE_DIR");
   return std::string(d != nullptr ? d : ".") + "/" + relative;

@@ -32,6 +32,19 @@ RenderedSequence render(Motion m) {
   return seq;
 }
 
+// The last result of `flow` over the left images of `seq` at 10 Hz, frame i given shift(i).
+template <typename ShiftOf>
+FlowResult last_result(EdgeFlow& flow, const RenderedSequence& seq, const ShiftOf& shift) {
+  FlowResult r;
+  for (std::size_t i = 0; i < seq.left.size(); ++i) {
+    r = flow.update(testing::view(seq.left[i]), ImageView{}, shift(i), 0.1 * static_cast<double>(i));
+  }
+  return r;
+}
+FlowResult last_result(EdgeFlow& flow, const RenderedSequence& seq) {
+  return last_result(flow, seq, [](std::size_t) { return Shift{}; });
+}
+
 TEST(Config, ValidateNamesTheKeyAndRange) {
   EXPECT_NO_THROW(Config{}.validate());
   Config c;
@@ -157,12 +170,8 @@ TEST(EdgeFlow, FastAxisLimitsTheOtherAxisHorizon) {
   no_band.band_compensation_fraction = 0.f;  // cross-axis limit alone
   EdgeFlow limited(no_band);
   EdgeFlow banded(Config{});
-  FlowResult a, b;
-  for (std::size_t i = 0; i < seq.left.size(); ++i) {
-    const double t = 0.1 * static_cast<double>(i);
-    a = limited.update(testing::view(seq.left[i]), ImageView{}, Shift{}, t);
-    b = banded.update(testing::view(seq.left[i]), ImageView{}, Shift{}, t);
-  }
+  const FlowResult a = last_result(limited, seq);
+  const FlowResult b = last_result(banded, seq);
   ASSERT_TRUE(a.valid);
   EXPECT_EQ(a.horizon_y, 1);
   EXPECT_EQ(a.horizon_x, 1);  // floor(0.05 * 96 / 4) = 1; alone it would be 10
@@ -187,12 +196,8 @@ TEST(EdgeFlow, RotationOffsetLetsShiftsBeyondTheSearchBeFound) {
   const RenderedSequence seq = render(m);
   EdgeFlow with(Config{});
   EdgeFlow without(Config{});
-  FlowResult a, b;
-  for (std::size_t i = 0; i < seq.left.size(); ++i) {
-    const double t = 0.1 * static_cast<double>(i);
-    a = with.update(testing::view(seq.left[i]), ImageView{}, Shift{i == 0 ? 0.f : 13.f, 0.f}, t);
-    b = without.update(testing::view(seq.left[i]), ImageView{}, Shift{}, t);
-  }
+  const FlowResult a = last_result(with, seq, [](std::size_t i) { return Shift{i == 0 ? 0.f : 13.f, 0.f}; });
+  const FlowResult b = last_result(without, seq);
   ASSERT_TRUE(a.flow_x_valid);
   EXPECT_NEAR(a.flow_x_px, 13.0, 0.1);  // includes the rotation part
   EXPECT_FLOAT_EQ(a.search_offset_x_px, 13.f);

@@ -220,19 +220,28 @@ TEST(Render, QuantisedOutputAndRejectsBadBuffers) {
   EXPECT_NE(left, right);
 }
 
-std::shared_ptr<const Texture> uniform_texture(std::uint8_t value) {
-  std::vector<std::uint8_t> px(64 * 64, value);
-  return std::make_shared<const Texture>(Texture::from_gray(px.data(), 64, 64, 64, 0.01));
-}
+// A level camera 1 m above a floor of one grey level: what the image shows is the sensor's own.
+struct UniformFloor {
+  UniformFloor(const CameraConfig& cam, std::uint8_t value, std::uint64_t seed)
+      : renderer(cam, texture(value), seed), left(static_cast<std::size_t>(cam.width_px * cam.height_px)), right(left.size()) {
+    pose.p_WB_m.z() = -1.0;
+  }
+  bool render() { return renderer.render(std::span<const BodyPose>(&pose, 1), left.data(), right.data()); }
+  static std::shared_ptr<const Texture> texture(std::uint8_t value) {
+    std::vector<std::uint8_t> px(64 * 64, value);
+    return std::make_shared<const Texture>(Texture::from_gray(px.data(), 64, 64, 64, 0.01));
+  }
+  StereoRenderer renderer;
+  std::vector<std::uint8_t> left, right;
+  BodyPose pose;
+};
 
 TEST(Render, VignettingDarkensCornersByTheConfiguredFraction) {
   CameraConfig cam = clean_camera();
   cam.vignetting = 0.3;
-  StereoRenderer renderer(cam, uniform_texture(200), 1);
-  std::vector<std::uint8_t> left(static_cast<std::size_t>(cam.width_px * cam.height_px)), right(left.size());
-  BodyPose pose;
-  pose.p_WB_m.z() = -1.0;
-  ASSERT_TRUE(renderer.render(std::span<const BodyPose>(&pose, 1), left.data(), right.data()));
+  UniformFloor floor(cam, 200, 1);
+  ASSERT_TRUE(floor.render());
+  const auto& left = floor.left;
   EXPECT_NEAR(left[static_cast<std::size_t>(47 * cam.width_px + 63)], 200, 1);  // next to the centre
   EXPECT_NEAR(left[0], 140, 1);                                                 // corner: 200 * (1 - 0.3)
   EXPECT_NEAR(left.back(), 140, 1);
@@ -241,15 +250,12 @@ TEST(Render, VignettingDarkensCornersByTheConfiguredFraction) {
 TEST(Render, ReadNoiseHasTheConfiguredSpread) {
   CameraConfig cam = clean_camera();
   cam.read_noise_std_dn = 3.0;
-  StereoRenderer renderer(cam, uniform_texture(100), 4);
-  std::vector<std::uint8_t> left(static_cast<std::size_t>(cam.width_px * cam.height_px)), right(left.size());
-  BodyPose pose;
-  pose.p_WB_m.z() = -1.0;
+  UniformFloor floor(cam, 100, 4);
   double sum = 0.0, sum2 = 0.0;
   int n = 0;
   for (int frame = 0; frame < 4; ++frame) {
-    ASSERT_TRUE(renderer.render(std::span<const BodyPose>(&pose, 1), left.data(), right.data()));
-    for (std::uint8_t p : left) {
+    ASSERT_TRUE(floor.render());
+    for (std::uint8_t p : floor.left) {
       sum += p;
       sum2 += static_cast<double>(p) * p;
       ++n;

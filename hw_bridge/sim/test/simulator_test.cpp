@@ -15,6 +15,9 @@ namespace edgeflight::sim {
 namespace {
 
 struct Recorder : SimulatorSink {
+  // Without frames for tests of physics and truth only (a frame is 24 kB).
+  enum class Frames { kKeep, kDrop };
+  explicit Recorder(Frames f = Frames::kKeep) : keep_frames(f == Frames::kKeep) {}
   const Simulator* sim = nullptr;
   std::vector<ImuSample> imu;
   std::vector<GroundTruth> truth;
@@ -48,8 +51,7 @@ TEST(SimPhysics, LevelHoverHoldsPositionWithoutWind) {
   c.vehicle.initial_position_xy_m = {0.5, -0.25};
   c.vehicle.initial_height_m = 1.2;
   Simulator sim(c);
-  Recorder rec;
-  rec.keep_frames = false;
+  Recorder rec(Recorder::Frames::kDrop);
   sim.step_until(10.0, rec);
   ASSERT_EQ(rec.imu.size(), 5000u);
   double worst = 0.0;
@@ -67,8 +69,7 @@ TEST(SimPhysics, HoverWithGustsStaysLevelButDrifts) {
   c.wind.gust_std_m_s = 0.5;
   c.vehicle.initial_height_m = 1.0;
   Simulator sim(c);
-  Recorder rec;
-  rec.keep_frames = false;
+  Recorder rec(Recorder::Frames::kDrop);
   sim.step_until(5.0, rec);
   const GroundTruth g = sim.ground_truth_now();
   EXPECT_GT(std::hypot(g.p_W_m[0], g.p_W_m[1]), 1e-3);  // the wind pushes it
@@ -82,8 +83,7 @@ TEST(SimPhysics, ConstantPitchGivesGTimesTanTheta) {
   c.vehicle.drag_z_n_s_m = 0.0;
   for (const double pitch : {0.1, 0.25}) {
     Simulator sim(c);
-    Recorder rec;
-    rec.keep_frames = false;
+    Recorder rec(Recorder::Frames::kDrop);
     AttitudeSetpoint sp;
     sp.pitch_rad = pitch;
     sp.height_ref_m = 1.0;
@@ -110,8 +110,7 @@ TEST(SimPhysics, ConstantPitchGivesGTimesTanTheta) {
 TEST(SimPhysics, AttitudeFollowsSetpointAndTiltIsLimited) {
   SimConfig c = calm_config();
   Simulator sim(c);
-  Recorder rec;
-  rec.keep_frames = false;
+  Recorder rec(Recorder::Frames::kDrop);
   AttitudeSetpoint sp;
   sp.roll_rad = 2.0;  // beyond the tilt limit
   sp.height_ref_m = 1.0;
@@ -127,16 +126,14 @@ TEST(SimSetpoint, NoSetpointOrStaleSetpointHoversLevel) {
   SimConfig c = calm_config();
   {
     Simulator sim(c);
-    Recorder rec;
-    rec.keep_frames = false;
+    Recorder rec(Recorder::Frames::kDrop);
     sim.step_until(2.0, rec);
     EXPECT_EQ(sim.counters().steps_hovering, sim.counters().steps);
     EXPECT_NEAR(sim.vehicle_state().rpy_rad.norm(), 0.0, 1e-12);
   }
   {
     Simulator sim(c);
-    Recorder rec;
-    rec.keep_frames = false;
+    Recorder rec(Recorder::Frames::kDrop);
     AttitudeSetpoint sp;
     sp.stamp_ns = sim.time_ns();
     sp.pitch_rad = 0.3;
@@ -155,8 +152,7 @@ TEST(SimSetpoint, NoSetpointOrStaleSetpointHoversLevel) {
   }
   {
     Simulator sim(c);
-    Recorder rec;
-    rec.keep_frames = false;
+    Recorder rec(Recorder::Frames::kDrop);
     sim.step_until(2.0, rec);
     AttitudeSetpoint old;
     old.stamp_ns = sim.time_ns() - 600'000'000;  // already 0.6 s old when it arrives
@@ -242,8 +238,7 @@ TEST(SimTiming, StepBudgetReportsFallingBehind) {
 TEST(SimTruth, BodyVelocityAndQuaternionAreConsistent) {
   SimConfig c = calm_config();
   Simulator sim(c);
-  Recorder rec;
-  rec.keep_frames = false;
+  Recorder rec(Recorder::Frames::kDrop);
   AttitudeSetpoint sp;
   sp.roll_rad = 0.2;
   sp.pitch_rad = -0.15;

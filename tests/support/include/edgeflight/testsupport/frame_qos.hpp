@@ -6,6 +6,10 @@
 
 namespace edgeflight::testsupport {
 
+// Size of each camera in the test and benchmark frame streams: the stereo board's.
+inline constexpr int kFrameWidthPx = 128;
+inline constexpr int kFrameHeightPx = 96;
+
 inline eprosima::fastdds::dds::DataWriterQos frame_writer_qos(bool reliable) {
   namespace fdds = eprosima::fastdds::dds;
   auto q = runtime::builtin_writer_qos(runtime::QosPreset::kSensor);

@@ -14,6 +14,9 @@ namespace edgeflight::testsupport {
 std::string bin(const std::string& name);
 // Path inside the source tree (EF_SOURCE_DIR, set by ctest).
 std::string source_path(const std::string& relative);
+// Writes `text` to a file in the temporary directory named after `name` and this process (so
+// parallel test binaries never share one) and returns its path: scripts and configs for children.
+std::string write_temp_file(const std::string& name, const std::string& text);
 
 class Process {
  public:
