@@ -14,6 +14,8 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <thread>
+#include <utility>
 
 namespace edgeflight::runtime {
 
@@ -80,15 +82,30 @@ void Executor::notify(Source* source) {
 }
 
 bool Executor::run_inline() {
-  // Never blocks a DDS thread: if the spinning thread is running callbacks (or has not parked
-  // yet), it is woken instead and serves the source itself.
+  // Never blocks a DDS thread: if the spinning thread is running callbacks, has not parked yet or
+  // is waking up, it is woken (again) and serves the source itself.
+  if (waking_.load(std::memory_order_acquire)) return false;
   std::unique_lock lock(work_mutex_, std::try_to_lock);
-  if (!lock.owns_lock() || !parked_) return false;
-  timers_changed_ = false;
-  run_ready_sources();
+  // The mutex is recursive: a thread already inside callbacks (a write delivered within the same
+  // process on the writer's thread) gets it again, and must not re-enter them.
+  if (!lock.owns_lock() || !parked_ || inline_thread_ == std::this_thread::get_id()) return false;
+  if (waking_.load(std::memory_order_acquire)) return false;
+  inline_thread_ = std::this_thread::get_id();
+  bool changed = false;
+  try {
+    timers_changed_ = false;
+    run_ready_sources();
+    changed = timers_changed_;
+  } catch (...) {
+    // A callback that throws on a DDS thread would end the process without a word: hand the
+    // exception to the spinning thread, which rethrows it from spin() as if it had run there.
+    inline_error_ = std::current_exception();
+    changed = true;
+  }
+  inline_thread_ = std::thread::id();
   inline_runs_.fetch_add(1, std::memory_order_relaxed);
   // The parked thread computed its timeout from the timers as they were.
-  if (timers_changed_ || stop_.load()) wake();
+  if (changed || stop_.load()) wake();
   return true;
 }
 
@@ -141,8 +158,13 @@ int Executor::spin_until(std::uint64_t deadline_ns) {
     parked_ = true;
     lock.unlock();
     const int rc = ppoll(fds, 2, &ts, nullptr);
+    // Awake: no DDS thread may start an inline run now, or a stream of them could keep this
+    // thread from its timers and signals (the mutex is not fair).
+    waking_.store(true, std::memory_order_release);
     lock.lock();
+    waking_.store(false, std::memory_order_release);
     parked_ = false;
+    if (inline_error_) std::rethrow_exception(std::exchange(inline_error_, nullptr));
     if (rc < 0) {
       if (errno == EINTR) continue;
       return 0;

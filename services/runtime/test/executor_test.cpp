@@ -5,8 +5,10 @@
 #include "edgeflight/runtime/clock.hpp"
 
 #include <csignal>
+#include <algorithm>
 #include <atomic>
 #include <functional>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -228,6 +230,37 @@ TEST_F(InlineSource, ResumingATimerWakesTheParkedExecutor) {
   EXPECT_EQ(ex.inline_runs(), 1u);
   // Fires one period after it was resumed, not when the parked wait would have ended (1 s).
   EXPECT_LT(fired_ns - notified_ns, 500'000'000u);
+}
+
+// A write inside a callback can be delivered to a reader of the same process on the writer's
+// thread: the notification it causes must not run callbacks inside the running one.
+TEST_F(InlineSource, ANotifyFromInsideAnInlineCallbackDoesNotReEnterIt) {
+  int depth = 0, max_depth = 0, runs = 0;
+  src.work = [&] {
+    max_depth = std::max(max_depth, ++depth);
+    if (++runs == 1) ex.notify(&src);  // "delivered" while this callback runs
+    --depth;
+  };
+  std::thread t([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ex.notify(&src);
+  });
+  ex.spin_for(200'000'000);
+  t.join();
+  EXPECT_EQ(max_depth, 1);
+  EXPECT_FALSE(src.overlapped.load());
+  EXPECT_EQ(runs, 2);  // the inner notification is served afterwards, not lost
+}
+
+TEST_F(InlineSource, AnExceptionThrownInlineLeavesSpinOnTheSpinningThread) {
+  src.work = [] { throw std::runtime_error("callback failed"); };
+  std::thread t([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ex.notify(&src);
+  });
+  EXPECT_THROW(ex.spin_for(2'000'000'000), std::runtime_error);
+  t.join();
+  EXPECT_EQ(ex.inline_runs(), 1u);
 }
 
 }  // namespace

@@ -7,8 +7,10 @@
 // inside a signal handler.
 #include <atomic>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 namespace edgeflight::runtime {
@@ -94,11 +96,14 @@ class Executor {
   std::vector<Timer> timers_;
   std::vector<Source*> sources_;
   // Held by whoever runs callbacks: the spinning thread, except while it waits in ppoll with
-  // parked_ set. Recursive: a callback may spin_for() (nested spins keep it held, so nothing
-  // runs inline then).
+  // parked_ set. Recursive: a callback on the spinning thread may spin_for() (nested spins keep
+  // it held, so nothing runs inline then). An inline callback must not spin.
   std::recursive_mutex work_mutex_;
-  bool parked_ = false;          // under work_mutex_
-  bool timers_changed_ = false;  // under work_mutex_: an inline callback moved a timer
+  bool parked_ = false;                 // under work_mutex_
+  bool timers_changed_ = false;         // under work_mutex_: an inline callback moved a timer
+  std::thread::id inline_thread_;       // under work_mutex_: the DDS thread running callbacks now
+  std::exception_ptr inline_error_;     // under work_mutex_: thrown inline, rethrown by spin()
+  std::atomic<bool> waking_{false};     // the spinning thread left ppoll and wants the mutex
   std::atomic<std::uint64_t> inline_runs_{0};
 };
 
