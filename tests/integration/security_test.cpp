@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -120,8 +121,13 @@ TEST_F(SecurityTest, SecuredStackFliesAndRefusesEveryoneWithoutTheRightCredentia
   ts::Process sim(with({ts::bin("hw_bridge"), "sim", "--seed", "7"}, air));
   ts::Process flow(with({ts::bin("edgeflow_service")}, air));
   ts::Process ctrl(with({ts::bin("controller_service")}, air));
-  spin_s(6);  // authentication handshakes on a loaded machine
-  ASSERT_TRUE(have_status) << "the secured observer never heard the secured controller\n" << ctrl.err();
+  // Authentication handshakes (PKI-DH between every pair of participants) take seconds on a loaded
+  // machine: wait for the first status instead of a fixed time.
+  const std::uint64_t t_start = runtime::monotonic_ns();
+  for (int i = 0; i < 300 && !have_status; ++i) spin_s(0.1);
+  ASSERT_TRUE(have_status) << "the secured observer never heard the secured controller in 30 s\n" << ctrl.err();
+  std::printf("secured controller heard after %.1f s\n", static_cast<double>(runtime::monotonic_ns() - t_start) * 1e-9);
+  spin_s(2);  // the other secured participants finish theirs
   ASSERT_EQ(status.mode(), msg::MODE_DISARMED);
 
   // --- Strangers, while the vehicle waits disarmed --------------------------------------------
