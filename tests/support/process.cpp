@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -25,9 +26,8 @@ std::string bin(const std::string& name) {
 }
 
 std::string write_temp_file(const std::string& name, const std::string& text) {
-  const char* tmp = std::getenv("TMPDIR");
-  const std::string dir = tmp != nullptr && *tmp != '\0' ? tmp : "/tmp";
-  const std::string path = dir + "/ef_" + std::to_string(::getpid()) + "_" + name;
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("ef_" + std::to_string(::getpid()) + "_" + name)).string();
   std::ofstream out(path, std::ios::trunc);
   out << text;
   if (!out.flush()) throw std::runtime_error("cannot write " + path);
