@@ -8,6 +8,7 @@
 
 #include "edgeflight/runtime/scheduling.hpp"
 #include "edgeflight/runtime/logging.hpp"
+#include "edgeflight/version/version.hpp"
 
 namespace edgeflight::runtime {
 
@@ -61,6 +62,7 @@ NodeOptions node_options(const CommonOptions& o, const std::string& node_name) {
 }
 
 int parse_command_line(const std::string& process_name, CLI::App& app, int argc, char** argv) {
+  app.set_version_flag("--version", version::describe(process_name), "print the version and build commit, then exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
