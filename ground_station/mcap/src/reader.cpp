@@ -21,6 +21,7 @@ struct Statistics {
   bool present = false;
   std::uint64_t message_count = 0;
   std::uint32_t chunk_count = 0;
+  std::uint32_t attachment_count = 0, metadata_count = 0;
   std::uint64_t start_ns = 0, end_ns = 0;
   std::map<std::uint16_t, std::uint64_t> per_channel;
 };
@@ -31,8 +32,8 @@ Statistics parse_statistics(std::span<const std::uint8_t> body) {
   stats.message_count = b.u64();
   b.u16();
   b.u32();
-  b.u32();
-  b.u32();
+  stats.attachment_count = b.u32();
+  stats.metadata_count = b.u32();
   stats.chunk_count = b.u32();
   stats.start_ns = b.u64();
   stats.end_ns = b.u64();
@@ -82,6 +83,30 @@ bool parse_channel(std::span<const std::uint8_t> body, ChannelRecord& c) {
   c.message_encoding = in.str();
   c.metadata = in.string_map();
   return in.ok();
+}
+
+bool parse_metadata(std::span<const std::uint8_t> body, MetadataRecord& m) {
+  In in(body);
+  m.name = in.str();
+  m.metadata = in.string_map();
+  return in.ok() && in.left() == 0;
+}
+
+// Framing errors return false; a CRC that does not match keeps the record with crc_ok false.
+bool parse_attachment(std::span<const std::uint8_t> body, AttachmentRecord& a) {
+  In in(body);
+  a.log_time_ns = in.u64();
+  a.create_time_ns = in.u64();
+  a.name = in.str();
+  a.media_type = in.str();
+  const auto d = in.take(in.u64());
+  const std::size_t crc_at = in.pos();
+  a.crc = in.u32();
+  if (!in.ok() || in.left() != 0) return false;
+  a.data.assign(d.begin(), d.end());
+  a.data_size = d.size();
+  a.crc_ok = a.crc == 0 || detail::crc32(body.first(crc_at)) == a.crc;
+  return true;
 }
 
 struct RawMessage {
@@ -206,6 +231,8 @@ struct Reader::Impl {
   std::string index_error;
   std::vector<ChunkIndexEntry> chunk_indexes;
   Statistics stats;
+  // Where the summary's MetadataIndex / AttachmentIndex records say the records are: offset, length.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> metadata_sites, attachment_sites;
 
   ~Impl() {
     if (data != nullptr) ::munmap(const_cast<std::uint8_t*>(data), size);
@@ -274,6 +301,11 @@ struct Reader::Impl {
         c.compressed_size = b.u64();
         c.uncompressed_size = b.u64();
         if (b.ok() && map.ok()) chunk_indexes.push_back(std::move(c));
+      } else if (op == detail::kMetadataIndex || op == detail::kAttachmentIndex) {
+        In b(body);
+        const std::uint64_t offset = b.u64();
+        const std::uint64_t length = b.u64();
+        if (b.ok()) (op == detail::kMetadataIndex ? metadata_sites : attachment_sites).emplace_back(offset, length);
       }
     }
     if (!in.ok()) {
@@ -286,7 +318,18 @@ struct Reader::Impl {
   }
 
   void locate_by_index(std::vector<ChunkSite>& sites, ReadReport& r) const;
-  void locate_by_scan(std::vector<ChunkSite>& sites, std::vector<RawMessage>& loose, ReadReport& r) const;
+  void locate_by_scan(std::vector<ChunkSite>& sites, std::vector<RawMessage>& loose, ReadReport& r,
+                      FileRecords* found = nullptr) const;
+  // The record of `op` the summary points at, framed by its own prefix and the index's length.
+  std::span<const std::uint8_t> indexed_record(std::uint64_t offset, std::uint64_t length, std::uint8_t op) const {
+    In rec(bytes(offset, detail::kRecordPrefix));
+    const std::uint8_t got = rec.u8();
+    const std::uint64_t len = rec.u64();
+    if (!rec.ok() || got != op || length < detail::kRecordPrefix || len != length - detail::kRecordPrefix) return {};
+    return bytes(offset + detail::kRecordPrefix, len);
+  }
+  // Adds the Metadata or Attachment record `body` (at `offset`) to `found`; false when it is malformed.
+  static void take_record(std::uint8_t op, std::span<const std::uint8_t> body, std::uint64_t offset, FileRecords& found);
 
   // Decompresses and CRC-checks one chunk body into `out`.
   static bool open_chunk(std::span<const std::uint8_t> body, ChunkHeader& h, std::vector<std::uint8_t>& out,
@@ -380,7 +423,28 @@ void Reader::Impl::locate_by_index(std::vector<ChunkSite>& sites, ReadReport& r)
 
 // Walks the records from the start. After a record whose framing is damaged it goes on at the next
 // record shaped like a chunk; the MessageIndex records met after a chunk say what it held.
-void Reader::Impl::locate_by_scan(std::vector<ChunkSite>& sites, std::vector<RawMessage>& loose, ReadReport& r) const {
+void Reader::Impl::take_record(std::uint8_t op, std::span<const std::uint8_t> body, std::uint64_t offset,
+                               FileRecords& found) {
+  if (op == detail::kMetadata) {
+    MetadataRecord md;
+    md.offset = offset;
+    if (parse_metadata(body, md)) found.metadata.push_back(std::move(md));
+    else found.problems.push_back("malformed metadata record at " + offset_text(offset) + ": skipped");
+    return;
+  }
+  AttachmentRecord a;
+  a.offset = offset;
+  if (!parse_attachment(body, a)) {
+    found.problems.push_back("malformed attachment record at " + offset_text(offset) + ": skipped");
+    return;
+  }
+  if (!a.crc_ok)
+    found.problems.push_back("attachment '" + a.name + "' at " + offset_text(offset) + ": CRC mismatch (its data is damaged)");
+  found.attachments.push_back(std::move(a));
+}
+
+void Reader::Impl::locate_by_scan(std::vector<ChunkSite>& sites, std::vector<RawMessage>& loose, ReadReport& r,
+                                  FileRecords* found) const {
   const std::span<const std::uint8_t> file(data, size);
   auto note = [&r](std::string e) { r.problems.push_back(std::move(e)); };
   // MessageIndex records belong to the chunk right before them. A run of them after anything
@@ -557,8 +621,13 @@ void Reader::Impl::locate_by_scan(std::vector<ChunkSite>& sites, std::vector<Raw
           note("the footer is not followed by the closing magic");
         }
         return;
+      case detail::kMetadata:
+      case detail::kAttachment:
+        // Only those of the data section: the summary repeats no such record.
+        if (found != nullptr && summary_at == 0) take_record(op, body, record_at, *found);
+        break;
       default:
-        break;  // DataEnd, summary records, attachments, metadata: nothing to deliver
+        break;  // summary records: nothing to deliver
     }
   }
 }
@@ -749,6 +818,40 @@ ReadReport Reader::read(const MessageCallback& on_message, const ReadOptions& op
 }
 bool Reader::has_index() const { return impl_->index_ok; }
 
+FileRecords Reader::records() const {
+  const auto& m = *impl_;
+  FileRecords out;
+  if (m.data == nullptr) {
+    out.problems.push_back("file is not open");
+    return out;
+  }
+  // The index is followed only when it lists as many records as the (CRC-checked) statistics count.
+  if (m.index_ok && m.stats.present && m.metadata_sites.size() == m.stats.metadata_count &&
+      m.attachment_sites.size() == m.stats.attachment_count) {
+    bool intact = true;
+    for (const auto& [op, list] : {std::pair{detail::kMetadata, &m.metadata_sites},
+                                   std::pair{detail::kAttachment, &m.attachment_sites}}) {
+      for (const auto& [offset, length] : *list) {
+        const auto body = m.indexed_record(offset, length, op);
+        const std::size_t before = out.metadata.size() + out.attachments.size();
+        if (!body.empty()) Impl::take_record(op, body, offset, out);
+        if (out.metadata.size() + out.attachments.size() == before) intact = false;
+      }
+    }
+    if (intact) {
+      out.used_index = true;
+      return out;
+    }
+    out = FileRecords{};
+    out.problems.push_back("the summary's metadata/attachment index points at damaged records: the file is scanned");
+  }
+  std::vector<ChunkSite> sites;
+  std::vector<RawMessage> loose;
+  ReadReport scan;
+  m.locate_by_scan(sites, loose, scan, &out);
+  return out;
+}
+
 const std::map<std::uint16_t, SchemaRecord>& Reader::schemas() const { return impl_->schemas; }
 const std::map<std::uint16_t, ChannelRecord>& Reader::channels() const { return impl_->channels; }
 
@@ -846,10 +949,19 @@ Info Reader::info(bool quick) const {
     if (!r.problems.empty()) out.error = r.error;
   }
   for (const auto& [id, ch] : m.channels) topic_of(id);
+  FileRecords found = records();
+  out.metadata = std::move(found.metadata);
+  for (auto& a : found.attachments) {
+    if (!a.crc_ok) ++out.damaged_attachments;
+    a.data.clear();
+    a.data.shrink_to_fit();
+    out.attachments.push_back(std::move(a));
+  }
+  for (auto& p : found.problems) out.problems.push_back(std::move(p));
   out.profile = m.profile;
   out.library = m.library;
   out.complete = m.footer_ok && m.index_ok;
-  const bool damaged = out.damaged_chunks > 0 || out.lost_messages > 0 || out.lost_uncounted;
+  const bool damaged = out.damaged_chunks > 0 || out.lost_messages > 0 || out.lost_uncounted || out.damaged_attachments > 0;
   if (out.complete) out.status = "complete";
   else if (m.footer_ok) out.status = "complete, not indexed (" + m.index_error + ")";
   else out.status = "unfinished: no footer/summary (interrupted recording; `efctl recover` writes an indexed copy)";

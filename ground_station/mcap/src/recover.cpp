@@ -1,5 +1,6 @@
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "edgeflight/mcap/mcap.hpp"
@@ -46,6 +47,19 @@ RecoverResult recover(const std::string& in_path, const std::string& out_path, c
   // Channels that never carried a message are kept too: they document what was subscribed.
   for (const auto& [id, c] : reader.channels())
     if (write_ok) write_ok = map_channel(c) != 0;
+  // Metadata and attachments go along; a damaged attachment is left out rather than given a
+  // fresh CRC that would vouch for damaged bytes.
+  const FileRecords records = reader.records();
+  for (const auto& p : records.problems) result.input.problems.push_back(p);
+  for (const auto& md : records.metadata)
+    if (write_ok) write_ok = writer.write_metadata(md.name, md.metadata);
+  for (const auto& att : records.attachments) {
+    if (!att.crc_ok) {
+      result.input.problems.push_back("attachment '" + att.name + "' is damaged: not copied");
+      continue;
+    }
+    if (write_ok) write_ok = writer.write_attachment(att.name, att.media_type, att.data, att.log_time_ns, att.create_time_ns);
+  }
   if (!writer.close() || !write_ok) {
     result.error = writer.error().empty() ? "recover: writing failed" : writer.error();
     return result;
@@ -65,9 +79,52 @@ std::string human_bytes(std::uint64_t n) {
   return buf;
 }
 
+// A value on one line: its first line, cut, and how much more there is.
+std::string one_line(const std::string& v) {
+  constexpr std::size_t kMax = 60;
+  const std::size_t nl = v.find('\n');
+  std::string first = v.substr(0, std::min(nl, kMax));
+  if (first.size() == v.size()) return first;
+  const auto lines = static_cast<std::size_t>(std::count(v.begin(), v.end(), '\n')) + (v.back() == '\n' ? 0 : 1);
+  return first + " ... (" + std::to_string(lines) + " lines, " + std::to_string(v.size()) + " bytes)";
+}
+
 }  // namespace
 
-std::string format_info(const Info& info) {
+std::string format_metadata(const Info& info, bool full) {
+  std::string out = "metadata:    " + std::to_string(info.metadata.size()) + "\n";
+  for (const auto& md : info.metadata) {
+    out += "  " + md.name + "\n";
+    for (const auto& [k, v] : md.metadata) {
+      if (!full) {
+        out += "    " + k + ": " + one_line(v) + "\n";
+        continue;
+      }
+      if (v.find('\n') == std::string::npos) {
+        out += "    " + k + ": " + v + "\n";
+        continue;
+      }
+      // Multi-line values (YAML, scripts) in full, indented under their key.
+      out += "    " + k + ": |\n";
+      std::size_t at = 0;
+      while (at < v.size()) {
+        const std::size_t nl = std::min(v.find('\n', at), v.size());
+        out += "      " + v.substr(at, nl - at) + "\n";
+        at = nl + 1;
+      }
+    }
+  }
+  out += "attachments: " + std::to_string(info.attachments.size()) + "\n";
+  char line[512];
+  for (const auto& a : info.attachments) {
+    std::snprintf(line, sizeof line, "  %-32s %-24s %10s  %s\n", a.name.c_str(), a.media_type.c_str(),
+                  human_bytes(a.data_size).c_str(), a.crc == 0 ? "no CRC" : a.crc_ok ? "CRC ok" : "CRC MISMATCH");
+    out += line;
+  }
+  return out;
+}
+
+std::string format_info(const Info& info, bool full_metadata) {
   std::string out;
   char line[512];
   auto add = [&](const char* key, const std::string& value) {
@@ -127,7 +184,7 @@ std::string format_info(const Info& info) {
     }
     out += "\n";
   }
-  return out;
+  return out + format_metadata(info, full_metadata);
 }
 
 }  // namespace edgeflight::mcap

@@ -45,6 +45,17 @@ struct Writer::Impl {
   std::uint64_t start_ns = UINT64_MAX, end_ns = 0;
   std::map<std::uint16_t, std::uint64_t> per_channel;
 
+  struct AttachmentIndexEntry {
+    std::uint64_t offset = 0, length = 0, log_time_ns = 0, create_time_ns = 0, data_size = 0;
+    std::string name, media_type;
+  };
+  struct MetadataIndexEntry {
+    std::uint64_t offset = 0, length = 0;
+    std::string name;
+  };
+  std::vector<AttachmentIndexEntry> attachment_indexes;
+  std::vector<MetadataIndexEntry> metadata_indexes;
+
   bool fail(std::string what) {
     if (!failed) error = std::move(what);
     failed = true;
@@ -252,6 +263,46 @@ bool Writer::write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64
   return true;
 }
 
+bool Writer::write_metadata(std::string_view name, const Metadata& metadata) {
+  auto& m = *impl_;
+  if (m.fd < 0) return m.fail("write_metadata: file is not open");
+  if (m.failed) return false;
+  std::vector<std::uint8_t> b;
+  Out o(b);
+  const auto at = o.begin_record(detail::kMetadata);
+  o.str(name);
+  o.string_map(metadata);
+  o.end_record(at);
+  const std::uint64_t offset = m.offset;
+  if (!m.put(b) || !m.sync_if_asked()) return false;
+  m.metadata_indexes.push_back({offset, b.size(), std::string(name)});
+  return true;
+}
+
+bool Writer::write_attachment(std::string_view name, std::string_view media_type, std::span<const std::uint8_t> data,
+                              std::uint64_t log_time_ns, std::uint64_t create_time_ns) {
+  auto& m = *impl_;
+  if (m.fd < 0) return m.fail("write_attachment: file is not open");
+  if (m.failed) return false;
+  std::vector<std::uint8_t> b;
+  Out o(b);
+  const auto at = o.begin_record(detail::kAttachment);
+  o.u64(log_time_ns);
+  o.u64(create_time_ns);
+  o.str(name);
+  o.str(media_type);
+  o.u64(data.size());
+  o.bytes(data);
+  // The CRC covers every field before it (after the record's opcode and length).
+  o.u32(detail::crc32(std::span<const std::uint8_t>(b).subspan(at + 8)));
+  o.end_record(at);
+  const std::uint64_t offset = m.offset;
+  if (!m.put(b) || !m.sync_if_asked()) return false;
+  m.attachment_indexes.push_back(
+      {offset, b.size(), log_time_ns, create_time_ns, data.size(), std::string(name), std::string(media_type)});
+  return true;
+}
+
 bool Writer::flush_chunk() { return impl_->fd >= 0 && impl_->flush_chunk(); }
 
 bool Writer::close() {
@@ -284,8 +335,8 @@ bool Writer::close() {
       o.u64(m.message_count);
       o.u16(static_cast<std::uint16_t>(m.schemas.size()));
       o.u32(static_cast<std::uint32_t>(m.channels.size()));
-      o.u32(0);  // attachments
-      o.u32(0);  // metadata
+      o.u32(static_cast<std::uint32_t>(m.attachment_indexes.size()));
+      o.u32(static_cast<std::uint32_t>(m.metadata_indexes.size()));
       o.u32(static_cast<std::uint32_t>(m.chunk_indexes.size()));
       o.u64(m.message_count ? m.start_ns : 0);
       o.u64(m.message_count ? m.end_ns : 0);
@@ -314,6 +365,28 @@ bool Writer::close() {
         o.str(c.compression);
         o.u64(c.compressed_size);
         o.u64(c.uncompressed_size);
+        o.end_record(at);
+      }
+    });
+    group(detail::kAttachmentIndex, [&] {
+      for (const auto& a : m.attachment_indexes) {
+        const auto at = o.begin_record(detail::kAttachmentIndex);
+        o.u64(a.offset);
+        o.u64(a.length);
+        o.u64(a.log_time_ns);
+        o.u64(a.create_time_ns);
+        o.u64(a.data_size);
+        o.str(a.name);
+        o.str(a.media_type);
+        o.end_record(at);
+      }
+    });
+    group(detail::kMetadataIndex, [&] {
+      for (const auto& x : m.metadata_indexes) {
+        const auto at = o.begin_record(detail::kMetadataIndex);
+        o.u64(x.offset);
+        o.u64(x.length);
+        o.str(x.name);
         o.end_record(at);
       }
     });

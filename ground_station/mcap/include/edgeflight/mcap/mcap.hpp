@@ -2,8 +2,9 @@
 // A small MCAP (https://mcap.dev/spec, version 0) writer and reader: chunked, indexed, crash-safe.
 //
 // Writer layout: magic, Header, then per channel its Schema and Channel records (unchunked, written
-// as soon as they are added), then Chunks each followed by its MessageIndex records, DataEnd, the
-// Summary section (Schema, Channel, Statistics, ChunkIndex) and SummaryOffset records, Footer, magic.
+// as soon as they are added), Metadata and Attachment records (unchunked, written when given),
+// Chunks each followed by its MessageIndex records, DataEnd, the Summary section (Schema, Channel,
+// Statistics, ChunkIndex, AttachmentIndex, MetadataIndex) and SummaryOffset records, Footer, magic.
 // Every finished chunk is written in one go and flushed, so after SIGKILL or power loss a file is
 // readable up to its last finished chunk and `recover` turns it into a valid indexed file again.
 // No exceptions after open() except from WriterOptions::validate(): IO errors return false and are
@@ -57,6 +58,11 @@ class Writer {
                             const Metadata& metadata);
   bool write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
              std::span<const std::uint8_t> data);
+  // A Metadata record (name + string map), e.g. the configuration a recording was made with.
+  bool write_metadata(std::string_view name, const Metadata& metadata);
+  // An Attachment record (a file carried by the recording), with its CRC.
+  bool write_attachment(std::string_view name, std::string_view media_type, std::span<const std::uint8_t> data,
+                        std::uint64_t log_time_ns, std::uint64_t create_time_ns);
   // Writes the open chunk now (a recorder calls this from a timer when traffic is slow).
   bool flush_chunk();
   // Finishes the file: last chunk, DataEnd, summary, footer. Idempotent.
@@ -94,6 +100,35 @@ struct MessageView {
   std::uint64_t log_time_ns = 0;
   std::uint64_t publish_time_ns = 0;
   std::span<const std::uint8_t> data;    // valid only during the callback
+};
+
+struct MetadataRecord {
+  std::string name;
+  Metadata metadata;
+  std::uint64_t offset = 0;  // of the record in the file
+};
+
+struct AttachmentRecord {
+  std::string name;
+  std::string media_type;
+  std::uint64_t log_time_ns = 0;
+  std::uint64_t create_time_ns = 0;
+  std::vector<std::uint8_t> data;
+  std::uint64_t data_size = 0;
+  std::uint32_t crc = 0;      // as stored; 0: the writer computed none
+  bool crc_ok = true;         // false: the stored CRC does not match the record (the data is damaged)
+  std::uint64_t offset = 0;
+};
+
+// The Metadata and Attachment records of a file: found through the summary's MetadataIndex and
+// AttachmentIndex records where it is intact and they point at intact records, else by scanning
+// the data section past damaged records (as the message read does). A damaged record is skipped
+// and named in problems; an attachment whose CRC does not match is kept with crc_ok false.
+struct FileRecords {
+  std::vector<MetadataRecord> metadata;
+  std::vector<AttachmentRecord> attachments;
+  bool used_index = false;
+  std::vector<std::string> problems;
 };
 
 // Return false to stop early.
@@ -164,6 +199,9 @@ struct Info {
   std::uint64_t compressed_bytes = 0;
   std::uint64_t uncompressed_bytes = 0;
   std::vector<TopicSummary> topics;
+  std::vector<MetadataRecord> metadata;
+  std::vector<AttachmentRecord> attachments;  // data left empty: info tells size and CRC only
+  std::uint64_t damaged_attachments = 0;        // CRC mismatch
 };
 
 // Read-only view of a file (memory-mapped). Every access is bounds-checked: a truncated or
@@ -186,6 +224,7 @@ class Reader {
   // quick: from the summary alone where it is intact (no chunk is opened); otherwise every chunk
   // is read and checked (CRC, decompressed size, record framing).
   Info info(bool quick = false) const;
+  FileRecords records() const;
 
  private:
   struct Impl;
@@ -193,7 +232,10 @@ class Reader {
 };
 
 Info info(const std::string& path, bool quick = false);
-std::string format_info(const Info& info);  // the text `efctl info` prints
+// The text `efctl info` prints; metadata values are cut to one line unless full_metadata.
+std::string format_info(const Info& info, bool full_metadata = false);
+// Its metadata and attachments part alone.
+std::string format_metadata(const Info& info, bool full_metadata = false);
 
 struct RecoverResult {
   bool ok = false;       // the output was written
