@@ -188,8 +188,8 @@ cp "$CA/permissions_ca.cert.pem" "$OUT/permissions_ca.cert.pem"
 #    submessages (source timestamps drive every latency and input-age figure) that submessage
 #    protection leaves alone, and drops a stranger's datagram before it is parsed; ENCRYPT would
 #    encrypt the already encrypted payloads a second time;
-#  - payloads of every topic encrypted; commands, references, status and heartbeats also get
-#    their submessages (sequence numbers, heartbeats, acknacks) encrypted; sensor streams get
+#  - payloads of every topic encrypted; commands, references, status, heartbeats and node info
+#    also get their submessages (sequence numbers, heartbeats, acknacks) encrypted; sensor streams get
 #    them signed only, the payload is already encrypted and frames are the bulk of the traffic.
 cat > "$OUT/governance.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
@@ -205,7 +205,7 @@ cat > "$OUT/governance.xml" <<XML
       <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
       <rtps_protection_kind>SIGN</rtps_protection_kind>
       <topic_access_rules>
-$(for expr in '*/ground/*' '*/control/*' 'edgeflight/heartbeat' '*'; do
+$(for expr in '*/ground/*' '*/control/*' 'edgeflight/heartbeat' 'edgeflight/node_info' '*'; do
   meta=ENCRYPT
   [[ "$expr" == '*' ]] && meta=SIGN
   cat <<RULE
@@ -234,9 +234,9 @@ sign "$OUT/governance.xml" "$OUT/governance.p7s"
 #  recorder: efctl record; reads everything, writes nothing
 #  viewer: efctl echo / hz / topics; reads everything, writes nothing (not even a heartbeat: the
 #          console's fleet view trusts heartbeats, a viewer must not be able to fake a node)
-AIR_PUB='*/hw/* */edgeflow/* */control/* edgeflight/heartbeat'
+AIR_PUB='*/hw/* */edgeflow/* */control/* edgeflight/heartbeat edgeflight/node_info'
 AIR_SUB='*/hw/* */edgeflow/* */control/* */ground/*'
-GROUND_PUB='*/ground/velocity_reference */ground/command edgeflight/heartbeat'
+GROUND_PUB='*/ground/velocity_reference */ground/command edgeflight/heartbeat edgeflight/node_info'
 ALL='*'
 
 for role in air ground recorder viewer; do

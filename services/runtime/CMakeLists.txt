@@ -1,7 +1,7 @@
 # The shared runtime every EdgeFlight process links.
 ef_library(ef_runtime
   SOURCES src/scheduling.cpp src/app.cpp src/executor.cpp src/logging.cpp src/node.cpp src/qos.cpp
-          src/raw_type.cpp src/security.cpp src/topics.cpp
+          src/raw_type.cpp src/security.cpp src/topics.cpp src/node_info.cpp
   PUBLIC_DEPS ef_version ef_config_yaml ef_msgs fastrtps fastcdr spdlog::spdlog yaml-cpp CLI11::CLI11 Threads::Threads)
 
 ef_test(runtime_unit_test

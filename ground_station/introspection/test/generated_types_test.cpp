@@ -12,6 +12,7 @@
 #include "EdgeFlowResultPubSubTypes.h"
 #include "GroundTruthPubSubTypes.h"
 #include "HeartbeatPubSubTypes.h"
+#include "NodeInfoPubSubTypes.h"
 #include "ImuSamplePubSubTypes.h"
 #include "StereoFramePubSubTypes.h"
 #include "VelocityEstimatePubSubTypes.h"
@@ -136,7 +137,7 @@ TEST(GeneratedTypes, EveryIdlStructIsCoveredHere) {
       "edgeflight::msg::StereoFrame",       "edgeflight::msg::ImuSample",        "edgeflight::msg::GroundTruth",
       "edgeflight::msg::EdgeFlowResult",    "edgeflight::msg::VelocityEstimate", "edgeflight::msg::AttitudeSetpoint",
       "edgeflight::msg::ControllerStatus",  "edgeflight::msg::VelocityReference", "edgeflight::msg::Command",
-      "edgeflight::msg::Heartbeat"};
+      "edgeflight::msg::Heartbeat",         "edgeflight::msg::NodeInfo"};
   const auto names = ei::builtin_registry().struct_names();
   EXPECT_EQ(std::set<std::string>(names.begin(), names.end()), covered)
       << "a topic type was added or renamed: add a round-trip test for it";
@@ -385,6 +386,28 @@ TEST(GeneratedTypes, Heartbeat) {
     expect_u(v, "dropped", 7);
     expect_u(v, "malformed", 1);
     expect_s(v, "detail", "flow \"stale\"\n");
+  });
+}
+
+TEST(GeneratedTypes, NodeInfo) {
+  msg::NodeInfo s;
+  s.stamp_ns(71);
+  s.vehicle("pocket1");
+  s.node("controller");
+  s.host("air-1");
+  s.pid(4343);
+  s.version("controller_service 0.1.0 (commit 0123456789ab)");
+  std::string yaml = "controller:\n  rate_hz: 200\n";
+  yaml += std::string(3000, '#');  // longer than the 255 bytes fastddsgen assumes for unbounded strings
+  s.config_yaml(yaml);
+  round_trip<msg::NodeInfoPubSubType>("edgeflight::msg::NodeInfo", s, [&](const ei::Value& v) {
+    expect_u(v, "stamp_ns", 71);
+    expect_s(v, "vehicle", "pocket1");
+    expect_s(v, "node", "controller");
+    expect_s(v, "host", "air-1");
+    expect_u(v, "pid", 4343);
+    expect_s(v, "version", "controller_service 0.1.0 (commit 0123456789ab)");
+    expect_s(v, "config_yaml", yaml);
   });
 }
 

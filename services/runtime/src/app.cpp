@@ -62,6 +62,7 @@ NodeOptions node_options(const CommonOptions& o, const std::string& node_name) {
 }
 
 int parse_command_line(const std::string& process_name, CLI::App& app, int argc, char** argv) {
+  set_process_name(process_name);
   app.set_version_flag("--version", version::describe(process_name), "print the version and build commit, then exit");
   try {
     app.parse(argc, argv);

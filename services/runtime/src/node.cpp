@@ -9,6 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "edgeflight/runtime/node_info.hpp"
 #include "edgeflight/runtime/security.hpp"
 #include "edgeflight/runtime/topics.hpp"
 
@@ -100,6 +101,9 @@ Node::Node(NodeOptions options) : options_(std::move(options)) {
     heartbeat_msg_.pid(static_cast<std::uint32_t>(getpid()));
     executor_.add_timer(static_cast<std::uint64_t>(options_.heartbeat_period_s * 1e9),
                         [this] { publish_heartbeat_now(); });
+    // Once: transient-local keeps it for readers that join later (a recorder started mid-flight).
+    node_info_ = &advertise<msg::NodeInfo>(std::string(topic::kNodeInfo), QosPreset::kState);
+    node_info_->publish(node_info(options_.vehicle, options_.name, host_));
   }
 }
 

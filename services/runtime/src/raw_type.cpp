@@ -53,7 +53,8 @@ const std::vector<KnownType>& known_types() {
       make_known<msg::GroundTruth>(),       make_known<msg::EdgeFlowResult>(),
       make_known<msg::VelocityEstimate>(),  make_known<msg::AttitudeSetpoint>(),
       make_known<msg::ControllerStatus>(),  make_known<msg::VelocityReference>(),
-      make_known<msg::Command>(),           make_known<msg::Heartbeat>()};
+      make_known<msg::Command>(),           make_known<msg::Heartbeat>(),
+      make_known<msg::NodeInfo>()};
   return types;
 }
 

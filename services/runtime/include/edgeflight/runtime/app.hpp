@@ -8,6 +8,7 @@
 
 #include "edgeflight/config/yaml.hpp"
 #include "edgeflight/runtime/node.hpp"
+#include "edgeflight/runtime/node_info.hpp"
 
 namespace edgeflight::runtime {
 
@@ -36,14 +37,16 @@ NodeOptions node_options(const CommonOptions& o, const std::string& node_name);
 // The configuration in force: `cfg` (its defaults) overridden by the --config file, then by
 // `cli` (command-line options that override keys), validated. With --print-config it is printed
 // to stdout as YAML that --config accepts back, and configure() returns true: the caller exits 0.
+// The same YAML is what this process's NodeInfo carries (node_info.hpp).
 // Throws config::ConfigError naming the file and the full key path.
 template <typename T>
 bool configure(const CommonOptions& o, T& cfg, const std::function<void(T&)>& cli = {}) {
   if (!o.config_file.empty()) config::load_yaml_file(o.config_file, cfg);
   if (cli) cli(cfg);
   config::validate(cfg);
-  if (!o.print_config) return false;
   const std::string text = config::to_yaml(cfg);
+  set_config_in_force(text);
+  if (!o.print_config) return false;
   std::fwrite(text.data(), 1, text.size(), stdout);
   std::fflush(stdout);
   return true;

@@ -9,6 +9,7 @@
 #include "GroundTruthPubSubTypes.h"
 #include "HeartbeatPubSubTypes.h"
 #include "ImuSamplePubSubTypes.h"
+#include "NodeInfoPubSubTypes.h"
 #include "StereoFramePubSubTypes.h"
 #include "VelocityEstimatePubSubTypes.h"
 #include "VelocityReferencePubSubTypes.h"
@@ -45,6 +46,7 @@ EF_MSG_TRAITS(ControllerStatus, BoundedPubSubType<msg::ControllerStatusPubSubTyp
 EF_MSG_TRAITS(VelocityReference, BoundedPubSubType<msg::VelocityReferencePubSubType>)
 EF_MSG_TRAITS(Command, BoundedPubSubType<msg::CommandPubSubType>)
 EF_MSG_TRAITS(Heartbeat, BoundedPubSubType<msg::HeartbeatPubSubType>)
+EF_MSG_TRAITS(NodeInfo, BoundedPubSubType<msg::NodeInfoPubSubType>)
 
 #undef EF_MSG_TRAITS
 

@@ -266,6 +266,7 @@ class Node {
   std::vector<Executor::Source*> readers_;
   std::vector<AnyOwned> owned_;
   Publisher<msg::Heartbeat>* heartbeat_ = nullptr;
+  Publisher<msg::NodeInfo>* node_info_ = nullptr;
   msg::Heartbeat heartbeat_msg_;
   std::mutex state_mutex_;
   NodeState state_ = NodeState::kStarting;

@@ -19,6 +19,7 @@ inline constexpr std::string_view kControllerStatus = "control/status";
 inline constexpr std::string_view kVelocityReference = "ground/velocity_reference";
 inline constexpr std::string_view kCommand = "ground/command";
 inline constexpr std::string_view kHeartbeat = "edgeflight/heartbeat";  // not vehicle-prefixed
+inline constexpr std::string_view kNodeInfo = "edgeflight/node_info";   // not vehicle-prefixed
 }  // namespace topic
 
 // Throws std::invalid_argument unless `vehicle` is 1..63 chars of [A-Za-z0-9_], starting with a letter.
