@@ -6,7 +6,8 @@
 #                          [--security PKI_DIR] [--air-cpus LIST|none] [--ground-cpus LIST|none]
 #                          [--realtime auto|none]
 #
-# Logs, the recording (flight.mcap), the report and its plot land in --out (default out/demo).
+# Logs, the recording (flight.mcap), the report and its plot land in --out (default out/demo); the
+# recording carries stack.yaml (every process's command line) and the flight script as metadata.
 # --security PKI_DIR (made by deploy/security/make-pki.sh) runs every process with DDS Security in
 # its role: air for the simulator, EdgeFlow and the controller, ground for the console, recorder
 # for efctl record (see deploy/security/README.md).
@@ -109,14 +110,40 @@ start() {  # start NAME ARGS... : runs in the background, log in $OUT/NAME.log
   PIDS+=($!)
 }
 
+HW_CMD=("$BIN/hw_bridge" sim --config "$SIM_CONFIG" "${COMMON[@]}" "${AIR[@]}")
+EF_CMD=("$BIN/edgeflow_service" "${COMMON[@]}" "${AIR[@]}" "${EF_RT[@]}")
+CTL_CMD=("$BIN/controller_service" "${COMMON[@]}" "${AIR[@]}" "${CTL_RT[@]}")
+GS_CMD=("$BIN/ground_console" --script "$SCRIPT" --headless "${COMMON[@]}" "${GROUND[@]}")
+
+# The stack description the recording carries (efctl record --stack): every process's command
+# line, as a YAML map (each line quoted the way a shell takes it back).
+yaml_quote() { local s="$1"; s="${s//\\/\\\\}"; printf '"%s"' "${s//\"/\\\"}"; }
+{
+  echo "# EdgeFlight stack started by deploy/launch/stack.sh"
+  echo "domain: $DOMAIN"
+  echo "security: $(yaml_quote "$SECURITY")"
+  echo "realtime: $REALTIME"
+  echo "processes:"
+  for name in hw_bridge edgeflow_service controller_service ground_console; do
+    case "$name" in
+      hw_bridge) cmd=("${HW_CMD[@]}") ;;
+      edgeflow_service) cmd=("${EF_CMD[@]}") ;;
+      controller_service) cmd=("${CTL_CMD[@]}") ;;
+      ground_console) cmd=("${GS_CMD[@]}") ;;
+    esac
+    echo "  $name: $(yaml_quote "$(printf '%q ' "${cmd[@]}")")"
+  done
+} > "$OUT/stack.yaml"
+
 echo "stack: domain $DOMAIN, output in $OUT${SECURITY:+, secured with $SECURITY}, air side on CPU ${AIR_CPUS:-any}, ground on CPU ${GROUND_CPUS:-any}, real-time priorities $REALTIME"
-start recorder "$BIN/efctl" record -o "$OUT/flight.mcap" "${COMMON[@]}" "${RECORDER[@]}"
-start hw_bridge "$BIN/hw_bridge" sim --config "$SIM_CONFIG" "${COMMON[@]}" "${AIR[@]}"
-start edgeflow_service "$BIN/edgeflow_service" "${COMMON[@]}" "${AIR[@]}" "${EF_RT[@]}"
-start controller_service "$BIN/controller_service" "${COMMON[@]}" "${AIR[@]}" "${CTL_RT[@]}"
+start recorder "$BIN/efctl" record -o "$OUT/flight.mcap" --stack "$OUT/stack.yaml" --script "$SCRIPT" \
+  "${COMMON[@]}" "${RECORDER[@]}"
+start hw_bridge "${HW_CMD[@]}"
+start edgeflow_service "${EF_CMD[@]}"
+start controller_service "${CTL_CMD[@]}"
 sleep 2
 echo "stack: flying $(basename "$SCRIPT") (ground_console --headless)"
-"$BIN/ground_console" --script "$SCRIPT" --headless "${COMMON[@]}" "${GROUND[@]}" | tee "$OUT/ground_console.log"
+"${GS_CMD[@]}" | tee "$OUT/ground_console.log"
 gs_rc=${PIPESTATUS[0]}
 stop_all || { echo "stack: a process did not stop cleanly (see $OUT/*.log)" >&2; exit 1; }
 trap - INT TERM

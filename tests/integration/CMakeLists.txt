@@ -49,6 +49,14 @@ ef_test(recording_test
   LABELS integration TIMEOUT 600)
 add_dependencies(recording_test recording_test_pub efctl ef_testnode edgeflow_service hw_bridge)
 
+# Metadata of a recording (domains 170-179): each answering service's configuration in force, the
+# recorder's own record, stack and script; efctl info and the official MCAP reader read them.
+ef_test(recording_metadata_test
+  SOURCES recording_metadata_test.cpp
+  DEPS ef_testsupport ef_mcap ef_introspection
+  LABELS integration TIMEOUT 300)
+add_dependencies(recording_metadata_test efctl edgeflow_service controller_service)
+
 # Command authority on the closed loop: three ground_console scripts against sim + EdgeFlow +
 # controller (domains 140-149).
 ef_test(authority_test

@@ -17,6 +17,7 @@
 #include "GroundTruthPubSubTypes.h"
 #include "HeartbeatPubSubTypes.h"
 #include "ImuSamplePubSubTypes.h"
+#include "NodeInfoPubSubTypes.h"
 #include "StereoFramePubSubTypes.h"
 #include "AttitudeSetpointPubSubTypes.h"
 #include "VelocityEstimatePubSubTypes.h"
@@ -86,9 +87,23 @@ class Recording {
     expected_.push_back({topic, log_ns, publish_ns, ei::to_json(decoded.value)});
   }
 
+  // A Metadata record, listed in `records_` (RECORDS.json of verify_mcap.mjs) with all its values.
+  void metadata(const std::string& name, const em::Metadata& values) {
+    ASSERT_TRUE(writer_.write_metadata(name, values)) << writer_.error();
+    records_.metadata.push_back({name, values});
+  }
+  // The file at `path` as an Attachment record.
+  void attach(const std::string& name, const std::string& media_type, const fs::path& path, std::uint64_t log_ns) {
+    std::ifstream f(path, std::ios::binary);
+    const std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    ASSERT_TRUE(writer_.write_attachment(name, media_type, data, log_ns, log_ns - 1)) << writer_.error();
+    records_.attachments.push_back({name, media_type, path});
+  }
+
   std::vector<Recorded> finish(const fs::path& expected_path) {
     EXPECT_TRUE(writer_.close()) << writer_.error();
     write_expected(expected_path, expected_);
+    write_records(fs::path(expected_path).replace_extension(".records.json"));
     return expected_;
   }
 
@@ -97,11 +112,46 @@ class Recording {
   std::map<std::string, std::uint16_t> channels_;
   std::uint32_t sequence_ = 0;
   std::vector<Recorded> expected_;
+  struct {
+    std::vector<std::pair<std::string, em::Metadata>> metadata;
+    struct Attached {
+      std::string name, media_type;
+      fs::path file;
+    };
+    std::vector<Attached> attachments;
+  } records_;
+
+  void write_records(const fs::path& path) const {
+    std::ofstream f(path);
+    f << "{\"metadata\": [";
+    for (std::size_t k = 0; k < records_.metadata.size(); ++k) {
+      ei::Value values;
+      values.kind = ei::Value::Kind::kStruct;
+      for (const auto& [key, v] : records_.metadata[k].second) {
+        ei::Value s;
+        s.kind = ei::Value::Kind::kString;
+        s.s = v;
+        values.fields.emplace_back(key, s);
+      }
+      f << (k ? ", " : "") << "{\"name\": \"" << records_.metadata[k].first << "\", \"values\": " << ei::to_json(values) << "}";
+    }
+    f << "], \"attachments\": [";
+    for (std::size_t k = 0; k < records_.attachments.size(); ++k) {
+      const auto& a = records_.attachments[k];
+      f << (k ? ", " : "") << "{\"name\": \"" << a.name << "\", \"media_type\": \"" << a.media_type << "\", \"file\": \""
+        << a.file.string() << "\"}";
+    }
+    f << "]}\n";
+  }
 };
 
 std::vector<Recorded> write_flight(const fs::path& path, const fs::path& expected, em::Compression c) {
   Recording rec(path, c);
   const std::uint64_t t0 = 1'765'500'000'000'000'000ull;  // beyond 2^53: must stay exact
+  // Before the chunks, so that they survive the truncation of the recover test.
+  rec.metadata("edgeflight", {{"version", "efctl 0.1.0 (commit 0123456789ab)"}, {"command", "efctl record -o 'a b.mcap'"}});
+  rec.metadata("config/pocket1/controller", {{"yaml", "controller:\n  rate_hz: 200\n  name: \"\xce\xb1\"\n"}, {"pid", "31337"}});
+  rec.attach("demo_flight.yaml", "application/yaml", source_dir() / "deploy/launch/demo_flight.yaml", t0 + 1);
   for (int k = 0; k < 30; ++k) {
     const std::uint64_t stamp = t0 + static_cast<std::uint64_t>(k) * 40'000'000ull;
     msg::StereoFrame f;
@@ -230,13 +280,24 @@ std::vector<Recorded> write_flight(const fs::path& path, const fs::path& expecte
   hb.malformed(0);
   hb.detail("");
   rec.add<msg::HeartbeatPubSubType>("edgeflight/heartbeat", "edgeflight::msg::Heartbeat", hb, t0 + 19, t0 + 17);
+  msg::NodeInfo ni;
+  ni.stamp_ns(t0 + 21);
+  ni.vehicle("pocket1");
+  ni.node("controller");
+  ni.host("host-1");
+  ni.pid(31337);
+  ni.version("controller_service 0.1.0 (commit 0123456789ab)");
+  ni.config_yaml("controller:\n  rate_hz: 200\n" + std::string(2000, '#') + "\n");
+  rec.add<msg::NodeInfoPubSubType>("edgeflight/node_info", "edgeflight::msg::NodeInfo", ni, t0 + 23, t0 + 21);
   return rec.finish(expected);
 }
 
-// Runs the node verifier; returns its exit status and output.
-int run_verifier(const fs::path& file, const fs::path& expected, std::string& output) {
+// Runs the node verifier (with the metadata/attachment expectations when `records` is given);
+// returns its exit status and output.
+int run_verifier(const fs::path& file, const fs::path& expected, std::string& output, const fs::path& records = {}) {
   const fs::path script = source_dir() / "tests/interop/verify_mcap.mjs";
-  const std::string cmd = "node '" + script.string() + "' '" + file.string() + "' '" + expected.string() + "' 2>&1";
+  const std::string cmd = "node '" + script.string() + "' '" + file.string() + "' '" + expected.string() + "'" +
+                          (records.empty() ? std::string() : " '" + records.string() + "'") + " 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
   if (p == nullptr) return -1;
   char buf[4096];
@@ -273,11 +334,14 @@ TEST_P(Interop, OfficialReaderDecodesExactlyThePublishedValues) {
   const fs::path file = dir_ / ("flight_" + name_of(GetParam()) + ".mcap");
   const fs::path expected = dir_ / "expected.json";
   write_flight(file, expected, GetParam());
+  const fs::path records = dir_ / "expected.records.json";
   std::string out;
-  const int rc = run_verifier(file, expected, out);
+  const int rc = run_verifier(file, expected, out, records);
   std::printf("%s", out.c_str());
   EXPECT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("verify_mcap: OK"), std::string::npos) << out;
+  EXPECT_NE(out.find("2 metadata (edgeflight, config/pocket1/controller), 1 attachments (demo_flight.yaml)"),
+            std::string::npos) << out;
 
   // A recovered copy is just as valid for the official reader.
   const fs::path fixed = dir_ / "recovered.mcap";
@@ -286,7 +350,7 @@ TEST_P(Interop, OfficialReaderDecodesExactlyThePublishedValues) {
   const auto rr = em::recover(file.string(), fixed.string(), o);
   ASSERT_TRUE(rr.ok) << rr.error;
   out.clear();
-  EXPECT_EQ(run_verifier(fixed, expected, out), 0) << out;
+  EXPECT_EQ(run_verifier(fixed, expected, out, records), 0) << out;
 }
 
 TEST_P(Interop, RecoveredTruncatedRecordingIsValidForTheOfficialReader) {
@@ -307,7 +371,7 @@ TEST_P(Interop, RecoveredTruncatedRecordingIsValidForTheOfficialReader) {
   const std::vector<Recorded> survivors(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(rr.input.messages));
   write_expected(dir_ / "survivors.json", survivors);
   std::string out;
-  EXPECT_EQ(run_verifier(fixed, dir_ / "survivors.json", out), 0) << out;
+  EXPECT_EQ(run_verifier(fixed, dir_ / "survivors.json", out, dir_ / "all.records.json"), 0) << out;
 }
 
 TEST_F(InteropFiles, VerifierCatchesWrongValues) {
@@ -334,6 +398,27 @@ TEST_F(InteropFiles, VerifierCatchesWrongValues) {
     std::ofstream(expected) << text;
     std::string out;
     EXPECT_EQ(run_verifier(file, expected, out), 1) << "edit " << from << " -> " << to << " not caught:\n" << out;
+  }
+  std::ofstream(expected) << original;
+  const fs::path records = dir_ / "expected.records.json";
+  std::ifstream rin(records);
+  const std::string records_text((std::istreambuf_iterator<char>(rin)), std::istreambuf_iterator<char>());
+  std::string out;
+  ASSERT_EQ(run_verifier(file, expected, out, records), 0) << out;
+  const std::pair<std::string, std::string> record_edits[] = {
+      {"rate_hz: 200", "rate_hz: 201"},                                   // a metadata value
+      {"\"name\": \"edgeflight\"", "\"name\": \"edgeflight2\""},            // a metadata name
+      {"application/yaml", "text/yaml"},                                  // the attachment's media type
+      {"deploy/launch/demo_flight.yaml", "deploy/scripts/paper_experiment.yaml"},  // its bytes
+  };
+  for (const auto& [from, to] : record_edits) {
+    std::string text = records_text;
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    std::ofstream(records) << text;
+    out.clear();
+    EXPECT_EQ(run_verifier(file, expected, out, records), 1) << "edit " << from << " -> " << to << " not caught:\n" << out;
   }
 }
 

@@ -3,8 +3,12 @@
 // reader with CRC validation, and the streaming reader), decodes every message with Foxglove's OMG-IDL
 // parser and CDR MessageReader, and compares the result with EXPECTED.json exactly.
 //
-// usage: node verify_mcap.mjs FILE.mcap EXPECTED.json
+// usage: node verify_mcap.mjs FILE.mcap EXPECTED.json [RECORDS.json]
 // EXPECTED.json: [{"topic": str, "log_time": int ns, "publish_time": int ns, "value": {...}}, ...]
+// RECORDS.json (optional): {"metadata": [{"name": str, "values": {key: str}}],
+//                           "attachments": [{"name": str, "media_type": str, "file": path}]}
+// Each listed metadata record must be in the file with at least those key/value pairs (exactly),
+// each listed attachment with that media type and the file's bytes, read by both readers (CRCs checked).
 // Integers in EXPECTED.json are compared exactly (64-bit values as BigInt), floats as doubles, enums
 // by name, NaN/Inf as null. Exit status 0 when everything matches, 1 with a message otherwise.
 import fs from "node:fs";
@@ -285,8 +289,62 @@ function compareAll(expected, actual, source) {
   }
 }
 
+// Metadata and attachments of the file as each reader sees them, checked against RECORDS.json.
+function compareRecords(expected, metadata, attachments, source) {
+  for (const e of expected.metadata ?? []) {
+    const candidates = metadata.filter((m) => m.name === e.name);
+    if (candidates.length === 0) fail(`${source}: no metadata record '${e.name}' (have: ${metadata.map((m) => m.name).join(", ")})`);
+    const why = [];
+    const match = candidates.find((m) =>
+      Object.entries(e.values ?? {}).every(([k, v]) => {
+        if (!m.metadata.has(k)) return why.push(`no key '${k}'`), false;
+        if (m.metadata.get(k) !== v) return why.push(`'${k}' is ${JSON.stringify(m.metadata.get(k)).slice(0, 200)}`), false;
+        return true;
+      }),
+    );
+    if (!match) fail(`${source}: metadata '${e.name}' does not hold the expected values: ${why.join("; ")}`);
+  }
+  for (const e of expected.attachments ?? []) {
+    const a = attachments.find((x) => x.name === e.name);
+    if (!a) fail(`${source}: no attachment '${e.name}' (have: ${attachments.map((x) => x.name).join(", ")})`);
+    if (a.mediaType !== e.media_type) fail(`${source}: attachment '${e.name}' has media type '${a.mediaType}'`);
+    const want = new Uint8Array(fs.readFileSync(e.file));
+    if (a.data.length !== want.length || a.data.some((b, k) => b !== want[k]))
+      fail(`${source}: attachment '${e.name}' (${a.data.length} bytes) differs from ${e.file} (${want.length} bytes)`);
+  }
+}
+
+async function readIndexedRecords(bytes) {
+  const readable = {
+    size: async () => BigInt(bytes.length),
+    read: async (offset, size) => bytes.subarray(Number(offset), Number(offset + size)),
+  };
+  const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers });
+  const metadata = [];
+  for await (const m of reader.readMetadata()) metadata.push(m);
+  const attachments = [];
+  for await (const a of reader.readAttachments({ validateCrcs: true })) attachments.push(a);
+  const stats = reader.statistics;
+  if (stats && (stats.metadataCount !== metadata.length || stats.attachmentCount !== attachments.length))
+    fail(`statistics count ${stats.metadataCount} metadata / ${stats.attachmentCount} attachments, ` +
+         `the index gives ${metadata.length} / ${attachments.length}`);
+  return { metadata, attachments };
+}
+
+function readStreamingRecords(bytes) {
+  const reader = new McapStreamReader({ decompressHandlers, validateCrcs: true });
+  reader.append(bytes);
+  const metadata = [];
+  const attachments = [];
+  for (let record; (record = reader.nextRecord()); ) {
+    if (record.type === "Metadata") metadata.push(record);
+    else if (record.type === "Attachment") attachments.push(record);
+  }
+  return { metadata, attachments };
+}
+
 async function main() {
-  const [file, expectedFile] = process.argv.slice(2);
+  const [file, expectedFile, recordsFile] = process.argv.slice(2);
   if (!file || !expectedFile) {
     console.error("usage: node verify_mcap.mjs FILE.mcap EXPECTED.json");
     process.exit(2);
@@ -306,7 +364,20 @@ async function main() {
   const streamed = readStreaming(bytes);
   compareAll(sortedExpected, streamed, "streaming");
   const topics = [...new Set(indexed.map((m) => `${m.topic} (${m.schema})`))].sort();
-  console.log(`verify_mcap: OK ${file}: ${indexed.length} messages, indexed + streaming, CRCs valid; ${topics.join(", ")}`);
+  let records = "";
+  if (recordsFile) {
+    const want = JSON.parse(fs.readFileSync(recordsFile, "utf8"));
+    const ix = await readIndexedRecords(bytes);
+    compareRecords(want, ix.metadata, ix.attachments, "indexed");
+    const st = readStreamingRecords(bytes);
+    compareRecords(want, st.metadata, st.attachments, "streaming");
+    if (st.metadata.length !== ix.metadata.length || st.attachments.length !== ix.attachments.length)
+      fail(`the streaming reader finds ${st.metadata.length} metadata / ${st.attachments.length} attachments, ` +
+           `the index ${ix.metadata.length} / ${ix.attachments.length}`);
+    records = `; ${ix.metadata.length} metadata (${ix.metadata.map((m) => m.name).join(", ")}), ` +
+              `${ix.attachments.length} attachments (${ix.attachments.map((a) => a.name).join(", ")})`;
+  }
+  console.log(`verify_mcap: OK ${file}: ${indexed.length} messages, indexed + streaming, CRCs valid; ${topics.join(", ")}${records}`);
 }
 
 main().catch((error) => {

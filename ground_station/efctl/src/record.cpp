@@ -24,10 +24,12 @@
 
 #include "commands.hpp"
 #include "edgeflight/introspection/type_model.hpp"
+#include "record_metadata.hpp"
 #include "recording.hpp"
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/logging.hpp"
 #include "edgeflight/runtime/qos.hpp"
+#include "edgeflight/runtime/topics.hpp"
 #include "tool_node.hpp"
 
 namespace edgeflight::efctl {
@@ -139,6 +141,7 @@ struct RecordArgs {
   int sensor_depth = 4000;  // reader history of best-effort topics: 4 s of 1 kHz frames
   double chunk_mib = 1.0;
   bool sync = false;
+  RecordMetadataOptions meta;
 };
 
 struct Item {
@@ -156,8 +159,11 @@ class RecordSink {
   RecordSink() = default;
   ~RecordSink() { stop(); }
 
-  bool open(const std::string& path, const mcap::WriterOptions& options, std::string& error) {
-    if (!writer_.open(path, options)) {
+  // Every file opened gets the metadata known so far (RecordingMetadata::write_to).
+  bool open(const std::string& path, const mcap::WriterOptions& options, RecordingMetadata& metadata,
+            std::string& error) {
+    metadata_ = &metadata;
+    if (!writer_.open(path, options) || !metadata.write_to(writer_)) {
       error = writer_.error();
       return false;
     }
@@ -179,6 +185,12 @@ class RecordSink {
     const std::uint16_t channel = schema == 0 ? 0 : writer_.add_channel(schema, topic, "cdr", meta);
     if (channel == 0) error = writer_.error();
     return channel;
+  }
+
+  // Executor thread: a process's configuration goes into the open file as a Metadata record.
+  void node_info(const std::vector<std::uint8_t>& bytes) {
+    std::lock_guard w(writer_mutex_);
+    if (metadata_ != nullptr && !failed_.load() && !metadata_->on_node_info(bytes, writer_)) fail(writer_.error());
   }
 
   // Executor thread. Reuses buffers of written items so a steady stream does not allocate.
@@ -297,6 +309,7 @@ class RecordSink {
   }
 
   mcap::Writer writer_;
+  RecordingMetadata* metadata_ = nullptr;
   std::mutex writer_mutex_;
   mutable std::mutex queue_mutex_;
   std::condition_variable cv_;
@@ -330,20 +343,31 @@ int run_record(const RecordArgs& a) {
   wo.profile = "edgeflight";
   wo.validate();
 
+  RecordingMetadata metadata(a.meta);
   ToolNode tool(a.common, "efctl_record");
   RecordSink sink;
   std::string error;
-  if (!sink.open(a.output, wo, error)) {
+  if (!sink.open(a.output, wo, metadata, error)) {
     std::cerr << "efctl record: cannot write " << a.output << ": " << error << "\n";
     return 1;
   }
 
   std::map<std::string, Recorded> recorded;  // by topic
   std::set<std::string> skipped;
+  runtime::Subscription<runtime::RawSample>* node_info_only = nullptr;
   auto discover = [&] {
     for (const auto& [name, t] : tool.discovery().topics()) {
       if (t.writers == 0 || recorded.count(name) != 0 || skipped.count(name) != 0) continue;
-      if (!topic_matches(a.topics, name, a.common.vehicle)) continue;
+      if (!topic_matches(a.topics, name, a.common.vehicle)) {
+        // NodeInfo is read even when not recorded as a topic: the configuration metadata comes from it.
+        EndpointInfo w;
+        if (name == runtime::topic::kNodeInfo && node_info_only == nullptr && tool.discovery().writer_for(name, w)) {
+          node_info_only = &tool.subscribe(w, 1000, [&sink](const runtime::RawSample& s, const runtime::SampleMeta&) {
+            sink.node_info(s.bytes);
+          });
+        }
+        continue;
+      }
       EndpointInfo w;
       if (!tool.discovery().writer_for(name, w)) continue;
       if (runtime::find_known_type(w.type) == nullptr) {
@@ -375,7 +399,9 @@ int run_record(const RecordArgs& a) {
       }
       const int depth = w.reliable ? 1000 : a.sensor_depth;
       Recorded* rp = &r;
-      r.sub = &tool.subscribe(w, depth, [rp, &sink](const runtime::RawSample& s, const runtime::SampleMeta& m) {
+      const bool node_info = is_node_info_type(w.type);
+      r.sub = &tool.subscribe(w, depth, [rp, &sink, node_info](const runtime::RawSample& s, const runtime::SampleMeta& m) {
+        if (node_info) sink.node_info(s.bytes);
         sink.push(rp->channel, rp->next_sequence++, m.reception_stamp_ns, m.source_stamp_ns, s.bytes);
       });
       spdlog::info("record: {} [{}] {}{}", name, w.type, w.reliable ? "reliable" : "best-effort",
@@ -392,6 +418,7 @@ int run_record(const RecordArgs& a) {
     ex.add_timer(static_cast<std::uint64_t>(a.duration_s * 1e9), [&] { tool.node().request_stop(); });
   }
   tool.node().spin();
+  std::printf("recorded the configuration of %zu processes\n", metadata.processes());
 
   const bool ok = sink.stop();
   std::uint64_t taken = 0, lost = 0;
@@ -419,6 +446,7 @@ int run_record(const RecordArgs& a) {
 struct InfoArgs {
   std::string file;
   bool quick = false;
+  bool full_metadata = false;
 };
 
 int run_info(const InfoArgs& a) {
@@ -427,7 +455,7 @@ int run_info(const InfoArgs& a) {
     std::cerr << "efctl info: " << a.file << ": " << info.error << "\n";
     return 1;
   }
-  std::cout << "file:        " << a.file << "\n" << mcap::format_info(info);
+  std::cout << "file:        " << a.file << "\n" << mcap::format_info(info, a.full_metadata);
   std::cerr << "efctl info: " << a.file << ": messages: read " << info.message_count << ", lost " << info.lost_messages
             << (info.lost_uncounted ? " (+ an unknown number)" : "") << "; damaged chunks " << info.damaged_chunks
             << (info.complete ? "" : "; the file is unfinished") << "\n";
@@ -435,7 +463,8 @@ int run_info(const InfoArgs& a) {
     std::cerr << "efctl info: " << a.file << ": no readable message\n";
     return 1;
   }
-  const bool damaged = info.damaged_chunks > 0 || info.lost_messages > 0 || info.lost_uncounted;
+  const bool damaged = info.damaged_chunks > 0 || info.lost_messages > 0 || info.lost_uncounted ||
+                       info.damaged_attachments > 0;
   return damaged || !info.complete ? kExitDataLost : 0;
 }
 
@@ -486,6 +515,7 @@ void add_record_commands(CLI::App& app) {
         ->capture_default_str()->check(CLI::Range(1, 100000));
     c->add_option("--chunk-mib", a->chunk_mib, "chunk size [MiB]")->capture_default_str()->check(CLI::Range(0.01, 64.0));
     c->add_flag("--sync", a->sync, "fdatasync after every chunk (power-loss safety, slower)");
+    add_record_metadata_options(*c, a->meta);
     c->final_callback([a] { exit_status() = run_logged(a->common, "record", [a] { return run_record(*a); }); });
   }
   {
@@ -493,6 +523,7 @@ void add_record_commands(CLI::App& app) {
     auto* c = app.add_subcommand("info", "topics, types, counts, rates, compression, completeness and damage of an MCAP file (every chunk checked)");
     c->add_option("file", a->file, "MCAP file")->required();
     c->add_flag("--quick", a->quick, "from the summary alone (no chunk is read or checked)");
+    c->add_flag("--metadata,--verbose", a->full_metadata, "print metadata values in full (default: one line each)");
     c->final_callback([a] { exit_status() = run_info(*a); });
   }
   {
