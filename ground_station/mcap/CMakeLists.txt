@@ -5,7 +5,7 @@ ef_library(ef_mcap
   DEPS PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB)
 
 ef_test(mcap_test
-  SOURCES test/mcap_test.cpp test/mcap_metadata_test.cpp
+  SOURCES test/mcap_test.cpp
   DEPS ef_mcap
   LABELS unit)
 

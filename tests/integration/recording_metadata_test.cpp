@@ -89,7 +89,7 @@ TEST(RecordingMetadata, EveryAnsweringProcessAndTheScriptAreInTheRecording) {
   const fs::path stack = dir / "stack.yaml";
   std::ofstream(stack) << "processes:\n  controller_service: controller_service --domain " << d << "\n";
   // A configuration that differs from the defaults, so the recorded YAML is the one in force.
-  const std::string config = ts::write_temp_file("metadata_controller.yaml", "controller:\n  rate_hz: 150\n");
+  const std::string config = ts::write_temp_file("metadata_controller.yaml", "controller:\n  guidance:\n    kp_per_s: 2.5\n");
 
   const std::vector<std::string> controller = {ts::bin("controller_service"), "--domain", d, "--config", config};
   const std::vector<std::string> edgeflow = {ts::bin("edgeflow_service"), "--domain", d};
@@ -99,7 +99,7 @@ TEST(RecordingMetadata, EveryAnsweringProcessAndTheScriptAreInTheRecording) {
   };
   const std::string controller_yaml = output_of(with(controller, "--print-config"));
   const std::string edgeflow_yaml = output_of(with(edgeflow, "--print-config"));
-  ASSERT_TRUE(contains(controller_yaml, "rate_hz: 150")) << controller_yaml;
+  ASSERT_TRUE(contains(controller_yaml, "kp_per_s: 2.5 ")) << controller_yaml;
   std::string controller_version = output_of({ts::bin("controller_service"), "--version"});
   std::string edgeflow_version = output_of({ts::bin("edgeflow_service"), "--version"});
   controller_version.erase(controller_version.find_last_not_of('\n') + 1);

@@ -132,19 +132,20 @@ bool RecordingMetadata::on_node_info(std::span<const std::uint8_t> cdr, mcap::Wr
     spdlog::warn("record: a malformed NodeInfo sample ({} bytes) was ignored", cdr.size());
     return true;
   }
-  const std::string identity = info.vehicle() + "/" + info.node() + "@" + info.host() + ":" +
-                               std::to_string(info.pid()) + "#" + std::to_string(info.stamp_ns());
+  const std::string vehicle = info.vehicle().to_string(), node = info.node().to_string(), host = info.host().to_string();
+  const std::string identity =
+      vehicle + "/" + node + "@" + host + ":" + std::to_string(info.pid()) + "#" + std::to_string(info.stamp_ns());
   std::lock_guard l(mutex_);
   for (const auto& s : seen_)
     if (s == identity) return true;
   seen_.push_back(identity);
-  mcap::Metadata m = {{"yaml", info.config_yaml()},
-                      {"version", info.version()},
-                      {"host", info.host()},
+  mcap::Metadata m = {{"yaml", info.config_yaml().to_string()},
+                      {"version", info.version().to_string()},
+                      {"host", host},
                       {"pid", std::to_string(info.pid())},
                       {"start_time", utc_text(info.stamp_ns())}};
-  configs_.push_back({"config/" + info.vehicle() + "/" + info.node(), std::move(m)});
-  spdlog::info("record: configuration of {}/{} (pid {} on {})", info.vehicle(), info.node(), info.pid(), info.host());
+  configs_.push_back({"config/" + vehicle + "/" + node, std::move(m)});
+  spdlog::info("record: configuration of {}/{} (pid {} on {})", vehicle, node, info.pid(), host);
   return writer.write_metadata(configs_.back().first, configs_.back().second);
 }
 

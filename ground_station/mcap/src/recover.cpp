@@ -86,7 +86,8 @@ std::string one_line(const std::string& v) {
   std::string first = v.substr(0, std::min(nl, kMax));
   if (first.size() == v.size()) return first;
   const auto lines = static_cast<std::size_t>(std::count(v.begin(), v.end(), '\n')) + (v.back() == '\n' ? 0 : 1);
-  return first + " ... (" + std::to_string(lines) + " lines, " + std::to_string(v.size()) + " bytes)";
+  return first + " ... (" + (lines > 1 ? std::to_string(lines) + " lines, " : std::string()) + std::to_string(v.size()) +
+         " bytes)";
 }
 
 }  // namespace
