@@ -131,7 +131,8 @@ yaml_quote() { local s="$1"; s="${s//\\/\\\\}"; printf '"%s"' "${s//\"/\\\"}"; }
       controller_service) cmd=("${CTL_CMD[@]}") ;;
       ground_console) cmd=("${GS_CMD[@]}") ;;
     esac
-    echo "  $name: $(yaml_quote "$(printf '%q ' "${cmd[@]}")")"
+    line="$(printf '%q ' "${cmd[@]}")"
+    echo "  $name: $(yaml_quote "${line% }")"
   done
 } > "$OUT/stack.yaml"
 

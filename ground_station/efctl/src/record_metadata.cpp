@@ -19,6 +19,9 @@ namespace edgeflight::efctl::recording {
 namespace {
 
 std::string read_text(const std::string& path, const char* option) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error(std::string(option) + ": '" + path + "' is not a readable file");
   std::ifstream f(path, std::ios::binary);
   std::ostringstream s;
   if (f) s << f.rdbuf();
