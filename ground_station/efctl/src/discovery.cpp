@@ -112,4 +112,31 @@ bool DiscoveryListener::writer_for(const std::string& topic, EndpointInfo& out) 
   return false;
 }
 
+bool DiscoveryListener::endpoint_for(const std::string& topic, EndpointInfo& out, bool& readers_reliable) const {
+  if (writer_for(topic, out)) {
+    readers_reliable = out.reliable;
+    return true;
+  }
+  std::lock_guard l(m_);
+  bool found = false;
+  readers_reliable = false;
+  for (const auto& [id, e] : endpoints_) {
+    if (e.topic != topic) continue;
+    if (!found) {
+      out = e;
+      out.participant = participant_name(e.participant);
+    }
+    found = true;
+    readers_reliable = readers_reliable || e.reliable;
+  }
+  return found;
+}
+
+std::map<std::string, std::string> DiscoveryListener::participant_names() const {
+  std::lock_guard l(m_);
+  auto out = participants_;
+  out.erase(own_prefix_);
+  return out;
+}
+
 }  // namespace edgeflight::efctl

@@ -49,6 +49,11 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
   std::map<std::string, TopicInfo> topics() const;
   // The first live writer seen on `topic`, if any.
   bool writer_for(const std::string& topic, EndpointInfo& out) const;
+  // Any live endpoint on `topic`, a writer if there is one (its type and QoS are what a new
+  // writer must match); `readers_reliable` tells whether any reader asks for reliable delivery.
+  bool endpoint_for(const std::string& topic, EndpointInfo& out, bool& readers_reliable) const;
+  // guid prefix -> participant name, of the participants seen (ours excluded).
+  std::map<std::string, std::string> participant_names() const;
 
  private:
   std::string participant_name(const std::string& prefix) const;

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "edgeflight/introspection/cdr.hpp"
+#include "edgeflight/introspection/field_path.hpp"
 #include "edgeflight/introspection/print.hpp"
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/logging.hpp"
@@ -92,6 +93,55 @@ struct EchoArgs {
   double timeout_s = 0;
   bool json = false;
   bool full = false;
+  bool csv = false;
+  std::vector<std::string> fields;
+};
+
+// What echo prints of each sample with --field or --csv: the selected fields (all columns of the
+// type with --csv alone), as CSV rows under one header, as JSON objects, or as "name=value" lines.
+class FieldOutput {
+ public:
+  // False (error set) when a path does not fit the type.
+  bool configure(const EchoArgs& a, const std::string& type, std::string& error) {
+    const auto& registry = intro::builtin_registry();
+    type_ = type;
+    for (const auto& f : a.fields) {
+      intro::FieldPath p;
+      if (!intro::parse_field_path(registry, type, f, p, error)) return false;
+      paths_.push_back(std::move(p));
+    }
+    if (paths_.empty()) header_ = intro::csv_columns(registry, type);
+    for (const auto& p : paths_) header_.push_back(p.text);
+    return true;
+  }
+  std::string header() const { return intro::csv_line(header_); }
+  std::vector<std::string> cells(const intro::Value& v) const {
+    if (paths_.empty()) return intro::csv_cells(intro::builtin_registry(), type_, v);
+    std::vector<std::string> out;
+    intro::Value scratch;
+    for (const auto& p : paths_) out.push_back(intro::field_cell(intro::select_field(v, p, scratch)));
+    return out;
+  }
+  std::string json(const intro::Value& v) const {
+    std::string out = "{";
+    intro::Value scratch;
+    for (const auto& p : paths_) {
+      const intro::Value* f = intro::select_field(v, p, scratch);
+      out += (out.size() > 1 ? "," : "") + intro::json_quote(p.text) + ":" + (f != nullptr ? intro::to_json(*f) : "null");
+    }
+    return out + "}";
+  }
+  std::string line(const intro::Value& v) const {
+    std::string out;
+    const auto c = cells(v);
+    for (std::size_t k = 0; k < c.size(); ++k) out += (k ? " " : "") + header_[k] + "=" + c[k];
+    return out;
+  }
+
+ private:
+  std::string type_;
+  std::vector<intro::FieldPath> paths_;
+  std::vector<std::string> header_;
 };
 
 int run_echo(const EchoArgs& a) {
@@ -105,6 +155,15 @@ int run_echo(const EchoArgs& a) {
   const auto& registry = intro::builtin_registry();
   intro::TextOptions text;
   text.full = a.full;
+  FieldOutput selected;
+  const bool select = a.csv || !a.fields.empty();
+  if (select) {
+    if (!selected.configure(a, w.type, error)) {
+      std::cerr << "efctl echo: " << error << "\n";
+      return 2;
+    }
+    if (a.csv) std::cout << selected.header() << "\n" << std::flush;
+  }
   int seen = 0;
   int undecodable = 0;
   auto& sub = tool.subscribe(w, 10, [&](const runtime::RawSample& s, const runtime::SampleMeta&) {
@@ -113,6 +172,10 @@ int run_echo(const EchoArgs& a) {
       ++undecodable;
       std::cerr << "efctl echo: sample of " << s.bytes.size() << " bytes not decodable as " << w.type << ": "
                 << r.error << "\n";
+    } else if (a.csv) {
+      std::cout << intro::csv_line(selected.cells(r.value)) << "\n";
+    } else if (select) {
+      std::cout << (a.json ? selected.json(r.value) : selected.line(r.value)) << "\n";
     } else if (a.json) {
       std::cout << intro::to_json(r.value) << "\n";
     } else {
@@ -205,6 +268,8 @@ int run_hz(const HzArgs& a) {
 }  // namespace
 
 void add_inspection_commands(CLI::App& app) {
+  add_pub_command(app);
+  add_nodes_command(app);
   {
     auto a = std::make_shared<TopicsArgs>();
     auto* c = add_tool_subcommand(app, "topics", "participants, topics and types discovered on the domain", a->common);
@@ -222,6 +287,11 @@ void add_inspection_commands(CLI::App& app) {
     c->add_option("--timeout", a->timeout_s, "give up after S seconds (0 = never)");
     c->add_flag("--json", a->json, "one JSON object per line");
     c->add_flag("--full", a->full, "print every byte of image data");
+    c->add_option("--field,-f", a->fields,
+                  "print only this field (repeatable): dotted path with indexes, e.g. v_B_m_s[0], "
+                  "flow_px.x; checked against the type before anything is printed");
+    auto* csv = c->add_flag("--csv", a->csv, "CSV: a header row, then one row per sample (all columns without --field)");
+    c->get_option("--json")->excludes(csv);
     c->final_callback([a] { run_guarded(a->common, [a] { return run_echo(*a); }); });
   }
   {
