@@ -2,5 +2,5 @@
 ef_executable(efctl
   SOURCES src/main.cpp src/discovery.cpp src/tool_node.cpp src/inspection.cpp
     src/record.cpp src/play.cpp src/export.cpp src/report.cpp
-    src/pub.cpp src/nodes.cpp
+    src/pub.cpp src/nodes.cpp src/report_output.cpp
   DEPS ef_runtime ef_introspection ef_mcap ef_plot ef_offline)

@@ -37,6 +37,7 @@
 #include "edgeflight/offline/metrics.hpp"
 #include "edgeflight/plot/plot.hpp"
 #include "recording.hpp"
+#include "report_output.hpp"
 
 namespace edgeflight::efctl::recording {
 
@@ -49,6 +50,8 @@ struct ReportArgs {
   std::string plot;
   int axes = 2;
   bool tolerate_damage = false;
+  bool json = false;
+  bool csv = false;
 };
 
 struct Vec3Sample {
@@ -185,9 +188,13 @@ int run_report(const ReportArgs& a) {
   auto by_log = [](const Vec3Sample& x, const Vec3Sample& y) { return x.log_s < y.log_s; };
   std::stable_sort(ref.begin(), ref.end(), by_log);
 
-  std::printf("report %s: %zu estimates, %zu truth samples, %zu references, %zu set-points%s\n", a.file.c_str(),
-              est.size(), truth.size(), ref.size(), setpoints.size(),
-              undecodable ? (" (" + std::to_string(undecodable) + " undecodable)").c_str() : "");
+  ReportFigures fig_out;
+  fig_out.file = a.file;
+  fig_out.estimates = est.size();
+  fig_out.truth_samples = truth.size();
+  fig_out.references = ref.size();
+  fig_out.setpoints = setpoints.size();
+  fig_out.undecodable = undecodable;
   const char* axis_name[3] = {"x", "y", "z"};
 
   // Estimate vs truth.
@@ -200,15 +207,12 @@ int run_report(const ReportArgs& a) {
       pt[k].push_back(g[k]);
     }
   }
-  if (pe[0].empty()) {
-    std::printf("estimate vs truth: no estimate with ground truth around its source stamp\n");
-  } else {
-    std::printf("estimate vs truth (%zu pairs):\n", pe[0].size());
+  fig_out.truth_pairs = pe[0].size();
+  if (!pe[0].empty()) {
     for (int k = 0; k < a.axes; ++k) {
       int lag = 0;
       const double n = offline::nmxm(pe[k], pt[k], &lag);
-      std::printf("  v%s: MSE %.5f (m/s)^2  NMXM %.3f (best lag %d samples)\n", axis_name[k], offline::mse(pe[k], pt[k]),
-                  n, lag);
+      fig_out.fit.push_back({std::string("v") + axis_name[k], offline::mse(pe[k], pt[k]), n, lag});
     }
   }
 
@@ -223,14 +227,12 @@ int run_report(const ReportArgs& a) {
     if (!(ref[ri].ttl_s > 0.0) || e.log_s > ref[ri].log_s + ref[ri].ttl_s) continue;
     for (int k = 0; k < 3; ++k) te[k].push_back(e.v[k] - ref[ri].v[k]);
   }
-  if (te[0].empty()) {
-    std::printf("tracking: no estimate while a reference was live\n");
-  } else {
-    std::printf("tracking error vs reference (%zu estimates with a live reference):\n", te[0].size());
+  fig_out.tracked = te[0].size();
+  if (!te[0].empty()) {
     for (int k = 0; k < a.axes; ++k) {
       double sq = 0;
       for (double d : te[k]) sq += d * d;
-      std::printf("  v%s: RMS %.4f m/s\n", axis_name[k], std::sqrt(sq / static_cast<double>(te[k].size())));
+      fig_out.tracking.push_back({std::string("v") + axis_name[k], std::sqrt(sq / static_cast<double>(te[k].size()))});
     }
   }
 
@@ -254,27 +256,22 @@ int run_report(const ReportArgs& a) {
       lat_fallback_ms.push_back(ms_between(s.source_ns, s.log_ns));
     }
   }
-  auto print_lat = [](const char* what, const std::vector<double>& v) {
+  auto add_lat = [&](const char* key, const char* what, const std::vector<double>& v) {
     if (v.empty()) return;
-    std::printf("  %s (%zu): p50 %.2f ms  p90 %.2f ms  p99 %.2f ms  max %.2f ms\n", what, v.size(), percentile(v, 50),
-                percentile(v, 90), percentile(v, 99), *std::max_element(v.begin(), v.end()));
+    fig_out.latency.push_back({key, what, v.size(), percentile(v, 50), percentile(v, 90), percentile(v, 99),
+                               *std::max_element(v.begin(), v.end())});
   };
-  if (lat_ms.empty() && lat_fallback_ms.empty()) {
-    std::printf("frame -> set-point latency: no set-point with a source stamp\n");
-  } else {
-    std::printf("frame -> set-point latency:\n");
-    print_lat("set-point publish time - frame publish time (vehicle clock)", lat_pub_ms);
-    print_lat("set-point log time - frame log time (recorder clock)", lat_ms);
-    print_lat("set-point log time - frame stamp (frame not recorded)", lat_fallback_ms);
-  }
+  fig_out.has_setpoints_with_source = !(lat_ms.empty() && lat_fallback_ms.empty());
+  add_lat("vehicle_publish", "set-point publish time - frame publish time (vehicle clock)", lat_pub_ms);
+  add_lat("recorder_log", "set-point log time - frame log time (recorder clock)", lat_ms);
+  add_lat("frame_stamp_fallback", "set-point log time - frame stamp (frame not recorded)", lat_fallback_ms);
 
-  if (!contact_known) {
-    std::printf("touchdowns: no contact information in the ground truth\n");
-  } else {
-    std::printf("touchdowns: %zu%s\n", touchdowns.size(), on_ground_at_end ? " (on the ground at the end)" : "");
-    const double t0 = static_cast<double>(t0_ns) * 1e-9;
-    for (const auto& t : touchdowns) std::printf("  t %.2f s: %.2f m/s downward\n", t.t_s - t0, t.speed_m_s);
-  }
+  fig_out.contact_known = contact_known;
+  fig_out.on_ground_at_end = on_ground_at_end;
+  for (const auto& t : touchdowns) fig_out.touchdowns.push_back({t.t_s - static_cast<double>(t0_ns) * 1e-9, t.speed_m_s});
+  if (a.json) print_report_json(fig_out);
+  else if (a.csv) print_report_csv(fig_out);
+  else print_report_text(fig_out);
 
   if (!a.plot.empty()) {
     plot::Figure fig;
@@ -329,9 +326,13 @@ void add_report_command(CLI::App& app) {
   auto a = std::make_shared<ReportArgs>();
   auto* c = app.add_subcommand("report", "velocity estimate vs truth and reference, latency, plots of a recorded flight");
   c->add_option("file", a->file, "MCAP file")->required();
-  c->add_option("--plot", a->plot, "PNG with estimate, truth and reference over time per axis");
+  auto* plot_opt = c->add_option("--plot", a->plot, "PNG with estimate, truth and reference over time per axis");
   c->add_option("--axes", a->axes, "axes to report (2 = x, y; 3 = with z)")->capture_default_str()->check(CLI::Range(1, 3));
   c->add_flag("--tolerate-damage", a->tolerate_damage, "exit 0 even when damaged chunks were skipped");
+  auto* json = c->add_flag("--json", a->json, "the same figures as one JSON object (keys in RECORDING.md)");
+  auto* csv = c->add_flag("--csv", a->csv, "the same figures as a CSV table section,axis,metric,value");
+  json->excludes(csv)->excludes(plot_opt);
+  csv->excludes(plot_opt);
   c->final_callback([a] { exit_status() = run_report(*a); });
 }
 
