@@ -79,3 +79,10 @@ ef_test(security_test
   DEPS ef_testsupport ef_runtime
   LABELS integration TIMEOUT 300)
 add_dependencies(security_test hw_bridge edgeflow_service controller_service ground_console efctl)
+
+# efctl pub / nodes / echo --field --csv / report --json --csv against real processes (domains 210-219).
+ef_test(shell_tools_test
+  SOURCES shell_tools_test.cpp
+  DEPS ef_testsupport yaml-cpp
+  LABELS integration TIMEOUT 300)
+add_dependencies(shell_tools_test efctl ef_testnode)

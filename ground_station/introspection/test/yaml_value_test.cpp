@@ -58,7 +58,7 @@ class SampleText {
     switch (p) {
       case ei::Primitive::kBool: return "true";
       case ei::Primitive::kFloat32:
-      case ei::Primitive::kFloat64: return std::to_string(n_) + ".25";
+      case ei::Primitive::kFloat64: return std::to_string(n_) + ".1";  // not exact in float: rounding is checked
       case ei::Primitive::kOctet:
       case ei::Primitive::kUInt8: return std::to_string(n_ % 250 + 1);
       case ei::Primitive::kChar:
