@@ -137,7 +137,7 @@ TEST(ShellTools, BadValuesExit2NamingTheField) {
   ts::Process pub(efctl({"pub", "ground/velocity_reference", "{ttl_s: 1}", "--count", "0", "--rate", "10",
                          "--wait", "60", "--quiet"},
                         dom));
-  EXPECT_EQ(ts::run(efctl({"echo", "ground/velocity_reference", "--field", "v_B_m_s[3]", "--csv", "--wait", "30"}, dom),
+  EXPECT_EQ(ts::run(efctl({"echo", "ground/velocity_reference", "--field", "v_B_m_s[3]", "--csv", "--wait", "30", "--timeout", "20"}, dom),
                     60, &out, &err),
             2);
   EXPECT_EQ(out, "");
