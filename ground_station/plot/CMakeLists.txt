@@ -1,6 +1,8 @@
-# ef_plot: dependency-free line-plot rasteriser (PNG via ef_dataset) for efctl eval / report.
+# ef_plot: line plots drawn with cairo (PNG, SVG, PDF) for efctl eval / report.
+# GLOBAL: ef_plot is static, so its users in other folders link cairo too.
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)
 ef_library(ef_plot
   SOURCES src/plot.cpp
-  PUBLIC_DEPS ef_dataset)
+  DEPS PkgConfig::CAIRO)
 
 ef_test(ef_plot_test SOURCES test/plot_test.cpp DEPS ef_plot PNG::PNG LABELS unit)

@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -278,15 +279,15 @@ int run_report(const ReportArgs& a) {
 
   if (!a.plot.empty()) {
     plot::Figure fig;
-    fig.title = a.file;
+    fig.title = "Velocity: estimate vs truth vs reference \u2014 " + std::filesystem::path(a.file).filename().string();
     const double t0 = static_cast<double>(t0_ns) * 1e-9;
     for (int k = 0; k < a.axes; ++k) {
       plot::Panel& p = fig.panels.emplace_back();
-      p.y_label = std::string("v") + axis_name[k] + " [m/s]";
-      p.x_label = "t [s]";
-      plot::Series se{"estimate", {}, {}, plot::kBlue, 1};
-      plot::Series st{"ground truth", {}, {}, plot::kOrange, 1};
-      plot::Series sr{"reference", {}, {}, plot::kGreen, 1};
+      p.y_label = std::string("v_") + axis_name[k] + " [m/s]";
+      p.x_label = "time [s]";
+      plot::Series se{"estimate", {}, {}, plot::kBlue, 1.2};
+      plot::Series st{"ground truth", {}, {}, plot::kOrange, 1.8};
+      plot::Series sr{"reference", {}, {}, plot::kGreen, 1.5};
       for (const auto& e : est) {
         se.x.push_back(e.t_s - t0);
         se.y.push_back(e.v[k]);
@@ -313,8 +314,8 @@ int run_report(const ReportArgs& a) {
       p.series.push_back(std::move(sr));
       p.series.push_back(std::move(se));
     }
-    if (!plot::write_figure_png(a.plot, fig, error)) {
-      std::cerr << "efctl report: cannot write plot " << a.plot << ": " << error << "\n";
+    if (!plot::write_figure(a.plot, fig, error)) {
+      std::cerr << "efctl report: " << error << "\n";
       return 1;
     }
     std::printf("plot written to %s\n", a.plot.c_str());
@@ -329,7 +330,10 @@ void add_report_command(CLI::App& app) {
   auto a = std::make_shared<ReportArgs>();
   auto* c = app.add_subcommand("report", "velocity estimate vs truth and reference, latency, plots of a recorded flight");
   c->add_option("file", a->file, "MCAP file")->required();
-  c->add_option("--plot", a->plot, "PNG with estimate, truth and reference over time per axis");
+  c->add_option("--plot", a->plot,
+                std::string("figure of estimate, truth and reference over time per axis: ") + plot::kFormatsText)
+      ->check(plot::check_plot_path, "", "plot format")
+      ->type_name("FILE");
   c->add_option("--axes", a->axes, "axes to report (2 = x, y; 3 = with z)")->capture_default_str()->check(CLI::Range(1, 3));
   c->add_flag("--tolerate-damage", a->tolerate_damage, "exit 0 even when damaged chunks were skipped");
   c->final_callback([a] { exit_status() = run_report(*a); });

@@ -1,4 +1,4 @@
-// `efctl eval DIR... [--csv OUT] [--plot OUT.png] [--json] [--no-lk] [--config YAML]`
+// `efctl eval DIR... [--csv OUT] [--plot OUT.png|.svg|.pdf] [--json] [--no-lk] [--config YAML]`
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -70,8 +70,8 @@ void write_plot(const std::string& path, const std::vector<TakeResult>& takes) {
   fig.width_px = 1200;
   fig.panel_height_px = 230;
   const auto series = [](const TakeResult& t, const std::vector<double>& v, const std::vector<std::uint8_t>& ok,
-                         const std::string& label, plot::Color c, int thick) {
-    plot::Series s{label, {}, {}, c, thick};
+                         const std::string& label, plot::Color c, double width_px) {
+    plot::Series s{label, {}, {}, c, width_px};
     for (std::size_t i = 0; i < t.t_s.size(); ++i) {
       s.x.push_back(t.t_s[i]);
       s.y.push_back(ok[i] ? v[i] : NAN);
@@ -81,9 +81,9 @@ void write_plot(const std::string& path, const std::vector<TakeResult>& takes) {
   for (const TakeResult& t : takes) {
     for (int axis = 0; axis < 2; ++axis) {
       plot::Panel p;
-      p.title = t.name + (axis == 0 ? ": vx" : ": vy");
-      p.y_label = axis == 0 ? "vx [m/s]" : "vy [m/s]";
-      p.x_label = "t [s]";
+      p.title = t.name + (axis == 0 ? ": v_x" : ": v_y");
+      p.y_label = axis == 0 ? "v_x [m/s]" : "v_y [m/s]";
+      p.x_label = "time [s]";
       p.series.push_back(series(t, axis == 0 ? t.gt_x : t.gt_y, t.gt_valid, "OptiTrack", plot::kBlack, 2));
       if (t.have_lk) p.series.push_back(series(t, axis == 0 ? t.lk.vx : t.lk.vy, t.common, "Lucas-Kanade", plot::kOrange, 1));
       p.series.push_back(series(t, axis == 0 ? t.edgeflow.vx : t.edgeflow.vy, t.common, "EdgeFlow", plot::kBlue, 1));
@@ -91,7 +91,7 @@ void write_plot(const std::string& path, const std::vector<TakeResult>& takes) {
     }
   }
   std::string err;
-  if (!plot::write_figure_png(path, fig, err)) fail("eval", err);
+  if (!plot::write_figure(path, fig, err)) fail("eval", err);
 }
 
 void run_eval(const EvalArgs& a) {
@@ -181,7 +181,9 @@ void add_eval_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("eval", "Compare EdgeFlow (and Lucas-Kanade) with OptiTrack on recorded takes");
   sub->add_option("dirs", args->dirs, "Take folders (stereo-board layout with position.dat)")->required();
   sub->add_option("--csv", args->csv, "Per-frame estimates and truth of every take");
-  sub->add_option("--plot", args->plot, "PNG with estimate vs truth per take and axis");
+  sub->add_option("--plot", args->plot, std::string("figure of estimate vs truth per take and axis: ") + plot::kFormatsText)
+      ->check(plot::check_plot_path, "", "plot format")
+      ->type_name("FILE");
   sub->add_option("--config", args->config, "YAML file with EdgeFlow Config keys");
   sub->add_flag("--print-config", args->print_config, "print the EdgeFlow configuration in force and exit");
   sub->add_flag("--json", args->json, "Print the table as JSON");

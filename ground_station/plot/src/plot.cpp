@@ -1,68 +1,40 @@
 #include "edgeflight/plot/plot.hpp"
 
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+#include <cairo.h>
+
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <memory>
+#include <numbers>
 
 namespace edgeflight::plot {
 namespace {
 
-constexpr int kGlyphW = 5;
-constexpr int kGlyphH = 7;
-constexpr int kAdvance = 6;  // glyph + 1 px spacing
+// Layout [px]: room for the rotated y label and tick labels on the left, tick labels and the x
+// label below, the panel title above each data area.
+constexpr int kTitleBandPx = 36;
+constexpr int kTopPadPx = 6;
+constexpr int kPanelTitlePx = 22;
+constexpr int kBottomPx = 46;
+constexpr int kLeftPx = 78;
+constexpr int kRightPx = 16;
+constexpr int kMinWidthPx = kLeftPx + kRightPx + 40;
+constexpr int kMinPanelHeightPx = kPanelTitlePx + kBottomPx + 40;
 
-struct Glyph {
-  char c;
-  std::uint8_t rows[kGlyphH];  // bit 4 = leftmost column
-};
+constexpr double kTitleFontPx = 16.0;
+constexpr double kLabelFontPx = 13.0;
+constexpr double kTickFontPx = 11.5;
+constexpr double kLegendFontPx = 11.5;
+constexpr double kTickLengthPx = 5.0;
 
-// Classic 5x7 shapes; lower case is drawn as upper case (labels stay legible, the table stays small).
-constexpr Glyph kFont[] = {
-    {'0', {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}}, {'1', {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E}},
-    {'2', {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}}, {'3', {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E}},
-    {'4', {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}}, {'5', {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E}},
-    {'6', {0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E}}, {'7', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08}},
-    {'8', {0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E}}, {'9', {0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C}},
-    {'A', {0x0E, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}}, {'B', {0x1E, 0x11, 0x11, 0x1E, 0x11, 0x11, 0x1E}},
-    {'C', {0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E}}, {'D', {0x1C, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1C}},
-    {'E', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F}}, {'F', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x10}},
-    {'G', {0x0E, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0F}}, {'H', {0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}},
-    {'I', {0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E}}, {'J', {0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0C}},
-    {'K', {0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11}}, {'L', {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F}},
-    {'M', {0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11}}, {'N', {0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11}},
-    {'O', {0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}}, {'P', {0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10}},
-    {'Q', {0x0E, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0D}}, {'R', {0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11}},
-    {'S', {0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E}}, {'T', {0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04}},
-    {'U', {0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}}, {'V', {0x11, 0x11, 0x11, 0x11, 0x11, 0x0A, 0x04}},
-    {'W', {0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A}}, {'X', {0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11}},
-    {'Y', {0x11, 0x11, 0x11, 0x0A, 0x04, 0x04, 0x04}}, {'Z', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F}},
-    {'.', {0x00, 0x00, 0x00, 0x00, 0x00, 0x0C, 0x0C}}, {'-', {0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00}},
-    {'+', {0x00, 0x04, 0x04, 0x1F, 0x04, 0x04, 0x00}}, {':', {0x00, 0x0C, 0x0C, 0x00, 0x0C, 0x0C, 0x00}},
-    {'/', {0x00, 0x01, 0x02, 0x04, 0x08, 0x10, 0x00}}, {'(', {0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02}},
-    {')', {0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08}}, {'[', {0x0E, 0x08, 0x08, 0x08, 0x08, 0x08, 0x0E}},
-    {']', {0x0E, 0x02, 0x02, 0x02, 0x02, 0x02, 0x0E}}, {'_', {0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x1F}},
-    {',', {0x00, 0x00, 0x00, 0x00, 0x0C, 0x04, 0x08}}, {'%', {0x18, 0x19, 0x02, 0x04, 0x08, 0x13, 0x03}},
-    {'=', {0x00, 0x00, 0x1F, 0x00, 0x1F, 0x00, 0x00}}, {'*', {0x00, 0x04, 0x15, 0x0E, 0x15, 0x04, 0x00}},
-    {'<', {0x02, 0x04, 0x08, 0x10, 0x08, 0x04, 0x02}}, {'>', {0x08, 0x04, 0x02, 0x01, 0x02, 0x04, 0x08}},
-    {'|', {0x04, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04}}, {'\'', {0x04, 0x04, 0x08, 0x00, 0x00, 0x00, 0x00}},
-    {'#', {0x0A, 0x0A, 0x1F, 0x0A, 0x1F, 0x0A, 0x0A}}, {'!', {0x04, 0x04, 0x04, 0x04, 0x04, 0x00, 0x04}},
-    {'?', {0x0E, 0x11, 0x01, 0x02, 0x04, 0x00, 0x04}}, {' ', {0, 0, 0, 0, 0, 0, 0}},
-};
-
-const Glyph* find_glyph(char c) {
-  if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
-  for (const Glyph& g : kFont)
-    if (g.c == c) return &g;
-  return find_glyph('?');
-}
-
-void put(dataset::RgbImage& img, int x, int y, Color c) {
-  if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
-  std::uint8_t* p = img.pixels.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) + static_cast<std::size_t>(x)) * 3;
-  p[0] = c.r;
-  p[1] = c.g;
-  p[2] = c.b;
-}
+constexpr Color kInk{30, 30, 30};
+constexpr Color kGrid{222, 222, 222};
 
 void data_range(const Panel& p, bool x_axis, double& lo, double& hi) {
   lo = x_axis ? p.x_min : p.y_min;
@@ -97,17 +69,325 @@ void data_range(const Panel& p, bool x_axis, double& lo, double& hi) {
   }
 }
 
-constexpr int kTitleH = 22;
-constexpr int kPanelTitleH = 16;
-constexpr int kBottomMargin = 30;
-constexpr int kLeftMargin = 62;
-constexpr int kRightMargin = 14;
+void set_color(cairo_t* cr, Color c) { cairo_set_source_rgb(cr, c.r / 255.0, c.g / 255.0, c.b / 255.0); }
+
+enum class Align { kStart, kCenter, kEnd };
+
+// Text with its box anchored at (x, y): horizontally by `h`, vertically by `v` (kStart = top,
+// kCenter = middle of the font's ascent + descent, kEnd = bottom).
+void draw_text(cairo_t* cr, double x, double y, const std::string& s, double size_px, Align h, Align v,
+               Color c = kInk) {
+  if (s.empty()) return;
+  cairo_set_font_size(cr, size_px);
+  cairo_text_extents_t te;
+  cairo_text_extents(cr, s.c_str(), &te);
+  cairo_font_extents_t fe;
+  cairo_font_extents(cr, &fe);
+  const double w = te.x_advance;
+  const double bx = h == Align::kStart ? x : h == Align::kCenter ? x - w / 2 : x - w;
+  const double by = v == Align::kStart    ? y + fe.ascent
+                    : v == Align::kCenter ? y + (fe.ascent - fe.descent) / 2
+                                          : y - fe.descent;
+  set_color(cr, c);
+  cairo_move_to(cr, bx, by);
+  cairo_show_text(cr, s.c_str());
+}
+
+double text_width(cairo_t* cr, const std::string& s, double size_px) {
+  cairo_set_font_size(cr, size_px);
+  cairo_text_extents_t te;
+  cairo_text_extents(cr, s.c_str(), &te);
+  return te.x_advance;
+}
+
+// A 1-unit line on pixel centres stays crisp in PNG.
+void hline(cairo_t* cr, double x0, double x1, double y, Color c, double width) {
+  set_color(cr, c);
+  cairo_set_line_width(cr, width);
+  cairo_move_to(cr, x0, std::round(y) + 0.5);
+  cairo_line_to(cr, x1, std::round(y) + 0.5);
+  cairo_stroke(cr);
+}
+void vline(cairo_t* cr, double x, double y0, double y1, Color c, double width) {
+  set_color(cr, c);
+  cairo_set_line_width(cr, width);
+  cairo_move_to(cr, std::round(x) + 0.5, y0);
+  cairo_line_to(cr, std::round(x) + 0.5, y1);
+  cairo_stroke(cr);
+}
+
+// Typographic minus for negative tick values.
+std::string typeset_number(const std::string& s) { return !s.empty() && s[0] == '-' ? "\u2212" + s.substr(1) : s; }
+
+// Liang-Barsky: clips the segment to the rectangle in place; false when nothing of it is inside.
+// Keeps far-off points (a value far outside a fixed range) out of cairo's fixed-point range.
+bool clip_segment(double& x0, double& y0, double& x1, double& y1, double l, double t, double r, double b) {
+  const double dx = x1 - x0, dy = y1 - y0;
+  double u0 = 0.0, u1 = 1.0;
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {x0 - l, r - x0, y0 - t, b - y0};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) return false;
+      continue;
+    }
+    const double u = q[i] / p[i];
+    if (p[i] < 0.0) {
+      u0 = std::max(u0, u);
+    } else {
+      u1 = std::min(u1, u);
+    }
+    if (u0 > u1) return false;
+  }
+  const double nx0 = x0 + u0 * dx, ny0 = y0 + u0 * dy;
+  x1 = x0 + u1 * dx;
+  y1 = y0 + u1 * dy;
+  x0 = nx0;
+  y0 = ny0;
+  return true;
+}
+
+void draw_series(cairo_t* cr, const Series& s, const PanelLayout& l) {
+  const double margin = s.line_width_px + 2.0;  // clip a little outside so line ends stay round
+  const double cl = l.left - margin, ct = l.top - margin, cr_ = l.right + margin, cb = l.bottom + margin;
+  const std::size_t n = std::min(s.x.size(), s.y.size());
+  const auto point = [&](std::size_t i, double& px, double& py) {
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) return false;
+    px = l.to_x(s.x[i]);
+    py = l.to_y(s.y[i]);
+    return std::isfinite(px) && std::isfinite(py);
+  };
+  set_color(cr, s.color);
+  cairo_set_line_width(cr, s.line_width_px);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  bool open = false;  // the path's current point is the previous sample
+  double ppx = 0, ppy = 0;
+  bool prev = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    double px = 0, py = 0;
+    if (!point(i, px, py)) {
+      prev = open = false;
+      continue;
+    }
+    if (prev) {
+      double x0 = ppx, y0 = ppy, x1 = px, y1 = py;
+      if (clip_segment(x0, y0, x1, y1, cl, ct, cr_, cb)) {
+        if (!open || x0 != ppx || y0 != ppy) cairo_move_to(cr, x0, y0);
+        cairo_line_to(cr, x1, y1);
+        open = x1 == px && y1 == py;
+      } else {
+        open = false;
+      }
+    } else {
+      double qx = 0, qy = 0;
+      const bool next = i + 1 < n && point(i + 1, qx, qy);
+      if (!next && px >= l.left && px <= l.right && py >= l.top && py <= l.bottom) {
+        // An isolated sample between gaps: a dot, or it would not show at all.
+        cairo_stroke(cr);
+        cairo_arc(cr, px, py, s.line_width_px, 0, 2 * std::numbers::pi);
+        cairo_fill(cr);
+      }
+    }
+    ppx = px;
+    ppy = py;
+    prev = true;
+  }
+  cairo_stroke(cr);
+}
+
+void draw_legend(cairo_t* cr, const Panel& p, const PanelLayout& l) {
+  constexpr double kRowPx = 17.0, kSamplePx = 24.0, kPadPx = 7.0;
+  int rows = 0;
+  double widest = 0.0;
+  for (const Series& s : p.series) {
+    if (s.label.empty()) continue;
+    ++rows;
+    widest = std::max(widest, text_width(cr, s.label, kLegendFontPx));
+  }
+  if (rows == 0) return;
+  const double w = kPadPx * 3 + kSamplePx + widest, h = kPadPx * 2 + rows * kRowPx - 4;
+  const double x0 = std::round(l.right - w - 8) + 0.5, y0 = std::round(l.top + 8.0) + 0.5;
+  cairo_rectangle(cr, x0, y0, w, h);
+  cairo_set_source_rgba(cr, 1, 1, 1, 0.88);
+  cairo_fill_preserve(cr);
+  set_color(cr, kGrid);
+  cairo_set_line_width(cr, 1.0);
+  cairo_stroke(cr);
+  int r = 0;
+  for (const Series& s : p.series) {
+    if (s.label.empty()) continue;
+    const double cy = y0 + kPadPx + r * kRowPx + (kRowPx - 4) / 2;
+    set_color(cr, s.color);
+    cairo_set_line_width(cr, std::max(2.0, s.line_width_px));
+    cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
+    cairo_move_to(cr, x0 + kPadPx, cy);
+    cairo_line_to(cr, x0 + kPadPx + kSamplePx, cy);
+    cairo_stroke(cr);
+    draw_text(cr, x0 + kPadPx * 2 + kSamplePx, cy, s.label, kLegendFontPx, Align::kStart, Align::kCenter);
+    ++r;
+  }
+}
+
+void draw_panel(cairo_t* cr, const Panel& p, const PanelLayout& l) {
+  const std::vector<double> xt = nice_ticks(l.x_min, l.x_max, std::max(2, (l.right - l.left) / 90));
+  const std::vector<double> yt = nice_ticks(l.y_min, l.y_max, std::max(2, (l.bottom - l.top) / 45));
+  const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
+  const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
+  for (double v : xt) {
+    const double x = l.to_x(v);
+    vline(cr, x, l.top, l.bottom, kGrid, 1.0);
+    vline(cr, x, l.bottom, l.bottom + kTickLengthPx, kInk, 1.0);
+    draw_text(cr, std::round(x) + 0.5, l.bottom + kTickLengthPx + 3, typeset_number(tick_label(v, xstep)), kTickFontPx,
+              Align::kCenter, Align::kStart);
+  }
+  for (double v : yt) {
+    const double y = l.to_y(v);
+    hline(cr, l.left, l.right, y, kGrid, 1.0);
+    hline(cr, l.left - kTickLengthPx, l.left, y, kInk, 1.0);
+    draw_text(cr, l.left - kTickLengthPx - 4, std::round(y) + 0.5, typeset_number(tick_label(v, ystep)), kTickFontPx,
+              Align::kEnd, Align::kCenter);
+  }
+  if (l.y_min < 0 && l.y_max > 0) hline(cr, l.left, l.right, l.to_y(0.0), kGray, 1.0);
+
+  cairo_save(cr);
+  cairo_rectangle(cr, l.left, l.top, l.right - l.left + 1, l.bottom - l.top + 1);
+  cairo_clip(cr);
+  for (const Series& s : p.series) draw_series(cr, s, l);
+  draw_legend(cr, p, l);
+  cairo_restore(cr);
+
+  set_color(cr, kInk);
+  cairo_set_line_width(cr, 1.0);
+  cairo_rectangle(cr, l.left + 0.5, l.top + 0.5, l.right - l.left, l.bottom - l.top);
+  cairo_stroke(cr);
+
+  draw_text(cr, (l.left + l.right) / 2.0, l.top - 5, p.title, kLabelFontPx, Align::kCenter, Align::kEnd);
+  draw_text(cr, (l.left + l.right) / 2.0, l.bottom + kBottomPx - 2, p.x_label, kLabelFontPx, Align::kCenter, Align::kEnd);
+  if (!p.y_label.empty()) {
+    cairo_save(cr);
+    cairo_translate(cr, 6, (l.top + l.bottom) / 2.0);
+    cairo_rotate(cr, -std::numbers::pi / 2);
+    draw_text(cr, 0, 0, p.y_label, kLabelFontPx, Align::kCenter, Align::kStart);
+    cairo_restore(cr);
+  }
+}
+
+void draw_figure(cairo_t* cr, const Figure& fig, const FigureLayout& layout) {
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  draw_text(cr, layout.width_px / 2.0, layout.title_bottom_px / 2.0, fig.title, kTitleFontPx, Align::kCenter,
+            Align::kCenter);
+  for (std::size_t i = 0; i < fig.panels.size(); ++i) draw_panel(cr, fig.panels[i], layout.panels[i]);
+}
+
+struct FileSink {
+  std::FILE* f = nullptr;
+  int error = 0;  // errno of the first failed write
+};
+
+cairo_status_t write_to_file(void* closure, const unsigned char* data, unsigned int length) {
+  auto* sink = static_cast<FileSink*>(closure);
+  if (std::fwrite(data, 1, length, sink->f) != length) {
+    if (sink->error == 0) sink->error = errno != 0 ? errno : EIO;
+    return CAIRO_STATUS_WRITE_ERROR;
+  }
+  return CAIRO_STATUS_SUCCESS;
+}
+
+using SurfacePtr = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
+using ContextPtr = std::unique_ptr<cairo_t, decltype(&cairo_destroy)>;
+
+// Renders into an open file; "" on success, else the reason.
+std::string render(Format format, const Figure& fig, FileSink& sink) {
+  const FigureLayout layout = layout_figure(fig);
+  const double w = layout.width_px, h = layout.height_px;
+  SurfacePtr surface(format == Format::kPng   ? cairo_image_surface_create(CAIRO_FORMAT_RGB24, layout.width_px, layout.height_px)
+                     : format == Format::kSvg ? cairo_svg_surface_create_for_stream(write_to_file, &sink, w, h)
+                                              : cairo_pdf_surface_create_for_stream(write_to_file, &sink, w, h),
+                     &cairo_surface_destroy);
+  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) return cairo_status_to_string(cairo_surface_status(surface.get()));
+  {
+    ContextPtr cr(cairo_create(surface.get()), &cairo_destroy);
+    draw_figure(cr.get(), fig, layout);
+    if (cairo_status(cr.get()) != CAIRO_STATUS_SUCCESS) return cairo_status_to_string(cairo_status(cr.get()));
+  }
+  cairo_status_t st = CAIRO_STATUS_SUCCESS;
+  if (format == Format::kPng) {
+    st = cairo_surface_write_to_png_stream(surface.get(), write_to_file, &sink);
+  } else {
+    cairo_surface_finish(surface.get());  // vector surfaces write their document here
+    st = cairo_surface_status(surface.get());
+  }
+  if (sink.error != 0) return std::strerror(sink.error);
+  return st == CAIRO_STATUS_SUCCESS ? "" : cairo_status_to_string(st);
+}
 
 }  // namespace
 
+FigureLayout layout_figure(const Figure& fig) {
+  FigureLayout out;
+  out.width_px = std::max(fig.width_px, kMinWidthPx);
+  const int panel_h = std::max(fig.panel_height_px, kMinPanelHeightPx);
+  out.title_bottom_px = fig.title.empty() ? 0 : kTitleBandPx;
+  int y = fig.title.empty() ? kTopPadPx : kTitleBandPx;
+  for (const Panel& p : fig.panels) {
+    PanelLayout l;
+    l.left = kLeftPx;
+    l.right = out.width_px - kRightPx;
+    l.top = y + kPanelTitlePx;
+    l.bottom = y + panel_h - kBottomPx;
+    data_range(p, true, l.x_min, l.x_max);
+    data_range(p, false, l.y_min, l.y_max);
+    out.panels.push_back(l);
+    y += panel_h;
+  }
+  out.height_px = y + kTopPadPx;
+  return out;
+}
+
+std::optional<Format> format_from_path(const std::string& path) {
+  const auto dot = path.find_last_of("./");
+  if (dot == std::string::npos || path[dot] != '.') return std::nullopt;
+  std::string ext = path.substr(dot + 1);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == "png") return Format::kPng;
+  if (ext == "svg") return Format::kSvg;
+  if (ext == "pdf") return Format::kPdf;
+  return std::nullopt;
+}
+
+std::string check_plot_path(const std::string& path) {
+  if (format_from_path(path)) return "";
+  return "unsupported plot format '" + path + "': the file name must end in .png, .svg or .pdf";
+}
+
+bool write_figure(const std::string& path, const Figure& fig, std::string& error) {
+  const std::optional<Format> format = format_from_path(path);
+  if (!format) {
+    error = check_plot_path(path);
+    return false;
+  }
+  FileSink sink;
+  sink.f = std::fopen(path.c_str(), "wb");
+  if (sink.f == nullptr) {
+    error = "cannot write " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  std::string why = render(*format, fig, sink);
+  if (std::fclose(sink.f) != 0 && why.empty()) why = std::strerror(errno);
+  if (!why.empty()) {
+    std::remove(path.c_str());  // no truncated figure left behind
+    error = "cannot write " + path + ": " + why;
+    return false;
+  }
+  return true;
+}
+
 std::vector<double> nice_ticks(double lo, double hi, int target) {
   std::vector<double> ticks;
-  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi) || target < 1) return ticks;
+  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi) || !std::isfinite(hi - lo) || target < 1) return ticks;
   const double raw = (hi - lo) / target;
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
   double step = mag;
@@ -116,7 +396,9 @@ std::vector<double> nice_ticks(double lo, double hi, int target) {
     if (step >= raw) break;
   }
   const double first = std::ceil(lo / step - 1e-9) * step;
-  for (double v = first; v <= hi + step * 1e-9 && ticks.size() < 100; v += step) {
+  for (int k = 0; k < 100; ++k) {
+    const double v = first + k * step;  // not a running sum: no drift in long axes
+    if (v > hi + step * 1e-9) break;
     ticks.push_back(std::abs(v) < step * 1e-9 ? 0.0 : v);
   }
   return ticks;
@@ -132,166 +414,6 @@ std::string tick_label(double value, double step) {
     std::snprintf(buf, sizeof(buf), "%.*f", decimals, value);
   }
   return buf;
-}
-
-int text_width_px(const std::string& text, int scale) {
-  return text.empty() ? 0 : (static_cast<int>(text.size()) * kAdvance - 1) * scale;
-}
-
-void draw_text(dataset::RgbImage& img, int x, int y, const std::string& text, Color color, int scale) {
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const Glyph* g = find_glyph(text[i]);
-    const int gx = x + static_cast<int>(i) * kAdvance * scale;
-    for (int r = 0; r < kGlyphH; ++r)
-      for (int c = 0; c < kGlyphW; ++c)
-        if ((g->rows[r] >> (kGlyphW - 1 - c)) & 1)
-          for (int sy = 0; sy < scale; ++sy)
-            for (int sx = 0; sx < scale; ++sx) put(img, gx + c * scale + sx, y + r * scale + sy, color);
-  }
-}
-
-void fill_rect(dataset::RgbImage& img, int x0, int y0, int x1, int y1, Color color) {
-  for (int y = std::max(0, y0); y <= std::min(img.height - 1, y1); ++y)
-    for (int x = std::max(0, x0); x <= std::min(img.width - 1, x1); ++x) put(img, x, y, color);
-}
-
-void draw_line(dataset::RgbImage& img, double x0, double y0, double x1, double y1, Color color, int thickness,
-               int cl, int ct, int cr, int cb) {
-  if (!std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) || !std::isfinite(y1)) return;
-  if (cr < 0) cr = img.width - 1;
-  if (cb < 0) cb = img.height - 1;
-  // Keep absurd coordinates (a point far outside the range) from making the walk endless.
-  const double lim = 4.0 * (img.width + img.height);
-  x0 = std::clamp(x0, -lim, lim);
-  x1 = std::clamp(x1, -lim, lim);
-  y0 = std::clamp(y0, -lim, lim);
-  y1 = std::clamp(y1, -lim, lim);
-  const int steps = std::max(1, static_cast<int>(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0)))));
-  const int half = (std::max(1, thickness) - 1) / 2;
-  const int extra = std::max(1, thickness) - 1 - half;
-  for (int k = 0; k <= steps; ++k) {
-    const double f = static_cast<double>(k) / steps;
-    const int px = static_cast<int>(std::lround(x0 + f * (x1 - x0)));
-    const int py = static_cast<int>(std::lround(y0 + f * (y1 - y0)));
-    for (int dy = -half; dy <= extra; ++dy)
-      for (int dx = -half; dx <= extra; ++dx) {
-        const int xx = px + dx, yy = py + dy;
-        if (xx >= cl && xx <= cr && yy >= ct && yy <= cb) put(img, xx, yy, color);
-      }
-  }
-}
-
-std::vector<PanelLayout> layout_figure(const Figure& fig) {
-  std::vector<PanelLayout> out;
-  int y = fig.title.empty() ? 4 : kTitleH;
-  for (const Panel& p : fig.panels) {
-    PanelLayout l;
-    l.left = kLeftMargin;
-    l.right = fig.width_px - kRightMargin;
-    l.top = y + kPanelTitleH;
-    l.bottom = y + fig.panel_height_px - kBottomMargin;
-    data_range(p, true, l.x_min, l.x_max);
-    data_range(p, false, l.y_min, l.y_max);
-    out.push_back(l);
-    y += fig.panel_height_px;
-  }
-  return out;
-}
-
-dataset::RgbImage render_figure(const Figure& fig, std::vector<PanelLayout>* layouts_out) {
-  const std::vector<PanelLayout> layouts = layout_figure(fig);
-  dataset::RgbImage img;
-  img.width = std::max(fig.width_px, kLeftMargin + kRightMargin + 10);
-  img.height = (fig.title.empty() ? 4 : kTitleH) + fig.panel_height_px * static_cast<int>(fig.panels.size()) + 4;
-  img.pixels.assign(static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height) * 3, 255);
-  if (!fig.title.empty()) draw_text(img, (img.width - text_width_px(fig.title, 2)) / 2, 4, fig.title, kBlack, 2);
-  for (std::size_t pi = 0; pi < fig.panels.size(); ++pi) {
-    const Panel& p = fig.panels[pi];
-    const PanelLayout& l = layouts[pi];
-    // Grid and ticks.
-    const std::vector<double> xt = nice_ticks(l.x_min, l.x_max, 10);
-    const std::vector<double> yt = nice_ticks(l.y_min, l.y_max, 5);
-    const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
-    const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
-    for (double v : xt) {
-      const int px = static_cast<int>(std::lround(l.to_px_x(v)));
-      draw_line(img, px, l.top, px, l.bottom, kGrid);
-      draw_line(img, px, l.bottom, px, l.bottom + 4, kBlack);
-      const std::string s = tick_label(v, xstep);
-      draw_text(img, px - text_width_px(s) / 2, l.bottom + 7, s, kBlack);
-    }
-    for (double v : yt) {
-      const int py = static_cast<int>(std::lround(l.to_px_y(v)));
-      draw_line(img, l.left, py, l.right, py, kGrid);
-      draw_line(img, l.left - 4, py, l.left, py, kBlack);
-      const std::string s = tick_label(v, ystep);
-      draw_text(img, l.left - 7 - text_width_px(s), py - 3, s, kBlack);
-    }
-    if (l.y_min < 0 && l.y_max > 0) {
-      const double py = l.to_px_y(0.0);
-      draw_line(img, l.left, py, l.right, py, kGray);
-    }
-    // Series, clipped to the data area.
-    for (const Series& s : p.series) {
-      const std::size_t n = std::min(s.x.size(), s.y.size());
-      bool have = false;
-      double px0 = 0, py0 = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
-          have = false;
-          continue;
-        }
-        const double px = l.to_px_x(s.x[i]), py = l.to_px_y(s.y[i]);
-        if (have) {
-          draw_line(img, px0, py0, px, py, s.color, s.thickness_px, l.left, l.top, l.right, l.bottom);
-        } else {
-          draw_line(img, px, py, px, py, s.color, s.thickness_px, l.left, l.top, l.right, l.bottom);
-        }
-        px0 = px;
-        py0 = py;
-        have = true;
-      }
-    }
-    // Frame.
-    draw_line(img, l.left, l.top, l.right, l.top, kBlack);
-    draw_line(img, l.left, l.bottom, l.right, l.bottom, kBlack);
-    draw_line(img, l.left, l.top, l.left, l.bottom, kBlack);
-    draw_line(img, l.right, l.top, l.right, l.bottom, kBlack);
-    // Titles: panel title centred, y label at the top left, x label under the ticks at the right.
-    if (!p.title.empty()) draw_text(img, (l.left + l.right - text_width_px(p.title)) / 2, l.top - 12, p.title, kBlack);
-    if (!p.y_label.empty()) draw_text(img, 4, l.top - 12, p.y_label, kBlack);
-    if (!p.x_label.empty()) draw_text(img, l.right - text_width_px(p.x_label), l.bottom + 18, p.x_label, kBlack);
-    // Legend: top right inside the data area.
-    int rows = 0, widest = 0;
-    for (const Series& s : p.series) {
-      if (s.label.empty()) continue;
-      ++rows;
-      widest = std::max(widest, text_width_px(s.label));
-    }
-    if (rows > 0) {
-      const int w = widest + 30, h = rows * 11 + 6;
-      const int x0 = l.right - w - 6, y0 = l.top + 6;
-      fill_rect(img, x0, y0, x0 + w, y0 + h, kWhite);
-      draw_line(img, x0, y0, x0 + w, y0, kGray);
-      draw_line(img, x0, y0 + h, x0 + w, y0 + h, kGray);
-      draw_line(img, x0, y0, x0, y0 + h, kGray);
-      draw_line(img, x0 + w, y0, x0 + w, y0 + h, kGray);
-      int r = 0;
-      for (const Series& s : p.series) {
-        if (s.label.empty()) continue;
-        const int yy = y0 + 4 + r * 11;
-        draw_line(img, x0 + 4, yy + 3, x0 + 20, yy + 3, s.color, 2);
-        draw_text(img, x0 + 25, yy, s.label, kBlack);
-        ++r;
-      }
-    }
-  }
-  if (layouts_out != nullptr) *layouts_out = layouts;
-  return img;
-}
-
-bool write_figure_png(const std::string& path, const Figure& fig, std::string& error) {
-  return dataset::write_png_rgb(path, render_figure(fig), error);
 }
 
 }  // namespace edgeflight::plot

@@ -1,19 +1,20 @@
 #pragma once
-// Minimal, dependency-free line-plot rasteriser (PNG through ef_dataset's write_png_rgb): stacked
-// panels, each with several coloured series, axes with "nice" ticks and numeric labels in a built-in
-// 5x7 bitmap font, a legend and a title. Meant for evaluation/report figures, not for interaction.
+// Line plots for evaluation and report figures, drawn with cairo: stacked panels, each with several
+// coloured series, antialiased lines, axes with round-number ticks, a legend, axis labels and a
+// title in a real sans-serif font. The output format follows the file name: .png (raster), .svg
+// or .pdf (vector, for papers). Meant for figures, not for interaction.
 //
-//   Figure fig; fig.title = "take3";
-//   Panel& p = fig.panels.emplace_back(); p.y_label = "vx [m/s]";
+//   Figure fig; fig.title = "Velocity — take3";
+//   Panel& p = fig.panels.emplace_back(); p.y_label = "v_x [m/s]"; p.x_label = "time [s]";
 //   p.series.push_back({"EdgeFlow", t, vx, kBlue});
-//   std::string err; write_figure_png("out.png", fig, err);
+//   std::string err; write_figure("out.pdf", fig, err);
 //
-// Non-finite points break a line (gaps), they are never drawn.
+// Non-finite points break a line (gaps), they are never drawn. Sizes (_px) are pixels for PNG and
+// points (1/72 in) for SVG and PDF, so a figure has the same proportions in every format.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
-
-#include "edgeflight/dataset/image_io.hpp"
 
 namespace edgeflight::plot {
 
@@ -22,8 +23,6 @@ struct Color {
   bool operator==(const Color&) const = default;
 };
 inline constexpr Color kBlack{0, 0, 0};
-inline constexpr Color kWhite{255, 255, 255};
-inline constexpr Color kGrid{225, 225, 225};
 inline constexpr Color kBlue{31, 119, 180};
 inline constexpr Color kOrange{255, 127, 14};
 inline constexpr Color kGreen{44, 160, 44};
@@ -36,7 +35,7 @@ struct Series {
   std::vector<double> x;
   std::vector<double> y;
   Color color = kBlue;
-  int thickness_px = 1;
+  double line_width_px = 1.5;
 };
 
 struct Panel {
@@ -44,42 +43,47 @@ struct Panel {
   std::string x_label;
   std::string y_label;
   std::vector<Series> series;
-  // Axis ranges; when min >= max (the default) the range is taken from the data (with a margin
-  // and rounded to ticks).
+  // Axis ranges; when min >= max (the default) the range is taken from the data (with headroom
+  // on y).
   double x_min = 0.0, x_max = 0.0;
   double y_min = 0.0, y_max = 0.0;
 };
 
 struct Figure {
-  std::string title;
+  std::string title;  // empty: no title band
   int width_px = 1000;
   int panel_height_px = 260;
   std::vector<Panel> panels;
 };
 
-// Where a panel's data area ended up and how data maps to pixels (exposed for tests and overlays).
+// Where a panel's data area ended up and how data maps to it (exposed for tests).
 struct PanelLayout {
-  int left = 0, top = 0, right = 0, bottom = 0;  // data area, inclusive pixel bounds
+  int left = 0, top = 0, right = 0, bottom = 0;  // data area [px]
   double x_min = 0.0, x_max = 1.0, y_min = 0.0, y_max = 1.0;
-  double to_px_x(double x) const { return left + (x - x_min) / (x_max - x_min) * (right - left); }
-  double to_px_y(double y) const { return bottom - (y - y_min) / (y_max - y_min) * (bottom - top); }
+  double to_x(double x) const { return left + (x - x_min) / (x_max - x_min) * (right - left); }
+  double to_y(double y) const { return bottom - (y - y_min) / (y_max - y_min) * (bottom - top); }
 };
+struct FigureLayout {
+  int width_px = 0, height_px = 0;
+  int title_bottom_px = 0;  // the title band is rows [0, title_bottom_px); 0 without a title
+  std::vector<PanelLayout> panels;
+};
+FigureLayout layout_figure(const Figure& fig);
 
-std::vector<PanelLayout> layout_figure(const Figure& fig);
-// Renders; `layouts` (optional) receives layout_figure's result.
-dataset::RgbImage render_figure(const Figure& fig, std::vector<PanelLayout>* layouts = nullptr);
-bool write_figure_png(const std::string& path, const Figure& fig, std::string& error);
+enum class Format { kPng, kSvg, kPdf };
+// The format a file name's extension names (.png, .svg, .pdf, any case); nullopt otherwise.
+std::optional<Format> format_from_path(const std::string& path);
+// "" when `path` names a supported format, else a one-line reason (for command-line validators).
+std::string check_plot_path(const std::string& path);
+inline constexpr const char* kFormatsText = "PNG, SVG or PDF by the file name's extension";
+
+// Draws `fig` into `path` in the format its extension names; false with `error` set when the
+// extension is unsupported or the file cannot be written.
+bool write_figure(const std::string& path, const Figure& fig, std::string& error);
 
 // "Nice" tick positions (1, 2, 5 x 10^k steps) covering [lo, hi], about `target` of them.
 std::vector<double> nice_ticks(double lo, double hi, int target = 6);
 // Tick label text with just enough decimals for `step`.
 std::string tick_label(double value, double step);
-
-// Drawing primitives on an RGB image (clipped to the image).
-void draw_text(dataset::RgbImage& img, int x, int y, const std::string& text, Color color, int scale = 1);
-int text_width_px(const std::string& text, int scale = 1);
-void draw_line(dataset::RgbImage& img, double x0, double y0, double x1, double y1, Color color, int thickness_px = 1,
-               int clip_left = 0, int clip_top = 0, int clip_right = -1, int clip_bottom = -1);
-void fill_rect(dataset::RgbImage& img, int x0, int y0, int x1, int y1, Color color);
 
 }  // namespace edgeflight::plot
