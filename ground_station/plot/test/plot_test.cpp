@@ -171,7 +171,7 @@ TEST(Plot, DiagonalLineIsAntialiasedWhereExpected) {
   const Rgb img = render_png(fig, "diag.png");
   const PanelLayout l = layout_figure(fig).panels[0];
   ASSERT_EQ(img.width, layout_figure(fig).width_px);
-  int columns = 0, partial = 0;
+  int columns = 0, partial = 0, off_line = 0;
   std::set<int> levels;
   for (int x = static_cast<int>(l.to_x(2)); x <= static_cast<int>(l.to_x(8)); ++x) {
     const double y_expected = l.to_y(1 + (l.x_min + (x + 0.5 - l.left) / (l.right - l.left) * (l.x_max - l.x_min) - 1) * 0.75);
@@ -187,10 +187,10 @@ TEST(Plot, DiagonalLineIsAntialiasedWhereExpected) {
     }
     ++columns;
     // The stroke is 1.5 px wide at a slope of about 0.6: about 1.7 px of red per column.
-    EXPECT_GT(ink, 1.0) << "column " << x;
-    EXPECT_LT(ink, 3.0) << "column " << x;
+    off_line += ink <= 1.0 || ink >= 3.0;
   }
   ASSERT_GT(columns, 200);
+  EXPECT_EQ(off_line, 0);
   // A 1-px aliased line has only full-colour pixels; antialiasing spreads partial coverage over
   // about two pixels per column, at many coverage levels.
   EXPECT_GT(partial, columns * 3 / 2);
