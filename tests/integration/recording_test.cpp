@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -631,7 +633,42 @@ TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
   EXPECT_NE(out.find("touchdowns: 2 (on the ground at the end)\n  t 2.00 s: 1.50 m/s downward\n"
                      "  t 3.00 s: 0.30 m/s downward\n"), std::string::npos)
       << out;
-  EXPECT_GT(fs::file_size(dir_ / "plot.png"), 1000u);
+  // The figure, by extension: PNG (signature and size: 1000 px wide, a title band and one panel
+  // per axis), SVG, PDF; any other name is refused before the recording is read.
+  std::string png;
+  {
+    std::ifstream in(dir_ / "plot.png", std::ios::binary);
+    png.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_GT(png.size(), 24u);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const auto be32 = [&png](std::size_t at) {
+    return (std::uint32_t(std::uint8_t(png[at])) << 24) | (std::uint32_t(std::uint8_t(png[at + 1])) << 16) |
+           (std::uint32_t(std::uint8_t(png[at + 2])) << 8) | std::uint32_t(std::uint8_t(png[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 1000u);
+  EXPECT_GT(be32(20), 2u * 200u);
+  for (const char* ext : {"svg", "pdf"}) {
+    const fs::path plot = dir_ / (std::string("plot.") + ext);
+    ASSERT_EQ(ts::run(efctl({"report", file.string(), "--plot", plot.string()}), 60, &out, &err), 0) << err;
+    EXPECT_NE(out.find("plot written to " + plot.string()), std::string::npos) << out;
+    std::ifstream in(plot, std::ios::binary);
+    const std::string doc((std::istreambuf_iterator<char>(in)), {});
+    if (std::string(ext) == "svg") {
+      EXPECT_EQ(doc.rfind("<?xml", 0), 0u);
+      EXPECT_NE(doc.find("<svg"), std::string::npos);
+      EXPECT_NE(doc.find("</svg>"), std::string::npos);
+      EXPECT_NE(doc.find("xlink:href=\"#glyph"), std::string::npos);  // text drawn as glyphs
+      EXPECT_NE(doc.find("<path"), std::string::npos);
+    } else {
+      EXPECT_EQ(doc.rfind("%PDF-", 0), 0u);
+      EXPECT_NE(doc.find("%%EOF"), std::string::npos);
+    }
+  }
+  EXPECT_EQ(ts::run(efctl({"report", file.string(), "--plot", (dir_ / "plot.jpg").string()}), 60, &out, &err), 2);
+  EXPECT_NE(err.find(".png, .svg or .pdf"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(dir_ / "plot.jpg"));
 }
 
 }  // namespace
