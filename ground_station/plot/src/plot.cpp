@@ -32,6 +32,7 @@ constexpr double kLabelFontPx = 13.0;
 constexpr double kTickFontPx = 11.5;
 constexpr double kLegendFontPx = 11.5;
 constexpr double kTickLengthPx = 5.0;
+constexpr double kSimplifyPx = 0.2;
 
 constexpr Color kInk{30, 30, 30};
 constexpr Color kGrid{222, 222, 222};
@@ -171,6 +172,12 @@ void draw_series(cairo_t* cr, const Series& s, const PanelLayout& l) {
       continue;
     }
     if (prev) {
+      // Dense series (500 Hz truth over a minute) would put thousands of points on each pixel
+      // column of a vector file: skip a point within kSimplifyPx of the last one drawn unless it
+      // ends a run, so the line is off by less than that.
+      double qx = 0, qy = 0;
+      const bool ends_run = i + 1 >= n || !point(i + 1, qx, qy);
+      if (!ends_run && std::hypot(px - ppx, py - ppy) < kSimplifyPx) continue;
       double x0 = ppx, y0 = ppy, x1 = px, y1 = py;
       if (clip_segment(x0, y0, x1, y1, cl, ct, cr_, cb)) {
         if (!open || x0 != ppx || y0 != ppy) cairo_move_to(cr, x0, y0);

@@ -167,7 +167,11 @@ TEST(Plot, FormatFromFileName) {
 
 TEST(Plot, DiagonalLineIsAntialiasedWhereExpected) {
   Figure fig = one_panel("");
-  fig.panels[0].series.push_back({"", {1, 9}, {1, 7}, kRed, 1.5});
+  Series& diag = fig.panels[0].series.emplace_back(Series{"", {}, {}, kRed, 1.5});
+  for (int i = 0; i <= 4000; ++i) {  // dense, as a 500 Hz recording: simplified, still on the line
+    diag.x.push_back(1 + 8.0 * i / 4000);
+    diag.y.push_back(1 + 6.0 * i / 4000);
+  }
   const Rgb img = render_png(fig, "diag.png");
   const PanelLayout l = layout_figure(fig).panels[0];
   ASSERT_EQ(img.width, layout_figure(fig).width_px);
@@ -292,6 +296,20 @@ TEST(Plot, SvgIsXmlWithGlyphsAndPaths) {
   EXPECT_GT(count(s, "<path"), 10u);  // series, frame, ticks, glyph outlines
   // Text is drawn as glyph references: the title adds exactly its 8 letters.
   EXPECT_EQ(count(s, "xlink:href=\"#glyph"), count(u, "xlink:href=\"#glyph") + 8) << s.substr(0, 400);
+}
+
+TEST(Plot, DenseSeriesStaySmallInVectorFiles) {
+  Figure fig = one_panel("");
+  Series& s = fig.panels[0].series.emplace_back(Series{"", {}, {}, kBlue, 1.5});
+  for (int i = 0; i <= 40000; ++i) {
+    s.x.push_back(10.0 * i / 40000);
+    s.y.push_back(5 + 4 * std::sin(s.x.back()));
+  }
+  const fs::path path = temp("dense.svg");
+  std::string err;
+  ASSERT_TRUE(write_figure(path.string(), fig, err)) << err;
+  // 40001 points over ~400 px: every point would be ~20 bytes of path data, 800 kB.
+  EXPECT_LT(fs::file_size(path), 120000u);
 }
 
 TEST(Plot, PdfDocument) {
