@@ -203,42 +203,41 @@ void draw_series(cairo_t* cr, const Series& s, const PanelLayout& l) {
   cairo_stroke(cr);
 }
 
-void draw_legend(cairo_t* cr, const Panel& p, const PanelLayout& l) {
-  constexpr double kRowPx = 17.0, kSamplePx = 24.0, kPadPx = 7.0;
-  int rows = 0;
-  double widest = 0.0;
+// One row above the data area, right-aligned, so it never hides data; returns its left edge.
+double draw_legend(cairo_t* cr, const Panel& p, const PanelLayout& l) {
+  constexpr double kSamplePx = 22.0, kGapPx = 6.0, kEntryGapPx = 16.0;
+  double width = 0.0;
+  for (const Series& s : p.series)
+    if (!s.label.empty()) width += (width > 0 ? kEntryGapPx : 0.0) + kSamplePx + kGapPx + text_width(cr, s.label, kLegendFontPx);
+  if (width == 0.0) return l.right;
+  const double left = std::max(4.0, l.right - width);
+  const double cy = l.top - kPanelTitlePx / 2.0;
+  double x = left;
   for (const Series& s : p.series) {
     if (s.label.empty()) continue;
-    ++rows;
-    widest = std::max(widest, text_width(cr, s.label, kLegendFontPx));
-  }
-  if (rows == 0) return;
-  const double w = kPadPx * 3 + kSamplePx + widest, h = kPadPx * 2 + rows * kRowPx - 4;
-  const double x0 = std::round(l.right - w - 8) + 0.5, y0 = std::round(l.top + 8.0) + 0.5;
-  cairo_rectangle(cr, x0, y0, w, h);
-  cairo_set_source_rgba(cr, 1, 1, 1, 0.88);
-  cairo_fill_preserve(cr);
-  set_color(cr, kGrid);
-  cairo_set_line_width(cr, 1.0);
-  cairo_stroke(cr);
-  int r = 0;
-  for (const Series& s : p.series) {
-    if (s.label.empty()) continue;
-    const double cy = y0 + kPadPx + r * kRowPx + (kRowPx - 4) / 2;
     set_color(cr, s.color);
     cairo_set_line_width(cr, std::max(2.0, s.line_width_px));
     cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
-    cairo_move_to(cr, x0 + kPadPx, cy);
-    cairo_line_to(cr, x0 + kPadPx + kSamplePx, cy);
+    cairo_move_to(cr, x, std::round(cy) + 0.5);
+    cairo_line_to(cr, x + kSamplePx, std::round(cy) + 0.5);
     cairo_stroke(cr);
-    draw_text(cr, x0 + kPadPx * 2 + kSamplePx, cy, s.label, kLegendFontPx, Align::kStart, Align::kCenter);
-    ++r;
+    x += kSamplePx + kGapPx;
+    draw_text(cr, x, cy, s.label, kLegendFontPx, Align::kStart, Align::kCenter);
+    x += text_width(cr, s.label, kLegendFontPx) + kEntryGapPx;
   }
+  return left;
+}
+
+// At least three labelled ticks, so every axis shows its scale.
+std::vector<double> axis_ticks(double lo, double hi, int target) {
+  std::vector<double> t = nice_ticks(lo, hi, target);
+  for (int more = target + 1; t.size() < 3 && more <= 4 * target + 4; ++more) t = nice_ticks(lo, hi, more);
+  return t;
 }
 
 void draw_panel(cairo_t* cr, const Panel& p, const PanelLayout& l) {
-  const std::vector<double> xt = nice_ticks(l.x_min, l.x_max, std::max(2, (l.right - l.left) / 90));
-  const std::vector<double> yt = nice_ticks(l.y_min, l.y_max, std::max(2, (l.bottom - l.top) / 45));
+  const std::vector<double> xt = axis_ticks(l.x_min, l.x_max, std::max(3, (l.right - l.left) / 90));
+  const std::vector<double> yt = axis_ticks(l.y_min, l.y_max, std::max(3, (l.bottom - l.top) / 45));
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
   const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
   for (double v : xt) {
@@ -261,7 +260,6 @@ void draw_panel(cairo_t* cr, const Panel& p, const PanelLayout& l) {
   cairo_rectangle(cr, l.left, l.top, l.right - l.left + 1, l.bottom - l.top + 1);
   cairo_clip(cr);
   for (const Series& s : p.series) draw_series(cr, s, l);
-  draw_legend(cr, p, l);
   cairo_restore(cr);
 
   set_color(cr, kInk);
@@ -269,7 +267,12 @@ void draw_panel(cairo_t* cr, const Panel& p, const PanelLayout& l) {
   cairo_rectangle(cr, l.left + 0.5, l.top + 0.5, l.right - l.left, l.bottom - l.top);
   cairo_stroke(cr);
 
-  draw_text(cr, (l.left + l.right) / 2.0, l.top - 5, p.title, kLabelFontPx, Align::kCenter, Align::kEnd);
+  // The panel title is centred, or left-aligned when the legend needs the space.
+  const double legend_left = draw_legend(cr, p, l);
+  const double centre = (l.left + l.right) / 2.0;
+  const bool centred = centre + text_width(cr, p.title, kLabelFontPx) / 2 + 10 < legend_left;
+  draw_text(cr, centred ? centre : l.left, l.top - kPanelTitlePx / 2.0, p.title, kLabelFontPx,
+            centred ? Align::kCenter : Align::kStart, Align::kCenter);
   draw_text(cr, (l.left + l.right) / 2.0, l.bottom + kBottomPx - 2, p.x_label, kLabelFontPx, Align::kCenter, Align::kEnd);
   if (!p.y_label.empty()) {
     cairo_save(cr);

@@ -218,8 +218,8 @@ TEST(Plot, SeriesColoursAndLegend) {
         if (!near(img.at(x, yy), c, 6)) continue;
         if (std::abs(yy - row) <= 2) {
           ++on_line;
-        } else if (yy < l.top + 70 && x > l.right - 150) {
-          ++legend;  // the legend's line samples, top right
+        } else if (yy < l.top && yy > l.top - 22 && x > l.right - 300) {
+          ++legend;  // the legend's line samples, above the data area at the right
         } else {
           ++elsewhere;
         }
