@@ -17,7 +17,7 @@ namespace edgeflight::plot {
 namespace {
 
 // Layout [px]: room for the rotated y label and tick labels on the left, tick labels and the x
-// label below, the panel title above each data area.
+// label below, the panel title and legend in a band above each data area.
 constexpr int kTitleBandPx = 36;
 constexpr int kTopPadPx = 6;
 constexpr int kPanelTitlePx = 22;
@@ -318,6 +318,9 @@ std::string render(Format format, const Figure& fig, FileSink& sink) {
                                               : cairo_pdf_surface_create_for_stream(write_to_file, &sink, w, h),
                      &cairo_surface_destroy);
   if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) return cairo_status_to_string(cairo_surface_status(surface.get()));
+  if (format == Format::kPdf && !fig.title.empty()) {
+    cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_TITLE, fig.title.c_str());
+  }
   {
     ContextPtr cr(cairo_create(surface.get()), &cairo_destroy);
     draw_figure(cr.get(), fig, layout);

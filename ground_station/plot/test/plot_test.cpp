@@ -320,6 +320,7 @@ TEST(Plot, PdfDocument) {
   ASSERT_TRUE(write_figure(path.string(), fig, err)) << err;
   const std::string s = slurp(path);
   EXPECT_EQ(s.rfind("%PDF-", 0), 0u);
+  EXPECT_NE(s.find("/Title (Velocity)"), std::string::npos);  // document metadata
   EXPECT_NE(s.find("%%EOF", s.size() > 64 ? s.size() - 64 : 0), std::string::npos);
 }
 
