@@ -45,7 +45,7 @@ add_dependencies(e2e_test hw_bridge edgeflow_service controller_service ground_c
 ef_executable(recording_test_pub SOURCES recording_test_pub.cpp DEPS ef_runtime ef_introspection)
 ef_test(recording_test
   SOURCES recording_test.cpp
-  DEPS ef_testsupport ef_mcap ef_introspection
+  DEPS ef_testsupport ef_mcap ef_introspection yaml-cpp
   LABELS integration TIMEOUT 600)
 add_dependencies(recording_test recording_test_pub efctl ef_testnode edgeflow_service hw_bridge)
 

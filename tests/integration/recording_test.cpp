@@ -4,6 +4,7 @@
 // same order, and a replay into a fresh edgeflow_service reproduces the recorded flow bit for bit.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -633,6 +634,29 @@ TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
   EXPECT_NE(out.find("touchdowns: 2 (on the ground at the end)\n  t 2.00 s: 1.50 m/s downward\n"
                      "  t 3.00 s: 0.30 m/s downward\n"), std::string::npos)
       << out;
+  // --json / --csv: the same figures, unrounded.
+  std::string json, csv;
+  ASSERT_EQ(ts::run(efctl({"report", file.string(), "--json"}), 60, &json, &err), 0) << err;
+  ASSERT_EQ(ts::run(efctl({"report", file.string(), "--csv"}), 60, &csv, &err), 0) << err;
+  const YAML::Node j = YAML::Load(json);
+  EXPECT_EQ(j["estimate_vs_truth"]["pairs"].as<int>(), 99) << json;
+  EXPECT_NEAR(j["estimate_vs_truth"]["axes"]["vx"]["mse_m2_s2"].as<double>(), 0.01, 1e-9) << json;
+  EXPECT_NEAR(j["estimate_vs_truth"]["axes"]["vy"]["mse_m2_s2"].as<double>(), 0.04, 1e-9) << json;
+  EXPECT_EQ(j["tracking"]["estimates"].as<int>(), tracked);
+  EXPECT_NEAR(j["tracking"]["axes"]["vx"]["rms_m_s"].as<double>(), std::sqrt(sq_track_x / tracked), 1e-12);
+  EXPECT_NEAR(j["tracking"]["axes"]["vy"]["rms_m_s"].as<double>(), std::sqrt(sq_track_y / tracked), 1e-12);
+  EXPECT_EQ(j["latency"]["vehicle_publish"]["count"].as<int>(), 99);
+  EXPECT_NEAR(j["latency"]["vehicle_publish"]["p99_ms"].as<double>(), 2.0, 1e-9);
+  EXPECT_NEAR(j["latency"]["recorder_log"]["max_ms"].as<double>(), 3.0, 1e-9);
+  EXPECT_FALSE(j["latency"]["frame_stamp_fallback"].IsDefined());
+  EXPECT_EQ(j["touchdowns"]["count"].as<int>(), 2);
+  EXPECT_TRUE(j["touchdowns"]["on_ground_at_end"].as<bool>());
+  EXPECT_NEAR(j["touchdowns"]["events"][1]["t_s"].as<double>(), 3.0, 1e-9);
+  EXPECT_NEAR(j["touchdowns"]["events"][1]["speed_m_s"].as<double>(), 0.3, 1e-12);
+  EXPECT_EQ(csv.rfind("section,axis,metric,value\ncounts,,estimates,99\n", 0), 0u) << csv;
+  for (const std::string row : {"estimate_vs_truth,vy,mse_m2_s2,", "latency_recorder_log,,p50_ms,3", "touchdown_2,,speed_m_s,0.3\n"}) {
+    EXPECT_NE(csv.find(row), std::string::npos) << row << "\n" << csv;
+  }
   // The figure, by extension: PNG (signature and size: 1000 px wide, a title band and one panel
   // per axis), SVG, PDF; any other name is refused before the recording is read.
   std::string png;
