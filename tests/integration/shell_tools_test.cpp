@@ -1,7 +1,7 @@
 // efctl pub / nodes / echo --field --csv / report --json --csv against real processes (DDS domains
 // 210-219): what pub sends arrives with exactly the values given, --count/--rate give the count, a
 // bad value exits 2 naming the field, nodes lists the running processes, and report's JSON and CSV
-// carry the numbers of its text report on the same recording.
+// carry the numbers of its text report on the same recording; under DDS Security pub follows the grants.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -242,4 +242,35 @@ TEST(ShellTools, ReportJsonAndCsvCarryTheTextReportsNumbers) {
   EXPECT_EQ(std::stod(cell("tracking,vy,rms_m_s")), rms_y);
   EXPECT_EQ(cell("estimate_vs_truth,,pairs"), "0");
   fs::remove_all(dir);
+}
+
+// Under DDS Security (deploy/security/make-pki.sh) pub is a participant like any other: the ground
+// role's grant lets it write a Command, the viewer's does not (one line, exit 1).
+TEST(ShellTools, PubUnderDdsSecurityFollowsTheGrants) {
+  const int dom = domain();
+  const fs::path pki = fs::temp_directory_path() / ("ef_shell_tools_pki_" + std::to_string(::getpid()));
+  fs::remove_all(pki);
+  std::string out, err;
+  ASSERT_EQ(ts::run({"/bin/bash", ts::source_path("deploy/security/make-pki.sh"), pki.string(), "--days", "2"}, 120,
+                    &out, &err),
+            0)
+      << out << err;
+  ts::Process echo(efctl({"echo", "ground/command", "--field", "kind", "--field", "issuer", "--csv", "--count", "1",
+                          "--wait", "30", "--timeout", "60", "--security", (pki / "recorder").string()},
+                         dom));
+  EXPECT_EQ(ts::run(efctl({"pub", "ground/command", "{kind: CMD_LAND, issuer: secured gs}", "--wait", "30",
+                           "--security", (pki / "ground").string()},
+                          dom),
+                    60, &out, &err),
+            0)
+      << err;
+  ASSERT_EQ(echo.wait(60), 0) << echo.err();
+  EXPECT_EQ(echo.out(), "kind,issuer\nCMD_LAND,secured gs\n");
+  EXPECT_EQ(ts::run(efctl({"pub", "ground/command", "{kind: CMD_LAND, issuer: v}", "--wait", "2", "--security",
+                           (pki / "viewer").string()},
+                          dom),
+                    60, &out, &err),
+            1);
+  EXPECT_NE(err.find("efctl pub: cannot create a writer for 'pocket1/ground/command'"), std::string::npos) << err;
+  fs::remove_all(pki);
 }
