@@ -1,6 +1,8 @@
 # Small helpers that keep every folder's CMakeLists.txt to a few lines.
 # Every target gets the same warnings; sources are always listed explicitly.
 
+include(GNUInstallDirs)
+
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -56,7 +58,8 @@ function(ef_library name)
 endfunction()
 
 # ef_executable(NAME SOURCES ... [DEPS ...] [TEST_ONLY])  -> build/bin/NAME
-# TEST_ONLY: a stand-in process for multi-process tests, not built with EDGEFLIGHT_BUILD_TESTS=OFF.
+# A user tool: installed into bin/ (cmake --install, the .deb). TEST_ONLY: a stand-in process,
+# driver or benchmark of the tests, never installed and not built with EDGEFLIGHT_BUILD_TESTS=OFF.
 function(ef_executable name)
   cmake_parse_arguments(A "TEST_ONLY" "" "SOURCES;DEPS" ${ARGN})
   if(A_TEST_ONLY AND NOT EDGEFLIGHT_BUILD_TESTS)
@@ -65,11 +68,14 @@ function(ef_executable name)
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_DEPS})
   target_compile_options(${name} PRIVATE ${EF_WARNINGS})
+  if(NOT A_TEST_ONLY)
+    install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
 endfunction()
 
 # ef_test(NAME SOURCES ... [DEPS ...] [LABELS unit|integration ...] [TIMEOUT s] [ENV VAR=value ...]
 #         [RUNS target ...] [DEFINITIONS DEF ...] [DATASET])
-# GoogleTest binary registered with ctest; Fast DDS never reads a stray
+# GoogleTest binary (build/tests/bin/NAME) registered with ctest; Fast DDS never reads a stray
 # DEFAULT_FASTRTPS_PROFILES.xml from the working directory in tests. RUNS: executables the test
 # starts (built first). DATASET: the tests with RealData in their name need the recorded dataset
 # (tests/support require_dataset.hpp); they run as their own ctest entry NAME_realdata, reported
@@ -80,6 +86,8 @@ function(ef_test name)
   endif()
   cmake_parse_arguments(A "DATASET" "TIMEOUT" "SOURCES;DEPS;LABELS;ENV;RUNS;DEFINITIONS" ${ARGN})
   add_executable(${name} ${A_SOURCES})
+  # ctest runs it by target; build/bin keeps the tools and the processes tests start (EF_BIN_DIR).
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
   target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_options(${name} PRIVATE ${EF_WARNINGS})
   if(A_DEFINITIONS)
@@ -158,7 +166,12 @@ function(ef_idl_library target)
     VERBATIM
     COMMENT "embedding IDL texts")
   add_library(${target} STATIC ${srcs} ${texts})
-  target_include_directories(${target} SYSTEM PUBLIC ${out})
+  # Installed, the same headers live in include/edgeflight/msgs (cmake/EdgeFlightPackage.cmake):
+  # both <edgeflight/msgs/ImuSample.h> and "ImuSample.h", as in this tree, find them.
+  target_include_directories(${target} SYSTEM PUBLIC $<BUILD_INTERFACE:${out}>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/edgeflight/msgs>)
   target_link_libraries(${target} PUBLIC fastcdr fastrtps)
-  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON
+                        EF_GENERATED_DIR ${out} EF_IDL_FILES "${idls}")
 endfunction()

@@ -12,7 +12,7 @@ if(TARGET ef_baselines)
   target_link_libraries(ef_offline PRIVATE ef_baselines)
 endif()
 
-ef_executable(ef_offline_cli SOURCES tools/ef_offline_cli.cpp DEPS ef_offline)
+ef_executable(ef_offline_cli SOURCES tools/ef_offline_cli.cpp DEPS ef_offline TEST_ONLY)
 
 ef_test(ef_offline_unit_test SOURCES test/offline_unit_test.cpp DEPS ef_offline LABELS unit)
 ef_test(ef_offline_cli_test SOURCES test/offline_cli_test.cpp DEPS ef_dataset LABELS integration TIMEOUT 600

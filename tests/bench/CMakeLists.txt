@@ -17,5 +17,5 @@ target_compile_definitions(recording_bench PRIVATE EF_DEFAULT_BIN_DIR="${CMAKE_B
 add_dependencies(recording_bench efctl ef_testnode)
 
 # StereoFrame latency (25 Hz) and throughput (max rate) with and without DDS Security, side by side.
-ef_executable(security_bench SOURCES security_bench.cpp DEPS ef_testsupport ef_runtime)
+ef_executable(security_bench SOURCES security_bench.cpp DEPS ef_testsupport ef_runtime TEST_ONLY)
 target_compile_definitions(security_bench PRIVATE EF_DEFAULT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

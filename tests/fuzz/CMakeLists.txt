@@ -1,5 +1,5 @@
 # recording_fuzz: damaged recordings and dataset folders through every reader (see its source).
-ef_executable(recording_fuzz SOURCES recording_fuzz.cpp DEPS ef_mcap ef_introspection ef_msgs)
+ef_executable(recording_fuzz SOURCES recording_fuzz.cpp DEPS ef_mcap ef_introspection ef_msgs TEST_ONLY)
 
 if(NOT EDGEFLIGHT_SANITIZE)
   # The run uses efctl and the driver built with ASan + UBSan in build/sanitized (only those two

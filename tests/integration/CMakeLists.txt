@@ -1,5 +1,5 @@
 # Multi-process tests over real Fast DDS.
-ef_executable(ef_testnode SOURCES testnode.cpp DEPS ef_runtime ef_testsupport)
+ef_executable(ef_testnode SOURCES testnode.cpp DEPS ef_runtime ef_testsupport TEST_ONLY)
 
 ef_test(dds_integration_test
   SOURCES dds_integration_test.cpp
@@ -42,7 +42,7 @@ add_dependencies(e2e_test hw_bridge edgeflow_service controller_service ground_c
 
 # efctl record / info / recover / play / export against real processes (domains 80-89), interop
 # with the official MCAP reader (tests/interop), crash safety, replay determinism via edgeflow_service.
-ef_executable(recording_test_pub SOURCES recording_test_pub.cpp DEPS ef_runtime ef_introspection)
+ef_executable(recording_test_pub SOURCES recording_test_pub.cpp DEPS ef_runtime ef_introspection TEST_ONLY)
 ef_test(recording_test
   SOURCES recording_test.cpp
   DEPS ef_testsupport ef_mcap ef_introspection
