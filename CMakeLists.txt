@@ -32,3 +32,5 @@ add_subdirectory(edgeflow_service)
 add_subdirectory(controller_service)
 add_subdirectory(ground_station)
 add_subdirectory(tests)
+
+include(EdgeFlightPackage)
