@@ -6,7 +6,9 @@
 #                          [--security PKI_DIR] [--air-cpus LIST|none] [--ground-cpus LIST|none]
 #                          [--realtime auto|none]
 #
-# Logs, the recording (flight.mcap), the report and its plot land in --out (default out/demo).
+# Logs, the recording (flight.mcap), the report and its plot land in --out (default out/demo; for
+# an installed copy ./edgeflight-demo). --bin: the executables (default build/bin; for an installed
+# copy, the bin/ folder it was installed with).
 # --security PKI_DIR (made by deploy/security/make-pki.sh) runs every process with DDS Security in
 # its role: air for the simulator, EdgeFlow and the controller, ground for the console, recorder
 # for efctl record (see deploy/security/README.md).
@@ -19,12 +21,21 @@
 # instead of after the sender has served every other reader; the simulator stays normal.
 set -euo pipefail
 
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-BIN="$ROOT/build/bin"
-OUT="$ROOT/out/demo"
+# DEPLOY: deploy/ of a checkout, or PREFIX/share/edgeflight of an installed package (cmake --install,
+# the .deb). A checkout runs build/bin and writes into out/demo; an installed copy runs the
+# executables installed beside it (PREFIX/bin) and writes into ./edgeflight-demo.
+DEPLOY="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [[ -f "$DEPLOY/../edgeflight" && -f "$DEPLOY/../CMakeLists.txt" ]]; then
+  ROOT="$(cd "$DEPLOY/.." && pwd)"
+  BIN="$ROOT/build/bin"
+  OUT="$ROOT/out/demo"
+else
+  BIN="$(cd "$DEPLOY/../.." && pwd)/bin"
+  OUT="$PWD/edgeflight-demo"
+fi
 DOMAIN="${EF_DOMAIN_ID:-42}"
-SCRIPT="$ROOT/deploy/launch/demo_flight.yaml"
-SIM_CONFIG="$ROOT/deploy/config/sim_default.yaml"
+SCRIPT="$DEPLOY/launch/demo_flight.yaml"
+SIM_CONFIG="$DEPLOY/config/sim_default.yaml"
 SECURITY=""
 AIR_CPUS="default"
 GROUND_CPUS="default"
@@ -41,7 +52,7 @@ while [[ $# -gt 0 ]]; do
     --air-cpus) AIR_CPUS="$2"; shift 2 ;;
     --ground-cpus) GROUND_CPUS="$2"; shift 2 ;;
     --realtime) REALTIME="$2"; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,/^set -euo/{/^#/p}' "$0"; exit 0 ;;
     *) echo "stack.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -80,6 +91,7 @@ esac
 EF_RT=() CTL_RT=()
 if [[ "$REALTIME" == on ]]; then EF_RT=(--rt-priority 20) CTL_RT=(--rt-priority 30); fi
 
+echo "stack: executables from $BIN"
 mkdir -p "$OUT"
 rm -f "$OUT/flight.mcap"
 export SKIP_DEFAULT_XML_FILE=1
