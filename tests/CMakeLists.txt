@@ -7,6 +7,7 @@ add_subdirectory(support)
 add_subdirectory(integration)
 add_subdirectory(bench)
 add_subdirectory(fuzz)
+add_subdirectory(install)
 
 # Layering of the tree (includes and CMake links: no upward arrow, no service using another) and
 # link hygiene of the flight executables (no OpenCV / PNG / ground-station code in the services).
