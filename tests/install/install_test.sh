@@ -103,8 +103,8 @@ fi
 
 step "cmake --install copies what the package holds"
 cmake --install "$BUILD" --prefix "$WORK/prefix" > /dev/null
-(cd "$USR" && find . \( -type f -o -type l \) | sort) > "$WORK/deb_files.txt"
-(cd "$WORK/prefix" && find . \( -type f -o -type l \) | sort) > "$WORK/install_files.txt"
+(cd "$ROOT" && find . \( -type f -o -type l \) | sort) > "$WORK/deb_files.txt"
+(cd "$WORK/prefix" && find . \( -type f -o -type l \) | sed 's|^\./|./usr/|' | sort) > "$WORK/install_files.txt"
 diff "$WORK/deb_files.txt" "$WORK/install_files.txt" > "$WORK/files.diff" \
   || { cat "$WORK/files.diff"; fail "cmake --install and the .deb hold different files (< deb, > install)"; }
 step "$(wc -l < "$WORK/deb_files.txt") files, the same in both"
