@@ -24,6 +24,7 @@
 
 #include "commands.hpp"
 #include "edgeflight/introspection/type_model.hpp"
+#include "record_images.hpp"
 #include "recording.hpp"
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/logging.hpp"
@@ -139,6 +140,7 @@ struct RecordArgs {
   int sensor_depth = 4000;  // reader history of best-effort topics: 4 s of 1 kHz frames
   double chunk_mib = 1.0;
   bool sync = false;
+  bool images = true;  // RawImage channels per camera for Foxglove
 };
 
 struct Item {
@@ -153,7 +155,7 @@ struct Item {
 // the writer thread may be writing, hence the mutex around every Writer call.
 class RecordSink {
  public:
-  RecordSink() = default;
+  explicit RecordSink(bool images) : images_enabled_(images) {}
   ~RecordSink() { stop(); }
 
   bool open(const std::string& path, const mcap::WriterOptions& options, std::string& error) {
@@ -178,6 +180,11 @@ class RecordSink {
         writer_.add_schema(introspection::TypeRegistry::normalize_name(type), "omgidl", *text);
     const std::uint16_t channel = schema == 0 ? 0 : writer_.add_channel(schema, topic, "cdr", meta);
     if (channel == 0) error = writer_.error();
+    std::string image_error;
+    if (channel != 0 && images_enabled_ && introspection::TypeRegistry::normalize_name(type) == foxglove::kStereoFrameSchemaName &&
+        !images_.add(writer_, channel, topic, image_error)) {
+      spdlog::warn("record: no camera image channels for '{}': {}", topic, image_error);
+    }
     return channel;
   }
 
@@ -240,6 +247,8 @@ class RecordSink {
     std::lock_guard w(writer_mutex_);
     return writer_.bytes_written();
   }
+  // After stop(): the camera images written beside the StereoFrame channels.
+  const StereoImageChannels& images() const { return images_; }
 
  private:
   static constexpr std::uint64_t kMaxQueuedBytes = 512ull << 20;
@@ -269,7 +278,8 @@ class RecordSink {
       if (!batch.empty() && !failed_.load()) {
         std::lock_guard w(writer_mutex_);
         for (auto& it : batch) {
-          if (!writer_.write(it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes)) {
+          if (!writer_.write(it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes) ||
+              !images_.write(writer_, it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes)) {
             fail(writer_.error());
             break;
           }
@@ -298,6 +308,8 @@ class RecordSink {
 
   mcap::Writer writer_;
   std::mutex writer_mutex_;
+  bool images_enabled_;
+  StereoImageChannels images_;  // guarded by writer_mutex_
   mutable std::mutex queue_mutex_;
   std::condition_variable cv_;
   std::deque<Item> queue_;
@@ -331,7 +343,7 @@ int run_record(const RecordArgs& a) {
   wo.validate();
 
   ToolNode tool(a.common, "efctl_record");
-  RecordSink sink;
+  RecordSink sink(a.images);
   std::string error;
   if (!sink.open(a.output, wo, error)) {
     std::cerr << "efctl record: cannot write " << a.output << ": " << error << "\n";
@@ -404,6 +416,13 @@ int run_record(const RecordArgs& a) {
               static_cast<unsigned long long>(sink.written()), recorded.size(), a.output.c_str(),
               static_cast<unsigned long long>(taken), static_cast<unsigned long long>(lost),
               static_cast<unsigned long long>(sink.overflow()), static_cast<unsigned long long>(sink.max_queue()));
+  const auto& images = sink.images();
+  if (images.channel_count() > 0) {
+    std::printf("camera images for Foxglove: %llu on %zu foxglove::RawImage topics, %llu frames not convertible%s%s\n",
+                static_cast<unsigned long long>(images.images_written()), images.channel_count(),
+                static_cast<unsigned long long>(images.failures()), images.failures() > 0 ? ": " : "",
+                images.failures() > 0 ? images.first_failure() : "");
+  }
   std::fflush(stdout);
   if (!ok) {
     std::cerr << "efctl record: writing " << a.output << " failed: " << sink.error()
@@ -486,6 +505,8 @@ void add_record_commands(CLI::App& app) {
         ->capture_default_str()->check(CLI::Range(1, 100000));
     c->add_option("--chunk-mib", a->chunk_mib, "chunk size [MiB]")->capture_default_str()->check(CLI::Range(0.01, 64.0));
     c->add_flag("--sync", a->sync, "fdatasync after every chunk (power-loss safety, slower)");
+    c->add_flag("!--no-images", a->images,
+                "no foxglove::RawImage channels <stereo topic>/left and /right beside each StereoFrame topic");
     c->final_callback([a] { exit_status() = run_logged(a->common, "record", [a] { return run_record(*a); }); });
   }
   {
