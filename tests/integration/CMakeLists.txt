@@ -79,3 +79,11 @@ ef_test(security_test
   DEPS ef_testsupport ef_runtime
   LABELS integration TIMEOUT 300)
 add_dependencies(security_test hw_bridge edgeflow_service controller_service ground_console efctl)
+
+# Foxglove on a flight flown by deploy/launch/stack.sh (domains 200-209): camera RawImage channels
+# through Foxglove's decoder, the shipped layout's topics and paths, export --images.
+ef_test(foxglove_test
+  SOURCES foxglove_test.cpp
+  DEPS ef_testsupport ef_mcap ef_introspection ef_dataset
+  LABELS integration TIMEOUT 400)
+add_dependencies(foxglove_test efctl hw_bridge edgeflow_service controller_service ground_console)

@@ -28,6 +28,9 @@ namespace {
 
 int domain() { return ts::unique_domain(80); }
 
+// The camera channels the recorder writes beside each StereoFrame channel.
+constexpr const char* kRawImage = "foxglove::RawImage";
+
 struct Msg {
   std::string topic;
   std::string schema;
@@ -151,6 +154,7 @@ class RecordingTest : public ::testing::Test {
     out << "[";
     bool first = true;
     for (const auto& m : msgs) {
+      if (m.schema == kRawImage) continue;  // derived by the recorder: verify_images.mjs checks them
       const auto d = intro::decode_cdr(intro::builtin_registry(), m.schema, m.data);
       if (!d.ok || d.value.find("seq") == nullptr) {
         why = "undecodable message on " + m.topic;
@@ -178,7 +182,7 @@ class RecordingTest : public ::testing::Test {
   static int verify(const fs::path& file, const fs::path& expected, std::string& out) {
     std::string err;
     const int rc = ts::run({"/usr/bin/env", "node", ts::source_path("tests/interop/verify_mcap.mjs"), file.string(),
-                            expected.string()},
+                            expected.string(), "--ignore-schema", kRawImage},
                            300, &out, &err);
     out += err;
     return rc;
@@ -205,10 +209,15 @@ TEST_F(RecordingTest, RecordsWhatWasPublishedAndTheOfficialReaderAgrees) {
   ASSERT_EQ(rec->wait(30), 0) << rec->err();
   EXPECT_NE(rec->out().find("recorded 241 messages on 3 topics"), std::string::npos) << rec->out();
 
+  EXPECT_NE(rec->out().find("camera images for Foxglove: 120 on 2 foxglove::RawImage topics, 0 frames not convertible"),
+            std::string::npos) << rec->out();
+
   const std::string text = info(file);
   EXPECT_NE(text.find("status:      complete"), std::string::npos) << text;
-  EXPECT_NE(text.find("messages:    241"), std::string::npos) << text;
+  EXPECT_NE(text.find("messages:    361"), std::string::npos) << text;
   EXPECT_EQ(count_in_info(text, "hw/stereo_frame"), 60) << text;
+  EXPECT_EQ(count_in_info(text, "hw/stereo_frame/left"), 60) << text;
+  EXPECT_EQ(count_in_info(text, "hw/stereo_frame/right"), 60) << text;
   EXPECT_EQ(count_in_info(text, "hw/imu"), 180) << text;
   EXPECT_EQ(count_in_info(text, "control/status"), 1) << text;
   EXPECT_NE(text.find("reliability=reliable"), std::string::npos) << text;
@@ -216,7 +225,7 @@ TEST_F(RecordingTest, RecordsWhatWasPublishedAndTheOfficialReaderAgrees) {
 
   const auto r = scan_file(file);
   EXPECT_TRUE(r.scan.complete);
-  ASSERT_EQ(r.msgs.size(), 241u);
+  ASSERT_EQ(r.msgs.size(), 361u);
   const auto sent = read_sent(dir_ / "sent.jsonl");
   ASSERT_EQ(sent.size(), 3u);
   for (const auto& m : r.msgs) {
@@ -228,6 +237,11 @@ TEST_F(RecordingTest, RecordsWhatWasPublishedAndTheOfficialReaderAgrees) {
   if (!have_node()) GTEST_SKIP() << "node or tests/interop/node_modules missing (npm ci --prefix tests/interop)";
   std::string out;
   EXPECT_EQ(verify(file, dir_ / "expected.json", out), 0) << out;
+  std::string images_err;
+  EXPECT_EQ(ts::run({"/usr/bin/env", "node", ts::source_path("tests/interop/verify_images.mjs"), file.string()}, 300, &out,
+                    &images_err),
+            0)
+      << out << images_err;
 
   // export: one CSV row per frame, with the header derived from the type.
   std::string csv, err;

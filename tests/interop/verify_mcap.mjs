@@ -3,7 +3,9 @@
 // reader with CRC validation, and the streaming reader), decodes every message with Foxglove's OMG-IDL
 // parser and CDR MessageReader, and compares the result with EXPECTED.json exactly.
 //
-// usage: node verify_mcap.mjs FILE.mcap EXPECTED.json
+// usage: node verify_mcap.mjs FILE.mcap EXPECTED.json [--ignore-schema NAME]...
+// --ignore-schema: messages of that schema are read and decoded but not compared (the RawImage
+// channels the recorder derives from StereoFrame: verify_images.mjs checks those).
 // EXPECTED.json: [{"topic": str, "log_time": int ns, "publish_time": int ns, "value": {...}}, ...]
 // Integers in EXPECTED.json are compared exactly (64-bit values as BigInt), floats as doubles, enums
 // by name, NaN/Inf as null. Exit status 0 when everything matches, 1 with a message otherwise.
@@ -286,11 +288,20 @@ function compareAll(expected, actual, source) {
 }
 
 async function main() {
-  const [file, expectedFile] = process.argv.slice(2);
+  const [file, expectedFile, ...options] = process.argv.slice(2);
+  const ignored = new Set();
+  for (let k = 0; k < options.length; k += 2) {
+    if (options[k] !== "--ignore-schema" || options[k + 1] === undefined) {
+      console.error("usage: node verify_mcap.mjs FILE.mcap EXPECTED.json [--ignore-schema NAME]...");
+      process.exit(2);
+    }
+    ignored.add(options[k + 1]);
+  }
   if (!file || !expectedFile) {
-    console.error("usage: node verify_mcap.mjs FILE.mcap EXPECTED.json");
+    console.error("usage: node verify_mcap.mjs FILE.mcap EXPECTED.json [--ignore-schema NAME]...");
     process.exit(2);
   }
+  const compared = (messages) => messages.filter((m) => !ignored.has(m.schema));
   const bytes = new Uint8Array(fs.readFileSync(file));
   const expected = parseJsonExact(fs.readFileSync(expectedFile, "utf8"));
   if (!Array.isArray(expected)) fail(`${expectedFile}: expected a JSON list`);
@@ -302,11 +313,12 @@ async function main() {
     .sort(byTime);
 
   const indexed = await readIndexed(bytes);
-  compareAll(sortedExpected, indexed, "indexed");
+  compareAll(sortedExpected, compared(indexed), "indexed");
   const streamed = readStreaming(bytes);
-  compareAll(sortedExpected, streamed, "streaming");
+  compareAll(sortedExpected, compared(streamed), "streaming");
   const topics = [...new Set(indexed.map((m) => `${m.topic} (${m.schema})`))].sort();
-  console.log(`verify_mcap: OK ${file}: ${indexed.length} messages, indexed + streaming, CRCs valid; ${topics.join(", ")}`);
+  const skipped = indexed.length - compared(indexed).length;
+  console.log(`verify_mcap: OK ${file}: ${indexed.length} messages${skipped ? ` (${skipped} decoded, not compared)` : ""}, indexed + streaming, CRCs valid; ${topics.join(", ")}`);
 }
 
 main().catch((error) => {
