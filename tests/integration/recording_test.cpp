@@ -330,8 +330,11 @@ TEST_F(RecordingTest, PlayRepublishesTheSamePayloadsInTheSameOrder) {
                     &out, &err),
             0)
       << err;
-  EXPECT_NE(out.find("played " + std::to_string(scan_file(file).msgs.size()) + " messages on 2 topics"), std::string::npos)
-      << out;
+  // The camera images the recorder derived were never on the wire: play leaves them out.
+  const auto recorded = scan_file(file).msgs;
+  const auto on_the_wire = std::count_if(recorded.begin(), recorded.end(), [](const Msg& m) { return m.schema != kRawImage; });
+  EXPECT_LT(on_the_wire, static_cast<long>(recorded.size()));
+  EXPECT_NE(out.find("played " + std::to_string(on_the_wire) + " messages on 2 topics"), std::string::npos) << out;
   EXPECT_NE(out.find("send time error"), std::string::npos) << out;
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   rec->signal(SIGINT);
