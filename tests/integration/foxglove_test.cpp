@@ -117,11 +117,13 @@ TEST_F(FoxgloveTest, EveryTopicAndPathOfTheShippedLayoutResolvesAndAWrongFieldFa
 
   std::ifstream in(layout);
   const std::string text((std::istreambuf_iterator<char>(in)), {});
-  // A misspelt field, an index past a 3-vector, a topic that is not recorded, a wrong image topic.
+  // A misspelt field, an index past a 3-vector, a topic that is not recorded, a misspelt field of
+  // a State Transitions path, a wrong image topic.
   for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
            {"control/velocity.v_B_m_s[0]", "control/velocity.v_m_s[0]"},
            {"ground_truth.v_B_m_s[2]", "ground_truth.v_B_m_s[3]"},
            {"edgeflow/flow.horizon_x", "edgeflow/flows.horizon_x"},
+           {"control/status.mode\"", "control/status.flight_mode\""},
            {"hw/stereo_frame/left\"", "hw/stereo_frame\""}}) {
     const std::string broken = replace_all(text, from, to);
     ASSERT_NE(broken, text) << from;
