@@ -40,8 +40,8 @@ std::vector<std::uint8_t> stereo_payload(std::uint16_t w, std::uint16_t h, const
 
 TEST(RawImage, StereoFrameIsReadInPlaceForEitherByteOrder) {
   for (auto endian : {intro::Endian::kLittle, intro::Endian::kBig}) {
-    // An odd-length source string puts the images at unaligned offsets that need padding.
-    const auto payload = stereo_payload(5, 3, "dataset", 15, 15, endian);
+    // "stereo" + NUL ends the string at body offset 31: the image length needs 1 byte of padding.
+    const auto payload = stereo_payload(5, 3, "stereo", 15, 15, endian);
     fx::StereoFrameView f;
     const char* error = "";
     ASSERT_TRUE(fx::parse_stereo_frame(payload, f, error)) << error;
