@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   std::string gap_at;  // first missing seq ranges
   if (reader.open(file.string(), err)) {
     reader.read([&](const edgeflight::mcap::MessageView& m) {
+      if (m.schema->name != "edgeflight::msg::StereoFrame") return true;  // the recorder's camera RawImages
       const auto v = edgeflight::introspection::decode_cdr(edgeflight::introspection::builtin_registry(), m.schema->name, m.data);
       const auto seq = static_cast<std::int64_t>(v.value.find("seq")->u);
       if (last_seq >= 0 && seq > last_seq + 1) {
@@ -102,6 +103,7 @@ int main(int argc, char** argv) {
               span_s > 0 ? static_cast<double>(frames - 1) / span_s : 0.0, span_s,
               span_s > 0 ? static_cast<double>(frames) * 24576.0 / span_s / 1e6 : 0.0);
   std::printf("recorder             : %s\n", line_with(rec.out(), "recorded ").c_str());
+  std::printf("recorder images      : %s\n", line_with(rec.out(), "camera images").c_str());
 
   // 2. Replay timing at rate 1, with normal scheduling and with the sending thread SCHED_FIFO.
   // Each is run twice back to back: --dry-run follows the same schedule without writing, which
