@@ -19,7 +19,7 @@
 #include <thread>
 
 #include "commands.hpp"
-#include "record_images.hpp"
+#include "edgeflight/foxglove/image_channels.hpp"
 #include "recording.hpp"
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/logging.hpp"
@@ -115,7 +115,7 @@ int run_play(const PlayArgs& a) {
   const mcap::ReadReport read = read_messages(reader, [&](const mcap::MessageView& m) {
     if (m.channel == nullptr || m.schema == nullptr || m.data.size() < 4) return true;
     if (!topic_matches(a.topics, m.channel->topic, a.common.vehicle)) return true;
-    if (m.channel->metadata.count(kMetaDerivedFrom) != 0) return true;  // made by the recorder, never on the wire
+    if (m.channel->metadata.count(foxglove::kMetaDerivedFrom) != 0) return true;  // made by the recorder, never on the wire
     auto it = pub_of_channel.find(m.channel->id);
     if (it == pub_of_channel.end()) {
       auto type_it = m.channel->metadata.find(kMetaDdsType);

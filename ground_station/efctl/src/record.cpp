@@ -23,8 +23,8 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "edgeflight/foxglove/image_channels.hpp"
 #include "edgeflight/introspection/type_model.hpp"
-#include "record_images.hpp"
 #include "recording.hpp"
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/logging.hpp"
@@ -181,8 +181,8 @@ class RecordSink {
     const std::uint16_t channel = schema == 0 ? 0 : writer_.add_channel(schema, topic, "cdr", meta);
     if (channel == 0) error = writer_.error();
     std::string image_error;
-    if (channel != 0 && images_enabled_ && introspection::TypeRegistry::normalize_name(type) == foxglove::kStereoFrameSchemaName &&
-        !images_.add(writer_, channel, topic, image_error)) {
+    const bool stereo = introspection::TypeRegistry::normalize_name(type) == foxglove::kStereoFrameSchemaName;
+    if (channel != 0 && images_enabled_ && stereo && !images_.add(writer_, channel, topic, image_error)) {
       spdlog::warn("record: no camera image channels for '{}': {}", topic, image_error);
     }
     return channel;
@@ -248,7 +248,7 @@ class RecordSink {
     return writer_.bytes_written();
   }
   // After stop(): the camera images written beside the StereoFrame channels.
-  const StereoImageChannels& images() const { return images_; }
+  const foxglove::StereoImageChannels& images() const { return images_; }
 
  private:
   static constexpr std::uint64_t kMaxQueuedBytes = 512ull << 20;
@@ -309,7 +309,7 @@ class RecordSink {
   mcap::Writer writer_;
   std::mutex writer_mutex_;
   bool images_enabled_;
-  StereoImageChannels images_;  // guarded by writer_mutex_
+  foxglove::StereoImageChannels images_;  // guarded by writer_mutex_
   mutable std::mutex queue_mutex_;
   std::condition_variable cv_;
   std::deque<Item> queue_;

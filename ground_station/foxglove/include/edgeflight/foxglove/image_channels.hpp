@@ -1,8 +1,8 @@
 #pragma once
-// efctl record: one foxglove::RawImage channel per camera beside every StereoFrame channel, so
-// Foxglove's Image panel shows the cameras (it recognises images by schema name only). Used on
-// the recorder's writer thread, under its writer mutex: the conversion never delays taking
-// samples out of DDS, and it reuses one buffer.
+// One foxglove::RawImage channel per camera beside every StereoFrame channel of an MCAP file, so
+// Foxglove's Image panel shows the cameras (it recognises images by schema name only). efctl
+// record uses it on its writer thread, under its writer mutex: the conversion never delays
+// taking samples out of DDS, and it reuses one buffer. Not thread-safe.
 #include <cstdint>
 #include <map>
 #include <span>
@@ -12,7 +12,7 @@
 #include "edgeflight/foxglove/raw_image.hpp"
 #include "edgeflight/mcap/mcap.hpp"
 
-namespace edgeflight::efctl::recording {
+namespace edgeflight::foxglove {
 
 // Channel metadata of a channel the recorder derives from another: the source topic. Such a
 // channel was never on the wire, so play leaves it out.
@@ -23,7 +23,6 @@ class StereoImageChannels {
   // For a StereoFrame channel `stereo_channel` on `topic`: adds the RawImage schema (once) and the
   // two camera channels. False with `error` when the writer refuses.
   bool add(mcap::Writer& writer, std::uint16_t stereo_channel, const std::string& topic, std::string& error);
-  bool handles(std::uint16_t channel) const { return cameras_.count(channel) != 0; }
 
   // Writes the camera images of one recorded StereoFrame. A malformed frame is counted (and the
   // first reason kept), not written; false only when the writer fails (its error says why).
@@ -33,7 +32,7 @@ class StereoImageChannels {
   std::uint64_t images_written() const { return images_; }
   std::uint64_t failures() const { return failures_; }
   const char* first_failure() const { return first_failure_; }
-  std::size_t channel_count() const { return cameras_.size() * foxglove::kCameras.size(); }
+  std::size_t channel_count() const { return cameras_.size() * kCameras.size(); }
 
  private:
   std::uint16_t schema_ = 0;
@@ -44,4 +43,4 @@ class StereoImageChannels {
   const char* first_failure_ = nullptr;
 };
 
-}  // namespace edgeflight::efctl::recording
+}  // namespace edgeflight::foxglove
