@@ -197,7 +197,7 @@ TEST(RecordingMetadata, EveryAnsweringProcessAndTheScriptAreInTheRecording) {
       << " \"attachments\": [{\"name\": \"demo_flight.yaml\", \"media_type\": \"application/yaml\", \"file\": "
       << json_string(script) << "}]}\n";
   ASSERT_EQ(ts::run({"/usr/bin/env", "node", ts::source_path("tests/interop/verify_mcap.mjs"), file.string(),
-                     (dir / "expected.json").string(), (dir / "records.json").string()},
+                     (dir / "expected.json").string(), "--records", (dir / "records.json").string()},
                     300, &out, &err),
             0)
       << out << err;

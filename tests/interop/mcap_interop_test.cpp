@@ -297,7 +297,7 @@ std::vector<Recorded> write_flight(const fs::path& path, const fs::path& expecte
 int run_verifier(const fs::path& file, const fs::path& expected, std::string& output, const fs::path& records = {}) {
   const fs::path script = source_dir() / "tests/interop/verify_mcap.mjs";
   const std::string cmd = "node '" + script.string() + "' '" + file.string() + "' '" + expected.string() + "'" +
-                          (records.empty() ? std::string() : " '" + records.string() + "'") + " 2>&1";
+                          (records.empty() ? std::string() : " --records '" + records.string() + "'") + " 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
   if (p == nullptr) return -1;
   char buf[4096];

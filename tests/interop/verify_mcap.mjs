@@ -3,9 +3,11 @@
 // reader with CRC validation, and the streaming reader), decodes every message with Foxglove's OMG-IDL
 // parser and CDR MessageReader, and compares the result with EXPECTED.json exactly.
 //
-// usage: node verify_mcap.mjs FILE.mcap EXPECTED.json [RECORDS.json]
+// usage: node verify_mcap.mjs FILE.mcap EXPECTED.json [--ignore-schema NAME]... [--records RECORDS.json]
+// --ignore-schema: messages of that schema are read and decoded but not compared (the RawImage
+// channels the recorder derives from StereoFrame: verify_images.mjs checks those).
 // EXPECTED.json: [{"topic": str, "log_time": int ns, "publish_time": int ns, "value": {...}}, ...]
-// RECORDS.json (optional): {"metadata": [{"name": str, "values": {key: str}}],
+// --records RECORDS.json: {"metadata": [{"name": str, "values": {key: str}}],
 //                           "attachments": [{"name": str, "media_type": str, "file": path}]}
 // Each listed metadata record must be in the file with at least those key/value pairs (exactly),
 // each listed attachment with that media type and the file's bytes, read by both readers (CRCs checked).
@@ -19,6 +21,8 @@ import { MessageReader } from "@foxglove/omgidl-serialization";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { decompress as zstdDecompress } from "fzstd";
 import lz4 from "lz4js";
+
+const USAGE = "usage: node verify_mcap.mjs FILE.mcap EXPECTED.json [--ignore-schema NAME]... [--records RECORDS.json]";
 
 class Mismatch extends Error {}
 
@@ -344,11 +348,22 @@ function readStreamingRecords(bytes) {
 }
 
 async function main() {
-  const [file, expectedFile, recordsFile] = process.argv.slice(2);
+  const [file, expectedFile, ...options] = process.argv.slice(2);
+  const ignored = new Set();
+  let recordsFile;
+  for (let k = 0; k < options.length; k += 2) {
+    if (!["--ignore-schema", "--records"].includes(options[k]) || options[k + 1] === undefined) {
+      console.error(USAGE);
+      process.exit(2);
+    }
+    if (options[k] === "--records") recordsFile = options[k + 1];
+    else ignored.add(options[k + 1]);
+  }
   if (!file || !expectedFile) {
-    console.error("usage: node verify_mcap.mjs FILE.mcap EXPECTED.json");
+    console.error(USAGE);
     process.exit(2);
   }
+  const compared = (messages) => messages.filter((m) => !ignored.has(m.schema));
   const bytes = new Uint8Array(fs.readFileSync(file));
   const expected = parseJsonExact(fs.readFileSync(expectedFile, "utf8"));
   if (!Array.isArray(expected)) fail(`${expectedFile}: expected a JSON list`);
@@ -360,9 +375,9 @@ async function main() {
     .sort(byTime);
 
   const indexed = await readIndexed(bytes);
-  compareAll(sortedExpected, indexed, "indexed");
+  compareAll(sortedExpected, compared(indexed), "indexed");
   const streamed = readStreaming(bytes);
-  compareAll(sortedExpected, streamed, "streaming");
+  compareAll(sortedExpected, compared(streamed), "streaming");
   const topics = [...new Set(indexed.map((m) => `${m.topic} (${m.schema})`))].sort();
   let records = "";
   if (recordsFile) {
@@ -377,7 +392,8 @@ async function main() {
     records = `; ${ix.metadata.length} metadata (${ix.metadata.map((m) => m.name).join(", ")}), ` +
               `${ix.attachments.length} attachments (${ix.attachments.map((a) => a.name).join(", ")})`;
   }
-  console.log(`verify_mcap: OK ${file}: ${indexed.length} messages, indexed + streaming, CRCs valid; ${topics.join(", ")}${records}`);
+  const skipped = indexed.length - compared(indexed).length;
+  console.log(`verify_mcap: OK ${file}: ${indexed.length} messages${skipped ? ` (${skipped} decoded, not compared)` : ""}, indexed + streaming, CRCs valid; ${topics.join(", ")}${records}`);
 }
 
 main().catch((error) => {

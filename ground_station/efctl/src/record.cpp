@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "edgeflight/foxglove/image_channels.hpp"
 #include "edgeflight/introspection/type_model.hpp"
 #include "record_metadata.hpp"
 #include "recording.hpp"
@@ -142,6 +143,7 @@ struct RecordArgs {
   double chunk_mib = 1.0;
   bool sync = false;
   RecordMetadataOptions meta;
+  bool images = true;  // RawImage channels per camera for Foxglove
 };
 
 struct Item {
@@ -156,7 +158,7 @@ struct Item {
 // the writer thread may be writing, hence the mutex around every Writer call.
 class RecordSink {
  public:
-  RecordSink() = default;
+  explicit RecordSink(bool images) : images_enabled_(images) {}
   ~RecordSink() { stop(); }
 
   // Every file opened gets the metadata known so far (RecordingMetadata::write_to).
@@ -184,6 +186,11 @@ class RecordSink {
         writer_.add_schema(introspection::TypeRegistry::normalize_name(type), "omgidl", *text);
     const std::uint16_t channel = schema == 0 ? 0 : writer_.add_channel(schema, topic, "cdr", meta);
     if (channel == 0) error = writer_.error();
+    std::string image_error;
+    const bool stereo = introspection::TypeRegistry::normalize_name(type) == foxglove::kStereoFrameSchemaName;
+    if (channel != 0 && images_enabled_ && stereo && !images_.add(writer_, channel, topic, image_error)) {
+      spdlog::warn("record: no camera image channels for '{}': {}", topic, image_error);
+    }
     return channel;
   }
 
@@ -252,6 +259,8 @@ class RecordSink {
     std::lock_guard w(writer_mutex_);
     return writer_.bytes_written();
   }
+  // After stop(): the camera images written beside the StereoFrame channels.
+  const foxglove::StereoImageChannels& images() const { return images_; }
 
  private:
   static constexpr std::uint64_t kMaxQueuedBytes = 512ull << 20;
@@ -281,7 +290,8 @@ class RecordSink {
       if (!batch.empty() && !failed_.load()) {
         std::lock_guard w(writer_mutex_);
         for (auto& it : batch) {
-          if (!writer_.write(it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes)) {
+          if (!writer_.write(it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes) ||
+              !images_.write(writer_, it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes)) {
             fail(writer_.error());
             break;
           }
@@ -311,6 +321,8 @@ class RecordSink {
   mcap::Writer writer_;
   RecordingMetadata* metadata_ = nullptr;
   std::mutex writer_mutex_;
+  bool images_enabled_;
+  foxglove::StereoImageChannels images_;  // guarded by writer_mutex_
   mutable std::mutex queue_mutex_;
   std::condition_variable cv_;
   std::deque<Item> queue_;
@@ -345,7 +357,7 @@ int run_record(const RecordArgs& a) {
 
   RecordingMetadata metadata(a.meta);
   ToolNode tool(a.common, "efctl_record");
-  RecordSink sink;
+  RecordSink sink(a.images);
   std::string error;
   if (!sink.open(a.output, wo, metadata, error)) {
     std::cerr << "efctl record: cannot write " << a.output << ": " << error << "\n";
@@ -431,6 +443,13 @@ int run_record(const RecordArgs& a) {
               static_cast<unsigned long long>(sink.written()), recorded.size(), a.output.c_str(),
               static_cast<unsigned long long>(taken), static_cast<unsigned long long>(lost),
               static_cast<unsigned long long>(sink.overflow()), static_cast<unsigned long long>(sink.max_queue()));
+  const auto& images = sink.images();
+  if (images.channel_count() > 0) {
+    std::printf("camera images for Foxglove: %llu on %zu foxglove::RawImage topics, %llu frames not convertible%s%s\n",
+                static_cast<unsigned long long>(images.images_written()), images.channel_count(),
+                static_cast<unsigned long long>(images.failures()), images.failures() > 0 ? ": " : "",
+                images.failures() > 0 ? images.first_failure() : "");
+  }
   std::fflush(stdout);
   if (!ok) {
     std::cerr << "efctl record: writing " << a.output << " failed: " << sink.error()
@@ -516,6 +535,8 @@ void add_record_commands(CLI::App& app) {
     c->add_option("--chunk-mib", a->chunk_mib, "chunk size [MiB]")->capture_default_str()->check(CLI::Range(0.01, 64.0));
     c->add_flag("--sync", a->sync, "fdatasync after every chunk (power-loss safety, slower)");
     add_record_metadata_options(*c, a->meta);
+    c->add_flag("!--no-images", a->images,
+                "no foxglove::RawImage channels <stereo topic>/left and /right beside each StereoFrame topic");
     c->final_callback([a] { exit_status() = run_logged(a->common, "record", [a] { return run_record(*a); }); });
   }
   {
