@@ -9,6 +9,8 @@
 
 #include <sstream>
 
+#include "edgeflight/runtime/ros2_names.hpp"
+
 namespace edgeflight::efctl {
 
 namespace rtps = eprosima::fastrtps::rtps;
@@ -53,8 +55,10 @@ void DiscoveryListener::record(const ProxyData& data, bool writer, bool removed)
     return;
   }
   EndpointInfo e;
-  e.topic = data.topicName().to_string();
-  e.type = data.typeName().to_string();
+  e.dds_topic = data.topicName().to_string();
+  e.dds_type = data.typeName().to_string();
+  e.topic = runtime::topic_from_wire(e.dds_topic, ros2_).value_or(std::string());
+  e.type = runtime::type_from_wire(e.dds_type, ros2_);
   e.participant = prefix;
   e.writer = writer;
   e.reliable = data.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
@@ -86,9 +90,10 @@ std::map<std::string, TopicInfo> DiscoveryListener::topics() const {
   std::lock_guard l(m_);
   std::map<std::string, TopicInfo> out;
   for (const auto& [id, e] : endpoints_) {
-    auto& t = out[e.topic];
-    t.name = e.topic;
-    t.types.insert(e.type);
+    auto& t = out[e.dds_topic];
+    t.name = e.dds_topic;
+    t.edgeflight_name = e.topic;
+    t.types.insert(e.dds_type);
     if (e.writer) {
       ++t.writers;
       t.reliable = t.reliable || e.reliable;
@@ -103,7 +108,7 @@ std::map<std::string, TopicInfo> DiscoveryListener::topics() const {
 bool DiscoveryListener::writer_for(const std::string& topic, EndpointInfo& out) const {
   std::lock_guard l(m_);
   for (const auto& [id, e] : endpoints_) {
-    if (e.writer && e.topic == topic) {
+    if (e.writer && !e.topic.empty() && e.topic == topic) {
       out = e;
       out.participant = participant_name(e.participant);
       return true;

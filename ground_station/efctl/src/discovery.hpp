@@ -12,9 +12,13 @@
 
 namespace edgeflight::efctl {
 
+// Names as this tool's node uses them (EdgeFlight names, whatever the wire mode) and as they are on
+// the wire (ROS 2 names in ROS 2 mode, runtime/ros2_names.hpp).
 struct EndpointInfo {
-  std::string topic;
+  std::string topic;        // empty: a topic this tool's wire mode cannot match
   std::string type;
+  std::string dds_topic;
+  std::string dds_type;
   std::string participant;  // participant name, e.g. "pocket1/edgeflow_service"
   bool writer = true;
   bool reliable = false;
@@ -22,8 +26,9 @@ struct EndpointInfo {
 };
 
 struct TopicInfo {
-  std::string name;
-  std::set<std::string> types;
+  std::string name;             // as on the wire
+  std::string edgeflight_name;  // as the tool's node names it; empty: not matchable in this wire mode
+  std::set<std::string> types;  // as on the wire
   int writers = 0;
   int readers = 0;
   bool reliable = false;         // true if any writer is reliable
@@ -45,9 +50,16 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
     own_prefix_ = guid_prefix;
   }
 
+  // The wire mode of the tool's node: how announced names map back to EdgeFlight names.
+  void set_ros2(bool ros2) {
+    std::lock_guard l(m_);
+    ros2_ = ros2;
+  }
+
   std::vector<std::string> participants() const;
+  // By name on the wire.
   std::map<std::string, TopicInfo> topics() const;
-  // The first live writer seen on `topic`, if any.
+  // The first live writer seen on `topic` (an EdgeFlight name), if any.
   bool writer_for(const std::string& topic, EndpointInfo& out) const;
 
  private:
@@ -57,6 +69,7 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
 
   mutable std::mutex m_;
   std::string own_prefix_;
+  bool ros2_ = false;
   std::map<std::string, std::string> participants_;  // guid prefix -> name
   std::map<std::string, EndpointInfo> endpoints_;     // endpoint guid -> info
 };

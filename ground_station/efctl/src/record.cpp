@@ -28,6 +28,7 @@
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/logging.hpp"
 #include "edgeflight/runtime/qos.hpp"
+#include "edgeflight/runtime/ros2_names.hpp"
 #include "tool_node.hpp"
 
 namespace edgeflight::efctl {
@@ -341,13 +342,16 @@ int run_record(const RecordArgs& a) {
   std::map<std::string, Recorded> recorded;  // by topic
   std::set<std::string> skipped;
   auto discover = [&] {
-    for (const auto& [name, t] : tool.discovery().topics()) {
-      if (t.writers == 0 || recorded.count(name) != 0 || skipped.count(name) != 0) continue;
+    for (const auto& [dds_name, t] : tool.discovery().topics()) {
+      const std::string& name = t.edgeflight_name;  // recordings hold EdgeFlight names in either wire mode
+      if (name.empty() || t.writers == 0 || recorded.count(name) != 0 || skipped.count(name) != 0) continue;
       if (!topic_matches(a.topics, name, a.common.vehicle)) continue;
       EndpointInfo w;
       if (!tool.discovery().writer_for(name, w)) continue;
       if (runtime::find_known_type(w.type) == nullptr) {
-        spdlog::warn("record: topic '{}' has type '{}', not an EdgeFlight type: skipped", name, w.type);
+        const bool ros2_named = runtime::find_known_type(runtime::type_from_wire(w.type, true)) != nullptr;
+        spdlog::warn("record: topic '{}' has type '{}', not an EdgeFlight type: skipped{}", name, w.type,
+                     ros2_named ? " (a ROS 2-named EdgeFlight type: record with --ros2)" : "");
         skipped.insert(name);
         continue;
       }

@@ -18,6 +18,7 @@ ToolNode::ToolNode(const runtime::CommonOptions& common, const std::string& name
   auto opts = runtime::node_options(common, name);
   opts.heartbeat_period_s = 0;
   opts.listener = &listener_;
+  listener_.set_ros2(opts.ros2);  // before the participant exists: discovery starts with it
   node_ = std::make_unique<runtime::Node>(opts);
   listener_.set_own_prefix(guid_prefix_string(node_->participant()->guid().guidPrefix));
 }
@@ -31,7 +32,8 @@ bool ToolNode::find_writer(const std::string& topic, double wait_s, EndpointInfo
     node_->executor().spin_for(50'000'000);
   }
   error = "no writer on topic '" + topic + "' (nor '" + prefixed + "') after " + std::to_string(wait_s) +
-          " s on domain " + std::to_string(node_->options().domain_id);
+          " s on domain " + std::to_string(node_->options().domain_id) +
+          (node_->options().ros2 ? " (ROS 2 wire names: looked for 'rt/" + prefixed + "')" : std::string());
   return false;
 }
 

@@ -309,6 +309,9 @@ class Parser {
       // Enumerators live in the enclosing scope in IDL, so constants can refer to them.
       ConstDef c;
       c.scoped_name = scoped(name);
+      c.type.primitive = Primitive::kUInt32;
+      c.file = std::string(file_);
+      c.enum_name = def.scoped_name;
       c.integer = def.enumerators.back().second;
       registry_.add_const(c);
       if (!accept(",")) break;
@@ -322,6 +325,8 @@ class Parser {
     TypeSpec type = type_spec();
     ConstDef def;
     def.scoped_name = scoped(identifier());
+    def.type = type;
+    def.file = std::string(file_);
     expect("=");
     const ConstValue v = expression();
     if (type.kind == TypeSpec::Kind::kString) {
@@ -594,6 +599,12 @@ const TypeSpec* TypeRegistry::find_typedef(std::string_view scoped_name) const {
 std::vector<std::string> TypeRegistry::struct_names() const {
   std::vector<std::string> names;
   for (const auto& [n, d] : structs_) names.push_back(n);
+  return names;
+}
+
+std::vector<std::string> TypeRegistry::const_names() const {
+  std::vector<std::string> names;
+  for (const auto& [n, d] : consts_) names.push_back(n);
   return names;
 }
 

@@ -8,6 +8,7 @@
 
 #include "edgeflight/runtime/scheduling.hpp"
 #include "edgeflight/runtime/logging.hpp"
+#include "edgeflight/runtime/ros2_names.hpp"
 #include "edgeflight/version/version.hpp"
 
 namespace edgeflight::runtime {
@@ -21,6 +22,12 @@ void add_config_options(CLI::App& app, CommonOptions& o) {
 void add_common_options(CLI::App& app, CommonOptions& o, bool with_config) {
   if (const char* env = std::getenv("EF_DOMAIN_ID"); env != nullptr && *env != '\0') {
     o.domain_id = std::atoi(env);
+  }
+  try {
+    o.ros2 = ros2_from_env_value(std::getenv(kRos2EnvVar));
+  } catch (const std::invalid_argument& e) {
+    // Reported as bad usage when the command line is parsed, not as an exception out of main.
+    app.preparse_callback([why = std::string(e.what())](std::size_t) { throw CLI::ValidationError(why); });
   }
   app.add_option("--domain", o.domain_id, "DDS domain id (env EF_DOMAIN_ID)")->capture_default_str()
       ->check(CLI::Range(0, 232));
@@ -47,6 +54,9 @@ void add_common_options(CLI::App& app, CommonOptions& o, bool with_config) {
                  "run every thread of this process SCHED_FIFO at this priority (needs root or CAP_SYS_NICE; "
                  "downstream stages above upstream ones); 0: normal scheduling")
       ->check(CLI::Range(0, kMaxRtPriority));
+  app.add_flag("--ros2,!--no-ros2", o.ros2,
+               "ROS 2 wire names: topics rt/<name>, types edgeflight_msgs::msg::dds_::<Type>_, so ROS 2 tools see "
+               "the stack; such a process matches only processes in the same mode (env EF_ROS2=1)");
   if (with_config) add_config_options(app, o);
 }
 
@@ -58,6 +68,7 @@ NodeOptions node_options(const CommonOptions& o, const std::string& node_name) {
   n.profile_file = o.profile_file;
   n.participant_profile = o.participant_profile;
   n.security = o.security;
+  n.ros2 = o.ros2;
   return n;
 }
 

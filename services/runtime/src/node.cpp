@@ -9,6 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "edgeflight/runtime/ros2_names.hpp"
 #include "edgeflight/runtime/security.hpp"
 #include "edgeflight/runtime/topics.hpp"
 
@@ -122,6 +123,9 @@ Node::~Node() {
 std::string Node::topic(std::string_view suffix) const { return vehicle_topic(options_.vehicle, suffix); }
 
 dds::Topic* Node::get_topic(const std::string& name, std::unique_ptr<dds::TopicDataType> support) {
+  // The type support is named as the wire mode wants it, so that its own name and the name
+  // registered with the participant never differ.
+  support->setName(wire_type_name(support->getName(), options_.ros2).c_str());
   const std::string type_name = support->getName();
   if (auto it = topics_.find(name); it != topics_.end()) {
     if (it->second->get_type_name() != type_name) {
@@ -136,8 +140,9 @@ dds::Topic* Node::get_topic(const std::string& name, std::unique_ptr<dds::TopicD
       throw std::runtime_error("cannot register type " + type_name);
     }
   }
-  dds::Topic* t = participant_->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
-  if (t == nullptr) throw std::runtime_error("cannot create topic '" + name + "'");
+  const std::string wire_name = wire_topic_name(name, options_.ros2);
+  dds::Topic* t = participant_->create_topic(wire_name, type_name, dds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("cannot create topic '" + wire_name + "'");
   topics_[name] = t;
   return t;
 }

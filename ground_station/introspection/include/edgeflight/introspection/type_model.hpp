@@ -54,6 +54,9 @@ struct EnumDef {
 
 struct ConstDef {
   std::string scoped_name;
+  TypeSpec type;     // as declared; enumerators: uint32 (their CDR representation)
+  std::string file;  // IDL file stem that defines it
+  std::string enum_name;  // enumerators: the enum's scoped name; empty for a declared const
   bool is_integer = true;
   std::int64_t integer = 0;
   double real = 0.0;
@@ -75,6 +78,8 @@ class TypeRegistry {
   const EnumDef* find_enum(std::string_view scoped_name) const;
   const ConstDef* find_const(std::string_view scoped_name) const;
   std::vector<std::string> struct_names() const;
+  // Constants and enumerators (enumerators are constants of their enclosing scope in IDL).
+  std::vector<std::string> const_names() const;
 
   // Self-contained IDL text defining `type_name` (for MCAP omgidl schemas): the text
   // of the file that defines it (every EdgeFlight IDL file is self-contained).

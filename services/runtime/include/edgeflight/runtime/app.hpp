@@ -22,11 +22,13 @@ struct CommonOptions {
   bool print_config = false;
   std::string cpus;      // CPU list for the whole process (scheduling.hpp), empty: wherever the kernel likes
   int rt_priority = 0;   // SCHED_FIFO priority for the whole process, 0: the normal scheduler
+  bool ros2 = false;     // ROS 2 wire names (ros2_names.hpp)
 };
 
-// Adds --domain, --vehicle, --profile, --participant-profile, --log-level, --security, --cpus, --rt-priority and
-// (with_config) --config, --print-config. EF_DOMAIN_ID, when set, gives the default domain (so a
-// whole launch can move domains).
+// Adds --domain, --vehicle, --profile, --participant-profile, --log-level, --security, --cpus, --rt-priority,
+// --ros2 and (with_config) --config, --print-config. EF_DOMAIN_ID, when set, gives the default domain
+// and EF_ROS2=1 the ROS 2 wire mode (so a whole launch can move domains or switch naming); an EF_ROS2
+// value that is neither on nor off makes parsing fail (bad usage).
 void add_common_options(CLI::App& app, CommonOptions& o, bool with_config = true);
 // Only --config and --print-config, for tools without DDS (efctl flow / eval).
 void add_config_options(CLI::App& app, CommonOptions& o);

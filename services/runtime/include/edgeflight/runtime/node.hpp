@@ -41,6 +41,7 @@ struct NodeOptions {
   std::string profile_file;           // optional Fast DDS XML profiles file
   std::string participant_profile;    // optional participant profile name in that file
   std::string security;               // optional DIR/ROLE of DDS Security files (see security.hpp)
+  bool ros2 = false;                  // ROS 2 wire names for every topic and type (ros2_names.hpp)
   double heartbeat_period_s = 1.0;    // 0 disables the heartbeat (tools that only listen)
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;  // discovery events
 };
@@ -152,7 +153,8 @@ class Node {
   Node& operator=(const Node&) = delete;
 
   const NodeOptions& options() const { return options_; }
-  // "<vehicle>/<suffix>"
+  // "<vehicle>/<suffix>". Topic and type names given to the node are EdgeFlight names in either
+  // wire mode; the node maps them to ROS 2 names on the wire when options().ros2 is set.
   std::string topic(std::string_view suffix) const;
 
   template <typename T>
