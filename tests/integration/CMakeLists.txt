@@ -79,3 +79,12 @@ ef_test(security_test
   DEPS ef_testsupport ef_runtime
   LABELS integration TIMEOUT 300)
 add_dependencies(security_test hw_bridge edgeflow_service controller_service ground_console efctl)
+
+# ROS 2 wire mode (--ros2, EF_ROS2): discovery names, efctl record --ros2, Foxglove's ROS 2 decoders
+# with the generated edgeflight_msgs (tests/interop/verify_ros2.mjs), no matching across modes
+# (domains 190-199).
+ef_test(ros2_test
+  SOURCES ros2_test.cpp
+  DEPS ef_testsupport
+  LABELS integration TIMEOUT 300)
+add_dependencies(ros2_test hw_bridge edgeflow_service controller_service ground_console efctl ef_ros2_package)
