@@ -205,7 +205,7 @@ cat > "$OUT/governance.xml" <<XML
       <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
       <rtps_protection_kind>SIGN</rtps_protection_kind>
       <topic_access_rules>
-$(for expr in '*/ground/*' '*/control/*' 'edgeflight/heartbeat' '*'; do
+$(for expr in '*/ground/*' '*/control/*' 'edgeflight/heartbeat' 'rt/edgeflight/heartbeat' '*'; do
   meta=ENCRYPT
   [[ "$expr" == '*' ]] && meta=SIGN
   cat <<RULE
@@ -228,15 +228,16 @@ XML
 sign "$OUT/governance.xml" "$OUT/governance.p7s"
 
 # Roles. Topic patterns are fnmatch expressions; '*' also matches '/', so '*/hw/*' is every
-# vehicle's hardware topics.
+# vehicle's hardware topics, under ROS 2 names too (rt/pocket1/hw/imu, processes run with --ros2);
+# the heartbeat, not vehicle-prefixed, is listed under both names.
 #  air: the three processes on the vehicle (hw_bridge, edgeflow_service, controller_service)
 #  ground: the operator's console, the only writer of references and commands
 #  recorder: efctl record; reads everything, writes nothing
 #  viewer: efctl echo / hz / topics; reads everything, writes nothing (not even a heartbeat: the
 #          console's fleet view trusts heartbeats, a viewer must not be able to fake a node)
-AIR_PUB='*/hw/* */edgeflow/* */control/* edgeflight/heartbeat'
+AIR_PUB='*/hw/* */edgeflow/* */control/* edgeflight/heartbeat rt/edgeflight/heartbeat'
 AIR_SUB='*/hw/* */edgeflow/* */control/* */ground/*'
-GROUND_PUB='*/ground/velocity_reference */ground/command edgeflight/heartbeat'
+GROUND_PUB='*/ground/velocity_reference */ground/command edgeflight/heartbeat rt/edgeflight/heartbeat'
 ALL='*'
 
 for role in air ground recorder viewer; do

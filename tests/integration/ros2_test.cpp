@@ -159,6 +159,25 @@ TEST_F(Ros2Test, Ros2AndNormalModeDoNotMatch) {
   ASSERT_EQ(ts::run(efctl({"echo", "hw/imu", "--count", "1", "--domain", d2, "--wait", "10"}), 60, &out, &err), 0) << err;
 }
 
+// The permissions make-pki.sh writes allow ROS 2 names too: a secured air process publishes under
+// them (its heartbeat is refused otherwise, and it does not start) and a viewer reads them.
+TEST_F(Ros2Test, SecuredStackUnderRos2Names) {
+  const std::string pki = (dir_ / "pki").string();
+  std::string out, err;
+  ASSERT_EQ(ts::run({"/bin/bash", ts::source_path("deploy/security/make-pki.sh"), pki, "--days", "2"}, 120, &out, &err), 0)
+      << err;
+  const std::string d = std::to_string(domain());
+  ts::Process sim({ts::bin("hw_bridge"), "sim", "--ros2", "--domain", d, "--security", pki + "/air", "--log-level", "warn"});
+  for (const char* topic : {"edgeflight/heartbeat", "hw/imu"}) {
+    ASSERT_EQ(ts::run(efctl({"echo", topic, "--ros2", "--count", "1", "--domain", d, "--wait", "30", "--security",
+                             pki + "/viewer"}),
+                      90, &out, &err),
+              0)
+        << topic << ": " << err << "\nhw_bridge: " << sim.err();
+  }
+  EXPECT_TRUE(sim.running()) << sim.err();
+}
+
 TEST_F(Ros2Test, BadEnvironmentValueIsBadUsage) {
   std::string out, err;
   EXPECT_EQ(ts::run({ts::bin("edgeflow_service"), "--print-config"}, 30, &out, &err, {{"EF_ROS2", "maybe"}}), 2);
