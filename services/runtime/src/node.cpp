@@ -154,7 +154,7 @@ void Node::create_writer(const std::string& topic_name, std::unique_ptr<dds::Top
   out = publisher_->create_datawriter(t, without_auto_data_sharing(qos), listener,
                                       dds::StatusMask::publication_matched());
   if (out == nullptr) {
-    throw std::runtime_error("cannot create a writer for '" + topic_name + "'" +
+    throw std::runtime_error("cannot create a writer for '" + t->get_name() + "'" +
                              (options_.security.empty() ? std::string() : " (do the permissions of '" + options_.security + "' allow publishing it?)"));
   }
 }
@@ -166,7 +166,7 @@ dds::DataReader* Node::create_reader(const std::string& topic_name, std::unique_
                                                 << dds::StatusMask::sample_lost();
   dds::DataReader* r = subscriber_->create_datareader(t, without_auto_data_sharing(qos), listener, mask);
   if (r == nullptr) {
-    throw std::runtime_error("cannot create a reader for '" + topic_name + "'" +
+    throw std::runtime_error("cannot create a reader for '" + t->get_name() + "'" +
                              (options_.security.empty() ? std::string() : " (do the permissions of '" + options_.security + "' allow subscribing to it?)"));
   }
   return r;
