@@ -45,7 +45,7 @@ add_dependencies(e2e_test hw_bridge edgeflow_service controller_service ground_c
 ef_executable(recording_test_pub SOURCES recording_test_pub.cpp DEPS ef_runtime ef_introspection TEST_ONLY)
 ef_test(recording_test
   SOURCES recording_test.cpp
-  DEPS ef_testsupport ef_mcap ef_introspection
+  DEPS ef_testsupport ef_mcap ef_introspection yaml-cpp
   LABELS integration TIMEOUT 600)
 add_dependencies(recording_test recording_test_pub efctl ef_testnode edgeflow_service hw_bridge)
 
@@ -79,6 +79,21 @@ ef_test(security_test
   DEPS ef_testsupport ef_runtime
   LABELS integration TIMEOUT 300)
 add_dependencies(security_test hw_bridge edgeflow_service controller_service ground_console efctl)
+
+# Foxglove on a flight flown by deploy/launch/stack.sh (domains 200-209): camera RawImage channels
+# through Foxglove's decoder, the shipped layout's topics and paths, export --images.
+ef_test(foxglove_test
+  SOURCES foxglove_test.cpp
+  DEPS ef_testsupport ef_mcap ef_introspection ef_dataset
+  LABELS integration TIMEOUT 400)
+add_dependencies(foxglove_test efctl hw_bridge edgeflow_service controller_service ground_console)
+
+# efctl pub / nodes / echo --field --csv / report --json --csv against real processes (domains 210-219).
+ef_test(shell_tools_test
+  SOURCES shell_tools_test.cpp
+  DEPS ef_testsupport yaml-cpp
+  LABELS integration TIMEOUT 300)
+add_dependencies(shell_tools_test efctl ef_testnode)
 
 # ROS 2 wire mode (--ros2, EF_ROS2): discovery names, efctl record --ros2, Foxglove's ROS 2 decoders
 # with the generated edgeflight_msgs (tests/interop/verify_ros2.mjs), no matching across modes

@@ -4,6 +4,7 @@
 // same order, and a replay into a fresh edgeflow_service reproduces the recorded flow bit for bit.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -29,6 +30,9 @@ namespace intro = edgeflight::introspection;
 namespace {
 
 int domain() { return ts::unique_domain(80); }
+
+// The camera channels the recorder writes beside each StereoFrame channel.
+constexpr const char* kRawImage = "foxglove::RawImage";
 
 struct Msg {
   std::string topic;
@@ -153,6 +157,7 @@ class RecordingTest : public ::testing::Test {
     out << "[";
     bool first = true;
     for (const auto& m : msgs) {
+      if (m.schema == kRawImage) continue;  // derived by the recorder: verify_images.mjs checks them
       const auto d = intro::decode_cdr(intro::builtin_registry(), m.schema, m.data);
       if (!d.ok || d.value.find("seq") == nullptr) {
         why = "undecodable message on " + m.topic;
@@ -180,7 +185,7 @@ class RecordingTest : public ::testing::Test {
   static int verify(const fs::path& file, const fs::path& expected, std::string& out) {
     std::string err;
     const int rc = ts::run({"/usr/bin/env", "node", ts::source_path("tests/interop/verify_mcap.mjs"), file.string(),
-                            expected.string()},
+                            expected.string(), "--ignore-schema", kRawImage},
                            300, &out, &err);
     out += err;
     return rc;
@@ -207,10 +212,15 @@ TEST_F(RecordingTest, RecordsWhatWasPublishedAndTheOfficialReaderAgrees) {
   ASSERT_EQ(rec->wait(30), 0) << rec->err();
   EXPECT_NE(rec->out().find("recorded 241 messages on 3 topics"), std::string::npos) << rec->out();
 
+  EXPECT_NE(rec->out().find("camera images for Foxglove: 120 on 2 foxglove::RawImage topics, 0 frames not convertible"),
+            std::string::npos) << rec->out();
+
   const std::string text = info(file);
   EXPECT_NE(text.find("status:      complete"), std::string::npos) << text;
-  EXPECT_NE(text.find("messages:    241"), std::string::npos) << text;
+  EXPECT_NE(text.find("messages:    361"), std::string::npos) << text;
   EXPECT_EQ(count_in_info(text, "hw/stereo_frame"), 60) << text;
+  EXPECT_EQ(count_in_info(text, "hw/stereo_frame/left"), 60) << text;
+  EXPECT_EQ(count_in_info(text, "hw/stereo_frame/right"), 60) << text;
   EXPECT_EQ(count_in_info(text, "hw/imu"), 180) << text;
   EXPECT_EQ(count_in_info(text, "control/status"), 1) << text;
   EXPECT_NE(text.find("reliability=reliable"), std::string::npos) << text;
@@ -218,7 +228,7 @@ TEST_F(RecordingTest, RecordsWhatWasPublishedAndTheOfficialReaderAgrees) {
 
   const auto r = scan_file(file);
   EXPECT_TRUE(r.scan.complete);
-  ASSERT_EQ(r.msgs.size(), 241u);
+  ASSERT_EQ(r.msgs.size(), 361u);
   const auto sent = read_sent(dir_ / "sent.jsonl");
   ASSERT_EQ(sent.size(), 3u);
   for (const auto& m : r.msgs) {
@@ -230,6 +240,11 @@ TEST_F(RecordingTest, RecordsWhatWasPublishedAndTheOfficialReaderAgrees) {
   if (!have_node()) GTEST_SKIP() << "node or tests/interop/node_modules missing (npm ci --prefix tests/interop)";
   std::string out;
   EXPECT_EQ(verify(file, dir_ / "expected.json", out), 0) << out;
+  std::string images_err;
+  EXPECT_EQ(ts::run({"/usr/bin/env", "node", ts::source_path("tests/interop/verify_images.mjs"), file.string()}, 300, &out,
+                    &images_err),
+            0)
+      << out << images_err;
 
   // export: one CSV row per frame, with the header derived from the type.
   std::string csv, err;
@@ -318,8 +333,11 @@ TEST_F(RecordingTest, PlayRepublishesTheSamePayloadsInTheSameOrder) {
                     &out, &err),
             0)
       << err;
-  EXPECT_NE(out.find("played " + std::to_string(scan_file(file).msgs.size()) + " messages on 2 topics"), std::string::npos)
-      << out;
+  // The camera images the recorder derived were never on the wire: play leaves them out.
+  const auto recorded = scan_file(file).msgs;
+  const auto on_the_wire = std::count_if(recorded.begin(), recorded.end(), [](const Msg& m) { return m.schema != kRawImage; });
+  EXPECT_LT(on_the_wire, static_cast<long>(recorded.size()));
+  EXPECT_NE(out.find("played " + std::to_string(on_the_wire) + " messages on 2 topics"), std::string::npos) << out;
   EXPECT_NE(out.find("send time error"), std::string::npos) << out;
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   rec->signal(SIGINT);
@@ -633,6 +651,29 @@ TEST_F(RecordingTest, ReportComputesKnownErrorsLatencyAndPlot) {
   EXPECT_NE(out.find("touchdowns: 2 (on the ground at the end)\n  t 2.00 s: 1.50 m/s downward\n"
                      "  t 3.00 s: 0.30 m/s downward\n"), std::string::npos)
       << out;
+  // --json / --csv: the same figures, unrounded.
+  std::string json, csv;
+  ASSERT_EQ(ts::run(efctl({"report", file.string(), "--json"}), 60, &json, &err), 0) << err;
+  ASSERT_EQ(ts::run(efctl({"report", file.string(), "--csv"}), 60, &csv, &err), 0) << err;
+  const YAML::Node j = YAML::Load(json);
+  EXPECT_EQ(j["estimate_vs_truth"]["pairs"].as<int>(), 99) << json;
+  EXPECT_NEAR(j["estimate_vs_truth"]["axes"]["vx"]["mse_m2_s2"].as<double>(), 0.01, 1e-9) << json;
+  EXPECT_NEAR(j["estimate_vs_truth"]["axes"]["vy"]["mse_m2_s2"].as<double>(), 0.04, 1e-9) << json;
+  EXPECT_EQ(j["tracking"]["estimates"].as<int>(), tracked);
+  EXPECT_NEAR(j["tracking"]["axes"]["vx"]["rms_m_s"].as<double>(), std::sqrt(sq_track_x / tracked), 1e-12);
+  EXPECT_NEAR(j["tracking"]["axes"]["vy"]["rms_m_s"].as<double>(), std::sqrt(sq_track_y / tracked), 1e-12);
+  EXPECT_EQ(j["latency"]["vehicle_publish"]["count"].as<int>(), 99);
+  EXPECT_NEAR(j["latency"]["vehicle_publish"]["p99_ms"].as<double>(), 2.0, 1e-9);
+  EXPECT_NEAR(j["latency"]["recorder_log"]["max_ms"].as<double>(), 3.0, 1e-9);
+  EXPECT_FALSE(j["latency"]["frame_stamp_fallback"].IsDefined());
+  EXPECT_EQ(j["touchdowns"]["count"].as<int>(), 2);
+  EXPECT_TRUE(j["touchdowns"]["on_ground_at_end"].as<bool>());
+  EXPECT_NEAR(j["touchdowns"]["events"][1]["t_s"].as<double>(), 3.0, 1e-9);
+  EXPECT_NEAR(j["touchdowns"]["events"][1]["speed_m_s"].as<double>(), 0.3, 1e-12);
+  EXPECT_EQ(csv.rfind("section,axis,metric,value\ncounts,,estimates,99\n", 0), 0u) << csv;
+  for (const std::string row : {"estimate_vs_truth,vy,mse_m2_s2,", "latency_recorder_log,,p50_ms,3", "touchdown_2,,speed_m_s,0.3\n"}) {
+    EXPECT_NE(csv.find(row), std::string::npos) << row << "\n" << csv;
+  }
   // The figure, by extension: PNG (signature and size: 1000 px wide, a title band and one panel
   // per axis), SVG, PDF; any other name is refused before the recording is read.
   std::string png;
