@@ -1,5 +1,5 @@
 #!/usr/bin/env node
-// Decodes every message of an EdgeFlight MCAP recording twice and requires the same values: with
+// Decodes every EdgeFlight message of an MCAP recording twice and requires the same values: with
 // Foxglove's OMG-IDL decoder and the IDL schema stored in the file (what Foxglove shows), and with
 // Foxglove's ROS 2 decoders and the generated ROS 2 package edgeflight_msgs (@foxglove/rosmsg parses
 // the .msg files in ROS 2 mode, with their dependencies; @foxglove/rosmsg2-serialization reads the
@@ -99,6 +99,7 @@ function main() {
   const channels = new Map();
   const decoders = new Map(); // schema id -> {idl, ros}
   const counts = new Map(); // topic -> {type, n}
+  const skipped = new Set();
   for (let record; (record = reader.nextRecord()); ) {
     if (record.type === "Schema") schemas.set(record.id, record);
     if (record.type === "Channel") channels.set(record.id, record);
@@ -106,10 +107,14 @@ function main() {
     const channel = channels.get(record.channelId);
     const schema = channel && schemas.get(channel.schemaId);
     if (!schema || schema.encoding !== "omgidl") fail(`message on channel ${record.channelId} without an omgidl schema`);
+    // Channels the recorder derives (foxglove::RawImage camera views) never were DDS samples.
+    const m = /^edgeflight::msg::([A-Za-z0-9]+)$/.exec(schema.name);
+    if (!m) {
+      skipped.add(`${channel.topic} (${schema.name})`);
+      continue;
+    }
     let d = decoders.get(schema.id);
     if (!d) {
-      const m = /^edgeflight::msg::([A-Za-z0-9]+)$/.exec(schema.name);
-      if (!m) fail(`schema '${schema.name}' is not an EdgeFlight message type`);
       const definitions = parseMsg(definitionText(dir, m[1]), { ros2: true });
       d = {
         idl: new IdlReader(schema.name, parseIDL(new TextDecoder().decode(schema.data))),
@@ -142,6 +147,7 @@ function main() {
   if (counts.size === 0) fail("no messages");
   for (const [topic, c] of [...counts].sort())
     console.log(`verify_ros2: OK ${topic} [${c.type}] ${c.n} messages`);
+  for (const what of [...skipped].sort()) console.log(`verify_ros2: not an EdgeFlight type, not checked: ${what}`);
 }
 
 try {
