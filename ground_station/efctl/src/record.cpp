@@ -31,6 +31,7 @@
 #include "edgeflight/runtime/logging.hpp"
 #include "edgeflight/runtime/qos.hpp"
 #include "edgeflight/runtime/topics.hpp"
+#include "edgeflight/runtime/ros2_names.hpp"
 #include "tool_node.hpp"
 
 namespace edgeflight::efctl {
@@ -368,8 +369,9 @@ int run_record(const RecordArgs& a) {
   std::set<std::string> skipped;
   runtime::Subscription<runtime::RawSample>* node_info_only = nullptr;
   auto discover = [&] {
-    for (const auto& [name, t] : tool.discovery().topics()) {
-      if (t.writers == 0 || recorded.count(name) != 0 || skipped.count(name) != 0) continue;
+    for (const auto& [dds_name, t] : tool.discovery().topics()) {
+      const std::string& name = t.edgeflight_name;  // recordings hold EdgeFlight names in either wire mode
+      if (name.empty() || t.writers == 0 || recorded.count(name) != 0 || skipped.count(name) != 0) continue;
       if (!topic_matches(a.topics, name, a.common.vehicle)) {
         // NodeInfo is read even when not recorded as a topic: the configuration metadata comes from it.
         EndpointInfo w;
@@ -383,7 +385,9 @@ int run_record(const RecordArgs& a) {
       EndpointInfo w;
       if (!tool.discovery().writer_for(name, w)) continue;
       if (runtime::find_known_type(w.type) == nullptr) {
-        spdlog::warn("record: topic '{}' has type '{}', not an EdgeFlight type: skipped", name, w.type);
+        const bool ros2_named = runtime::find_known_type(runtime::type_from_wire(w.type, true)) != nullptr;
+        spdlog::warn("record: topic '{}' has type '{}', not an EdgeFlight type: skipped{}", name, w.type,
+                     ros2_named ? " (a ROS 2-named EdgeFlight type: record with --ros2)" : "");
         skipped.insert(name);
         continue;
       }

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "edgeflight/runtime/node_info.hpp"
+#include "edgeflight/runtime/ros2_names.hpp"
 #include "edgeflight/runtime/security.hpp"
 #include "edgeflight/runtime/topics.hpp"
 
@@ -126,6 +127,9 @@ Node::~Node() {
 std::string Node::topic(std::string_view suffix) const { return vehicle_topic(options_.vehicle, suffix); }
 
 dds::Topic* Node::get_topic(const std::string& name, std::unique_ptr<dds::TopicDataType> support) {
+  // The type support is named as the wire mode wants it, so that its own name and the name
+  // registered with the participant never differ.
+  support->setName(wire_type_name(support->getName(), options_.ros2).c_str());
   const std::string type_name = support->getName();
   if (auto it = topics_.find(name); it != topics_.end()) {
     if (it->second->get_type_name() != type_name) {
@@ -140,8 +144,9 @@ dds::Topic* Node::get_topic(const std::string& name, std::unique_ptr<dds::TopicD
       throw std::runtime_error("cannot register type " + type_name);
     }
   }
-  dds::Topic* t = participant_->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
-  if (t == nullptr) throw std::runtime_error("cannot create topic '" + name + "'");
+  const std::string wire_name = wire_topic_name(name, options_.ros2);
+  dds::Topic* t = participant_->create_topic(wire_name, type_name, dds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("cannot create topic '" + wire_name + "'");
   topics_[name] = t;
   return t;
 }
@@ -153,7 +158,7 @@ void Node::create_writer(const std::string& topic_name, std::unique_ptr<dds::Top
   out = publisher_->create_datawriter(t, without_auto_data_sharing(qos), listener,
                                       dds::StatusMask::publication_matched());
   if (out == nullptr) {
-    throw std::runtime_error("cannot create a writer for '" + topic_name + "'" +
+    throw std::runtime_error("cannot create a writer for '" + t->get_name() + "'" +
                              (options_.security.empty() ? std::string() : " (do the permissions of '" + options_.security + "' allow publishing it?)"));
   }
 }
@@ -165,7 +170,7 @@ dds::DataReader* Node::create_reader(const std::string& topic_name, std::unique_
                                                 << dds::StatusMask::sample_lost();
   dds::DataReader* r = subscriber_->create_datareader(t, without_auto_data_sharing(qos), listener, mask);
   if (r == nullptr) {
-    throw std::runtime_error("cannot create a reader for '" + topic_name + "'" +
+    throw std::runtime_error("cannot create a reader for '" + t->get_name() + "'" +
                              (options_.security.empty() ? std::string() : " (do the permissions of '" + options_.security + "' allow subscribing to it?)"));
   }
   return r;
