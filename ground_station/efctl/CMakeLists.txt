@@ -1,5 +1,5 @@
 # efctl, the multi-tool: live inspection here; offline and recording commands come from their libraries.
 ef_executable(efctl
   SOURCES src/main.cpp src/discovery.cpp src/tool_node.cpp src/inspection.cpp
-    src/record.cpp src/play.cpp src/export.cpp src/report.cpp
+    src/record.cpp src/record_split.cpp src/progress.cpp src/play.cpp src/export.cpp src/report.cpp
   DEPS ef_runtime ef_introspection ef_mcap ef_plot ef_offline)

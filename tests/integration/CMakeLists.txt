@@ -79,3 +79,11 @@ ef_test(security_test
   DEPS ef_testsupport ef_runtime
   LABELS integration TIMEOUT 300)
 add_dependencies(security_test hw_bridge edgeflow_service controller_service ground_console efctl)
+
+# efctl record --split-size/--split-duration/--exclude and the status line of record and play on a
+# pseudo-terminal (python3's pty module), against the logged publisher (domains 160-169).
+ef_test(recording_split_test
+  SOURCES recording_split_test.cpp
+  DEPS ef_testsupport ef_mcap ef_introspection
+  LABELS integration TIMEOUT 600)
+add_dependencies(recording_split_test recording_test_pub efctl)

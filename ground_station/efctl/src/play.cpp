@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "recording.hpp"
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/logging.hpp"
@@ -43,6 +44,7 @@ struct PlayArgs {
   int realtime_priority = 0;  // SCHED_FIFO priority of the sending thread, 0 = normal scheduling
   bool dry_run = false;       // follow the timing without writing: what this machine's scheduling allows
   bool tolerate_damage = false;
+  ProgressMode progress = ProgressMode::kAuto;
 };
 
 struct Message {
@@ -169,6 +171,8 @@ int run_play(const PlayArgs& a) {
   std::vector<double> write_us;  // time inside DataWriter::write, to tell blocking writes from late wake-ups
   write_us.reserve(messages.size());
   std::uint64_t sent = 0, failed = 0, loops = 0;
+  // What the status line reads from the main thread while the sender runs.
+  std::atomic<std::uint64_t> sent_now{0}, failed_now{0}, loops_now{0}, position_ns{0};
   std::thread sender([&] {
     auto& ex = tool.node().executor();
     if (a.realtime_priority > 0) {
@@ -205,11 +209,12 @@ int run_play(const PlayArgs& a) {
         while ((now = runtime::monotonic_ns()) < due) {
         }
         errors_us.push_back(static_cast<double>(now - due) * 1e-3);
-        if (a.dry_run || pubs[m.publisher]->publish(m.sample)) ++sent;
-        else ++failed;
+        if (a.dry_run || pubs[m.publisher]->publish(m.sample)) sent_now.store(++sent, std::memory_order_relaxed);
+        else failed_now.store(++failed, std::memory_order_relaxed);
+        position_ns.store(m.log_ns - first_ns, std::memory_order_relaxed);
         write_us.push_back(static_cast<double>(runtime::monotonic_ns() - now) * 1e-3);
       }
-      ++loops;
+      loops_now.store(++loops, std::memory_order_relaxed);
       // The next loop starts one mean message interval after the last message.
       t0 += static_cast<std::uint64_t>(static_cast<double>(span) / a.rate) +
             static_cast<std::uint64_t>(static_cast<double>(span) / a.rate / static_cast<double>(messages.size()));
@@ -219,9 +224,25 @@ int run_play(const PlayArgs& a) {
     done = true;
     tool.node().request_stop();
   });
+  StatusLine status(a.progress);
+  if (status.enabled()) {
+    tool.node().executor().add_timer(500'000'000, [&] {
+      PlayProgress p;
+      p.position_s = static_cast<double>(position_ns.load(std::memory_order_relaxed)) * 1e-9;
+      p.duration_s = static_cast<double>(messages.back().log_ns - first_ns) * 1e-9;
+      p.rate = a.rate;
+      p.sent = sent_now.load(std::memory_order_relaxed);
+      p.total = messages.size();
+      p.failed = failed_now.load(std::memory_order_relaxed);
+      p.loop = loops_now.load(std::memory_order_relaxed);
+      p.looping = a.loop;
+      status.show(format_play_progress(p));
+    });
+  }
   tool.node().spin();
   tool.node().request_stop();
   sender.join();
+  status.finish();
 
   std::printf("%s %llu messages on %zu topics from %s (%llu failed, %llu loop(s), rate %g)\n",
               a.dry_run ? "dry run, not written:" : "played", static_cast<unsigned long long>(sent), pubs.size(), a.file.c_str(),
@@ -257,6 +278,7 @@ void add_play_command(CLI::App& app) {
   c->add_flag("--dry-run", a->dry_run, "follow the recorded timing without writing (the timing this machine allows)");
   c->add_option("--realtime", a->realtime_priority, "SCHED_FIFO priority of the sending thread (0 = off)")
       ->capture_default_str()->check(CLI::Range(0, 99));
+  add_progress_flags(c, a->progress);
   c->final_callback([a] { exit_status() = run_logged(a->common, "play", [a] { return run_play(*a); }); });
 }
 

@@ -24,6 +24,8 @@
 
 #include "commands.hpp"
 #include "edgeflight/introspection/type_model.hpp"
+#include "progress.hpp"
+#include "record_split.hpp"
 #include "recording.hpp"
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/logging.hpp"
@@ -139,6 +141,10 @@ struct RecordArgs {
   int sensor_depth = 4000;  // reader history of best-effort topics: 4 s of 1 kHz frames
   double chunk_mib = 1.0;
   bool sync = false;
+  std::vector<std::string> exclude;
+  double split_mib = 0.0;
+  double split_duration_s = 0.0;
+  ProgressMode progress = ProgressMode::kAuto;
 };
 
 struct Item {
@@ -156,8 +162,8 @@ class RecordSink {
   RecordSink() = default;
   ~RecordSink() { stop(); }
 
-  bool open(const std::string& path, const mcap::WriterOptions& options, std::string& error) {
-    if (!writer_.open(path, options)) {
+  bool open(const std::string& path, const mcap::WriterOptions& options, const SplitPolicy& split, std::string& error) {
+    if (!writer_.open(path, options, split)) {
       error = writer_.error();
       return false;
     }
@@ -240,6 +246,11 @@ class RecordSink {
     std::lock_guard w(writer_mutex_);
     return writer_.bytes_written();
   }
+  // Without the writer's mutex: the status line must not wait for a chunk being compressed.
+  std::uint64_t bytes_so_far() const { return writer_.bytes_written(); }
+  std::size_t file_count() const { return writer_.file_count(); }
+  // After stop().
+  const std::vector<std::string>& files() const { return writer_.files(); }
 
  private:
   static constexpr std::uint64_t kMaxQueuedBytes = 512ull << 20;
@@ -296,7 +307,7 @@ class RecordSink {
     }
   }
 
-  mcap::Writer writer_;
+  SplitWriter writer_;
   std::mutex writer_mutex_;
   mutable std::mutex queue_mutex_;
   std::condition_variable cv_;
@@ -333,7 +344,10 @@ int run_record(const RecordArgs& a) {
   ToolNode tool(a.common, "efctl_record");
   RecordSink sink;
   std::string error;
-  if (!sink.open(a.output, wo, error)) {
+  SplitPolicy split;
+  split.max_bytes = static_cast<std::uint64_t>(a.split_mib * 1048576.0);
+  split.max_duration_ns = static_cast<std::uint64_t>(a.split_duration_s * 1e9);
+  if (!sink.open(a.output, wo, split, error)) {
     std::cerr << "efctl record: cannot write " << a.output << ": " << error << "\n";
     return 1;
   }
@@ -344,6 +358,7 @@ int run_record(const RecordArgs& a) {
     for (const auto& [name, t] : tool.discovery().topics()) {
       if (t.writers == 0 || recorded.count(name) != 0 || skipped.count(name) != 0) continue;
       if (!topic_matches(a.topics, name, a.common.vehicle)) continue;
+      if (!a.exclude.empty() && topic_matches(a.exclude, name, a.common.vehicle)) continue;
       EndpointInfo w;
       if (!tool.discovery().writer_for(name, w)) continue;
       if (runtime::find_known_type(w.type) == nullptr) {
@@ -391,19 +406,47 @@ int run_record(const RecordArgs& a) {
   if (a.duration_s > 0) {
     ex.add_timer(static_cast<std::uint64_t>(a.duration_s * 1e9), [&] { tool.node().request_stop(); });
   }
+  const std::uint64_t start_ns = runtime::monotonic_ns();
+  auto lost_in_dds = [&] {
+    std::uint64_t lost = 0;
+    for (const auto& [name, r] : recorded) lost += r.sub != nullptr ? r.sub->lost() : 0;
+    return lost;
+  };
+  StatusLine status(a.progress);
+  RateMeter rate;
+  if (status.enabled()) {
+    ex.add_timer(500'000'000, [&] {
+      const std::uint64_t now = runtime::monotonic_ns();
+      RecordProgress p;
+      p.elapsed_s = static_cast<double>(now - start_ns) * 1e-9;
+      p.topics = recorded.size();
+      p.messages = sink.written();
+      p.bytes = sink.bytes_so_far();
+      p.rate_hz = rate.update(p.messages, now);
+      p.lost_dds = lost_in_dds();
+      p.dropped_queue = sink.overflow();
+      p.files = sink.file_count();
+      status.show(format_record_progress(p));
+    });
+  }
   tool.node().spin();
+  status.finish();
 
   const bool ok = sink.stop();
-  std::uint64_t taken = 0, lost = 0;
-  for (const auto& [name, r] : recorded) {
-    taken += r.sub != nullptr ? r.sub->taken() : 0;
-    lost += r.sub != nullptr ? r.sub->lost() : 0;
-  }
+  std::uint64_t taken = 0;
+  for (const auto& [name, r] : recorded) taken += r.sub != nullptr ? r.sub->taken() : 0;
+  const std::uint64_t lost = lost_in_dds();
+  const auto& files = sink.files();
+  const std::string written_to = files.size() <= 1 ? a.output
+                                                   : files.front() + " .. " + files.back() + " (" +
+                                                         std::to_string(files.size()) + " files)";
   std::printf("recorded %llu messages on %zu topics to %s (%llu taken, %llu lost in DDS, %llu dropped by a full queue, "
-              "max queue %llu)\n",
-              static_cast<unsigned long long>(sink.written()), recorded.size(), a.output.c_str(),
+              "max queue %llu; %.1f MiB in %.1f s)\n",
+              static_cast<unsigned long long>(sink.written()), recorded.size(), written_to.c_str(),
               static_cast<unsigned long long>(taken), static_cast<unsigned long long>(lost),
-              static_cast<unsigned long long>(sink.overflow()), static_cast<unsigned long long>(sink.max_queue()));
+              static_cast<unsigned long long>(sink.overflow()), static_cast<unsigned long long>(sink.max_queue()),
+              static_cast<double>(sink.bytes_so_far()) / 1048576.0,
+              static_cast<double>(runtime::monotonic_ns() - start_ns) * 1e-9);
   std::fflush(stdout);
   if (!ok) {
     std::cerr << "efctl record: writing " << a.output << " failed: " << sink.error()
@@ -486,6 +529,13 @@ void add_record_commands(CLI::App& app) {
         ->capture_default_str()->check(CLI::Range(1, 100000));
     c->add_option("--chunk-mib", a->chunk_mib, "chunk size [MiB]")->capture_default_str()->check(CLI::Range(0.01, 64.0));
     c->add_flag("--sync", a->sync, "fdatasync after every chunk (power-loss safety, slower)");
+    c->add_option("--exclude", a->exclude, "glob patterns of topics not to record (same rules as --topics, applied "
+                                           "after it); repeatable");
+    c->add_option("--split-size", a->split_mib, "start the next file (NAME_000.mcap, NAME_001.mcap, ...) before this "
+                                                "one would pass MIB [MiB]")->check(CLI::Range(0.1, 1e7));
+    c->add_option("--split-duration", a->split_duration_s, "start the next file once this one spans S seconds of log "
+                                                           "time")->check(CLI::Range(0.1, 1e7));
+    add_progress_flags(c, a->progress);
     c->final_callback([a] { exit_status() = run_logged(a->common, "record", [a] { return run_record(*a); }); });
   }
   {
