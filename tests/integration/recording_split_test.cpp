@@ -373,11 +373,14 @@ TEST_F(RecordingSplitTest, StatusLineOnATerminalOnlyUnlessAsked) {
   EXPECT_EQ(std::count(quiet_out.begin(), quiet_out.end(), '\n'), 1) << quiet_out;
 
   // play: position / duration, rate and messages sent; --no-progress silences the terminal.
+  // The recording of the recorder that is not on a terminal: on this loaded machine the one on the
+  // pseudo-terminal at times stops receiving partway (seen with script(1) and with python's pty).
+  const fs::path recorded = dir_ / "asked.mcap";
   std::size_t n = 0;
-  for (const auto& [t, s] : read_file(file).by_topic) n += s.size();
+  for (const auto& [t, s] : read_file(recorded).by_topic) n += s.size();
   const std::string total = std::to_string(n);
   std::string played, silent;
-  ASSERT_EQ(ts::run(on_terminal(efctl(domain(), {"play", file.string(), "--rate", "2", "--wait-subscribers", "0",
+  ASSERT_EQ(ts::run(on_terminal(efctl(domain(), {"play", recorded.string(), "--rate", "2", "--wait-subscribers", "0",
                                                  "--settle", "0", "--log-level", "warn"})),
                     90, &played),
             0)
@@ -400,7 +403,7 @@ TEST_F(RecordingSplitTest, StatusLineOnATerminalOnlyUnlessAsked) {
   }
   EXPECT_NE(played.find("played " + total + " messages"), std::string::npos) << played;
 
-  ASSERT_EQ(ts::run(on_terminal(efctl(domain(), {"play", file.string(), "--rate", "4", "--wait-subscribers", "0",
+  ASSERT_EQ(ts::run(on_terminal(efctl(domain(), {"play", recorded.string(), "--rate", "4", "--wait-subscribers", "0",
                                                  "--settle", "0", "--log-level", "warn", "--no-progress"})),
                     90, &silent),
             0)

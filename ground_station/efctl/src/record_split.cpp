@@ -5,9 +5,9 @@
 namespace edgeflight::efctl::recording {
 
 namespace {
-// Opcode, record length, channel id, sequence, log and publish time: what a Message record adds
-// to a chunk besides its payload.
-constexpr std::uint64_t kMessageRecordOverhead = 1 + 8 + 2 + 4 + 8 + 8;
+// What a message adds to a file besides its payload: its record's opcode, length, channel id,
+// sequence, log and publish time, and its entry (log time, offset) in the chunk's MessageIndex.
+constexpr std::uint64_t kMessageRecordOverhead = (1 + 8 + 2 + 4 + 8 + 8) + (8 + 8);
 }  // namespace
 
 std::string split_file_name(const std::string& output, std::size_t index) {
