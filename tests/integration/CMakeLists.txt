@@ -1,5 +1,5 @@
 # Multi-process tests over real Fast DDS.
-ef_executable(ef_testnode SOURCES testnode.cpp DEPS ef_runtime ef_testsupport)
+ef_executable(ef_testnode SOURCES testnode.cpp DEPS ef_runtime ef_testsupport TEST_ONLY)
 
 ef_test(dds_integration_test
   SOURCES dds_integration_test.cpp
@@ -42,10 +42,10 @@ add_dependencies(e2e_test hw_bridge edgeflow_service controller_service ground_c
 
 # efctl record / info / recover / play / export against real processes (domains 80-89), interop
 # with the official MCAP reader (tests/interop), crash safety, replay determinism via edgeflow_service.
-ef_executable(recording_test_pub SOURCES recording_test_pub.cpp DEPS ef_runtime ef_introspection)
+ef_executable(recording_test_pub SOURCES recording_test_pub.cpp DEPS ef_runtime ef_introspection TEST_ONLY)
 ef_test(recording_test
   SOURCES recording_test.cpp
-  DEPS ef_testsupport ef_mcap ef_introspection
+  DEPS ef_testsupport ef_mcap ef_introspection yaml-cpp
   LABELS integration TIMEOUT 600)
 add_dependencies(recording_test recording_test_pub efctl ef_testnode edgeflow_service hw_bridge)
 
@@ -87,3 +87,10 @@ ef_test(recording_split_test
   DEPS ef_testsupport ef_mcap ef_introspection
   LABELS integration TIMEOUT 600)
 add_dependencies(recording_split_test recording_test_pub efctl)
+
+# efctl pub / nodes / echo --field --csv / report --json --csv against real processes (domains 210-219).
+ef_test(shell_tools_test
+  SOURCES shell_tools_test.cpp
+  DEPS ef_testsupport yaml-cpp
+  LABELS integration TIMEOUT 300)
+add_dependencies(shell_tools_test efctl ef_testnode)
