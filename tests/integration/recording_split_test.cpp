@@ -146,9 +146,12 @@ class RecordingSplitTest : public ::testing::Test {
   }
 
   // Every file complete for efctl info and the reader, typed, and the union exactly what was sent:
-  // per topic each published seq once, the recorder's sequence contiguous across the files.
+  // per topic each published seq once, the recorder's sequence contiguous across the files and each
+  // file's after the previous one's (within a file the reader orders by log time, which is the
+  // reception time: two samples can swap there).
   void expect_union_is_what_was_sent(const std::vector<fs::path>& files) {
     std::map<std::string, std::vector<Sample>> all;
+    std::map<std::string, std::uint32_t> max_before;  // the highest recorder seq in earlier files
     for (const auto& f : files) {
       std::string out, err;
       EXPECT_EQ(ts::run({ts::bin("efctl"), "info", f.string()}, 60, &out, &err), 0) << f << ": " << err;
@@ -156,7 +159,17 @@ class RecordingSplitTest : public ::testing::Test {
       const auto c = read_file(f);
       EXPECT_TRUE(c.complete) << f;
       EXPECT_TRUE(c.every_message_typed) << f;
-      for (const auto& [topic, samples] : c.by_topic) all[topic].insert(all[topic].end(), samples.begin(), samples.end());
+      for (const auto& [topic, samples] : c.by_topic) {
+        auto [lo, hi] = std::minmax_element(samples.begin(), samples.end(), [](const Sample& a, const Sample& b) {
+          return a.recorder_seq < b.recorder_seq;
+        });
+        if (max_before.count(topic) != 0) EXPECT_GT(lo->recorder_seq, max_before[topic]) << f << " " << topic;
+        max_before[topic] = hi->recorder_seq;
+        all[topic].insert(all[topic].end(), samples.begin(), samples.end());
+      }
+    }
+    for (auto& [topic, samples] : all) {
+      std::sort(samples.begin(), samples.end(), [](const Sample& a, const Sample& b) { return a.recorder_seq < b.recorder_seq; });
     }
     const auto sent = read_sent(dir_ / "sent.jsonl");
     ASSERT_EQ(sent.size(), 3u);
@@ -204,11 +217,15 @@ TEST_F(RecordingSplitTest, SplitBySizeAndByDurationKeepEveryMessageOnce) {
 
   const auto timed = split_files("time");
   EXPECT_GE(timed.size(), 4u);
+  std::uint64_t previous_first_ns = 0;
   for (std::size_t i = 0; i < timed.size(); ++i) {
     const auto c = read_file(timed[i]);
     EXPECT_LT(c.last_log_ns - c.first_log_ns, 1'000'000'000u) << timed[i];
-    // Not split before its time: one more frame (20 ms at 50 Hz) would have passed a second.
-    if (i > 0 && i + 1 < timed.size()) EXPECT_GE(c.last_log_ns - c.first_log_ns, 900'000'000u) << timed[i];
+    // Not split before its time: a file starts with the first message a second after the previous
+    // file's first one.
+    // (10 ms for reception times of different topics out of order.)
+    if (i > 0) EXPECT_GE(c.first_log_ns - previous_first_ns, 990'000'000u) << timed[i];
+    previous_first_ns = c.first_log_ns;
   }
   expect_union_is_what_was_sent(timed);
 }
