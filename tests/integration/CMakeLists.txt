@@ -88,6 +88,14 @@ ef_test(recording_split_test
   LABELS integration TIMEOUT 600)
 add_dependencies(recording_split_test recording_test_pub efctl)
 
+# Foxglove on a flight flown by deploy/launch/stack.sh (domains 200-209): camera RawImage channels
+# through Foxglove's decoder, the shipped layout's topics and paths, export --images.
+ef_test(foxglove_test
+  SOURCES foxglove_test.cpp
+  DEPS ef_testsupport ef_mcap ef_introspection ef_dataset
+  LABELS integration TIMEOUT 400)
+add_dependencies(foxglove_test efctl hw_bridge edgeflow_service controller_service ground_console)
+
 # efctl pub / nodes / echo --field --csv / report --json --csv against real processes (domains 210-219).
 ef_test(shell_tools_test
   SOURCES shell_tools_test.cpp

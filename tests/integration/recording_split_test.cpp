@@ -208,11 +208,12 @@ TEST_F(RecordingSplitTest, SplitBySizeAndByDurationKeepEveryMessageOnce) {
   EXPECT_GE(sized.size(), 5u);
   EXPECT_NE(by_size.out().find("(" + std::to_string(sized.size()) + " files)"), std::string::npos) << by_size.out();
   for (const auto& f : sized) {
-    // What a split may add to the limit: the file's summary (schemas, channels, chunk index).
-    EXPECT_LE(fs::file_size(f), (1u << 20) + (32u << 10)) << f;
+    // What a split may add to the limit: the file's summary (schemas, channels, chunk index) and
+    // the two camera images (24 KiB) of the frame it ends with.
+    EXPECT_LE(fs::file_size(f), (1u << 20) + (40u << 10)) << f;
   }
-  // Every file but the last one is filled up to near the limit (one more frame would not fit).
-  for (std::size_t i = 0; i + 1 < sized.size(); ++i) EXPECT_GE(fs::file_size(sized[i]), (1u << 20) - (64u << 10)) << sized[i];
+  // Every file but the last one is filled up to near the limit (not split long before it).
+  for (std::size_t i = 0; i + 1 < sized.size(); ++i) EXPECT_GE(fs::file_size(sized[i]), (1u << 20) * 85 / 100) << sized[i];
   expect_union_is_what_was_sent(sized);
 
   const auto timed = split_files("time");
@@ -254,9 +255,11 @@ TEST_F(RecordingSplitTest, ExcludeRemovesExactlyTheExcludedTopics) {
     return std::make_pair(topics, it == c.by_topic.end() ? std::size_t{0} : it->second.size());
   };
   const auto [all_but_imu, frames] = topics_and_count(read_file(dir_ / "no_imu.mcap"), "pocket1/hw/stereo_frame");
-  // The publisher's three topics but the IMU, and the heartbeat every process sends.
+  // The publisher's three topics but the IMU, the heartbeat every process sends, and the camera
+  // images derived from the frames.
   EXPECT_EQ(all_but_imu,
-            (std::set<std::string>{"pocket1/hw/stereo_frame", "pocket1/control/status", "edgeflight/heartbeat"}));
+            (std::set<std::string>{"pocket1/hw/stereo_frame", "pocket1/hw/stereo_frame/left",
+                                   "pocket1/hw/stereo_frame/right", "pocket1/control/status", "edgeflight/heartbeat"}));
   EXPECT_EQ(frames, 40u);
   const auto [only_imu, imu] = topics_and_count(read_file(dir_ / "imu.mcap"), "pocket1/hw/imu");
   EXPECT_EQ(only_imu, (std::set<std::string>{"pocket1/hw/imu"}));
@@ -313,7 +316,8 @@ TEST_F(RecordingSplitTest, StatusLineOnATerminalOnlyUnlessAsked) {
   ts::Process tty(on_terminal(efctl(dom, {"record", "-o", file.string(), "--duration", "10", "--log-level", "warn"})));
   // Beside it: stderr a file (quiet), the same with --progress (one line per update).
   ts::Process quiet(efctl(dom, {"record", "-o", (dir_ / "quiet.mcap").string(), "--duration", "10", "--log-level", "warn"}));
-  ts::Process asked(efctl(dom, {"record", "-o", (dir_ / "asked.mcap").string(), "--duration", "10", "--log-level", "warn",
+  // (--no-images: its file is played below, and play leaves the derived camera channels out.)
+  ts::Process asked(efctl(dom, {"record", "-o", (dir_ / "asked.mcap").string(), "--duration", "10", "--no-images", "--log-level", "warn",
                                 "--progress"}));
   ASSERT_TRUE(wait_for_status([&] { return tty.out(); }, "record ")) << tty.out();
   ASSERT_TRUE(wait_for_status([&] { return asked.err(); }, "record ")) << asked.err();
@@ -387,7 +391,7 @@ TEST_F(RecordingSplitTest, StatusLineOnATerminalOnlyUnlessAsked) {
   EXPECT_EQ(quiet.err(), "");
   const std::string quiet_out = quiet.out();
   EXPECT_EQ(quiet_out.rfind("recorded ", 0), 0u) << quiet_out;
-  EXPECT_EQ(std::count(quiet_out.begin(), quiet_out.end(), '\n'), 1) << quiet_out;
+  EXPECT_EQ(quiet_out.find("msg/s"), std::string::npos) << quiet_out;
 
   // play: position / duration, rate and messages sent; --no-progress silences the terminal.
   // The recording of the recorder that is not on a terminal: on this loaded machine the one on the

@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "edgeflight/foxglove/image_channels.hpp"
 #include "edgeflight/introspection/type_model.hpp"
 #include "progress.hpp"
 #include "record_split.hpp"
@@ -145,6 +146,7 @@ struct RecordArgs {
   double split_mib = 0.0;
   double split_duration_s = 0.0;
   ProgressMode progress = ProgressMode::kAuto;
+  bool images = true;  // RawImage channels per camera for Foxglove
 };
 
 struct Item {
@@ -159,7 +161,7 @@ struct Item {
 // the writer thread may be writing, hence the mutex around every Writer call.
 class RecordSink {
  public:
-  RecordSink() = default;
+  explicit RecordSink(bool images) : images_enabled_(images) {}
   ~RecordSink() { stop(); }
 
   bool open(const std::string& path, const mcap::WriterOptions& options, const SplitPolicy& split, std::string& error) {
@@ -184,6 +186,11 @@ class RecordSink {
         writer_.add_schema(introspection::TypeRegistry::normalize_name(type), "omgidl", *text);
     const std::uint16_t channel = schema == 0 ? 0 : writer_.add_channel(schema, topic, "cdr", meta);
     if (channel == 0) error = writer_.error();
+    std::string image_error;
+    const bool stereo = introspection::TypeRegistry::normalize_name(type) == foxglove::kStereoFrameSchemaName;
+    if (channel != 0 && images_enabled_ && stereo && !images_.add(writer_.current(), channel, topic, image_error)) {
+      spdlog::warn("record: no camera image channels for '{}': {}", topic, image_error);
+    }
     return channel;
   }
 
@@ -251,6 +258,8 @@ class RecordSink {
   std::size_t file_count() const { return writer_.file_count(); }
   // After stop().
   const std::vector<std::string>& files() const { return writer_.files(); }
+  // After stop(): the camera images written beside the StereoFrame channels.
+  const foxglove::StereoImageChannels& images() const { return images_; }
 
  private:
   static constexpr std::uint64_t kMaxQueuedBytes = 512ull << 20;
@@ -280,7 +289,8 @@ class RecordSink {
       if (!batch.empty() && !failed_.load()) {
         std::lock_guard w(writer_mutex_);
         for (auto& it : batch) {
-          if (!writer_.write(it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes)) {
+          if (!writer_.write(it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes) ||
+              !images_.write(writer_.current(), it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes)) {
             fail(writer_.error());
             break;
           }
@@ -309,6 +319,8 @@ class RecordSink {
 
   SplitWriter writer_;
   std::mutex writer_mutex_;
+  bool images_enabled_;
+  foxglove::StereoImageChannels images_;  // guarded by writer_mutex_
   mutable std::mutex queue_mutex_;
   std::condition_variable cv_;
   std::deque<Item> queue_;
@@ -342,7 +354,7 @@ int run_record(const RecordArgs& a) {
   wo.validate();
 
   ToolNode tool(a.common, "efctl_record");
-  RecordSink sink;
+  RecordSink sink(a.images);
   std::string error;
   SplitPolicy split;
   split.max_bytes = static_cast<std::uint64_t>(a.split_mib * 1048576.0);
@@ -447,6 +459,13 @@ int run_record(const RecordArgs& a) {
               static_cast<unsigned long long>(sink.overflow()), static_cast<unsigned long long>(sink.max_queue()),
               static_cast<double>(sink.bytes_so_far()) / 1048576.0,
               static_cast<double>(runtime::monotonic_ns() - start_ns) * 1e-9);
+  const auto& images = sink.images();
+  if (images.channel_count() > 0) {
+    std::printf("camera images for Foxglove: %llu on %zu foxglove::RawImage topics, %llu frames not convertible%s%s\n",
+                static_cast<unsigned long long>(images.images_written()), images.channel_count(),
+                static_cast<unsigned long long>(images.failures()), images.failures() > 0 ? ": " : "",
+                images.failures() > 0 ? images.first_failure() : "");
+  }
   std::fflush(stdout);
   if (!ok) {
     std::cerr << "efctl record: writing " << a.output << " failed: " << sink.error()
@@ -536,6 +555,8 @@ void add_record_commands(CLI::App& app) {
     c->add_option("--split-duration", a->split_duration_s, "start the next file once this one spans S seconds of log "
                                                            "time")->check(CLI::Range(0.1, 1e7));
     add_progress_flags(c, a->progress);
+    c->add_flag("!--no-images", a->images,
+                "no foxglove::RawImage channels <stereo topic>/left and /right beside each StereoFrame topic");
     c->final_callback([a] { exit_status() = run_logged(a->common, "record", [a] { return run_record(*a); }); });
   }
   {

@@ -1,9 +1,9 @@
 #pragma once
 // The recorder's file writer: one mcap::Writer at a time, closed and followed by the next file when
 // the current one reaches a size or log-time span (efctl record --split-size / --split-duration).
-// Every file is a complete MCAP of its own: the schemas and channels added so far are written
-// again at the start of each new file, in the order they were first added, so a channel keeps its
-// id in every file. The split is done inside write(), between two messages, so no message is lost
+// Every file is a complete MCAP of its own: the schemas and channels of the file before (whoever
+// added them, also through current()) are written again at the start of each new file, in id
+// order, so a channel keeps its id in every file. The split is done inside write(), between two messages, so no message is lost
 // or written twice. Not thread-safe (the recorder holds one mutex around every call).
 #include <atomic>
 #include <cstdint>
@@ -44,6 +44,9 @@ class SplitWriter {
              std::span<const std::uint8_t> data);
   bool flush_chunk();
   bool close();
+  // The file being written, for records written beside the recorder's messages (e.g. the camera
+  // images derived from one): they go into the file of the message written last.
+  mcap::Writer& current() { return writer_; }
 
   const std::string& error() const { return error_.empty() ? writer_.error() : error_; }
   std::uint64_t message_count() const { return messages_before_ + writer_.message_count(); }
@@ -54,15 +57,7 @@ class SplitWriter {
   std::size_t file_count() const { return file_count_.load(std::memory_order_relaxed); }
 
  private:
-  struct Schema {
-    std::string name, encoding, data;
-  };
-  struct Channel {
-    std::uint16_t schema_id = 0;
-    std::string topic, encoding;
-    mcap::Metadata metadata;
-  };
-  bool open_file();
+  bool open_file(const std::vector<mcap::SchemaRecord>& schemas, const std::vector<mcap::ChannelRecord>& channels);
   bool due(std::uint64_t log_time_ns, std::size_t message_bytes) const;
   void note_bytes();
 
@@ -72,8 +67,6 @@ class SplitWriter {
   OnOpen on_open_;
   std::string output_;
   std::string error_;
-  std::vector<Schema> schemas_;
-  std::vector<Channel> channels_;
   std::vector<std::string> files_;
   std::atomic<std::size_t> file_count_{0};
   std::uint64_t messages_before_ = 0;  // in files already closed
@@ -81,7 +74,6 @@ class SplitWriter {
   std::atomic<std::uint64_t> total_bytes_{0};
   std::uint64_t file_messages_ = 0;
   std::uint64_t file_first_log_ns_ = 0;
-  std::uint64_t pending_bytes_ = 0;    // messages in the open chunk, uncompressed (estimate of what it adds)
 };
 
 }  // namespace edgeflight::efctl::recording

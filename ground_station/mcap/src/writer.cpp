@@ -345,4 +345,16 @@ const std::string& Writer::error() const { return impl_->error; }
 std::uint64_t Writer::message_count() const { return impl_->message_count; }
 std::uint64_t Writer::bytes_written() const { return impl_->offset; }
 
+std::uint64_t Writer::open_chunk_bytes() const {
+  const auto& m = *impl_;
+  if (m.chunk.empty()) return 0;
+  // Chunk record header and fields, then per channel a MessageIndex record of 16-byte entries.
+  std::uint64_t n = 9 + 8 + 8 + 8 + 4 + 4 + compression_name(m.options.compression).size() + 8 + m.chunk.size();
+  for (const auto& [channel, list] : m.chunk_messages) n += 9 + 2 + 4 + 16 * list.size();
+  return n;
+}
+
+const std::vector<SchemaRecord>& Writer::schemas() const { return impl_->schemas; }
+const std::vector<ChannelRecord>& Writer::channels() const { return impl_->channels; }
+
 }  // namespace edgeflight::mcap

@@ -40,6 +40,9 @@ using Metadata = std::map<std::string, std::string>;
 // Not thread-safe: a recorder feeding it from several DDS listener threads holds one mutex around
 // every call. Chunks close on size or on the log-time span of their messages; when traffic is slow
 // the recorder calls flush_chunk() from a timer (e.g. every chunk_duration_ns) so little is lost.
+struct SchemaRecord;
+struct ChannelRecord;
+
 class Writer {
  public:
   Writer();
@@ -66,6 +69,11 @@ class Writer {
   const std::string& error() const;
   std::uint64_t message_count() const;
   std::uint64_t bytes_written() const;
+  // What the open chunk will add to the file at most (uncompressed, with its MessageIndex records).
+  std::uint64_t open_chunk_bytes() const;
+  // Schemas and channels added so far, in id order (what a file that continues this one repeats).
+  const std::vector<SchemaRecord>& schemas() const;
+  const std::vector<ChannelRecord>& channels() const;
 
  private:
   struct Impl;
