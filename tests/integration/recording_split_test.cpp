@@ -255,11 +255,12 @@ TEST_F(RecordingSplitTest, ExcludeRemovesExactlyTheExcludedTopics) {
     return std::make_pair(topics, it == c.by_topic.end() ? std::size_t{0} : it->second.size());
   };
   const auto [all_but_imu, frames] = topics_and_count(read_file(dir_ / "no_imu.mcap"), "pocket1/hw/stereo_frame");
-  // The publisher's three topics but the IMU, the heartbeat every process sends, and the camera
-  // images derived from the frames.
+  // The publisher's three topics but the IMU, the heartbeat and node info every process sends, and
+  // the camera images derived from the frames.
   EXPECT_EQ(all_but_imu,
             (std::set<std::string>{"pocket1/hw/stereo_frame", "pocket1/hw/stereo_frame/left",
-                                   "pocket1/hw/stereo_frame/right", "pocket1/control/status", "edgeflight/heartbeat"}));
+                                   "pocket1/hw/stereo_frame/right", "pocket1/control/status", "edgeflight/heartbeat",
+                                   "edgeflight/node_info"}));
   EXPECT_EQ(frames, 40u);
   const auto [only_imu, imu] = topics_and_count(read_file(dir_ / "imu.mcap"), "pocket1/hw/imu");
   EXPECT_EQ(only_imu, (std::set<std::string>{"pocket1/hw/imu"}));
@@ -375,14 +376,15 @@ TEST_F(RecordingSplitTest, StatusLineOnATerminalOnlyUnlessAsked) {
   EXPECT_NE(shown.find("\r\x1b[Krecorded "), std::string::npos) << shown;
 
   // Not a terminal, --progress: one line per update, no redraw; the counts are what was published:
-  // 100 frames of 24 KiB, 400 IMU samples, the state sample and a few heartbeats on 4 topics.
+  // 100 frames of 24 KiB, 400 IMU samples, the state sample and a few heartbeats and node infos on
+  // 5 topics.
   const auto asked_lines = status_lines(asked.err(), "record ");
   EXPECT_GE(asked_lines.size(), 16u) << asked.err();
   EXPECT_EQ(asked.err().find('\r'), std::string::npos) << "not a terminal: no redraw";
   const Seen asked_seen = check(asked_lines, asked.out(), dir_ / "asked.mcap");
   EXPECT_GE(asked_seen.messages, 501);
-  EXPECT_LE(asked_seen.messages, 520);
-  EXPECT_EQ(asked_seen.topics, 4);
+  EXPECT_LE(asked_seen.messages, 540);
+  EXPECT_EQ(asked_seen.topics, 5);
   EXPECT_GT(asked_seen.mib, 2.0);
   EXPECT_LT(asked_seen.mib, 3.0);
   EXPECT_GE(asked_seen.rate, 100);  // ~250 messages a second while the publisher runs

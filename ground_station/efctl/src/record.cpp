@@ -27,10 +27,12 @@
 #include "edgeflight/introspection/type_model.hpp"
 #include "progress.hpp"
 #include "record_split.hpp"
+#include "record_metadata.hpp"
 #include "recording.hpp"
 #include "edgeflight/runtime/clock.hpp"
 #include "edgeflight/runtime/logging.hpp"
 #include "edgeflight/runtime/qos.hpp"
+#include "edgeflight/runtime/topics.hpp"
 #include "tool_node.hpp"
 
 namespace edgeflight::efctl {
@@ -146,6 +148,7 @@ struct RecordArgs {
   double split_mib = 0.0;
   double split_duration_s = 0.0;
   ProgressMode progress = ProgressMode::kAuto;
+  RecordMetadataOptions meta;
   bool images = true;  // RawImage channels per camera for Foxglove
 };
 
@@ -164,8 +167,12 @@ class RecordSink {
   explicit RecordSink(bool images) : images_enabled_(images) {}
   ~RecordSink() { stop(); }
 
-  bool open(const std::string& path, const mcap::WriterOptions& options, const SplitPolicy& split, std::string& error) {
-    if (!writer_.open(path, options, split)) {
+  // Every file opened gets the metadata known so far (RecordingMetadata::write_to), each file of a
+  // split recording too.
+  bool open(const std::string& path, const mcap::WriterOptions& options, const SplitPolicy& split,
+            RecordingMetadata& metadata, std::string& error) {
+    metadata_ = &metadata;
+    if (!writer_.open(path, options, split, [&metadata](mcap::Writer& w) { return metadata.write_to(w); })) {
       error = writer_.error();
       return false;
     }
@@ -192,6 +199,12 @@ class RecordSink {
       spdlog::warn("record: no camera image channels for '{}': {}", topic, image_error);
     }
     return channel;
+  }
+
+  // Executor thread: a process's configuration goes into the open file as a Metadata record.
+  void node_info(const std::vector<std::uint8_t>& bytes) {
+    std::lock_guard w(writer_mutex_);
+    if (metadata_ != nullptr && !failed_.load() && !metadata_->on_node_info(bytes, writer_.current())) fail(writer_.error());
   }
 
   // Executor thread. Reuses buffers of written items so a steady stream does not allocate.
@@ -318,6 +331,7 @@ class RecordSink {
   }
 
   SplitWriter writer_;
+  RecordingMetadata* metadata_ = nullptr;
   std::mutex writer_mutex_;
   bool images_enabled_;
   foxglove::StereoImageChannels images_;  // guarded by writer_mutex_
@@ -353,23 +367,34 @@ int run_record(const RecordArgs& a) {
   wo.profile = "edgeflight";
   wo.validate();
 
+  RecordingMetadata metadata(a.meta);
   ToolNode tool(a.common, "efctl_record");
   RecordSink sink(a.images);
   std::string error;
   SplitPolicy split;
   split.max_bytes = static_cast<std::uint64_t>(a.split_mib * 1048576.0);
   split.max_duration_ns = static_cast<std::uint64_t>(a.split_duration_s * 1e9);
-  if (!sink.open(a.output, wo, split, error)) {
+  if (!sink.open(a.output, wo, split, metadata, error)) {
     std::cerr << "efctl record: cannot write " << a.output << ": " << error << "\n";
     return 1;
   }
 
   std::map<std::string, Recorded> recorded;  // by topic
   std::set<std::string> skipped;
+  runtime::Subscription<runtime::RawSample>* node_info_only = nullptr;
   auto discover = [&] {
     for (const auto& [name, t] : tool.discovery().topics()) {
       if (t.writers == 0 || recorded.count(name) != 0 || skipped.count(name) != 0) continue;
-      if (!topic_matches(a.topics, name, a.common.vehicle)) continue;
+      if (!topic_matches(a.topics, name, a.common.vehicle)) {
+        // NodeInfo is read even when not recorded as a topic: the configuration metadata comes from it.
+        EndpointInfo w;
+        if (name == runtime::topic::kNodeInfo && node_info_only == nullptr && tool.discovery().writer_for(name, w)) {
+          node_info_only = &tool.subscribe(w, 1000, [&sink](const runtime::RawSample& s, const runtime::SampleMeta&) {
+            sink.node_info(s.bytes);
+          });
+        }
+        continue;
+      }
       if (!a.exclude.empty() && topic_matches(a.exclude, name, a.common.vehicle)) continue;
       EndpointInfo w;
       if (!tool.discovery().writer_for(name, w)) continue;
@@ -402,7 +427,9 @@ int run_record(const RecordArgs& a) {
       }
       const int depth = w.reliable ? 1000 : a.sensor_depth;
       Recorded* rp = &r;
-      r.sub = &tool.subscribe(w, depth, [rp, &sink](const runtime::RawSample& s, const runtime::SampleMeta& m) {
+      const bool node_info = is_node_info_type(w.type);
+      r.sub = &tool.subscribe(w, depth, [rp, &sink, node_info](const runtime::RawSample& s, const runtime::SampleMeta& m) {
+        if (node_info) sink.node_info(s.bytes);
         sink.push(rp->channel, rp->next_sequence++, m.reception_stamp_ns, m.source_stamp_ns, s.bytes);
       });
       spdlog::info("record: {} [{}] {}{}", name, w.type, w.reliable ? "reliable" : "best-effort",
@@ -443,6 +470,7 @@ int run_record(const RecordArgs& a) {
   }
   tool.node().spin();
   status.finish();
+  std::printf("recorded the configuration of %zu processes\n", metadata.processes());
 
   const bool ok = sink.stop();
   std::uint64_t taken = 0;
@@ -481,6 +509,7 @@ int run_record(const RecordArgs& a) {
 struct InfoArgs {
   std::string file;
   bool quick = false;
+  bool full_metadata = false;
 };
 
 int run_info(const InfoArgs& a) {
@@ -489,7 +518,7 @@ int run_info(const InfoArgs& a) {
     std::cerr << "efctl info: " << a.file << ": " << info.error << "\n";
     return 1;
   }
-  std::cout << "file:        " << a.file << "\n" << mcap::format_info(info);
+  std::cout << "file:        " << a.file << "\n" << mcap::format_info(info, a.full_metadata);
   std::cerr << "efctl info: " << a.file << ": messages: read " << info.message_count << ", lost " << info.lost_messages
             << (info.lost_uncounted ? " (+ an unknown number)" : "") << "; damaged chunks " << info.damaged_chunks
             << (info.complete ? "" : "; the file is unfinished") << "\n";
@@ -497,7 +526,8 @@ int run_info(const InfoArgs& a) {
     std::cerr << "efctl info: " << a.file << ": no readable message\n";
     return 1;
   }
-  const bool damaged = info.damaged_chunks > 0 || info.lost_messages > 0 || info.lost_uncounted;
+  const bool damaged = info.damaged_chunks > 0 || info.lost_messages > 0 || info.lost_uncounted ||
+                       info.damaged_attachments > 0;
   return damaged || !info.complete ? kExitDataLost : 0;
 }
 
@@ -555,6 +585,7 @@ void add_record_commands(CLI::App& app) {
     c->add_option("--split-duration", a->split_duration_s, "start the next file once this one spans S seconds of log "
                                                            "time")->check(CLI::Range(0.1, 1e7));
     add_progress_flags(c, a->progress);
+    add_record_metadata_options(*c, a->meta);
     c->add_flag("!--no-images", a->images,
                 "no foxglove::RawImage channels <stereo topic>/left and /right beside each StereoFrame topic");
     c->final_callback([a] { exit_status() = run_logged(a->common, "record", [a] { return run_record(*a); }); });
@@ -564,6 +595,7 @@ void add_record_commands(CLI::App& app) {
     auto* c = app.add_subcommand("info", "topics, types, counts, rates, compression, completeness and damage of an MCAP file (every chunk checked)");
     c->add_option("file", a->file, "MCAP file")->required();
     c->add_flag("--quick", a->quick, "from the summary alone (no chunk is read or checked)");
+    c->add_flag("--metadata,--verbose", a->full_metadata, "print metadata values in full (default: one line each)");
     c->final_callback([a] { exit_status() = run_info(*a); });
   }
   {

@@ -24,7 +24,8 @@ const std::vector<TopicEntry>& topic_catalog() {
       entry<msg::ControllerStatus>(topic::kControllerStatus, P::kState),
       entry<msg::VelocityReference>(topic::kVelocityReference, P::kCommand),
       entry<msg::Command>(topic::kCommand, P::kCommand),
-      entry<msg::Heartbeat>(topic::kHeartbeat, P::kState, false)};
+      entry<msg::Heartbeat>(topic::kHeartbeat, P::kState, false),
+      entry<msg::NodeInfo>(topic::kNodeInfo, P::kState, false)};
   return entries;
 }
 
