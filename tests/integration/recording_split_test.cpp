@@ -120,10 +120,12 @@ class RecordingSplitTest : public ::testing::Test {
     return wait_for_status([&] { return p.err(); }, "record ");
   }
 
-  // Runs the logged publisher to its end (reliable keep-all: a recorder that matched gets everything).
+  // Runs the logged publisher to its end (reliable keep-all: a recorder that matched gets everything;
+  // 3 s after the first match for every recorder to discover and match the topics on a loaded machine).
   void publish(int dom, int frames, double rate_hz) {
     ts::Process pub({ts::bin("recording_test_pub"), "--domain", std::to_string(dom), "--log", (dir_ / "sent.jsonl").string(),
-                     "--frames", std::to_string(frames), "--rate", std::to_string(rate_hz), "--imu-per-frame", "4"});
+                     "--frames", std::to_string(frames), "--rate", std::to_string(rate_hz), "--imu-per-frame", "4",
+                     "--settle", "3"});
     ASSERT_EQ(pub.wait(180), 0) << pub.err();
     ASSERT_NE(pub.out().find("failed=0"), std::string::npos) << pub.out();
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -314,11 +316,11 @@ sys.exit(os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1]))
 TEST_F(RecordingSplitTest, StatusLineOnATerminalOnlyUnlessAsked) {
   const int dom = domain();
   const fs::path file = dir_ / "tty.mcap";
-  ts::Process tty(on_terminal(efctl(dom, {"record", "-o", file.string(), "--duration", "10", "--log-level", "warn"})));
+  ts::Process tty(on_terminal(efctl(dom, {"record", "-o", file.string(), "--duration", "14", "--log-level", "warn"})));
   // Beside it: stderr a file (quiet), the same with --progress (one line per update).
-  ts::Process quiet(efctl(dom, {"record", "-o", (dir_ / "quiet.mcap").string(), "--duration", "10", "--log-level", "warn"}));
+  ts::Process quiet(efctl(dom, {"record", "-o", (dir_ / "quiet.mcap").string(), "--duration", "14", "--log-level", "warn"}));
   // (--no-images: its file is played below, and play leaves the derived camera channels out.)
-  ts::Process asked(efctl(dom, {"record", "-o", (dir_ / "asked.mcap").string(), "--duration", "10", "--no-images", "--log-level", "warn",
+  ts::Process asked(efctl(dom, {"record", "-o", (dir_ / "asked.mcap").string(), "--duration", "14", "--no-images", "--log-level", "warn",
                                 "--progress"}));
   ASSERT_TRUE(wait_for_status([&] { return tty.out(); }, "record ")) << tty.out();
   ASSERT_TRUE(wait_for_status([&] { return asked.err(); }, "record ")) << asked.err();
@@ -349,7 +351,7 @@ TEST_F(RecordingSplitTest, StatusLineOnATerminalOnlyUnlessAsked) {
       if (m.empty()) continue;
       const long elapsed = std::stol(m[1]) * 60 + std::stol(m[2]);
       EXPECT_GE(elapsed, last_elapsed) << l;
-      EXPECT_LE(elapsed, 11) << l;
+      EXPECT_LE(elapsed, 15) << l;
       last_elapsed = elapsed;
       seen.topics = std::max(seen.topics, std::stol(m[3]));
       seen.messages = std::max(seen.messages, std::stol(m[4]));
@@ -370,7 +372,7 @@ TEST_F(RecordingSplitTest, StatusLineOnATerminalOnlyUnlessAsked) {
     return seen;
   };
   const auto lines = status_lines(shown, "record ");
-  EXPECT_GE(lines.size(), 16u) << "about two lines a second over 10 s:\n" << shown;
+  EXPECT_GE(lines.size(), 16u) << "about two lines a second over 14 s:\n" << shown;
   check(lines, shown, file);
   // The summary is still there, after the status line was erased.
   EXPECT_NE(shown.find("\r\x1b[Krecorded "), std::string::npos) << shown;
@@ -420,7 +422,7 @@ TEST_F(RecordingSplitTest, StatusLineOnATerminalOnlyUnlessAsked) {
     last_pos = pos;
     EXPECT_LE(pos, dur) << l;
     EXPECT_GT(dur, 1.5) << l;  // 100 frames at 50 Hz
-    EXPECT_LT(dur, 10.0) << l;
+    EXPECT_LT(dur, 14.0) << l;
     EXPECT_EQ(m[5].str(), total) << l;
     EXPECT_LE(std::stoul(m[4]), std::stoul(m[5])) << l;
   }

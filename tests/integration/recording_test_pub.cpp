@@ -33,6 +33,7 @@ struct Args {
   bool reliable = true;
   double wait_match_s = 20;
   double linger_s = 1.0;
+  double settle_s = 1.0;  // after the first match, for the other readers to match too
 };
 
 template <typename T>
@@ -104,7 +105,7 @@ int run(const Args& a) {
     std::fprintf(stderr, "recording_test_pub: no subscriber matched\n");
     return 1;
   }
-  node.executor().spin_for(1'000'000'000);
+  node.executor().spin_for(static_cast<std::uint64_t>(a.settle_s * 1e9));
 
   msg::StereoFrame f;
   f.width_px(128);
@@ -169,5 +170,6 @@ int main(int argc, char** argv) {
   app.add_option("--reliable", a->reliable);
   app.add_option("--wait-match", a->wait_match_s);
   app.add_option("--linger", a->linger_s);
+  app.add_option("--settle", a->settle_s);
   return runtime::run_main("recording_test_pub", argc, argv, app, a->common, [&] { return run(*a); });
 }
