@@ -25,6 +25,8 @@
 #include "commands.hpp"
 #include "edgeflight/foxglove/image_channels.hpp"
 #include "edgeflight/introspection/type_model.hpp"
+#include "progress.hpp"
+#include "record_split.hpp"
 #include "record_metadata.hpp"
 #include "recording.hpp"
 #include "edgeflight/runtime/clock.hpp"
@@ -143,6 +145,10 @@ struct RecordArgs {
   int sensor_depth = 4000;  // reader history of best-effort topics: 4 s of 1 kHz frames
   double chunk_mib = 1.0;
   bool sync = false;
+  std::vector<std::string> exclude;
+  double split_mib = 0.0;
+  double split_duration_s = 0.0;
+  ProgressMode progress = ProgressMode::kAuto;
   RecordMetadataOptions meta;
   bool images = true;  // RawImage channels per camera for Foxglove
 };
@@ -162,11 +168,12 @@ class RecordSink {
   explicit RecordSink(bool images) : images_enabled_(images) {}
   ~RecordSink() { stop(); }
 
-  // Every file opened gets the metadata known so far (RecordingMetadata::write_to).
-  bool open(const std::string& path, const mcap::WriterOptions& options, RecordingMetadata& metadata,
-            std::string& error) {
+  // Every file opened gets the metadata known so far (RecordingMetadata::write_to), each file of a
+  // split recording too.
+  bool open(const std::string& path, const mcap::WriterOptions& options, const SplitPolicy& split,
+            RecordingMetadata& metadata, std::string& error) {
     metadata_ = &metadata;
-    if (!writer_.open(path, options) || !metadata.write_to(writer_)) {
+    if (!writer_.open(path, options, split, [&metadata](mcap::Writer& w) { return metadata.write_to(w); })) {
       error = writer_.error();
       return false;
     }
@@ -189,7 +196,7 @@ class RecordSink {
     if (channel == 0) error = writer_.error();
     std::string image_error;
     const bool stereo = introspection::TypeRegistry::normalize_name(type) == foxglove::kStereoFrameSchemaName;
-    if (channel != 0 && images_enabled_ && stereo && !images_.add(writer_, channel, topic, image_error)) {
+    if (channel != 0 && images_enabled_ && stereo && !images_.add(writer_.current(), channel, topic, image_error)) {
       spdlog::warn("record: no camera image channels for '{}': {}", topic, image_error);
     }
     return channel;
@@ -198,7 +205,7 @@ class RecordSink {
   // Executor thread: a process's configuration goes into the open file as a Metadata record.
   void node_info(const std::vector<std::uint8_t>& bytes) {
     std::lock_guard w(writer_mutex_);
-    if (metadata_ != nullptr && !failed_.load() && !metadata_->on_node_info(bytes, writer_)) fail(writer_.error());
+    if (metadata_ != nullptr && !failed_.load() && !metadata_->on_node_info(bytes, writer_.current())) fail(writer_.error());
   }
 
   // Executor thread. Reuses buffers of written items so a steady stream does not allocate.
@@ -260,6 +267,11 @@ class RecordSink {
     std::lock_guard w(writer_mutex_);
     return writer_.bytes_written();
   }
+  // Without the writer's mutex: the status line must not wait for a chunk being compressed.
+  std::uint64_t bytes_so_far() const { return writer_.bytes_written(); }
+  std::size_t file_count() const { return writer_.file_count(); }
+  // After stop().
+  const std::vector<std::string>& files() const { return writer_.files(); }
   // After stop(): the camera images written beside the StereoFrame channels.
   const foxglove::StereoImageChannels& images() const { return images_; }
 
@@ -292,7 +304,7 @@ class RecordSink {
         std::lock_guard w(writer_mutex_);
         for (auto& it : batch) {
           if (!writer_.write(it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes) ||
-              !images_.write(writer_, it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes)) {
+              !images_.write(writer_.current(), it.channel, it.sequence, it.log_ns, it.publish_ns, it.bytes)) {
             fail(writer_.error());
             break;
           }
@@ -319,7 +331,7 @@ class RecordSink {
     }
   }
 
-  mcap::Writer writer_;
+  SplitWriter writer_;
   RecordingMetadata* metadata_ = nullptr;
   std::mutex writer_mutex_;
   bool images_enabled_;
@@ -360,7 +372,10 @@ int run_record(const RecordArgs& a) {
   ToolNode tool(a.common, "efctl_record");
   RecordSink sink(a.images);
   std::string error;
-  if (!sink.open(a.output, wo, metadata, error)) {
+  SplitPolicy split;
+  split.max_bytes = static_cast<std::uint64_t>(a.split_mib * 1048576.0);
+  split.max_duration_ns = static_cast<std::uint64_t>(a.split_duration_s * 1e9);
+  if (!sink.open(a.output, wo, split, metadata, error)) {
     std::cerr << "efctl record: cannot write " << a.output << ": " << error << "\n";
     return 1;
   }
@@ -382,6 +397,7 @@ int run_record(const RecordArgs& a) {
         }
         continue;
       }
+      if (!a.exclude.empty() && topic_matches(a.exclude, name, a.common.vehicle)) continue;
       EndpointInfo w;
       if (!tool.discovery().writer_for(name, w)) continue;
       if (runtime::find_known_type(w.type) == nullptr) {
@@ -433,20 +449,48 @@ int run_record(const RecordArgs& a) {
   if (a.duration_s > 0) {
     ex.add_timer(static_cast<std::uint64_t>(a.duration_s * 1e9), [&] { tool.node().request_stop(); });
   }
+  const std::uint64_t start_ns = runtime::monotonic_ns();
+  auto lost_in_dds = [&] {
+    std::uint64_t lost = 0;
+    for (const auto& [name, r] : recorded) lost += r.sub != nullptr ? r.sub->lost() : 0;
+    return lost;
+  };
+  StatusLine status(a.progress);
+  RateMeter rate;
+  if (status.enabled()) {
+    ex.add_timer(500'000'000, [&] {
+      const std::uint64_t now = runtime::monotonic_ns();
+      RecordProgress p;
+      p.elapsed_s = static_cast<double>(now - start_ns) * 1e-9;
+      p.topics = recorded.size();
+      p.messages = sink.written();
+      p.bytes = sink.bytes_so_far();
+      p.rate_hz = rate.update(p.messages, now);
+      p.lost_dds = lost_in_dds();
+      p.dropped_queue = sink.overflow();
+      p.files = sink.file_count();
+      status.show(format_record_progress(p));
+    });
+  }
   tool.node().spin();
+  status.finish();
   std::printf("recorded the configuration of %zu processes\n", metadata.processes());
 
   const bool ok = sink.stop();
-  std::uint64_t taken = 0, lost = 0;
-  for (const auto& [name, r] : recorded) {
-    taken += r.sub != nullptr ? r.sub->taken() : 0;
-    lost += r.sub != nullptr ? r.sub->lost() : 0;
-  }
+  std::uint64_t taken = 0;
+  for (const auto& [name, r] : recorded) taken += r.sub != nullptr ? r.sub->taken() : 0;
+  const std::uint64_t lost = lost_in_dds();
+  const auto& files = sink.files();
+  const std::string written_to = files.size() <= 1 ? a.output
+                                                   : files.front() + " .. " + files.back() + " (" +
+                                                         std::to_string(files.size()) + " files)";
   std::printf("recorded %llu messages on %zu topics to %s (%llu taken, %llu lost in DDS, %llu dropped by a full queue, "
-              "max queue %llu)\n",
-              static_cast<unsigned long long>(sink.written()), recorded.size(), a.output.c_str(),
+              "max queue %llu; %.1f MiB in %.1f s)\n",
+              static_cast<unsigned long long>(sink.written()), recorded.size(), written_to.c_str(),
               static_cast<unsigned long long>(taken), static_cast<unsigned long long>(lost),
-              static_cast<unsigned long long>(sink.overflow()), static_cast<unsigned long long>(sink.max_queue()));
+              static_cast<unsigned long long>(sink.overflow()), static_cast<unsigned long long>(sink.max_queue()),
+              static_cast<double>(sink.bytes_so_far()) / 1048576.0,
+              static_cast<double>(runtime::monotonic_ns() - start_ns) * 1e-9);
   const auto& images = sink.images();
   if (images.channel_count() > 0) {
     std::printf("camera images for Foxglove: %llu on %zu foxglove::RawImage topics, %llu frames not convertible%s%s\n",
@@ -538,6 +582,13 @@ void add_record_commands(CLI::App& app) {
         ->capture_default_str()->check(CLI::Range(1, 100000));
     c->add_option("--chunk-mib", a->chunk_mib, "chunk size [MiB]")->capture_default_str()->check(CLI::Range(0.01, 64.0));
     c->add_flag("--sync", a->sync, "fdatasync after every chunk (power-loss safety, slower)");
+    c->add_option("--exclude", a->exclude, "glob patterns of topics not to record (same rules as --topics, applied "
+                                           "after it); repeatable");
+    c->add_option("--split-size", a->split_mib, "start the next file (NAME_000.mcap, NAME_001.mcap, ...) before this "
+                                                "one would pass MIB [MiB]")->check(CLI::Range(0.1, 1e7));
+    c->add_option("--split-duration", a->split_duration_s, "start the next file once this one spans S seconds of log "
+                                                           "time")->check(CLI::Range(0.1, 1e7));
+    add_progress_flags(c, a->progress);
     add_record_metadata_options(*c, a->meta);
     c->add_flag("!--no-images", a->images,
                 "no foxglove::RawImage channels <stereo topic>/left and /right beside each StereoFrame topic");
