@@ -229,7 +229,7 @@ sign "$OUT/governance.xml" "$OUT/governance.p7s"
 
 # Roles. Topic patterns are fnmatch expressions; '*' also matches '/', so '*/hw/*' is every
 # vehicle's hardware topics, under ROS 2 names too (rt/pocket1/hw/imu, processes run with --ros2);
-# the heartbeat, not vehicle-prefixed, is listed under both names.
+# the heartbeat and the node info, not vehicle-prefixed, are listed under both names.
 #  air: the three processes on the vehicle (hw_bridge, edgeflow_service, controller_service)
 #  ground: the operator's console, the only writer of references and commands
 #  recorder: efctl record; reads everything, writes nothing

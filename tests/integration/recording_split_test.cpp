@@ -160,6 +160,16 @@ class RecordingSplitTest : public ::testing::Test {
       EXPECT_NE(out.find("status:      complete"), std::string::npos) << f << ":\n" << out;
       const auto c = read_file(f);
       EXPECT_TRUE(c.complete) << f;
+      {
+        // Each file stands alone: it carries the recorder's own metadata record, not only the first.
+        mc::Reader reader;
+        std::string open_error;
+        ASSERT_TRUE(reader.open(f.string(), open_error)) << f << ": " << open_error;
+        const auto records = reader.records();
+        EXPECT_TRUE(std::any_of(records.metadata.begin(), records.metadata.end(),
+                                [](const mc::MetadataRecord& m) { return m.name == "edgeflight"; }))
+            << f << ": no 'edgeflight' metadata record";
+      }
       EXPECT_TRUE(c.every_message_typed) << f;
       for (const auto& [topic, samples] : c.by_topic) {
         auto [lo, hi] = std::minmax_element(samples.begin(), samples.end(), [](const Sample& a, const Sample& b) {

@@ -119,6 +119,11 @@ TEST(ShellTools, BadValuesExit2NamingTheField) {
        "efctl pub: issuer: string of 64 characters is over its bound of 63\n"},
       {{"ground/command", "{}", "--type", "Heartbeat"},
        "efctl pub: topic 'pocket1/ground/command' carries edgeflight::msg::Command, not edgeflight::msg::Heartbeat\n"},
+      // A shell must not speak for a process about itself (a dead node shown alive, a false config).
+      {{"edgeflight/heartbeat", "{vehicle: pocket1, node: controller, state: NODE_ACTIVE}"},
+       "efctl pub: 'edgeflight/heartbeat' is written only by the process it describes\n"},
+      {{"edgeflight/node_info", "{vehicle: pocket1, node: controller}"},
+       "efctl pub: 'edgeflight/node_info' is written only by the process it describes\n"},
   };
   for (const auto& c : cases) {
     std::vector<std::string> args = {"pub"};

@@ -68,8 +68,10 @@ int export_images(const std::string& file, const std::string& topic, const std::
   std::printf("exported %llu frames of %s as %llu %s images to %s\n", static_cast<unsigned long long>(frames),
               topic.c_str(), static_cast<unsigned long long>(frames * fx::kCameras.size()), format.c_str(), dir.c_str());
   if (malformed > 0) {
-    std::cerr << "efctl export: " << malformed << " frames not exported: malformed\n";
-    return 1;
+    // Frames in the file that give no image are data lost to the export, like a damaged chunk.
+    std::cerr << "efctl export: " << malformed << " frames not exported: malformed"
+              << (tolerate_damage ? "" : " (exit status 3; --tolerate-damage accepts it)") << "\n";
+    if (!tolerate_damage) return kExitDataLost;
   }
   return read_rc;
 }

@@ -175,6 +175,8 @@ int run_play(const PlayArgs& a) {
   std::uint64_t sent = 0, failed = 0, loops = 0;
   // What the status line reads from the main thread while the sender runs.
   std::atomic<std::uint64_t> sent_now{0}, failed_now{0}, loops_now{0}, position_ns{0};
+  // Before the sender starts: the status line swaps the logger's sinks, and the sender logs.
+  StatusLine status(a.progress);
   std::thread sender([&] {
     auto& ex = tool.node().executor();
     if (a.realtime_priority > 0) {
@@ -226,7 +228,6 @@ int run_play(const PlayArgs& a) {
     done = true;
     tool.node().request_stop();
   });
-  StatusLine status(a.progress);
   if (status.enabled()) {
     tool.node().executor().add_timer(500'000'000, [&] {
       PlayProgress p;

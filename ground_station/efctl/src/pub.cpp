@@ -79,6 +79,12 @@ intro::Value* field(intro::Value& v, const char* name) {
 
 int run_pub(const PubArgs& a) {
   const runtime::TopicEntry* entry = runtime::find_topic_entry(a.topic);
+  if (entry != nullptr && !entry->vehicle_prefixed) {
+    // The fleet-wide topics (heartbeat, node info) speak for a process about itself: a sample from a
+    // shell would make a dead node look alive or put a false configuration into every recording.
+    std::cerr << "efctl pub: '" << a.topic << "' is written only by the process it describes\n";
+    return kExitBadValue;
+  }
   std::string topic = a.topic;
   if (entry != nullptr && entry->vehicle_prefixed && a.topic == entry->suffix) {
     topic = runtime::vehicle_topic(a.common.vehicle, entry->suffix);
@@ -158,7 +164,7 @@ int run_pub(const PubArgs& a) {
   runtime::RawSample raw;
   std::string error;
   int sent = 0, failed = 0;
-  for (int k = 0; a.count == 0 || k < a.count; ++k) {
+  for (std::uint64_t k = 0; a.count == 0 || k < static_cast<std::uint64_t>(a.count); ++k) {
     if (k > 0) {
       next_ns += period_ns;
       const std::uint64_t now = runtime::monotonic_ns();

@@ -387,7 +387,8 @@ int run_record(const RecordArgs& a) {
     for (const auto& [dds_name, t] : tool.discovery().topics()) {
       const std::string& name = t.edgeflight_name;  // recordings hold EdgeFlight names in either wire mode
       if (name.empty() || t.writers == 0 || recorded.count(name) != 0 || skipped.count(name) != 0) continue;
-      if (!topic_matches(a.topics, name, a.common.vehicle)) {
+      if (!topic_matches(a.topics, name, a.common.vehicle) ||
+          (!a.exclude.empty() && topic_matches(a.exclude, name, a.common.vehicle))) {
         // NodeInfo is read even when not recorded as a topic: the configuration metadata comes from it.
         EndpointInfo w;
         if (name == runtime::topic::kNodeInfo && node_info_only == nullptr && tool.discovery().writer_for(name, w)) {
@@ -397,7 +398,6 @@ int run_record(const RecordArgs& a) {
         }
         continue;
       }
-      if (!a.exclude.empty() && topic_matches(a.exclude, name, a.common.vehicle)) continue;
       EndpointInfo w;
       if (!tool.discovery().writer_for(name, w)) continue;
       if (runtime::find_known_type(w.type) == nullptr) {
@@ -481,8 +481,9 @@ int run_record(const RecordArgs& a) {
   for (const auto& [name, r] : recorded) taken += r.sub != nullptr ? r.sub->taken() : 0;
   const std::uint64_t lost = lost_in_dds();
   const auto& files = sink.files();
-  const std::string written_to = files.size() <= 1 ? a.output
-                                                   : files.front() + " .. " + files.back() + " (" +
+  const std::string written_to = files.empty()       ? a.output
+                                 : files.size() == 1 ? files.front()
+                                                     : files.front() + " .. " + files.back() + " (" +
                                                          std::to_string(files.size()) + " files)";
   std::printf("recorded %llu messages on %zu topics to %s (%llu taken, %llu lost in DDS, %llu dropped by a full queue, "
               "max queue %llu; %.1f MiB in %.1f s)\n",
@@ -500,7 +501,7 @@ int run_record(const RecordArgs& a) {
   }
   std::fflush(stdout);
   if (!ok) {
-    std::cerr << "efctl record: writing " << a.output << " failed: " << sink.error()
+    std::cerr << "efctl record: writing " << (files.empty() ? a.output : files.back()) << " failed: " << sink.error()
               << " (chunks written before stay readable: efctl recover)\n";
     return 1;
   }

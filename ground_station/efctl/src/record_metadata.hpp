@@ -23,7 +23,8 @@ struct RecordMetadataOptions {
 
 void add_record_metadata_options(CLI::App& command, RecordMetadataOptions& options);
 
-// The NodeInfo topic's type, as discovery announces it (the recorder always records it).
+// The NodeInfo topic's type, as discovery announces it (the recorder always reads it, and records
+// it as a topic unless --topics/--exclude leave it out).
 bool is_node_info_type(const std::string& dds_type);
 
 class RecordingMetadata {

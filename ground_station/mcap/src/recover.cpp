@@ -56,6 +56,7 @@ RecoverResult recover(const std::string& in_path, const std::string& out_path, c
   for (const auto& att : records.attachments) {
     if (!att.crc_ok) {
       result.input.problems.push_back("attachment '" + att.name + "' is damaged: not copied");
+      ++result.input.lost_records;
       continue;
     }
     if (write_ok) write_ok = writer.write_attachment(att.name, att.media_type, att.data, att.log_time_ns, att.create_time_ns);

@@ -791,6 +791,9 @@ TEST(McapMetadata, AttachmentCrcMismatchIsReportedNotFatal) {
   const fs::path copy = (temp_dir() / "md_crc_recovered.mcap");
   const auto rec = em::recover(path.string(), copy.string());
   ASSERT_TRUE(rec.ok) << rec.error;
+  // ... and says that something was lost, so that efctl recover does not exit 0 on it.
+  EXPECT_EQ(rec.input.lost_records, 1u);
+  EXPECT_TRUE(rec.input.data_lost());
   em::Reader rr;
   ASSERT_TRUE(rr.open(copy.string(), error)) << error;
   EXPECT_TRUE(rr.records().attachments.empty());

@@ -32,11 +32,12 @@ TEST(Ros2Msgs, EveryIdlStructBecomesAMessage) {
   std::map<std::string, std::string> by_path;
   for (const auto& f : files) by_path[f.path] = f.text;
   for (const char* n : {"StereoFrame", "ImuSample", "GroundTruth", "EdgeFlowResult", "VelocityEstimate",
-                        "AttitudeSetpoint", "ControllerStatus", "VelocityReference", "Command", "Heartbeat"}) {
+                        "AttitudeSetpoint", "ControllerStatus", "VelocityReference", "Command", "Heartbeat", "NodeInfo"}) {
     ASSERT_EQ(by_path.count(std::string("msg/") + n + ".msg"), 1u) << n;
     EXPECT_NE(by_path["CMakeLists.txt"].find(std::string("\"msg/") + n + ".msg\""), std::string::npos) << n;
   }
-  EXPECT_EQ(by_path.size(), 12u);
+  // One .msg per IDL struct (no more, no less) plus package.xml and CMakeLists.txt.
+  EXPECT_EQ(by_path.size(), intro::builtin_registry().struct_names().size() + 2);
   EXPECT_NE(by_path["package.xml"].find("<name>edgeflight_msgs</name>"), std::string::npos);
   EXPECT_NE(by_path["package.xml"].find("<version>1.2.3</version>"), std::string::npos);
   EXPECT_NE(by_path["package.xml"].find("<member_of_group>rosidl_interface_packages</member_of_group>"),

@@ -103,8 +103,16 @@ Node::Node(NodeOptions options) : options_(std::move(options)) {
     executor_.add_timer(static_cast<std::uint64_t>(options_.heartbeat_period_s * 1e9),
                         [this] { publish_heartbeat_now(); });
     // Once: transient-local keeps it for readers that join later (a recorder started mid-flight).
-    node_info_ = &advertise<msg::NodeInfo>(std::string(topic::kNodeInfo), QosPreset::kState);
-    node_info_->publish(node_info(options_.vehicle, options_.name, host_));
+    // It only informs (recordings' configuration metadata), so a participant whose security grant
+    // predates the topic still flies, with a warning saying what to do.
+    msg::NodeInfo info = node_info(options_.vehicle, options_.name, host_);
+    try {
+      node_info_ = &advertise<msg::NodeInfo>(std::string(topic::kNodeInfo), QosPreset::kState);
+      node_info_->publish(info);
+    } catch (const std::runtime_error& e) {
+      spdlog::warn("{}: configuration not announced ({}); a permissions file made before the node-info "
+                   "topic existed does not grant it: run deploy/security/make-pki.sh again", options_.name, e.what());
+    }
   }
 }
 

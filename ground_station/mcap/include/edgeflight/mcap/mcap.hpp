@@ -162,7 +162,8 @@ struct ReadReport {
   std::uint64_t end_offset = 0;    // end of the last complete record met in file order
   std::vector<std::string> problems;  // one line each, in the order met
   std::string error;               // first problem (or why the file could not be read)
-  bool data_lost() const { return lost_messages > 0 || lost_uncounted; }
+  std::uint64_t lost_records = 0;  // damaged attachments recover() could not copy
+  bool data_lost() const { return lost_messages > 0 || lost_uncounted || lost_records > 0; }
 };
 
 struct ReadOptions {
