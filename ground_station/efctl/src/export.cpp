@@ -50,8 +50,9 @@ int run_export(const ExportArgs& a) {
     if (m.channel == nullptr || m.schema == nullptr || !topic_is(a.topic, m.channel->topic)) return true;
     if (type.empty()) {
       if (registry.find_struct(m.schema->name) == nullptr) {
+        // Read on (skipping), so that the counts line covers the whole file.
         unknown_type = m.schema->name;
-        return false;
+        return true;
       }
       type = m.schema->name;
       cells = {"log_time_ns", "publish_time_ns"};

@@ -578,15 +578,19 @@ void Reader::Impl::locate_by_scan(std::vector<ChunkSite>& sites, std::vector<Raw
         break;
       }
       case detail::kSchema: {
+        // The scan runs when the summary failed its check: its copy of a record never replaces the
+        // data section's (a flipped bit there would rename a type for every reader).
         SchemaRecord sc;
-        if (parse_schema(body, sc)) schemas[sc.id] = std::move(sc);
-        else note("malformed schema record at " + offset_text(record_at));
+        if (!parse_schema(body, sc)) note("malformed schema record at " + offset_text(record_at));
+        else if (summary_at == 0) schemas[sc.id] = std::move(sc);
+        else schemas.emplace(sc.id, std::move(sc));
         break;
       }
       case detail::kChannel: {
         ChannelRecord c;
-        if (parse_channel(body, c)) channels[c.id] = std::move(c);
-        else note("malformed channel record at " + offset_text(record_at));
+        if (!parse_channel(body, c)) note("malformed channel record at " + offset_text(record_at));
+        else if (summary_at == 0) channels[c.id] = std::move(c);
+        else channels.emplace(c.id, std::move(c));
         break;
       }
       case detail::kMessage: {

@@ -6,7 +6,9 @@
 
 #include <csignal>
 #include <cstring>
+#include <algorithm>
 #include <filesystem>
+#include <set>
 #include <fstream>
 #include <map>
 #include <random>
@@ -427,6 +429,34 @@ TEST(Mcap, SummaryCrcIsChecked) {
   EXPECT_NE(rep.error.find("summary CRC"), std::string::npos) << rep.error;
   EXPECT_EQ(rep.messages, 30u) << "the data section is still readable";
   EXPECT_FALSE(rep.data_lost());
+}
+
+// A summary that fails its CRC is not trusted, also not for the schema and channel records the
+// scan meets in it: a flipped bit in the summary's copy must not rename the data section's type.
+TEST(Mcap, DamagedSummaryCopiesDoNotReplaceTheDataSectionRecords) {
+  const fs::path path = temp_dir() / "summary_schema.mcap";
+  ASSERT_TRUE(write_recording(path, em::Compression::kZstd, make_messages(30), 10));
+  auto bytes = read_file(path);
+  const std::string name = "demo::A";
+  const auto last = std::search(std::make_reverse_iterator(bytes.end()), std::make_reverse_iterator(bytes.begin()),
+                                name.rbegin(), name.rend());
+  ASSERT_NE(last, std::make_reverse_iterator(bytes.begin()));
+  const auto first = std::search(bytes.begin(), bytes.end(), name.begin(), name.end());
+  ASSERT_NE(first, bytes.end() - name.size() - std::distance(std::make_reverse_iterator(bytes.end()), last))
+      << "the schema name must appear in the data section and in the summary";
+  *(last.base() - 1) ^= 0x04;  // "demo::A" -> "demo::E" in the summary's copy only
+  write_file(path, bytes, bytes.size());
+  em::Reader r;
+  std::string error;
+  ASSERT_TRUE(r.open(path.string(), error));
+  EXPECT_FALSE(r.has_index());
+  std::set<std::string> names;
+  const auto rep = r.read([&](const em::MessageView& v) {
+    if (v.schema != nullptr) names.insert(v.schema->name);
+    return true;
+  });
+  EXPECT_EQ(rep.messages, 30u);
+  EXPECT_EQ(names, (std::set<std::string>{"demo::A", "demo::B"}));
 }
 
 TEST(Mcap, UnwritablePathGivesAClearError) {
