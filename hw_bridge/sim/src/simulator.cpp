@@ -285,10 +285,8 @@ void Simulator::emit_frame(std::uint64_t stamp_ns, SimulatorSink& sink, StepResu
 
 void Simulator::render_frame(std::uint64_t stamp_ns) {
   const int k_sub = config_.camera.motion_blur_samples;
-  const double exposure_ns = config_.camera.exposure_s * 1e9;
   for (int k = 0; k < k_sub; ++k) {
-    // Sub-exposure instants evenly inside [stamp - E/2, stamp + E/2]; one sample = the stamp.
-    const double offset_ns = k_sub == 1 ? 0.0 : exposure_ns * ((k + 0.5) / k_sub - 0.5);
+    const double offset_ns = sub_exposure_offset_s(config_.camera, k) * 1e9;
     const auto t = static_cast<std::uint64_t>(static_cast<double>(stamp_ns) + std::round(offset_ns));
     RotorPhase rotor;
     const VehicleState s = state_at(t, &rotor);

@@ -171,8 +171,7 @@ void TrajectorySimulator::emit_frame(std::size_t k, SimulatorSink& sink, StepRes
   const double stamp_s = stamps_rec_s_[k];
   bool valid = true;
   for (int j = 0; j < k_sub; ++j) {
-    // The simulator's sub-exposure instants: evenly inside [stamp - E/2, stamp + E/2].
-    const double offset_s = k_sub == 1 ? 0.0 : config_.camera.exposure_s * ((j + 0.5) / k_sub - 0.5);
+    const double offset_s = sub_exposure_offset_s(config_.camera, j);
     valid = pose_at(stamp_s + offset_s, sub_poses_[static_cast<std::size_t>(j)]) && valid;
   }
   if (!valid) ++counters_.frames_held;

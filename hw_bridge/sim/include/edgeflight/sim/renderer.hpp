@@ -28,6 +28,13 @@
 
 namespace edgeflight::sim {
 
+// The k-th of a frame's motion-blur sub-exposure instants relative to its mid-exposure stamp:
+// evenly inside [-E/2, +E/2]; one sample is the stamp itself. Both simulators render with it.
+inline double sub_exposure_offset_s(const CameraConfig& camera, int k) {
+  const int n = camera.motion_blur_samples;
+  return n == 1 ? 0.0 : camera.exposure_s * ((k + 0.5) / n - 0.5);
+}
+
 class StereoRenderer {
  public:
   // Validates `config` (throws std::invalid_argument) and precomputes the per-pixel rays and
