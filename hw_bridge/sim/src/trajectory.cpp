@@ -92,7 +92,26 @@ double TrajectorySimulator::to_record_s(std::uint64_t t_ns) const {
   return t0_rec_s_ + static_cast<double>(t_ns - config_.start_time_ns) * 1e-9;
 }
 
+bool TrajectorySimulator::smoothed_pose_at(double t_rec_s, BodyPose& pose) const {
+  // Trapezoid rule on the interpolated log, fine against its 20-33 Hz samples.
+  constexpr int kIntervals = 32;
+  const double h = options_.derivative_half_window_s;
+  Eigen::Vector3d sum_p = Eigen::Vector3d::Zero(), sum_rpy = Eigen::Vector3d::Zero();
+  for (int j = 0; j <= kIntervals; ++j) {
+    dataset::Vec3d p, rpy;
+    const double t = t_rec_s - h + 2.0 * h * j / kIntervals;
+    if (!track_.position_at(t, p) || !track_.attitude_at(t, rpy)) return false;
+    const double w = (j == 0 || j == kIntervals) ? 0.5 : 1.0;
+    sum_p += w * optitrack_to_W(p);
+    sum_rpy += w * optitrack_to_rpy(rpy, options_.yaw_sign);
+  }
+  pose.p_WB_m = sum_p / kIntervals;
+  pose.rpy_rad = sum_rpy / kIntervals;
+  return true;
+}
+
 bool TrajectorySimulator::pose_at(double t_rec_s, BodyPose& pose) const {
+  if (options_.smooth_pose && smoothed_pose_at(t_rec_s, pose)) return true;
   dataset::Vec3d p, rpy;
   if (track_.position_at(t_rec_s, p) && track_.attitude_at(t_rec_s, rpy)) {
     pose.p_WB_m = optitrack_to_W(p);

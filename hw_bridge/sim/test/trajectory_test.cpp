@@ -5,6 +5,7 @@
 // the poses reads the rates and specific force of the motion.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -105,6 +106,41 @@ TEST(TrajectorySimulator, ImuFromThePoses) {
   EXPECT_NEAR(accel[0], 0.0, 0.05);
   EXPECT_NEAR(accel[1], 0.0, 0.05);
   EXPECT_NEAR(accel[2], -c.vehicle.gravity_m_s2, 0.05);
+}
+
+// Marker jitter in the log (here +-0.5 deg of pitch alternating at 50 Hz on a straight line) is
+// not rendered as camera motion: the pose is the box average over the truth's window, in which
+// the jitter cancels; the logged pose (smooth_pose = false) keeps it.
+TEST(TrajectorySimulator, RendersThePoseAveragedOverTheTruthWindow) {
+  std::vector<std::array<double, 8>> rows;
+  for (int i = 0; i <= 300; ++i) {
+    const double t = i * 0.02;
+    rows.push_back({t, t, 0.3 * t, kHeightM, 0.0, 0.0, (i % 2 ? 0.5 : -0.5), 0.0});
+  }
+  const dataset::OptiTrackTrack track(rows, 0, {});
+  SimConfig c;
+  for (const bool smooth : {true, false}) {
+    TrajectoryOptions o;
+    o.smooth_pose = smooth;
+    TrajectorySimulator ts(c, track, {1.0, 2.0}, o);
+    double worst_pitch_deg = 0.0;
+    for (double t = 1.0; t < 5.0; t += 0.02) {
+      BodyPose p;
+      ASSERT_TRUE(ts.pose_at(t, p));
+      worst_pitch_deg = std::max(worst_pitch_deg, std::abs(p.rpy_rad[1]) * 180.0 / kPi);
+      if (smooth) EXPECT_NEAR(p.p_WB_m[0], 0.3 * t, 1e-9) << t;  // a line's box average is the line
+    }
+    if (smooth) {
+      EXPECT_LT(worst_pitch_deg, 0.05);
+    } else {
+      EXPECT_NEAR(worst_pitch_deg, 0.5, 1e-9);
+    }
+  }
+  // Where the window leaves the track, the interpolated pose is used.
+  TrajectorySimulator ts(c, track, {1.0}, {});
+  BodyPose p;
+  ASSERT_TRUE(ts.pose_at(5.95, p));
+  EXPECT_NEAR(p.p_WB_m[0], 0.3 * 5.95, 1e-9);
 }
 
 TEST(TrajectorySimulator, RejectsAnEmptyTrackOrNoStamps) {

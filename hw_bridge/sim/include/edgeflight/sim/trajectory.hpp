@@ -44,6 +44,13 @@ struct TrajectoryOptions {
   // Central-difference half window of the velocity, acceleration (applied twice) and rates: the
   // dataset player's default (noise of a few 0.1 mm stays at the mm/s level over it).
   double derivative_half_window_s = 0.1;
+  // Frames are rendered from the pose box-averaged over +-derivative_half_window_s (true) rather
+  // than the logged pose (false). Why: the truth velocity, a central difference over that window,
+  // is exactly the derivative of that average, so the rendered motion is the motion the camera is
+  // scored against; the log's sample-to-sample noise (tenths of a degree in attitude, which at a
+  // 7 Hz frame rate reads as ~0.1 m/s of flow) is marker jitter, not camera motion: the real
+  // frames do not show it.
+  bool smooth_pose = true;
   int yaw_sign = -1;  // body yaw = yaw_sign * logged yaw (see above); 0: yaw held at 0
 };
 
@@ -95,14 +102,16 @@ class TrajectorySimulator {
   const StereoRenderer& renderer() const { return renderer_; }
   const dataset::OptiTrackTrack& track() const { return track_; }
 
-  // Pose of B at a record time: interpolated inside a valid stretch (true), else the nearest
-  // logged pose (false).
+  // Pose of B at a record time: inside a valid stretch (true) the box average over
+  // +-derivative_half_window_s when smooth_pose and the whole window is tracked, else the
+  // interpolated pose; outside one the nearest logged pose (false).
   bool pose_at(double t_rec_s, BodyPose& pose) const;
   // Full state (position, velocity, acceleration, attitude, body rates) at a record time; false
   // when a difference would leave the valid stretch.
   bool state_at(double t_rec_s, VehicleState& state) const;
 
  private:
+  bool smoothed_pose_at(double t_rec_s, BodyPose& pose) const;
   void emit_frame(std::size_t k, SimulatorSink& sink, StepResult& result);
 
   SimConfig config_;
