@@ -212,7 +212,8 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
          << (p.real.mapping.reflected ? "reflection " : "rotation ") << fmt("%.1f", p.real.mapping.angle_rad * 180.0 / M_PI)
          << " deg (yaw sign " << p.real.yaw_sign << "), sim " << (p.sim.mapping.reflected ? "reflection " : "rotation ")
          << fmt("%.1f", p.sim.mapping.angle_rad * 180.0 / M_PI) << " deg (yaw sign " << p.sim.yaw_sign << "); "
-         << p.rendered.frames << " frames rendered, " << p.rendered.frames_held << " from a held pose (no tracking)\n";
+         << p.rendered.frames << " frames rendered, " << p.rendered.frames_held << " from a held pose (no tracking), "
+         << p.rendered.frames_repeated << " repeats of the previous frame\n";
     }
   }
   std::cout << os.str();

@@ -71,7 +71,8 @@ SimulatedTake render_take(const std::string& take_dir, const sim::SimConfig& con
   if (!st) throw std::runtime_error(out_dir + "/stamps.txt: write failed");
   fs::copy_file(take.optitrack_path, fs::path(out_dir) / "position.dat", ec);
   if (ec) throw std::runtime_error(out_dir + "/position.dat: " + ec.message());
-  return {out_dir, static_cast<int>(ts.counters().frames), static_cast<int>(ts.counters().frames_held)};
+  return {out_dir, static_cast<int>(ts.counters().frames), static_cast<int>(ts.counters().frames_held),
+          static_cast<int>(ts.counters().frames_repeated)};
 }
 
 void apply_sim_config_file(const std::string& path, sim::SimConfig& config) {

@@ -53,6 +53,7 @@ TrajectorySimulator::TrajectorySimulator(const SimConfig& config, std::shared_pt
       options_(options),
       imu_(config_.imu, config_.seed),
       renderer_(config_.camera, texture_, config_.seed),
+      timing_(config_.camera, config_.seed),
       stamps_rec_s_(std::move(frame_stamps_s)) {
   if (!(options_.derivative_half_window_s > 0.0)) {
     throw std::invalid_argument("TrajectorySimulator: derivative_half_window_s must be > 0");
@@ -188,17 +189,22 @@ StepResult TrajectorySimulator::step_until_ns(std::uint64_t t_ns, SimulatorSink&
 void TrajectorySimulator::emit_frame(std::size_t k, SimulatorSink& sink, StepResult& result) {
   const int k_sub = config_.camera.motion_blur_samples;
   const double stamp_s = stamps_rec_s_[k];
-  bool valid = true;
-  for (int j = 0; j < k_sub; ++j) {
-    const double offset_s = sub_exposure_offset_s(config_.camera, j);
-    valid = pose_at(stamp_s + offset_s, sub_poses_[static_cast<std::size_t>(j)]) && valid;
-  }
-  if (!valid) ++counters_.frames_held;
-  // The renderer applies the camera's pixel effects (noise, gain, flicker, vignetting, distortion,
-  // the right camera's offset). Not the timing effects (drops, repeats, stamp error): the take's
-  // own stamps already carry the real ones.
   const std::uint64_t stamp_ns = stamps_ns_[k];
-  renderer_.render(sub_poses_, left_.data(), right_.data(), stamp_ns);
+  const FrameFate fate = timing_.next();
+  if (fate.repeated && k > 0) {
+    ++counters_.frames_repeated;  // left_ / right_ still hold the previous frame
+  } else {
+    const double exposure_s = stamp_s - static_cast<double>(fate.stamp_error_ns) * 1e-9;
+    bool valid = true;
+    for (int j = 0; j < k_sub; ++j) {
+      const double offset_s = sub_exposure_offset_s(config_.camera, j);
+      valid = pose_at(exposure_s + offset_s, sub_poses_[static_cast<std::size_t>(j)]) && valid;
+    }
+    if (!valid) ++counters_.frames_held;
+    // The renderer applies the camera's pixel effects (noise, gain, flicker, vignetting,
+    // distortion, the right camera's offset).
+    renderer_.render(sub_poses_, left_.data(), right_.data(), stamp_ns);
+  }
   VehicleState st;
   if (state_at(stamp_s, st)) {
     GroundTruth truth = ground_truth_from_state(st, config_.camera, stamp_ns);

@@ -14,6 +14,7 @@
 #include "edgeflight/edgeflow/edgeflow.hpp"
 #include "edgeflight/geometry/camera_model.hpp"
 #include "edgeflight/sim/trajectory.hpp"
+#include "effects_off.hpp"
 
 namespace edgeflight::sim {
 namespace {
@@ -141,6 +142,53 @@ TEST(TrajectorySimulator, RendersThePoseAveragedOverTheTruthWindow) {
   BodyPose p;
   ASSERT_TRUE(ts.pose_at(5.95, p));
   EXPECT_NEAR(p.p_WB_m[0], 0.3 * 5.95, 1e-9);
+}
+
+struct FrameSink : SimulatorSink {
+  std::vector<std::vector<std::uint8_t>> left;
+  std::vector<std::uint64_t> stamps_ns;
+  void on_frame(const StereoFrameView& f) override {
+    left.emplace_back(f.left, f.left + static_cast<std::size_t>(f.width_px) * static_cast<std::size_t>(f.height_px));
+    stamps_ns.push_back(f.stamp_ns);
+  }
+};
+
+FrameSink fly_line(double jitter_s, double repeat_rate, TrajectoryCounters& counters) {
+  SimConfig c;
+  c.camera = test::clean_camera();
+  c.camera.stamp_jitter_std_s = jitter_s;
+  c.camera.frame_repeat_rate = repeat_rate;
+  TrajectorySimulator ts(c, line_track(0.3, 0.0, 0.0, 6.0), stamps(0.5, 5.5, 10.0));
+  FrameSink sink;
+  ts.run_to_end(sink);
+  counters = ts.counters();
+  return sink;
+}
+
+// The frames keep the take's logged stamps but are exposed at stamp - error (the camera's stamp
+// error), and repeat the previous frame's pixels at the camera's repeat rate.
+TEST(TrajectorySimulator, ExposesAtTheStampErrorAndRepeatsFrames) {
+  TrajectoryCounters exact, again, timed;
+  const FrameSink a = fly_line(0.0, 0.0, exact);
+  const FrameSink a2 = fly_line(0.0, 0.0, again);
+  const FrameSink b = fly_line(0.01, 0.2, timed);
+  ASSERT_EQ(a.left.size(), b.left.size());
+  EXPECT_EQ(a.stamps_ns, b.stamps_ns);
+  EXPECT_EQ(a.left, a2.left);  // deterministic: differences below come from the timing alone
+  EXPECT_EQ(exact.frames_repeated, 0u);
+  EXPECT_GT(timed.frames_repeated, 2u);
+  std::uint64_t identical_to_previous = 0, moved_by_the_error = 0, fresh = 0;
+  for (std::size_t k = 1; k < b.left.size(); ++k) {
+    if (b.left[k] == b.left[k - 1]) {
+      ++identical_to_previous;
+    } else {
+      ++fresh;
+      moved_by_the_error += b.left[k] != a.left[k];
+    }
+  }
+  EXPECT_EQ(identical_to_previous, timed.frames_repeated);  // the camera moves: only repeats match
+  // 0.3 m/s x ~10 ms is ~0.35 px at 1 m: most fresh frames differ from the exactly timed ones.
+  EXPECT_GT(moved_by_the_error, fresh * 3 / 4);
 }
 
 TEST(TrajectorySimulator, RejectsAnEmptyTrackOrNoStamps) {

@@ -20,6 +20,7 @@ struct SimulatedTake {
   std::string dir;
   int frames = 0;
   int frames_held = 0;  // stamps without a tracked pose (rendered from the nearest one)
+  int frames_repeated = 0;  // the previous frame again (the camera's repeat rate)
 };
 
 // Throws std::runtime_error with a one-line message (bad take folder, no OptiTrack, IO failure);

@@ -21,10 +21,15 @@
 //     OptiTrackTrack::body_rates_at, with the yaw convention above), accel from the
 //     specific force with a_W the second difference of position, both through ImuModel (its
 //     noise and bias); a ground truth with each;
-//   - frame k (stamp t_k, mid-exposure) delivered at the first step at or after
-//     t_k + exposure/2 (stamps that do not increase are delivered right after their predecessor,
-//     in file order), rendered from the poses at the motion_blur_samples sub-exposure instants
-//     of [t_k - E/2, t_k + E/2]; its ground truth (trigger kCamera) just before it when the
+//   - frame k (logged stamp t_k) delivered at the first step at or after t_k + exposure/2
+//     (stamps that do not increase are delivered right after their predecessor, in file order),
+//     stamped t_k and rendered from the poses at the motion_blur_samples sub-exposure instants
+//     of [x_k - E/2, x_k + E/2] around its exposure instant x_k = t_k - e_k, e_k the camera's
+//     stamp error (camera.stamp_jitter_std_s): a logged stamp is the exposure instant plus that
+//     error, so rendering at the logged stamp itself would give the simulated frames an exact
+//     clock the real ones never had. With probability camera.frame_repeat_rate a frame repeats
+//     the previous one's pixels under its own stamp, as the real camera does; drops are not
+//     drawn (a take's stamps are the frames that did arrive); its ground truth (trigger kCamera) just before it when the
 //     state there is valid. Where the track has no pose (outside it, in a tracking gap) a frame
 //     is rendered from the nearest logged pose (held), so every stamp of the take gets a frame;
 //     no truth is given for it.
@@ -74,6 +79,7 @@ struct TrajectoryCounters {
   std::uint64_t imu_skipped = 0;      // IMU instants without a valid state (outside / gaps)
   std::uint64_t frames = 0;
   std::uint64_t frames_held = 0;      // rendered from a held pose (no valid pose at the stamp)
+  std::uint64_t frames_repeated = 0;  // the previous frame's pixels again (camera.frame_repeat_rate)
   std::uint64_t budget_exhausted = 0;
 };
 
@@ -120,6 +126,7 @@ class TrajectorySimulator {
   TrajectoryOptions options_;
   ImuModel imu_;
   StereoRenderer renderer_;
+  FrameTiming timing_;
   double t0_rec_s_ = 0.0;
   std::vector<double> stamps_rec_s_;
   std::vector<std::uint64_t> stamps_ns_;
