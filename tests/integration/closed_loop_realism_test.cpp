@@ -1,6 +1,7 @@
 // The closed loop on the simulator's default model (the realistic one: no --config, so the config
 // structs' defaults), every part its own process (hw_bridge sim, edgeflow_service,
-// controller_service, a ground_console script) over real DDS (domains 0..9 belong to this binary).
+// controller_service, a ground_console script) over real DDS (domains 1..9 belong to this binary;
+// 0, the default domain, stays free for whatever runs beside the tests).
 //   - 60 s of zero velocity references at 1 m: the true position stays within 0.5 m of where the
 //     zero references began (the estimate's drift is what moves it);
 //   - the same seed and script flown with the controller's de-rotation on and off: with the
@@ -142,7 +143,7 @@ class Flight {
 
 TEST(ClosedLoopRealism, HoldsPositionOverSixtySecondsOfZeroReferences) {
   // ARM takes off from the floor to 1 m; engaged with zero references from t = 3 s to 70 s.
-  Flight f(ts::unique_domain(0),
+  Flight f(ts::unique_domain(1),
            "steps:\n  - {t: 0, command: arm}\n  - {t: 3, command: engage}\n  - {t: 3, velocity: [0.0, 0.0]}\n"
            "  - {t: 70, velocity: [0.0, 0.0]}\n",
            "controller: {}\n");
@@ -188,12 +189,12 @@ TEST(ClosedLoopRealism, DerotationOffIsMeasurablyWorse) {
       "  - {t: 18, velocity: [-0.3, 0.0]}\n  - {t: 22, velocity: [0.0, 0.0]}\n  - {t: 24, command: hover}\n";
   Flight::Errors on, off;
   {
-    Flight f(ts::unique_domain(0), script, "controller:\n  estimator:\n    derotate: true\n");
+    Flight f(ts::unique_domain(1), script, "controller:\n  estimator:\n    derotate: true\n");
     ASSERT_TRUE(f.fly(90)) << f.logs();
     on = f.errors();
   }
   {
-    Flight f(ts::unique_domain(0), script, "controller:\n  estimator:\n    derotate: false\n");
+    Flight f(ts::unique_domain(1), script, "controller:\n  estimator:\n    derotate: false\n");
     ASSERT_TRUE(f.fly(90)) << f.logs();
     off = f.errors();
   }

@@ -15,9 +15,11 @@ float FrameGain::next(std::uint64_t t_ns) {
   double g = 1.0;
   if (jitter_std_ > 0.0) g *= 1.0 + jitter_std_ * rng_.next();
   if (flicker_amplitude_ > 0.0) {
-    // Phase from the integer clock modulo one period, so a wall-clock epoch keeps its precision.
-    const double period_ns = 1e9 / flicker_hz_;
-    const double phase = std::fmod(static_cast<double>(t_ns % 1000000000000ULL), period_ns) / period_ns;
+    // Whole seconds and the rest apart, so a wall-clock epoch keeps its precision (seconds * f
+    // is exact to ~1e-4 cycles for any epoch) and the phase never jumps.
+    const auto whole_s = static_cast<double>(t_ns / 1000000000ULL);
+    const auto rest_s = static_cast<double>(t_ns % 1000000000ULL) * 1e-9;
+    const double phase = std::fmod(std::fmod(whole_s * flicker_hz_, 1.0) + rest_s * flicker_hz_, 1.0);
     g *= 1.0 + flicker_amplitude_ * std::sin(2.0 * kPi * phase);
   }
   return static_cast<float>(std::max(g, 0.0));

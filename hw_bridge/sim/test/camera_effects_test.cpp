@@ -54,6 +54,15 @@ TEST(CameraEffects, FlickerIsASineOfTheStamp) {
   EXPECT_NEAR(g.next(1'700'000'000'025'000'000ULL), 1.1, 1e-5) << "epoch-sized stamps keep the phase";
   FrameGain off(clean_camera(), 1);
   EXPECT_EQ(off.next(25'000'000), 1.0f);
+  // 7.3331 Hz has no whole number of periods in 1000 s: the phase stays the stamp's across it
+  // (the reference in long double: 64-bit mantissa, ~1e-9 cycles at an epoch).
+  cam.flicker_hz = 7.3331;
+  FrameGain g7(cam, 1);
+  for (const std::uint64_t t_ns : {999'990'000'000ULL, 1'000'010'000'000ULL, 1'700'000'000'123'000'000ULL}) {
+    const long double cycles = static_cast<long double>(t_ns) * 1e-9L * 7.3331L;
+    const auto phase = static_cast<double>(cycles - std::floor(cycles));
+    EXPECT_NEAR(g7.next(t_ns), 1.0 + 0.1 * std::sin(2.0 * M_PI * phase), 1e-4) << t_ns;
+  }
 }
 
 TEST(CameraEffects, RadialDistortionMovesContentByK1RSquared) {
