@@ -161,6 +161,7 @@ void Simulator::step_once(SimulatorSink& sink, StepResult& result) {
   if (baro_every_steps_ > 0 && step_index_ % baro_every_steps_ == 0) {
     height_estimator_.correct(baro_.sample(-vehicle_.state().p_W_m.z()), 1.0 / config_.baro.rate_hz);
   }
+  if (frame_pending_ && pending_frame_.stamp_ns <= time_ns_) deliver_frame(sink, result);
   if (step_index_ > half_exposure_steps_) {
     const std::uint64_t frame_step = step_index_ - half_exposure_steps_;
     if (frame_step % frame_every_steps_ == 0) {
@@ -269,8 +270,8 @@ void Simulator::emit_frame(std::uint64_t stamp_ns, SimulatorSink& sink, StepResu
   sink.on_ground_truth(truth);
   ++result.ground_truths;
 
-  StereoFrameView frame;
   // The truth keeps the exposure instant; only the delivered stamp carries the stamp error.
+  StereoFrameView& frame = pending_frame_;
   frame.stamp_ns = static_cast<std::uint64_t>(static_cast<std::int64_t>(stamp_ns) + fate.stamp_error_ns);
   frame.seq = frame_seq_++;
   frame.width_px = config_.camera.width_px;
@@ -278,7 +279,13 @@ void Simulator::emit_frame(std::uint64_t stamp_ns, SimulatorSink& sink, StepResu
   frame.exposure_s = config_.camera.exposure_s;
   frame.left = left_.data();
   frame.right = right_.data();
-  sink.on_frame(frame);
+  frame_pending_ = true;
+  if (frame.stamp_ns <= time_ns_) deliver_frame(sink, result);
+}
+
+void Simulator::deliver_frame(SimulatorSink& sink, StepResult& result) {
+  frame_pending_ = false;
+  sink.on_frame(pending_frame_);
   ++counters_.frames;
   ++result.frames;
 }

@@ -91,11 +91,14 @@ struct FrameRecorder : SimulatorSink {
   std::vector<std::uint64_t> stamps;
   std::vector<std::uint64_t> truth_stamps;
   std::vector<std::vector<std::uint8_t>> frames;
+  std::vector<std::uint64_t> delivered_ns;  // the simulator's clock when the frame arrived
+  const Simulator* sim = nullptr;
   void on_ground_truth(const GroundTruth& g) override {
     if (g.trigger == GroundTruth::Trigger::kCamera) truth_stamps.push_back(g.stamp_ns);
   }
   void on_frame(const StereoFrameView& f) override {
     stamps.push_back(f.stamp_ns);
+    if (sim != nullptr) delivered_ns.push_back(sim->time_ns());
     frames.emplace_back(f.left, f.left + static_cast<std::size_t>(f.width_px * f.height_px));
   }
 };
@@ -109,6 +112,7 @@ TEST(CameraEffects, DroppedRepeatedFramesAndStampJitterAtTheirRates) {
   c.camera.stamp_jitter_std_s = 0.003;
   auto run = [](const SimConfig& config, FrameRecorder& rec) {
     Simulator sim(config);
+    rec.sim = &sim;
     AttitudeSetpoint sp;
     sp.roll_rad = 0.05;
     sp.height_ref_m = 1.0;
@@ -135,6 +139,16 @@ TEST(CameraEffects, DroppedRepeatedFramesAndStampJitterAtTheirRates) {
     e2 += e * e;
   }
   EXPECT_EQ(identical, k.frames_repeated) << "a repeat is the previous frame byte for byte (noise makes others differ)";
+  // Nothing arrives before the instant it is stamped with, nor before its exposure has ended.
+  ASSERT_EQ(rec.delivered_ns.size(), rec.stamps.size());
+  const auto half_exposure_ns = static_cast<std::uint64_t>(0.5 * c.camera.exposure_s * 1e9);
+  std::uint64_t waited = 0;
+  for (std::size_t i = 0; i < rec.stamps.size(); ++i) {
+    EXPECT_GE(rec.delivered_ns[i], rec.stamps[i]) << i;
+    EXPECT_GE(rec.delivered_ns[i], rec.truth_stamps[i] + half_exposure_ns) << i;
+    waited += rec.delivered_ns[i] > rec.truth_stamps[i] + half_exposure_ns + 1'000'000;  // > a 1 kHz step
+  }
+  EXPECT_GT(waited, 0u) << "some stamp errors exceed half the exposure: those frames wait for their stamp";
   EXPECT_NEAR(std::sqrt(e2 / static_cast<double>(rec.stamps.size())), 0.003, 0.0004);
   FrameRecorder again;
   run(c, again);

@@ -125,6 +125,7 @@ class Simulator {
   GroundTruth truth_from(const VehicleState& state, std::uint64_t stamp_ns) const;
   void emit_frame(std::uint64_t stamp_ns, SimulatorSink& sink, StepResult& result);
   void render_frame(std::uint64_t stamp_ns);  // into left_ / right_
+  void deliver_frame(SimulatorSink& sink, StepResult& result);  // pending_frame_ (left_ / right_)
 
   SimConfig config_;
   std::shared_ptr<const Texture> texture_;
@@ -160,6 +161,11 @@ class Simulator {
   std::uint32_t imu_seq_ = 0;
   std::uint32_t frame_seq_ = 0;
   std::uint32_t truth_seq_ = 0;
+  // A frame whose stamp (exposure + stamp error) is later than its exposure's end waits until its
+  // stamp: nothing can be delivered before the instant it is stamped with. The wait is below half
+  // a frame period (the error's clamp), so the next frame never overtakes it.
+  StereoFrameView pending_frame_;
+  bool frame_pending_ = false;
   SimulatorCounters counters_;
 };
 
