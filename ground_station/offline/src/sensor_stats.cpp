@@ -181,7 +181,7 @@ SensorStats SensorStatsAccumulator::finish() const {
   s.median_interval_s = median_of(positive);
   std::vector<double> jitter;
   for (double d : iv) {
-    if (d > 1.5 * s.median_interval_s) ++s.dropped;
+    if (d > 1.5 * s.median_interval_s) s.dropped += static_cast<int>(std::lround(d / s.median_interval_s)) - 1;
     else if (d > 0.0) jitter.push_back(d - s.median_interval_s);
     if (d > 0.0 && d < 0.5 * s.median_interval_s) ++s.bursts;
   }
@@ -190,7 +190,7 @@ SensorStats SensorStatsAccumulator::finish() const {
   s.jitter_std_s = jitter.empty() ? NAN : std::sqrt(j2 / static_cast<double>(jitter.size()));
   for (std::uint8_t r : repeated_) s.repeated += r;
   if (s.intervals > 0) {
-    s.dropped_rate = double(s.dropped) / s.intervals;
+    s.dropped_rate = double(s.dropped) / (s.intervals + s.dropped);
     s.repeated_rate = double(s.repeated) / s.intervals;
   }
 

@@ -28,6 +28,8 @@ struct TakeStats {
   SensorStats s;
   bool have_offset = false;
   CalibrationResult offset;
+  int unreadable_frames = 0;   // listed but not loadable: left out of every figure
+  std::string truth_error;     // position.dat present but not readable: no rest, no offset
 };
 
 std::string take_name(const std::string& dir) {
@@ -50,6 +52,10 @@ TakeStats measure(const std::string& dir, const SensorStatsOptions& options) {
   std::vector<double> speed(seq.frames.size(), NAN), rate(seq.frames.size(), NAN);
   dataset::OptiTrackTrack track;
   const bool have_track = !seq.optitrack_path.empty() && dataset::read_optitrack(seq.optitrack_path, {}, track, err);
+  if (!seq.optitrack_path.empty() && !have_track) {
+    out.truth_error = err;
+    std::cerr << "sensor-stats: " << out.name << ": " << err << " (no rest detection, no disparity offset)\n";
+  }
   if (have_track) {
     for (std::size_t i = 0; i < seq.frames.size(); ++i) {
       dataset::Vec3d v, wb;
@@ -65,7 +71,10 @@ TakeStats measure(const std::string& dir, const SensorStatsOptions& options) {
   SensorStatsAccumulator acc(w, h, options);
   dataset::StereoFrame frame;
   for (std::size_t i = 0; i < seq.frames.size(); ++i) {
-    if (seq.frames[i].unreadable || !dataset::load_frame(seq, i, frame, err, w, h)) continue;
+    if (seq.frames[i].unreadable || !dataset::load_frame(seq, i, frame, err, w, h)) {
+      ++out.unreadable_frames;
+      continue;
+    }
     const bool usable = !seq.frames[i].stamp_not_increasing && !seq.frames[i].interval_too_short;
     acc.add(seq.frames[i].stamp_s, frame.left.pixels.data(), frame.right.width > 0 ? frame.right.pixels.data() : nullptr,
             at_rest[i] != 0, usable);
@@ -89,7 +98,7 @@ std::string num(double v, const char* f) {
 
 void print_text(const TakeStats& t, const SensorStatsOptions& o) {
   const SensorStats& s = t.s;
-  std::cout << t.name << ": " << s.frames << " frames, " << s.static_frames << " at rest (speed < " << o.static_speed_m_s
+  std::cout << t.name << ": " << s.frames << " frames (" << t.unreadable_frames << " unreadable, left out), " << s.static_frames << " at rest (speed < " << o.static_speed_m_s
             << " m/s, rate < " << o.static_rate_rad_s << " rad/s, runs >= " << o.static_min_frames << " frames)\n"
             << "  temporal noise      " << num(s.noise_std_dn, "%.3f") << " DN std (" << s.noise_pairs
             << " pairs at rest), mean level " << num(s.mean_dn, "%.1f") << " DN\n"
@@ -102,7 +111,7 @@ void print_text(const TakeStats& t, const SensorStatsOptions& o) {
             << num(s.corner_to_centre, "%.3f") << "\n"
             << "  frame interval      median " << num(s.median_interval_s * 1e3, "%.1f") << " ms, jitter "
             << num(s.jitter_std_s * 1e3, "%.1f") << " ms std\n"
-            << "  dropped             " << s.dropped << " (" << num(s.dropped_rate, "%.4f") << " per interval), repeated "
+            << "  dropped             " << s.dropped << " (" << num(s.dropped_rate, "%.4f") << " per frame slot), repeated "
             << s.repeated << " (" << num(s.repeated_rate, "%.4f") << "), bursts " << s.bursts << "\n"
             << "  disparity offset    "
             << (t.have_offset ? num(t.offset.offset_px, "%.2f") + " px (MAD " + num(t.offset.mad_px, "%.2f") + " px, " +
@@ -117,7 +126,9 @@ void print_text(const TakeStats& t, const SensorStatsOptions& o) {
 std::string to_json(const TakeStats& t) {
   const SensorStats& s = t.s;
   std::ostringstream o;
-  o << "{\"take\":" << json_string(t.name) << ",\"frames\":" << s.frames << ",\"static_frames\":" << s.static_frames
+  o << "{\"take\":" << json_string(t.name) << ",\"frames\":" << s.frames << ",\"unreadable_frames\":" << t.unreadable_frames
+    << ",\"truth_error\":" << (t.truth_error.empty() ? std::string("null") : json_string(t.truth_error))
+    << ",\"static_frames\":" << s.static_frames
     << ",\"noise_pairs\":" << s.noise_pairs << ",\"noise_std_dn\":" << json_number(s.noise_std_dn)
     << ",\"mean_dn\":" << json_number(s.mean_dn) << ",\"mean_rel_change_std\":" << json_number(s.mean_rel_change_std)
     << ",\"static_mean_rel_change_std\":" << json_number(s.static_mean_rel_change_std)

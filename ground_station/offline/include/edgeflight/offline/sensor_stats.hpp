@@ -13,7 +13,9 @@
 //   - vignetting: the take's mean image fitted as a (1 - v rho^2), rho^2 = squared image radius
 //     over the corner's (the simulator's model), plus the corner-to-centre brightness ratio;
 //   - stamps: jitter = std of (interval - median) over intervals in (0, 1.5 median]; dropped =
-//     intervals > 1.5 median; repeated = frames whose mean |difference| to the previous frame is
+//     the frames missing in intervals > 1.5 median (round(interval / median) - 1 each, so a gap
+//     of several periods counts every frame it lost), as a rate per frame slot (intervals +
+//     dropped: the simulator's frame_drop_rate); repeated = frames whose mean |difference| to the previous frame is
 //     at most near_repeat_mean_abs_dn (byte-identical ones included); each as a rate per interval;
 //   - texture: per frame the mean |horizontal central difference| (the edge-histogram energy
 //     EdgeFlow matches on); a frame is textureless below texture_threshold_dn, and so is an image
@@ -59,7 +61,7 @@ struct SensorStats {
   int dropped = 0;
   int repeated = 0;
   int bursts = 0;                     // 0 < interval < 0.5 median
-  double dropped_rate = 0.0;          // per interval
+  double dropped_rate = 0.0;          // per frame slot (intervals + dropped)
   double repeated_rate = 0.0;
   double textureless_frame_fraction = 0.0;
   double textureless_column_fraction = 0.0;
