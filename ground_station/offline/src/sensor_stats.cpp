@@ -182,7 +182,9 @@ SensorStats SensorStatsAccumulator::finish() const {
   std::vector<double> jitter;
   for (double d : iv) {
     if (d > 1.5 * s.median_interval_s) s.dropped += static_cast<int>(std::lround(d / s.median_interval_s)) - 1;
-    else if (d > 0.0) jitter.push_back(d - s.median_interval_s);
+    else if (d >= 0.5 * s.median_interval_s) jitter.push_back(d - s.median_interval_s);
+    // A burst (a frame saved right after its predecessor) is a logging event, counted on its
+    // own; as a deviation of most of a period it would dominate the jitter.
     if (d > 0.0 && d < 0.5 * s.median_interval_s) ++s.bursts;
   }
   double j2 = 0.0;

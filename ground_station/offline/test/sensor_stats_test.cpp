@@ -84,8 +84,9 @@ TEST(SensorStats, CountsPlantedDroppedAndRepeatedFrames) {
   double t = 0.0;
   std::vector<std::uint8_t> l, r;
   for (int k = 0; k < 41; ++k) {
-    // one dropped frame at k = 20, three in a row at k = 35 (a gap of four periods)
-    t += k == 20 ? 0.25 : k == 35 ? 0.5 : 0.125 + 0.004 * (k % 3 - 1);
+    // one dropped frame at k = 20, three in a row at k = 35 (a gap of four periods), a burst at
+    // k = 10 (saved 16 ms after its predecessor)
+    t += k == 20 ? 0.25 : k == 35 ? 0.5 : k == 10 ? 0.016 : 0.125 + 0.004 * (k % 3 - 1);
     if (k != 30) {  // frame 30 repeats frame 29 byte for byte
       l = expose(left, 1.0, 1.5, rng);
       r = expose(right, 1.0, 1.5, rng);
@@ -96,10 +97,11 @@ TEST(SensorStats, CountsPlantedDroppedAndRepeatedFrames) {
   EXPECT_EQ(s.intervals, 40);
   EXPECT_EQ(s.dropped, 4);
   EXPECT_EQ(s.repeated, 1);
+  EXPECT_EQ(s.bursts, 1);
   EXPECT_DOUBLE_EQ(s.dropped_rate, 4.0 / 44.0);  // per frame slot: 40 intervals + 4 missing frames
   EXPECT_DOUBLE_EQ(s.repeated_rate, 1.0 / 40.0);
   EXPECT_NEAR(s.median_interval_s, 0.125, 1e-9);
-  EXPECT_NEAR(s.jitter_std_s, 0.004 * std::sqrt(2.0 / 3.0), 0.0002);
+  EXPECT_NEAR(s.jitter_std_s, 0.004 * std::sqrt(2.0 / 3.0), 0.0002);  // the burst is not jitter
 }
 
 TEST(SensorStats, VignettingAndGainStepsAreMeasured) {

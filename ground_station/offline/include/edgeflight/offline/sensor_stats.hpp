@@ -12,7 +12,7 @@
 //     (flicker) with its amplitude and the spectrum's median amplitude (the noise floor);
 //   - vignetting: the take's mean image fitted as a (1 - v rho^2), rho^2 = squared image radius
 //     over the corner's (the simulator's model), plus the corner-to-centre brightness ratio;
-//   - stamps: jitter = std of (interval - median) over intervals in (0, 1.5 median]; dropped =
+//   - stamps: jitter = std of (interval - median) over intervals in [0.5, 1.5] median; dropped =
 //     the frames missing in intervals > 1.5 median (round(interval / median) - 1 each, so a gap
 //     of several periods counts every frame it lost), as a rate per frame slot (intervals +
 //     dropped: the simulator's frame_drop_rate); repeated = frames whose mean |difference| to the previous frame is

@@ -182,7 +182,7 @@ struct CameraConfig {
   // misalignment is in deploy/config/sim_default.yaml, and the stacks that use that file give
   // EdgeFlow the matching board calibration (deploy/config/sim_board.yaml).
   double right_disparity_offset_px = 0.0;
-  double stamp_jitter_std_s = 0.0069;    // Gaussian error of the delivered frame stamp
+  double stamp_jitter_std_s = 0.0064;    // Gaussian error of the delivered frame stamp
   double frame_drop_rate = 0.0058;       // per frame: not delivered
   double frame_repeat_rate = 0.0059;     // per frame: previous frame's pixels again, new stamp
 
