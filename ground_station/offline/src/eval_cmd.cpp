@@ -183,7 +183,9 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
     os << "{\"seed\":" << sc.seed << ",\"takes\":[";
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       const Pair& p = pairs[k];
-      os << (k ? "," : "") << "{\"take\":" << json_string(p.real.name) << ",\"frames\":{\"real\":" << p.real.common_frames
+      os << (k ? "," : "") << "{\"take\":" << json_string(p.real.name)
+         << ",\"real_mapping_reflected\":" << (p.real.mapping.reflected ? "true" : "false")
+         << ",\"frames\":{\"real\":" << p.real.common_frames
          << ",\"sim\":" << p.sim.common_frames << "}";
       for (int axis = 0; axis < 2; ++axis) {
         os << ",\"" << axes[axis] << "\":{\"real\":" << score_json(axis_score(p.real, axis))
@@ -214,6 +216,10 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
          << fmt("%.1f", p.sim.mapping.angle_rad * 180.0 / M_PI) << " deg (yaw sign " << p.sim.yaw_sign << "); "
          << p.rendered.frames << " frames rendered, " << p.rendered.frames_held << " from a held pose (no tracking), "
          << p.rendered.frames_repeated << " repeats of the previous frame\n";
+      if (p.real.mapping.reflected) {
+        os << "# " << p.real.name << ": the real mapping is a reflection, which no camera mount gives: the simulated "
+              "camera keeps the default heading, so its image axes are not the real take's\n";
+      }
     }
   }
   std::cout << os.str();
