@@ -243,18 +243,21 @@ SensorStats SensorStatsAccumulator::finish() const {
     s.flicker_significant = best > opt_.flicker_line_over_floor * s.flicker_floor_rel;
   }
 
-  // Vignetting: least squares of the mean image against rho^2 (the renderer's normalisation:
-  // pinhole offsets over the focal lengths, equal to pixel offsets over the half-size ratios).
+  // Vignetting: least squares of the mean image against rho^2 in the renderer's normalisation:
+  // pinhole offsets over the focal lengths, (u - cx) / fx = (u - cx) / (w / 2) * tan(fov_x / 2),
+  // squared radius over the corner's (an ellipse in pixels when the fields of view differ).
   if (sum_images_ > 0) {
     const int cams = stereo_ ? 2 : 1;
     const double cx = 0.5 * (width_ - 1), cy = 0.5 * (height_ - 1);
+    const double tx = std::tan(0.5 * opt_.fov_x_rad), ty = std::tan(0.5 * opt_.fov_y_rad);
+    const double corner_r2 = (cx / (0.5 * width_) * tx) * (cx / (0.5 * width_) * tx) + (cy / (0.5 * height_) * ty) * (cy / (0.5 * height_) * ty);
     double sr = 0, sv = 0, srr = 0, srv = 0, cnt = 0;
     double corner = 0.0, centre = 0.0, n_corner = 0.0, n_centre = 0.0;
     for (int c = 0; c < cams; ++c) {
       for (int y = 0; y < height_; ++y) {
         for (int xx = 0; xx < width_; ++xx) {
-          const double dx = (xx - cx) / (0.5 * width_), dy = (y - cy) / (0.5 * height_);
-          const double rho2 = (dx * dx + dy * dy) / (cx * cx / (0.25 * width_ * width_) + cy * cy / (0.25 * height_ * height_));
+          const double dx = (xx - cx) / (0.5 * width_) * tx, dy = (y - cy) / (0.5 * height_) * ty;
+          const double rho2 = (dx * dx + dy * dy) / corner_r2;
           const double v = sum_image_[static_cast<std::size_t>(c) * n_ + static_cast<std::size_t>(y * width_ + xx)] / sum_images_;
           sr += rho2, sv += v, srr += rho2 * rho2, srv += rho2 * v, cnt += 1.0;
           const bool in_corner = (xx < 8 || xx >= width_ - 8) && (y < 8 || y >= height_ - 8);

@@ -6,8 +6,10 @@
 #include <vector>
 
 #include "edgeflight/offline/sensor_stats.hpp"
+#include "edgeflight/sim/renderer.hpp"
 
 using namespace edgeflight::offline;
+namespace sim = edgeflight::sim;
 
 namespace {
 
@@ -104,18 +106,45 @@ TEST(SensorStats, CountsPlantedDroppedAndRepeatedFrames) {
   EXPECT_NEAR(s.jitter_std_s, 0.004 * std::sqrt(2.0 / 3.0), 0.0002);  // the burst is not jitter
 }
 
+// The simulator's own vignetting (its renderer over a flat floor, fields of view 57.4 x 44.5
+// deg, not equal: rho is an ellipse in pixels) is measured back as configured.
+TEST(SensorStats, MeasuresTheRenderersVignetting) {
+  sim::CameraConfig cam;
+  cam.read_noise_std_dn = 0.0;
+  cam.gain_jitter_rel_std = 0.0;
+  cam.right_disparity_offset_px = 0.0;
+  cam.vignetting = 0.3;
+  const std::vector<std::uint8_t> flat(64 * 64, 150);
+  auto texture = std::make_shared<const sim::Texture>(sim::Texture::from_gray(flat.data(), 64, 64, 64, 0.01));
+  sim::StereoRenderer renderer(cam, texture, 1);
+  std::vector<std::uint8_t> l(static_cast<std::size_t>(cam.width_px * cam.height_px)), r(l.size());
+  sim::BodyPose pose;
+  pose.p_WB_m = {0.0, 0.0, -1.0};
+  const std::vector<sim::BodyPose> poses{pose};
+  ASSERT_TRUE(renderer.render(poses, l.data(), r.data(), 0));
+  SensorStatsOptions o;
+  o.fov_x_rad = cam.fov_x_rad;
+  o.fov_y_rad = cam.fov_y_rad;
+  SensorStatsAccumulator acc(cam.width_px, cam.height_px, o);
+  for (int k = 0; k < 4; ++k) acc.add(0.125 * k, l.data(), r.data(), true);
+  EXPECT_NEAR(acc.finish().vignetting, 0.3, 0.005);
+}
+
 TEST(SensorStats, VignettingAndGainStepsAreMeasured) {
   std::mt19937 rng(10);
   std::normal_distribution<double> gain_noise(0.0, 0.02);
   const double v = 0.3;
   const double cx = 0.5 * (kW - 1), cy = 0.5 * (kH - 1);
-  const double r2c = cx * cx / (0.25 * kW * kW) + cy * cy / (0.25 * kH * kH);
+  // Pinhole offsets, as the renderer: (u - cx) / fx with fx = (w / 2) / tan(fov_x / 2).
+  const double fx = 0.5 * kW / std::tan(0.5 * SensorStatsOptions{}.fov_x_rad);
+  const double fy = 0.5 * kH / std::tan(0.5 * SensorStatsOptions{}.fov_y_rad);
+  const double r2c = cx * cx / (fx * fx) + cy * cy / (fy * fy);
   SensorStatsAccumulator acc(kW, kH);
   for (int k = 0; k < 60; ++k) {
     std::vector<double> rad = fine_scene(rng);  // a new scene every frame averages to flat
     for (int y = 0; y < kH; ++y)
       for (int x = 0; x < kW; ++x) {
-        const double dx = (x - cx) / (0.5 * kW), dy = (y - cy) / (0.5 * kH);
+        const double dx = (x - cx) / fx, dy = (y - cy) / fy;
         rad[static_cast<std::size_t>(y * kW + x)] *= 1.0 - v * (dx * dx + dy * dy) / r2c;
       }
     const std::vector<std::uint8_t> l = expose(rad, 1.0 + gain_noise(rng), 1.0, rng);

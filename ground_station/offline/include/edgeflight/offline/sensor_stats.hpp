@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "edgeflight/edgeflow/config.hpp"
+
 namespace edgeflight::offline {
 
 struct SensorStatsOptions {
@@ -39,6 +41,10 @@ struct SensorStatsOptions {
   double texture_threshold_dn = 2.0;
   double flicker_min_hz = 0.5;
   double flicker_line_over_floor = 4.0;  // a line counts as flicker when this far above the median
+  // The board's fields of view (EdgeFlow's): vignetting's rho is measured in the renderer's
+  // normalisation, pinhole offsets (u - cx) / fx, (v - cy) / fy over the corner's.
+  double fov_x_rad = edgeflow::Config{}.fov_x_rad;
+  double fov_y_rad = edgeflow::Config{}.fov_y_rad;
 };
 
 struct SensorStats {

@@ -164,7 +164,7 @@ struct CameraConfig {
   double exposure_s = 0.004;             // frames are stamped at mid-exposure
   int motion_blur_samples = 1;           // sub-exposure renders averaged; 1 = no motion blur
   double read_noise_std_dn = 1.1;        // Gaussian read noise [8-bit digital numbers]
-  double vignetting = 0.19;              // relative gain loss at the image corners (0 = none)
+  double vignetting = 0.18;              // relative gain loss at the image corners (0 = none)
   double gain = 1.0;                     // texture value -> digital number
   double sky_dn = 0.0;                   // value of rays that do not hit the ground
   // Mounting R_BC as roll, pitch, yaw (ZYX) of C in B. The default yaw of +90 deg makes image
