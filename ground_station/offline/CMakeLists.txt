@@ -2,10 +2,10 @@
 set(EF_OFFLINE_SOURCES
   src/cli_util.cpp src/config_file.cpp src/flow_run.cpp src/histograms.cpp src/metrics.cpp
   src/eval.cpp src/simulate.cpp src/flow_cmd.cpp src/eval_cmd.cpp
-  src/sensor_stats.cpp src/sensor_stats_cmd.cpp)
+  src/sensor_stats.cpp src/sensor_stats_cmd.cpp src/filtered.cpp)
 ef_library(ef_offline
   SOURCES ${EF_OFFLINE_SOURCES}
-  PUBLIC_DEPS ef_edgeflow_core ef_geometry ef_dataset ef_sim CLI11::CLI11
+  PUBLIC_DEPS ef_edgeflow_core ef_controller_core ef_geometry ef_dataset ef_sim CLI11::CLI11
   DEPS ef_config_yaml ef_plot ef_introspection yaml-cpp)
 if(TARGET ef_baselines)
   # Only the Lucas-Kanade baseline of `efctl eval` needs OpenCV (ef_baselines); without it eval
@@ -19,3 +19,4 @@ ef_test(ef_offline_unit_test SOURCES test/offline_unit_test.cpp DEPS ef_offline 
 ef_test(ef_offline_cli_test SOURCES test/offline_cli_test.cpp DEPS ef_dataset LABELS integration TIMEOUT 600
   RUNS ef_offline_cli DATASET)
 ef_test(ef_offline_sensor_stats_test SOURCES test/sensor_stats_test.cpp DEPS ef_offline LABELS unit)
+ef_test(ef_offline_filtered_test SOURCES test/filtered_test.cpp DEPS ef_offline LABELS unit)

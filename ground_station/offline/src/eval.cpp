@@ -50,6 +50,14 @@ void collect(const TakeResult& t, const MethodResult& m, std::vector<double>& ex
   }
 }
 
+void take_filtered(MethodResult& m, const char* name, const FilteredSeries& f) {
+  m.name = name;
+  m.vx = f.vx;
+  m.vy = f.vy;
+  m.valid = f.published;  // scored as published, valid or not (eval prints how often it was valid)
+  m.frames_valid = f.results;
+}
+
 }  // namespace
 
 bool lk_available() {
@@ -131,6 +139,7 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   out.lk.vx.assign(n, 0.0);
   out.lk.vy.assign(n, 0.0);
   out.lk.valid.assign(n, 0);
+  std::vector<FrameMeasurement> lk_in(n);  // LK's flows for the filtered row
   dataset::StereoFrame prev_frame, cur_frame;
   long prev = -1;
   double lk_time = 0.0;
@@ -163,9 +172,11 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
           out.lk.valid[i] = 1;
           ++out.lk.frames_valid;
         }
+        lk_in[i] = mean_flow_measurement(f.valid, f.flow_x_px, f.flow_y_px, h, t1 - t0);
       }
 #endif
     }
+    if (loaded && prev < 0) lk_in[i].kind = FrameMeasurement::Kind::kRestart;
     if (loaded) {
       std::swap(prev_frame, cur_frame);
       prev = static_cast<long>(i);
@@ -174,6 +185,15 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
     }
   }
   out.lk.mean_compute_us = lk_runs > 0 ? lk_time / lk_runs : 0.0;
+
+  // The product's filtered velocity of both methods, with the dataset's derived gyro.
+  const std::vector<GyroSample> gyro = derived_gyro(track, options.filtered.derived);
+  std::vector<FrameMeasurement> ef_in(n);
+  for (std::size_t i = 0; i < n; ++i) ef_in[i] = edgeflow_measurement(rows[i].result, rows[i].processed);
+  out.ef_filter_run = run_filtered(out.t_s, ef_in, gyro, options.filtered);
+  take_filtered(out.edgeflow_filtered, "EdgeFlow filtered", out.ef_filter_run);
+  if (out.have_lk) out.lk_filter_run = run_filtered(out.t_s, lk_in, gyro, options.filtered);
+  take_filtered(out.lk_filtered, "LK filtered", out.lk_filter_run);
 
   // Image-axis mapping: heading convention (yaw sign) and 2x2 orthogonal map fitted per take on
   // both methods' velocities together (neither method gets a mapping tuned to itself alone).
@@ -208,7 +228,8 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
     if (!out.gt_valid[i]) continue;
     const auto hv = heading_frame(wX[i], wZ[i], yaw[i], out.yaw_sign);
     out.mapping.apply(hv[0], hv[1], out.gt_x[i], out.gt_y[i]);
-    if (out.edgeflow.valid[i] && (!out.have_lk || out.lk.valid[i])) {
+    if (out.edgeflow.valid[i] && (!out.have_lk || out.lk.valid[i]) && out.edgeflow_filtered.valid[i] &&
+        (!out.have_lk || out.lk_filtered.valid[i])) {
       out.common[i] = 1;
       ++out.common_frames;
     }
@@ -219,10 +240,11 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
                              std::to_string(truth) + " have OptiTrack truth, " + std::to_string(out.edgeflow.frames_valid) +
                              " a valid EdgeFlow velocity" +
                              (out.have_lk ? ", " + std::to_string(out.lk.frames_valid) + " a valid LK velocity" : std::string()) +
+                             ", " + std::to_string(out.edgeflow_filtered.frames_valid) + " a valid filtered velocity" +
                              ", and none has all of them");
   }
-  for (MethodResult* m : {&out.edgeflow, &out.lk}) {
-    if (m == &out.lk && !out.have_lk) break;
+  for (MethodResult* m : {&out.edgeflow, &out.edgeflow_filtered, &out.lk, &out.lk_filtered}) {
+    if ((m == &out.lk || m == &out.lk_filtered) && !out.have_lk) break;
     std::vector<double> ex, ey, gx, gy;
     collect(out, *m, ex, ey, gx, gy);
     m->metrics = metrics_on(ex, ey, gx, gy);
@@ -245,8 +267,12 @@ std::array<double, 2> truth_mean_square(const TakeResult& take) {
 }
 
 AxisMetrics pooled_metrics(const std::vector<TakeResult>& takes, bool lk) {
+  return pooled_metrics(takes, lk ? &TakeResult::lk : &TakeResult::edgeflow);
+}
+
+AxisMetrics pooled_metrics(const std::vector<TakeResult>& takes, MethodResult TakeResult::*method) {
   std::vector<double> ex, ey, gx, gy;
-  for (const TakeResult& t : takes) collect(t, lk ? t.lk : t.edgeflow, ex, ey, gx, gy);
+  for (const TakeResult& t : takes) collect(t, t.*method, ex, ey, gx, gy);
   return metrics_on(ex, ey, gx, gy);
 }
 

@@ -1,5 +1,5 @@
 // `efctl eval DIR... [--csv OUT] [--plot OUT.png|.svg|.pdf] [--json] [--no-lk] [--config YAML]
-//             [--simulate [--sim-config YAML]]`
+//             [--controller-config YAML] [--simulate [--sim-config YAML]]`
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +27,7 @@ struct EvalArgs {
   std::string csv;
   std::string plot;
   std::string config;
+  std::string controller_config;
   bool print_config = false;
   bool json = false;
   bool no_lk = false;
@@ -43,9 +44,15 @@ std::string fmt(const char* f, double v) {
 
 std::string table_row(const std::string& take, int frames, const std::string& method, const AxisMetrics& m, double us) {
   char buf[256];
-  std::snprintf(buf, sizeof(buf), "%-8s %6d  %-12s %8.4f %8.4f %8.4f %8.4f %10s\n", take.c_str(), frames, method.c_str(),
+  std::snprintf(buf, sizeof(buf), "%-8s %6d  %-17s %8.4f %8.4f %8.4f %8.4f %10s\n", take.c_str(), frames, method.c_str(),
                 m.mse_x, m.mse_y, m.nmxm_x, m.nmxm_y, std::isfinite(us) ? fmt("%.1f", us).c_str() : "-");
   return buf;
+}
+
+int filtered_valid_frames(const TakeResult& t, const FilteredSeries& f) {
+  int n = 0;
+  for (std::size_t i = 0; i < t.common.size() && i < f.valid.size(); ++i) n += t.common[i] && f.valid[i];
+  return n;
 }
 
 std::string metrics_json(const AxisMetrics& m, double us) {
@@ -56,7 +63,8 @@ std::string metrics_json(const AxisMetrics& m, double us) {
 void write_csv(const std::string& path, const std::vector<TakeResult>& takes) {
   std::ofstream f(path);
   if (!f) fail("eval", path + ": cannot open for writing");
-  f << "take,t,gt_valid,gt_vx_m_s,gt_vy_m_s,gt_height_m,ef_valid,ef_vx_m_s,ef_vy_m_s,ef_height_m,lk_valid,lk_vx_m_s,lk_vy_m_s,used\n";
+  f << "take,t,gt_valid,gt_vx_m_s,gt_vy_m_s,gt_height_m,ef_valid,ef_vx_m_s,ef_vy_m_s,ef_height_m,lk_valid,lk_vx_m_s,lk_vy_m_s,used"
+       ",ef_filtered_valid,ef_filtered_vx_m_s,ef_filtered_vy_m_s,lk_filtered_valid,lk_filtered_vx_m_s,lk_filtered_vy_m_s\n";
   const auto opt = [](bool ok, double v) { return ok && std::isfinite(v) ? fmt("%.5f", v) : std::string(); };
   for (const TakeResult& t : takes) {
     for (std::size_t i = 0; i < t.t_s.size(); ++i) {
@@ -65,7 +73,13 @@ void write_csv(const std::string& path, const std::vector<TakeResult>& takes) {
         << opt(t.gt_valid[i], t.gt_y[i]) << ',' << opt(true, t.gt_height_m[i]) << ',' << int(t.edgeflow.valid[i]) << ','
         << opt(t.edgeflow.valid[i], t.edgeflow.vx[i]) << ',' << opt(t.edgeflow.valid[i], t.edgeflow.vy[i]) << ','
         << opt(true, t.ef_height_m[i]) << ',' << int(lk) << ',' << opt(lk, t.have_lk ? t.lk.vx[i] : 0.0) << ','
-        << opt(lk, t.have_lk ? t.lk.vy[i] : 0.0) << ',' << int(t.common[i]) << '\n';
+        << opt(lk, t.have_lk ? t.lk.vy[i] : 0.0) << ',' << int(t.common[i]);
+      // Values wherever an estimate was published; *_filtered_valid is the controller's flag.
+      const bool ef_p = t.edgeflow_filtered.valid[i];
+      const bool lk_p = t.have_lk && t.lk_filtered.valid[i];
+      f << ',' << int(ef_p && t.ef_filter_run.valid[i]) << ',' << opt(ef_p, t.edgeflow_filtered.vx[i]) << ','
+        << opt(ef_p, t.edgeflow_filtered.vy[i]) << ',' << int(lk_p && t.lk_filter_run.valid[i]) << ','
+        << opt(lk_p, lk_p ? t.lk_filtered.vx[i] : 0.0) << ',' << opt(lk_p, lk_p ? t.lk_filtered.vy[i] : 0.0) << '\n';
     }
   }
   if (!f) fail("eval", path + ": write failed");
@@ -230,6 +244,7 @@ void run_eval(const EvalArgs& a) {
   }
   try {
     if (!a.config.empty()) apply_config_file(a.config, opt.config);
+    if (!a.controller_config.empty()) apply_controller_config_file(a.controller_config, opt.filtered.controller);
   } catch (const std::exception& e) {
     fail("eval", e.what());
   }
@@ -255,23 +270,35 @@ void run_eval(const EvalArgs& a) {
          << ",\"reflected\":" << (t.mapping.reflected ? "true" : "false") << ",\"yaw_sign\":" << t.yaw_sign
          << ",\"m\":[[" << json_number(t.mapping.m[0][0]) << "," << json_number(t.mapping.m[0][1]) << "],["
          << json_number(t.mapping.m[1][0]) << "," << json_number(t.mapping.m[1][1]) << "]]}"
-         << ",\"edgeflow\":" << metrics_json(t.edgeflow.metrics, t.edgeflow.mean_compute_us);
+         << ",\"edgeflow\":" << metrics_json(t.edgeflow.metrics, t.edgeflow.mean_compute_us)
+         << ",\"edgeflow_filtered\":" << metrics_json(t.edgeflow_filtered.metrics, NAN)
+         << ",\"edgeflow_filtered_valid_frames\":" << filtered_valid_frames(t, t.ef_filter_run);
       if (t.have_lk) os << ",\"lk\":" << metrics_json(t.lk.metrics, t.lk.mean_compute_us);
+      if (t.have_lk) {
+        os << ",\"lk_filtered\":" << metrics_json(t.lk_filtered.metrics, NAN)
+           << ",\"lk_filtered_valid_frames\":" << filtered_valid_frames(t, t.lk_filter_run);
+      }
       os << "}";
     }
     os << "],\"pooled\":{\"edgeflow\":" << metrics_json(pooled_metrics(takes, false), NAN);
+    os << ",\"edgeflow_filtered\":" << metrics_json(pooled_metrics(takes, &TakeResult::edgeflow_filtered), NAN);
     if (lk) os << ",\"lk\":" << metrics_json(pooled_metrics(takes, true), NAN);
+    if (lk) os << ",\"lk_filtered\":" << metrics_json(pooled_metrics(takes, &TakeResult::lk_filtered), NAN);
     os << "}}\n";
   } else {
-    os << "take     frames  method          MSE_x    MSE_y   NMXM_x   NMXM_y  us/frame\n";
+    os << "take     frames  method               MSE_x    MSE_y   NMXM_x   NMXM_y  us/frame\n";
     int pooled_frames = 0;
     for (const TakeResult& t : takes) {
       if (t.have_lk) os << table_row(t.name, t.common_frames, "Lucas-Kanade", t.lk.metrics, t.lk.mean_compute_us);
       os << table_row(t.name, t.common_frames, "EdgeFlow", t.edgeflow.metrics, t.edgeflow.mean_compute_us);
+      if (t.have_lk) os << table_row(t.name, t.common_frames, "LK filtered", t.lk_filtered.metrics, NAN);
+      os << table_row(t.name, t.common_frames, "EdgeFlow filtered", t.edgeflow_filtered.metrics, NAN);
       pooled_frames += t.common_frames;
     }
     if (lk) os << table_row("pooled", pooled_frames, "Lucas-Kanade", pooled_metrics(takes, true), NAN);
     os << table_row("pooled", pooled_frames, "EdgeFlow", pooled_metrics(takes, false), NAN);
+    if (lk) os << table_row("pooled", pooled_frames, "LK filtered", pooled_metrics(takes, &TakeResult::lk_filtered), NAN);
+    os << table_row("pooled", pooled_frames, "EdgeFlow filtered", pooled_metrics(takes, &TakeResult::edgeflow_filtered), NAN);
     os << "\n# per take: disparity offset (" << (a.disparity_offset_px ? "given" : "calibrated on the take's own OptiTrack height")
        << "), image-axis mapping\n";
     for (const TakeResult& t : takes) {
@@ -283,7 +310,14 @@ void run_eval(const EvalArgs& a) {
          << fmt("%.1f", t.ef_mapping_angle_deg) << " deg";
       if (t.have_lk) os << ", LK alone " << fmt("%.1f", t.lk_mapping_angle_deg) << " deg";
       os << "; frames used " << t.common_frames << "/" << t.t_s.size() << "\n";
+      os << "# " << t.name << ": filtered estimate flagged valid on " << filtered_valid_frames(t, t.ef_filter_run)
+         << " (EdgeFlow)";
+      if (t.have_lk) os << ", " << filtered_valid_frames(t, t.lk_filter_run) << " (LK)";
+      os << " of the " << t.common_frames << " frames used\n";
     }
+    os << "# filtered: controller_service's estimator (" << (a.controller_config.empty() ? "default configuration" : a.controller_config)
+       << ", estimator.derotate " << (opt.filtered.controller.estimator.derotate ? "on" : "off")
+       << ") over each method's per-frame flow, de-rotated with the take's derived gyro (OptiTrack body rates)\n";
     if (!lk) os << "# Lucas-Kanade baseline not run (" << (lk_available() ? "--no-lk" : "not built: ef_baselines needs OpenCV") << ")\n";
   }
   std::cout << os.str();
@@ -302,6 +336,9 @@ void add_eval_command(CLI::App& app) {
       ->check(plot::check_plot_path, "", "plot format")
       ->type_name("FILE");
   sub->add_option("--config", args->config, "YAML file with EdgeFlow Config keys");
+  sub->add_option("--controller-config", args->controller_config,
+                  "controller_service --config file for the filtered rows (default: controller_service's defaults)")
+      ->type_name("FILE");
   sub->add_flag("--print-config", args->print_config, "print the EdgeFlow configuration in force and exit");
   sub->add_flag("--json", args->json, "Print the table as JSON");
   sub->add_flag("--no-lk", args->no_lk, "Skip the Lucas-Kanade baseline");

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -309,6 +310,32 @@ TEST(EvalRealData, TableAndPlot) {
   ASSERT_TRUE(edgeflight::dataset::read_image(png.string(), img, err)) << err;
   EXPECT_GT(img.height, 1000);
   EXPECT_GT(lines(slurp(csv)).size(), 1600u);
+  // The filtered rows (the controller's estimator offline) are scored on exactly the raw rows'
+  // frames: every frame used has both filtered velocities, and they are not the raw ones.
+  EXPECT_NE(r.out.find("\"edgeflow_filtered\":{\"mse_x\":"), std::string::npos) << r.out;
+  {
+    const auto rows = lines(slurp(csv));
+    const auto head = split(rows.at(0));
+    const auto col = [&head](const std::string& name) {
+      const auto it = std::find(head.begin(), head.end(), name);
+      EXPECT_NE(it, head.end()) << name;
+      return static_cast<std::size_t>(it - head.begin());
+    };
+    const std::size_t used = col("used"), ef = col("ef_vx_m_s"), eff = col("ef_filtered_vx_m_s");
+    const std::size_t lk = col("lk_valid"), lkf = col("lk_filtered_vx_m_s");
+    int n_used = 0, differ = 0;
+    for (std::size_t k = 1; k < rows.size(); ++k) {
+      const auto f = split(rows[k]);
+      ASSERT_EQ(f.size(), head.size()) << rows[k];
+      if (f[used] != "1") continue;
+      ++n_used;
+      ASSERT_FALSE(f[eff].empty()) << rows[k];
+      if (f[lk] == "1") ASSERT_FALSE(f[lkf].empty()) << rows[k];
+      differ += f[eff] != f[ef];
+    }
+    EXPECT_GT(n_used, 1500);
+    EXPECT_GT(differ, n_used / 2);
+  }
   // The target: pooled over takes 1, 3, 4, EdgeFlow (own stereo height) beats LK (OptiTrack
   // height) on MSE and NMXM on both axes. Only checkable with the OpenCV baseline.
   const auto pooled = r.out.substr(r.out.find("\"pooled\""));

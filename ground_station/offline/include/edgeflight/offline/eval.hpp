@@ -16,7 +16,13 @@
 //     differenced): exactly the motion the per-frame measurement of frame k observes. The
 //     horizontal world velocity (X, Z) is turned by the OptiTrack yaw into the heading frame and
 //     mapped to image axes by a 2x2 orthogonal matrix fitted per take (see fit below).
-//  5. Metrics on the frames where truth and BOTH methods are valid (same frames for both).
+//  5. The product's filtered velocity of each method (filtered.hpp): the controller core run over
+//     EdgeFlow's results, and over LK's mean flows with the OptiTrack height, with the dataset's
+//     derived gyro for de-rotation, as controller_service would on a replay of the take.
+//     A filtered row scores the estimate the controller published after each frame, valid or not
+//     (the controller's own flag is kept in ef_filter_run / lk_filter_run and counted in the output).
+//  6. Metrics on the frames where truth and both raw methods are valid and both filtered rows
+//     published an estimate (the same frames for all rows).
 #include <array>
 #include <optional>
 #include <string>
@@ -25,6 +31,7 @@
 #include "edgeflight/dataset/optitrack.hpp"
 #include "edgeflight/dataset/stereoboard.hpp"
 #include "edgeflight/edgeflow/edgeflow.hpp"
+#include "edgeflight/offline/filtered.hpp"
 
 namespace edgeflight::offline {
 
@@ -61,6 +68,9 @@ struct TakeResult {
   MethodResult edgeflow;
   MethodResult lk;
   bool have_lk = false;
+  MethodResult edgeflow_filtered;  // the controller's estimate from EdgeFlow's results
+  MethodResult lk_filtered;        // ... from LK's flows (only with have_lk)
+  FilteredSeries ef_filter_run, lk_filter_run;  // counters of those runs
 };
 
 struct EvalOptions {
@@ -71,6 +81,7 @@ struct EvalOptions {
   std::optional<double> disparity_offset_px;
   dataset::OptiTrackConfig optitrack;
   dataset::SequenceOptions sequence;  // how the folder is opened (a simulated take: simulate.hpp)
+  FilteredOptions filtered;           // the controller configuration and derived gyro of the filtered rows
 };
 
 // Throws std::runtime_error with a one-line message (missing folder / position.dat, no images).
@@ -78,6 +89,7 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options);
 
 // Pooled metrics over the common frames of several takes (vectors concatenated in take order).
 AxisMetrics pooled_metrics(const std::vector<TakeResult>& takes, bool lk);
+AxisMetrics pooled_metrics(const std::vector<TakeResult>& takes, MethodResult TakeResult::*method);
 
 // Mean of truth^2 per image axis over the take's common frames (the scale of normalised MSE).
 std::array<double, 2> truth_mean_square(const TakeResult& take);
