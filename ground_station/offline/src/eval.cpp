@@ -240,7 +240,7 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
                              std::to_string(truth) + " have OptiTrack truth, " + std::to_string(out.edgeflow.frames_valid) +
                              " a valid EdgeFlow velocity" +
                              (out.have_lk ? ", " + std::to_string(out.lk.frames_valid) + " a valid LK velocity" : std::string()) +
-                             ", " + std::to_string(out.edgeflow_filtered.frames_valid) + " a valid filtered velocity" +
+                             ", " + std::to_string(out.edgeflow_filtered.frames_valid) + " a published filtered estimate" +
                              ", and none has all of them");
   }
   for (MethodResult* m : {&out.edgeflow, &out.edgeflow_filtered, &out.lk, &out.lk_filtered}) {
