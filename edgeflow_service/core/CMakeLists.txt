@@ -33,3 +33,7 @@ ef_test(ef_edgeflow_core_test
 # Own binary: it replaces the global operator new/delete to count allocations.
 ef_test(ef_edgeflow_allocation_test SOURCES test/allocation_test.cpp
   DEPS ef_edgeflow_core ef_edgeflow_test_support LABELS unit)
+
+# The board calibration file (board_file.hpp): YAML, so not in the core itself; shared by
+# edgeflow_service and the ground tools that read or write it.
+ef_library(ef_edgeflow_board SOURCES src/board_file.cpp PUBLIC_DEPS ef_edgeflow_core DEPS ef_config_yaml)

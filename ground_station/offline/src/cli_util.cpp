@@ -38,6 +38,13 @@ void Progress::update(std::size_t done, std::size_t total) {
   drawn_ = true;
 }
 
+dataset::SideBySide parse_side_by_side(const std::string& cmd, const std::string& s) {
+  if (s == "none") return dataset::SideBySide::kNone;
+  if (s == "left-left") return dataset::SideBySide::kLeftIsLeftHalf;
+  if (s == "left-right") return dataset::SideBySide::kLeftIsRightHalf;
+  fail(cmd, "--side-by-side '" + s + "' is not none|left-left|left-right");
+}
+
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
   char buf[48];

@@ -8,6 +8,7 @@
 
 #include "edgeflight/geometry/camera_model.hpp"
 #include "edgeflight/dataset/stereoboard.hpp"
+#include "edgeflight/offline/axis_fit.hpp"
 #include "edgeflight/offline/flow_run.hpp"
 #include "edgeflight/offline/metrics.hpp"
 
@@ -19,15 +20,6 @@ namespace edgeflight::offline {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-
-void add_pairs(const MethodResult& m, const std::vector<std::uint8_t>& gt_ok, const std::vector<double>& a,
-               const std::vector<double>& b, std::vector<std::array<double, 2>>& est, std::vector<std::array<double, 2>>& ref) {
-  for (std::size_t k = 0; k < m.valid.size(); ++k) {
-    if (!m.valid[k] || !gt_ok[k]) continue;
-    est.push_back({m.vx[k], m.vy[k]});
-    ref.push_back({a[k], b[k]});
-  }
-}
 
 AxisMetrics metrics_on(const std::vector<double>& ex, const std::vector<double>& ey, const std::vector<double>& gx,
                        const std::vector<double>& gy) {
@@ -177,30 +169,13 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
 
   // Image-axis mapping: heading convention (yaw sign) and 2x2 orthogonal map fitted per take on
   // both methods' velocities together (neither method gets a mapping tuned to itself alone).
-  double best_res = INFINITY;
-  for (int sign : {1, 0, -1}) {
-    std::vector<double> a(n), b(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto hv = heading_frame(wX[i], wZ[i], yaw[i], sign);
-      a[i] = hv[0];
-      b[i] = hv[1];
-    }
-    std::vector<std::array<double, 2>> est, ref, est_ef, ref_ef, est_lk, ref_lk;
-    add_pairs(out.edgeflow, out.gt_valid, a, b, est_ef, ref_ef);
-    if (out.have_lk) add_pairs(out.lk, out.gt_valid, a, b, est_lk, ref_lk);
-    est = est_ef;
-    ref = ref_ef;
-    est.insert(est.end(), est_lk.begin(), est_lk.end());
-    ref.insert(ref.end(), ref_lk.begin(), ref_lk.end());
-    const dataset::AxisMapping m = dataset::fit_axis_mapping(est, ref);
-    if (m.samples > 0 && m.residual_rms < best_res) {
-      best_res = m.residual_rms;
-      out.mapping = m;
-      out.yaw_sign = sign;
-      out.ef_mapping_angle_deg = dataset::fit_axis_mapping(est_ef, ref_ef).angle_rad * kRadToDeg;
-      out.lk_mapping_angle_deg = out.have_lk ? dataset::fit_axis_mapping(est_lk, ref_lk).angle_rad * kRadToDeg : NAN;
-    }
-  }
+  std::vector<const MethodResult*> fitted{&out.edgeflow};
+  if (out.have_lk) fitted.push_back(&out.lk);
+  const TakeAxisFit fit = fit_take_axes(fitted, out.gt_valid, wX, wZ, yaw);
+  out.mapping = fit.mapping;
+  out.yaw_sign = fit.yaw_sign;
+  out.ef_mapping_angle_deg = fit.method_angle_rad[0] * kRadToDeg;
+  out.lk_mapping_angle_deg = out.have_lk ? fit.method_angle_rad[1] * kRadToDeg : NAN;
   out.gt_x.assign(n, 0.0);
   out.gt_y.assign(n, 0.0);
   out.common.assign(n, 0);

@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include "edgeflight/edgeflow/board_file.hpp"
 #include "edgeflight/offline/cli_util.hpp"
 #include "edgeflight/offline/config_file.hpp"
 #include "edgeflight/offline/eval.hpp"
@@ -27,6 +28,7 @@ struct EvalArgs {
   std::string csv;
   std::string plot;
   std::string config;
+  std::string board;
   bool print_config = false;
   bool json = false;
   bool no_lk = false;
@@ -228,8 +230,13 @@ void run_eval(const EvalArgs& a) {
                  "./edgeflight setup --with-baselines, then configure again with -DEDGEFLIGHT_BUILD_BASELINES=ON "
                  "and build); comparing EdgeFlow alone (--no-lk: no notice)\n";
   }
+  edgeflow::BoardInfo board;
   try {
     if (!a.config.empty()) apply_config_file(a.config, opt.config);
+    if (!a.board.empty()) {
+      board = edgeflow::apply_board_file(a.board, opt.config);
+      if (!opt.disparity_offset_px) opt.disparity_offset_px = opt.config.disparity_offset_px;
+    }
   } catch (const std::exception& e) {
     fail("eval", e.what());
   }
@@ -272,11 +279,27 @@ void run_eval(const EvalArgs& a) {
     }
     if (lk) os << table_row("pooled", pooled_frames, "Lucas-Kanade", pooled_metrics(takes, true), NAN);
     os << table_row("pooled", pooled_frames, "EdgeFlow", pooled_metrics(takes, false), NAN);
-    os << "\n# per take: disparity offset (" << (a.disparity_offset_px ? "given" : "calibrated on the take's own OptiTrack height")
-       << "), image-axis mapping\n";
+    os << "\n# per take: disparity offset (";
+    if (a.disparity_offset_px) {
+      os << "given";
+    } else if (!a.board.empty()) {
+      os << "board file " << a.board << ": " << board.source << ", MAD " << fmt("%.3f", board.disparity_offset_spread_px)
+         << " px; its mapping ";
+      if (board.mapping.frames > 0) {
+        os << (board.mapping.reflected ? "reflection " : "rotation ") << fmt("%.1f", board.mapping.angle_deg) << " deg, yaw sign "
+           << board.mapping.yaw_sign;
+      } else {
+        os << "not measured";
+      }
+    } else {
+      os << "calibrated on the take's own OptiTrack height";
+    }
+    os << "), image-axis mapping fitted on the take\n";
     for (const TakeResult& t : takes) {
-      os << "# " << t.name << ": offset " << fmt("%.3f", t.disparity_offset_px) << " px (" << t.calibration_frames
-         << " frames); heading = R(" << (t.yaw_sign == 0 ? "none" : t.yaw_sign > 0 ? "+yaw" : "-yaw") << ") * (vX, vZ); "
+      os << "# " << t.name << ": offset " << fmt("%.3f", t.disparity_offset_px) << " px ("
+         << (t.calibration_frames > 0 ? std::to_string(t.calibration_frames) + " frames"
+                                      : std::string(a.disparity_offset_px ? "given" : "board file"))
+         << "); heading = R(" << (t.yaw_sign == 0 ? "none" : t.yaw_sign > 0 ? "+yaw" : "-yaw") << ") * (vX, vZ); "
          << (t.mapping.reflected ? "reflection" : "rotation") << " angle " << fmt("%.1f", t.mapping.angle_rad * 180.0 / M_PI)
          << " deg, M = [[" << fmt("%.3f", t.mapping.m[0][0]) << ", " << fmt("%.3f", t.mapping.m[0][1]) << "], ["
          << fmt("%.3f", t.mapping.m[1][0]) << ", " << fmt("%.3f", t.mapping.m[1][1]) << "]]; EdgeFlow alone "
@@ -302,6 +325,9 @@ void add_eval_command(CLI::App& app) {
       ->check(plot::check_plot_path, "", "plot format")
       ->type_name("FILE");
   sub->add_option("--config", args->config, "YAML file with EdgeFlow Config keys");
+  sub->add_option("--board", args->board,
+                  "Board calibration file (efctl calibrate stereo -o FILE), applied over the defaults and --config: "
+                  "its disparity offset replaces the per-take calibration");
   sub->add_flag("--print-config", args->print_config, "print the EdgeFlow configuration in force and exit");
   sub->add_flag("--json", args->json, "Print the table as JSON");
   sub->add_flag("--no-lk", args->no_lk, "Skip the Lucas-Kanade baseline");

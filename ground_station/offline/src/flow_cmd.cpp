@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "edgeflight/dataset/optitrack.hpp"
+#include "edgeflight/edgeflow/board_file.hpp"
 #include "edgeflight/offline/cli_util.hpp"
 #include "edgeflight/offline/config_file.hpp"
 #include "edgeflight/offline/flow_run.hpp"
@@ -22,6 +23,7 @@ struct FlowArgs {
   std::string csv;
   bool json = false;
   std::string config;
+  std::string board;
   bool print_config = false;
   std::optional<double> disparity_offset;
   std::string calibrate_height;
@@ -47,13 +49,6 @@ void run_histograms(const FlowArgs& a) {
     fail("flow", err);
   }
   std::cout << (a.json ? histogram_match_json(m) : histogram_match_text(m));
-}
-
-dataset::SideBySide parse_side_by_side(const std::string& s) {
-  if (s == "none") return dataset::SideBySide::kNone;
-  if (s == "left-left") return dataset::SideBySide::kLeftIsLeftHalf;
-  if (s == "left-right") return dataset::SideBySide::kLeftIsRightHalf;
-  fail("flow", "--side-by-side '" + s + "' is not none|left-left|left-right");
 }
 
 std::string summary_json(const dataset::Sequence& seq, const FlowRunStats& st, double offset_px,
@@ -89,7 +84,7 @@ std::string summary_json(const dataset::Sequence& seq, const FlowRunStats& st, d
 void run_sequence(const FlowArgs& a) {
   dataset::SequenceOptions so;
   so.stamps_file = a.stamps;
-  if (a.side_by_side != "auto") so.side_by_side = parse_side_by_side(a.side_by_side);
+  if (a.side_by_side != "auto") so.side_by_side = parse_side_by_side("flow", a.side_by_side);
   dataset::Sequence seq;
   std::string err;
   if (!dataset::open_sequence(a.dir, so, seq, err)) fail("flow", err);
@@ -101,6 +96,7 @@ void run_sequence(const FlowArgs& a) {
   FlowRunOptions opt;
   try {
     if (!a.config.empty()) apply_config_file(a.config, opt.config);
+    if (!a.board.empty()) edgeflow::apply_board_file(a.board, opt.config);
     if (a.half_window) opt.config.half_window = *a.half_window;
     if (a.search) opt.config.search = *a.search;
     if (a.disparity_offset) opt.config.disparity_offset_px = *a.disparity_offset;
@@ -169,7 +165,11 @@ void run_sequence(const FlowArgs& a) {
     << " processed, skipped " << st.skipped_repeated << " repeated / " << st.skipped_stamp << " bad stamp / " << st.corrupted
     << " corrupted; flow valid " << st.flow_valid << ", height valid " << st.height_valid << "; disparity offset "
     << opt.config.disparity_offset_px << " px";
-  if (cal) s << " (calibrated from " << cal->used << " frames, MAD " << cal->mad_px << " px)";
+  if (cal) {
+    s << " (calibrated from " << cal->used << " frames, MAD " << cal->mad_px << " px)";
+  } else if (!a.board.empty() && !a.disparity_offset) {
+    s << " (board file " << a.board << ")";
+  }
   s << "; mean compute " << st.mean_compute_us << " us/frame";
   std::cerr << s.str() << '\n';
   if (!st.first_error.empty()) std::cerr << "efctl flow: first corrupted frame: " << st.first_error << '\n';
@@ -184,8 +184,10 @@ void add_flow_command(CLI::App& app) {
   sub->add_option("--csv", args->csv, "Write the per-image CSV here (default: stdout unless --json)");
   sub->add_flag("--json", args->json, "Print JSON (summary + rows, or the histogram match)");
   sub->add_option("--config", args->config, "YAML file with EdgeFlow Config keys");
+  sub->add_option("--board", args->board,
+                  "Board calibration file (efctl calibrate stereo -o FILE), applied over the defaults and --config");
   sub->add_flag("--print-config", args->print_config,
-                "print the EdgeFlow configuration in force (after --config, options and the image size) and exit");
+                "print the EdgeFlow configuration in force (after --config, --board, options and the image size) and exit");
   sub->add_option("--disparity-offset", args->disparity_offset, "Stereo disparity offset [px] subtracted from the raw disparity");
   sub->add_option("--calibrate-height", args->calibrate_height,
                   "Estimate the disparity offset: H = known height [m] of the first frames, or 'optitrack'");
@@ -215,6 +217,7 @@ void add_commands(CLI::App& app) {
   add_flow_command(app);
   add_eval_command(app);
   add_sensor_stats_command(app);
+  add_calibrate_command(app);
 }
 
 }  // namespace edgeflight::offline

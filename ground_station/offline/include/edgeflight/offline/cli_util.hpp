@@ -3,6 +3,8 @@
 #include <cstddef>
 #include <string>
 
+#include "edgeflight/dataset/stereoboard.hpp"
+
 namespace edgeflight::offline {
 
 // Prints "efctl <cmd>: error: <message>" to stderr and throws CLI::RuntimeError(code).
@@ -22,6 +24,9 @@ class Progress {
   int last_permille_ = -1;
   bool drawn_ = false;
 };
+
+// --side-by-side none|left-left|left-right of a generic folder; anything else fails (fail()).
+dataset::SideBySide parse_side_by_side(const std::string& cmd, const std::string& s);
 
 std::string json_number(double v);  // "null" for non-finite
 std::string json_string(const std::string& s);
