@@ -19,3 +19,5 @@ ef_test(ef_offline_unit_test SOURCES test/offline_unit_test.cpp DEPS ef_offline 
 ef_test(ef_offline_cli_test SOURCES test/offline_cli_test.cpp DEPS ef_dataset LABELS integration TIMEOUT 600
   RUNS ef_offline_cli DATASET)
 ef_test(ef_offline_sensor_stats_test SOURCES test/sensor_stats_test.cpp DEPS ef_offline LABELS unit)
+ef_test(ef_offline_board_test SOURCES test/board_cli_test.cpp DEPS ef_dataset ef_edgeflow_board LABELS integration
+  TIMEOUT 300 RUNS ef_offline_cli)

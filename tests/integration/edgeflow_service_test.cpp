@@ -244,4 +244,53 @@ TEST(EdgeFlowService, BadConfigIsOneLineError) {
   unlink(path);
 }
 
+// --board FILE (efctl calibrate stereo's file) is a layer over the defaults and --config: its
+// disparity offset is in the configuration in force and in the published disparity; a bad file
+// is one line and exit 1.
+TEST(EdgeFlowService, BoardFileSetsTheDisparityOffset) {
+  char path[] = "/tmp/ef_board_XXXXXX";
+  const int fd = mkstemp(path);
+  const std::string text = "board: {name: test, source: synthetic}\nedgeflow: {disparity_offset_px: 2.0}\n";
+  ASSERT_EQ(write(fd, text.data(), text.size()), static_cast<ssize_t>(text.size()));
+  close(fd);
+  std::string out, err;
+  ASSERT_EQ(ts::run({ts::bin("edgeflow_service"), "--board", path, "--print-config"}, 20, &out, &err), 0) << err;
+  EXPECT_NE(out.find("  disparity_offset_px: 2.0  #"), std::string::npos) << out;
+  EXPECT_EQ(out.find("\nboard:"), std::string::npos) << out;  // metadata, not configuration
+
+  const int dom = ts::unique_domain(30);
+  ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom), "--board", path});
+  runtime::NodeOptions o;
+  o.name = "test_observer";
+  o.domain_id = dom;
+  o.heartbeat_period_s = 0;
+  runtime::Node node(o);
+  std::vector<msg::EdgeFlowResult> results;
+  node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
+                                      [&](const msg::EdgeFlowResult& r, const runtime::SampleMeta&) { results.push_back(r); });
+  ts::Process script({ts::bin("ef_testnode"), "frame-script", "--domain", std::to_string(dom)});
+  for (int i = 0; i < 600 && script.running(); ++i) node.executor().spin_for(100'000'000);
+  ASSERT_EQ(script.wait(1), 0) << script.err();
+  node.executor().spin_for(500'000'000);
+  int checked = 0;
+  for (const auto& r : results) {
+    if (r.source_seq() < 1 || r.source_seq() > 5) continue;  // the consecutive good frames (raw disparity 6 px)
+    EXPECT_TRUE(r.height_valid());
+    EXPECT_NEAR(r.disparity_px(), 4.0, 0.3) << "seq " << r.source_seq();
+    ++checked;
+  }
+  EXPECT_EQ(checked, 5);
+  service.signal(SIGTERM);
+  EXPECT_EQ(service.wait(20), 0);
+  EXPECT_NE(service.err().find("board 'test' from"), std::string::npos) << service.err();
+
+  std::FILE* f = std::fopen(path, "w");
+  std::fputs("board: {name: test}\nedgeflow: {disparity_offset_px: 2.0}\nnode: {use_gyro: false}\n", f);
+  std::fclose(f);
+  EXPECT_EQ(ts::run({ts::bin("edgeflow_service"), "--board", path}, 20, &out, &err), 1);
+  EXPECT_NE(err.find("unknown key(s): node"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  unlink(path);
+}
+
 }  // namespace
