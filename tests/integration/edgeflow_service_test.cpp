@@ -6,6 +6,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -248,11 +250,8 @@ TEST(EdgeFlowService, BadConfigIsOneLineError) {
 // disparity offset is in the configuration in force and in the published disparity; a bad file
 // is one line and exit 1.
 TEST(EdgeFlowService, BoardFileSetsTheDisparityOffset) {
-  char path[] = "/tmp/ef_board_XXXXXX";
-  const int fd = mkstemp(path);
-  const std::string text = "board: {name: test, source: synthetic}\nedgeflow: {disparity_offset_px: 2.0}\n";
-  ASSERT_EQ(write(fd, text.data(), text.size()), static_cast<ssize_t>(text.size()));
-  close(fd);
+  const std::string path = "/tmp/ef_board_" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(path) << "board: {name: test, source: synthetic}\nedgeflow: {disparity_offset_px: 2.0}\n";
   std::string out, err;
   ASSERT_EQ(ts::run({ts::bin("edgeflow_service"), "--board", path, "--print-config"}, 20, &out, &err), 0) << err;
   EXPECT_NE(out.find("  disparity_offset_px: 2.0  #"), std::string::npos) << out;
@@ -284,13 +283,11 @@ TEST(EdgeFlowService, BoardFileSetsTheDisparityOffset) {
   EXPECT_EQ(service.wait(20), 0);
   EXPECT_NE(service.err().find("board 'test' from"), std::string::npos) << service.err();
 
-  std::FILE* f = std::fopen(path, "w");
-  std::fputs("board: {name: test}\nedgeflow: {disparity_offset_px: 2.0}\nnode: {use_gyro: false}\n", f);
-  std::fclose(f);
+  std::ofstream(path) << "board: {name: test}\nedgeflow: {disparity_offset_px: 2.0}\nnode: {use_gyro: false}\n";
   EXPECT_EQ(ts::run({ts::bin("edgeflow_service"), "--board", path}, 20, &out, &err), 1);
   EXPECT_NE(err.find("unknown key(s): node"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
-  unlink(path);
+  std::remove(path.c_str());
 }
 
 }  // namespace

@@ -44,20 +44,12 @@ struct BoardKeys {
   }
 };
 
-// The whole file as loaded: metadata and any Config key.
-struct FileIn {
+// The file's layout: `board:` metadata, then `edgeflow:` (a whole Config when loading, the board
+// keys only when writing).
+template <class Edgeflow>
+struct File {
   BoardInfo& board;
-  Config& edgeflow;
-  template <class V>
-  void visit(V& v) {
-    v.section("board", board);
-    v.section("edgeflow", edgeflow);
-  }
-};
-
-struct FileOut {
-  BoardInfo board;
-  BoardKeys edgeflow;
+  Edgeflow& edgeflow;
   template <class V>
   void visit(V& v) {
     v.section("board", board);
@@ -74,7 +66,7 @@ BoardInfo apply_board_text(const std::string& yaml_text, const std::string& orig
   }
   BoardInfo board;
   Config c = config;
-  FileIn file{board, c};
+  File<Config> file{board, c};
   config::YamlLoader loader(root, origin);
   file.visit(loader);
   loader.reject_unknown();
@@ -93,7 +85,9 @@ BoardInfo apply_board_file(const std::string& path, Config& config) {
 
 std::string board_file_yaml(const BoardInfo& board, const Config& config) {
   Config c = config;
-  return config::to_yaml(FileOut{board, BoardKeys{c}});
+  BoardInfo b = board;
+  BoardKeys keys{c};
+  return config::to_yaml(File<BoardKeys>{b, keys});
 }
 
 }  // namespace edgeflight::edgeflow

@@ -2,9 +2,6 @@
 // same add_commands efctl uses), on a synthetic stereo-board take whose disparity offset, heights
 // and motion are known.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -14,44 +11,16 @@
 #include "edgeflight/config/param.hpp"
 #include "edgeflight/dataset/image_io.hpp"
 #include "edgeflight/edgeflow/board_file.hpp"
+#include "cli_run.hpp"
 
 namespace fs = std::filesystem;
 namespace ef = edgeflight::edgeflow;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-fs::path work_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("ef_board_cli_test_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-CliRun run(const std::string& args) {
-  const char* bin = std::getenv("EF_BIN_DIR");
-  const std::string exe = std::string(bin != nullptr ? bin : ".") + "/ef_offline_cli";
-  const fs::path o = work_dir() / "stdout.txt", e = work_dir() / "stderr.txt";
-  const int status = std::system((exe + " " + args + " >" + o.string() + " 2>" + e.string()).c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(o);
-  r.err = slurp(e);
-  return r;
-}
+using edgeflight::offline::test::CliRun;
+using edgeflight::offline::test::run;
+using edgeflight::offline::test::work_dir;
 
 int line_count(const std::string& s) {
   int n = 0;

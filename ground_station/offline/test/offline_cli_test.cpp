@@ -11,44 +11,16 @@
 
 #include "edgeflight/dataset/image_io.hpp"
 #include "edgeflight/testsupport/require_dataset.hpp"
+#include "cli_run.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-fs::path work_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("ef_offline_cli_test_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-CliRun run(const std::string& args) {
-  const char* bin = std::getenv("EF_BIN_DIR");
-  const std::string exe = std::string(bin != nullptr ? bin : ".") + "/ef_offline_cli";
-  const fs::path o = work_dir() / "stdout.txt", e = work_dir() / "stderr.txt";
-  const std::string cmd = exe + " " + args + " >" + o.string() + " 2>" + e.string();
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(o);
-  r.err = slurp(e);
-  return r;
-}
+using edgeflight::offline::test::CliRun;
+using edgeflight::offline::test::run;
+using edgeflight::offline::test::slurp;
+using edgeflight::offline::test::work_dir;
 
 std::vector<std::string> lines(const std::string& s) {
   std::vector<std::string> v;
