@@ -22,15 +22,20 @@ namespace msg = edgeflight::msg;
 
 namespace {
 
+// The test's own participant: it only listens (no heartbeat of its own).
+runtime::NodeOptions observer_options(int domain) {
+  runtime::NodeOptions o;
+  o.name = "test_observer";
+  o.domain_id = domain;
+  o.heartbeat_period_s = 0;
+  return o;
+}
+
 TEST(EdgeFlowService, CountsBadInputAndKeepsWorking) {
   const int dom = ts::unique_domain(30);
   ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom)});
 
-  runtime::NodeOptions o;
-  o.name = "test_observer";
-  o.domain_id = dom;
-  o.heartbeat_period_s = 0;
-  runtime::Node node(o);
+  runtime::Node node(observer_options(dom));
   std::vector<msg::EdgeFlowResult> results;
   msg::Heartbeat last_hb;
   bool have_hb = false;
@@ -110,11 +115,7 @@ LagRun run_imu_lag_script(double lag_ms, int frames) {
   LagRun run;
   const int dom = ts::unique_domain(30);
   ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom), "--log-level", "warn"});
-  runtime::NodeOptions o;
-  o.name = "test_observer";
-  o.domain_id = dom;
-  o.heartbeat_period_s = 0;
-  runtime::Node node(o);
+  runtime::Node node(observer_options(dom));
   node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
                                       [&](const msg::EdgeFlowResult& r, const runtime::SampleMeta&) {
     run.results[r.source_seq()] = r;
@@ -259,11 +260,7 @@ TEST(EdgeFlowService, BoardFileSetsTheDisparityOffset) {
 
   const int dom = ts::unique_domain(30);
   ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom), "--board", path});
-  runtime::NodeOptions o;
-  o.name = "test_observer";
-  o.domain_id = dom;
-  o.heartbeat_period_s = 0;
-  runtime::Node node(o);
+  runtime::Node node(observer_options(dom));
   std::vector<msg::EdgeFlowResult> results;
   node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
                                       [&](const msg::EdgeFlowResult& r, const runtime::SampleMeta&) { results.push_back(r); });
