@@ -6,6 +6,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -20,15 +22,20 @@ namespace msg = edgeflight::msg;
 
 namespace {
 
+// The test's own participant: it only listens (no heartbeat of its own).
+runtime::NodeOptions observer_options(int domain) {
+  runtime::NodeOptions o;
+  o.name = "test_observer";
+  o.domain_id = domain;
+  o.heartbeat_period_s = 0;
+  return o;
+}
+
 TEST(EdgeFlowService, CountsBadInputAndKeepsWorking) {
   const int dom = ts::unique_domain(30);
   ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom)});
 
-  runtime::NodeOptions o;
-  o.name = "test_observer";
-  o.domain_id = dom;
-  o.heartbeat_period_s = 0;
-  runtime::Node node(o);
+  runtime::Node node(observer_options(dom));
   std::vector<msg::EdgeFlowResult> results;
   msg::Heartbeat last_hb;
   bool have_hb = false;
@@ -108,11 +115,7 @@ LagRun run_imu_lag_script(double lag_ms, int frames) {
   LagRun run;
   const int dom = ts::unique_domain(30);
   ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom), "--log-level", "warn"});
-  runtime::NodeOptions o;
-  o.name = "test_observer";
-  o.domain_id = dom;
-  o.heartbeat_period_s = 0;
-  runtime::Node node(o);
+  runtime::Node node(observer_options(dom));
   node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
                                       [&](const msg::EdgeFlowResult& r, const runtime::SampleMeta&) {
     run.results[r.source_seq()] = r;
@@ -242,6 +245,46 @@ TEST(EdgeFlowService, BadConfigIsOneLineError) {
   EXPECT_EQ(rc, 1);
   EXPECT_NE(err.find("unknown key(s): edgeflow.half_windoww"), std::string::npos) << err;
   unlink(path);
+}
+
+// --board FILE (efctl calibrate stereo's file) is a layer over the defaults and --config: its
+// disparity offset is in the configuration in force and in the published disparity; a bad file
+// is one line and exit 1.
+TEST(EdgeFlowService, BoardFileSetsTheDisparityOffset) {
+  const std::string path = "/tmp/ef_board_" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(path) << "board: {name: test, source: synthetic}\nedgeflow: {disparity_offset_px: 2.0}\n";
+  std::string out, err;
+  ASSERT_EQ(ts::run({ts::bin("edgeflow_service"), "--board", path, "--print-config"}, 20, &out, &err), 0) << err;
+  EXPECT_NE(out.find("  disparity_offset_px: 2.0  #"), std::string::npos) << out;
+  EXPECT_EQ(out.find("\nboard:"), std::string::npos) << out;  // metadata, not configuration
+
+  const int dom = ts::unique_domain(30);
+  ts::Process service({ts::bin("edgeflow_service"), "--domain", std::to_string(dom), "--board", path});
+  runtime::Node node(observer_options(dom));
+  std::vector<msg::EdgeFlowResult> results;
+  node.subscribe<msg::EdgeFlowResult>(node.topic(runtime::topic::kFlow), runtime::QosPreset::kSensor,
+                                      [&](const msg::EdgeFlowResult& r, const runtime::SampleMeta&) { results.push_back(r); });
+  ts::Process script({ts::bin("ef_testnode"), "frame-script", "--domain", std::to_string(dom)});
+  for (int i = 0; i < 600 && script.running(); ++i) node.executor().spin_for(100'000'000);
+  ASSERT_EQ(script.wait(1), 0) << script.err();
+  node.executor().spin_for(500'000'000);
+  int checked = 0;
+  for (const auto& r : results) {
+    if (r.source_seq() < 1 || r.source_seq() > 5) continue;  // the consecutive good frames (raw disparity 6 px)
+    EXPECT_TRUE(r.height_valid());
+    EXPECT_NEAR(r.disparity_px(), 4.0, 0.3) << "seq " << r.source_seq();
+    ++checked;
+  }
+  EXPECT_EQ(checked, 5);
+  service.signal(SIGTERM);
+  EXPECT_EQ(service.wait(20), 0);
+  EXPECT_NE(service.err().find("board 'test' from"), std::string::npos) << service.err();
+
+  std::ofstream(path) << "board: {name: test}\nedgeflow: {disparity_offset_px: 2.0}\nnode: {use_gyro: false}\n";
+  EXPECT_EQ(ts::run({ts::bin("edgeflow_service"), "--board", path}, 20, &out, &err), 1);
+  EXPECT_NE(err.find("unknown key(s): node"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  std::remove(path.c_str());
 }
 
 }  // namespace
