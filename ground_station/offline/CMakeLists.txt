@@ -2,7 +2,8 @@
 set(EF_OFFLINE_SOURCES
   src/cli_util.cpp src/config_file.cpp src/flow_run.cpp src/histograms.cpp src/metrics.cpp
   src/eval.cpp src/simulate.cpp src/flow_cmd.cpp src/eval_cmd.cpp
-  src/sensor_stats.cpp src/sensor_stats_cmd.cpp src/filtered.cpp src/axis_fit.cpp src/calibrate_cmd.cpp)
+  src/sensor_stats.cpp src/sensor_stats_cmd.cpp src/filtered.cpp src/axis_fit.cpp src/calibrate_cmd.cpp
+  src/latency_fit.cpp)
 ef_library(ef_offline
   SOURCES ${EF_OFFLINE_SOURCES}
   PUBLIC_DEPS ef_edgeflow_core ef_controller_core ef_geometry ef_dataset ef_sim CLI11::CLI11

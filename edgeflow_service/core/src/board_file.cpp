@@ -75,6 +75,11 @@ BoardInfo apply_board_text(const std::string& yaml_text, const std::string& orig
   } catch (const config::ConfigError& e) {
     throw config::ConfigError(origin + ": " + e.what());
   }
+  // A board file without the offset would leave whatever was in force and still be taken for a
+  // calibration.
+  if (!root["edgeflow"] || !root["edgeflow"].IsMap() || !root["edgeflow"]["disparity_offset_px"]) {
+    throw config::ConfigError(origin + ": no edgeflow.disparity_offset_px (a board file carries the calibrated offset)");
+  }
   config = c;
   return board;
 }

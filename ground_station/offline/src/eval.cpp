@@ -196,6 +196,7 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   out.yaw_sign = fit.yaw_sign;
   out.ef_mapping_angle_deg = fit.method_angle_rad[0] * kRadToDeg;
   out.lk_mapping_angle_deg = out.have_lk ? fit.method_angle_rad[1] * kRadToDeg : NAN;
+  if (options.fit_latency) out.latency = fit_frame_latency(seq, track, fo, out.mapping, out.yaw_sign);
   out.gt_x.assign(n, 0.0);
   out.gt_y.assign(n, 0.0);
   out.common.assign(n, 0);

@@ -171,6 +171,7 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
   }
   EvalOptions sim_opt = opt;
   sim_opt.sequence = simulated_sequence_options();
+  sim_opt.fit_latency = true;  // the simulated take's own measurement: it should find what was rendered
   struct Pair {
     TakeResult real, sim;
     SimulatedTake rendered;
@@ -180,7 +181,9 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
     TempDir tmp{std::filesystem::temp_directory_path() /
                 ("efctl-eval-sim-" + std::to_string(::getpid()) + "-" + std::to_string(k))};
     Pair p;
-    p.real = evaluate_take(a.dirs[k], opt);
+    EvalOptions real_opt = opt;
+    real_opt.fit_latency = true;
+    p.real = evaluate_take(a.dirs[k], real_opt);
     // The board's heading on the tracked body differs between sessions: the camera is mounted
     // as the real take's fitted image-axis mapping says (a rotation by angle a: mount yaw -a),
     // with the heading convention that fitted best (yaw sign s: body yaw = -s * logged yaw).
@@ -188,6 +191,8 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
     sim::TrajectoryOptions to;
     if (!p.real.mapping.reflected) take_config.camera.mount_rpy_rad[2] = -p.real.mapping.angle_rad;
     to.yaw_sign = -p.real.yaw_sign;
+    // ... and its frames are exposed as long before their stamps as the real take's were.
+    if (p.real.latency.valid) to.stamp_latency_s = p.real.latency.latency_s;
     p.rendered = render_take(a.dirs[k], take_config, to, tmp.path.string());
     p.sim = evaluate_take(tmp.path.string(), sim_opt);
     p.sim.name = p.real.name;
@@ -201,6 +206,8 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
       const Pair& p = pairs[k];
       os << (k ? "," : "") << "{\"take\":" << json_string(p.real.name)
          << ",\"real_mapping_reflected\":" << (p.real.mapping.reflected ? "true" : "false")
+         << ",\"stamp_delay_s\":{\"real\":" << (p.real.latency.valid ? json_number(p.real.latency.latency_s) : std::string("null"))
+         << ",\"sim\":" << (p.sim.latency.valid ? json_number(p.sim.latency.latency_s) : std::string("null")) << "}"
          << ",\"frames\":{\"real\":" << p.real.common_frames
          << ",\"sim\":" << p.sim.common_frames << "}";
       for (int axis = 0; axis < 2; ++axis) {
@@ -231,7 +238,11 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
          << " deg (yaw sign " << p.real.yaw_sign << "), sim " << (p.sim.mapping.reflected ? "reflection " : "rotation ")
          << fmt("%.1f", p.sim.mapping.angle_rad * 180.0 / M_PI) << " deg (yaw sign " << p.sim.yaw_sign << "); "
          << p.rendered.frames << " frames rendered, " << p.rendered.frames_held << " from a held pose (no tracking), "
-         << p.rendered.frames_repeated << " repeats of the previous frame\n";
+         << p.rendered.frames_repeated << " repeats of the previous frame; stamp delay real "
+         << (p.real.latency.valid ? fmt("%.2f", p.real.latency.latency_s) + " s (correlation " + fmt("%.3f", p.real.latency.correlation) +
+                                        ", at 0 s " + fmt("%.3f", p.real.latency.correlation_at_zero) + ")"
+                                  : std::string("not measured (too few frames), rendered at 0 s"))
+         << ", sim " << (p.sim.latency.valid ? fmt("%.2f", p.sim.latency.latency_s) + " s" : std::string("not measured")) << "\n";
       if (p.real.mapping.reflected) {
         os << "# " << p.real.name << ": the real mapping is a reflection, which no camera mount gives: the simulated "
               "camera keeps the default heading, so its image axes are not the real take's\n";
@@ -297,7 +308,18 @@ void run_eval(const EvalArgs& a) {
     os << ",\"edgeflow_filtered\":" << metrics_json(pooled_metrics(takes, &TakeResult::edgeflow_filtered), NAN);
     if (lk) os << ",\"lk\":" << metrics_json(pooled_metrics(takes, true), NAN);
     if (lk) os << ",\"lk_filtered\":" << metrics_json(pooled_metrics(takes, &TakeResult::lk_filtered), NAN);
-    os << "}}\n";
+    // Where each take's disparity offset came from.
+    os << "},\"disparity_offset_source\":";
+    if (a.disparity_offset_px) {
+      os << "\"given\"";
+    } else if (!a.board.empty()) {
+      os << "{\"board_file\":" << json_string(a.board) << ",\"name\":" << json_string(board.name)
+         << ",\"source\":" << json_string(board.source)
+         << ",\"spread_px\":" << json_number(board.disparity_offset_spread_px) << "}";
+    } else {
+      os << "\"own_truth\"";
+    }
+    os << "}\n";
   } else {
     os << "take     frames  method               MSE_x    MSE_y   NMXM_x   NMXM_y  us/frame\n";
     int pooled_frames = 0;

@@ -154,6 +154,7 @@ void SensorStatsAccumulator::add(double t_s, const std::uint8_t* left, const std
     ++sum_images_;
   }
   stamps_.push_back(t_s);
+  interval_stamps_.push_back(t_s);
   means_.push_back(mean);
   usable_.push_back(usable ? 1 : 0);
   static_.push_back(static_frame ? 1 : 0);
@@ -174,7 +175,7 @@ SensorStats SensorStatsAccumulator::finish() const {
 
   // Stamps.
   std::vector<double> iv;
-  for (std::size_t k = 1; k < stamps_.size(); ++k) iv.push_back(stamps_[k] - stamps_[k - 1]);
+  for (std::size_t k = 1; k < interval_stamps_.size(); ++k) iv.push_back(interval_stamps_[k] - interval_stamps_[k - 1]);
   s.intervals = static_cast<int>(iv.size());
   std::vector<double> positive;
   for (double d : iv) if (d > 0.0) positive.push_back(d);

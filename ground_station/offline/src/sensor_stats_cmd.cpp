@@ -73,6 +73,7 @@ TakeStats measure(const std::string& dir, const SensorStatsOptions& options) {
   for (std::size_t i = 0; i < seq.frames.size(); ++i) {
     if (seq.frames[i].unreadable || !dataset::load_frame(seq, i, frame, err, w, h)) {
       ++out.unreadable_frames;
+      acc.add_stamp_only(seq.frames[i].stamp_s);
       continue;
     }
     const bool usable = !seq.frames[i].stamp_not_increasing && !seq.frames[i].interval_too_short;

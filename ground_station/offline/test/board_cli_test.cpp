@@ -79,7 +79,8 @@ fs::path synthetic_take() {
 
 #define REQUIRE_TAKE()                                                       \
   const fs::path take = synthetic_take();                                    \
-  if (take.empty()) GTEST_SKIP() << "no photo to render the synthetic take"
+  ASSERT_FALSE(take.empty()) << "the synthetic take could not be written (python3-skimage's brick.png, " \
+                                "which ./edgeflight setup installs, or the work folder)"
 
 ef::BoardInfo read_board(const fs::path& file, ef::Config& config) { return ef::apply_board_file(file.string(), config); }
 
@@ -221,6 +222,7 @@ TEST(BoardFile, MalformedFileIsOneLineAndNonZero) {
       {"type.yaml", "board: {name: x}\nedgeflow: {disparity_offset_px: one}\n", "edgeflow.disparity_offset_px"},
       {"range.yaml", "board: {name: x, mapping: {yaw_sign: 2}}\n", "board.mapping.yaw_sign: value 2 outside"},
       {"syntax.yaml", "board: [\n", "YAML syntax error"},
+      {"no_offset.yaml", "board: {name: x}\n", "no edgeflow.disparity_offset_px"},
   };
   for (const Case& c : cases) {
     const fs::path f = work_dir() / c.name;

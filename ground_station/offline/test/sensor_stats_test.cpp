@@ -93,7 +93,11 @@ TEST(SensorStats, CountsPlantedDroppedAndRepeatedFrames) {
       l = expose(left, 1.0, 1.5, rng);
       r = expose(right, 1.0, 1.5, rng);
     }
-    acc.add(t, l.data(), r.data(), false);
+    if (k == 25) {
+      acc.add_stamp_only(t);  // an unreadable frame is not a drop
+    } else {
+      acc.add(t, l.data(), r.data(), false);
+    }
   }
   const SensorStats s = acc.finish();
   EXPECT_EQ(s.intervals, 40);

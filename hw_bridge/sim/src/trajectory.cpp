@@ -59,6 +59,7 @@ TrajectorySimulator::TrajectorySimulator(const SimConfig& config, std::shared_pt
     throw std::invalid_argument("TrajectorySimulator: derivative_half_window_s must be > 0");
   }
   if (options_.yaw_sign < -1 || options_.yaw_sign > 1) throw std::invalid_argument("TrajectorySimulator: yaw_sign must be -1, 0 or +1");
+  if (!(std::abs(options_.stamp_latency_s) <= 1.0)) throw std::invalid_argument("TrajectorySimulator: |stamp_latency_s| must be <= 1 s");
   if (stamps_rec_s_.empty()) throw std::invalid_argument("TrajectorySimulator: no frame stamp");
   for (const double t : stamps_rec_s_) {
     if (!std::isfinite(t)) throw std::invalid_argument("TrajectorySimulator: a frame stamp is not finite");
@@ -194,11 +195,11 @@ void TrajectorySimulator::emit_frame(std::size_t k, SimulatorSink& sink, StepRes
   if (fate.repeated && k > 0) {
     ++counters_.frames_repeated;  // left_ / right_ still hold the previous frame
   } else {
-    const double exposure_s = stamp_s - static_cast<double>(fate.stamp_error_ns) * 1e-9;
+    const double exposure_mid_s = stamp_s - options_.stamp_latency_s - static_cast<double>(fate.stamp_error_ns) * 1e-9;
     bool valid = true;
     for (int j = 0; j < k_sub; ++j) {
       const double offset_s = sub_exposure_offset_s(config_.camera, j);
-      valid = pose_at(exposure_s + offset_s, sub_poses_[static_cast<std::size_t>(j)]) && valid;
+      valid = pose_at(exposure_mid_s + offset_s, sub_poses_[static_cast<std::size_t>(j)]) && valid;
     }
     if (!valid) ++counters_.frames_held;
     // The renderer applies the camera's pixel effects (noise, gain, flicker, vignetting,

@@ -191,6 +191,32 @@ TEST(TrajectorySimulator, ExposesAtTheStampErrorAndRepeatsFrames) {
   EXPECT_GT(moved_by_the_error, fresh * 3 / 4);
 }
 
+// A take whose stamps lag their exposures by L: frame k shows the pose of t_k - L, the same
+// frame as a take stamped t_k - L without the lag; the stamps it carries stay t_k.
+TEST(TrajectorySimulator, StampLatencyExposesEarlier) {
+  SimConfig c;
+  c.camera = test::clean_camera();
+  const dataset::OptiTrackTrack track = line_track(0.3, 0.1, 0.0, 6.0);
+  const std::vector<double> st = stamps(1.0, 5.0, 10.0);
+  std::vector<double> st_early;
+  for (double t : st) st_early.push_back(t - 0.1);
+  TrajectoryOptions lagged;
+  lagged.stamp_latency_s = 0.1;
+  TrajectorySimulator a(c, track, st, lagged);
+  TrajectorySimulator b(c, track, st_early, {});
+  TrajectorySimulator same_stamps(c, track, st, {});
+  FrameSink fa, fb, fc;
+  a.run_to_end(fa);
+  b.run_to_end(fb);
+  same_stamps.run_to_end(fc);
+  ASSERT_EQ(fa.left.size(), st.size());
+  EXPECT_EQ(fa.left, fb.left);
+  EXPECT_EQ(fa.stamps_ns, fc.stamps_ns);
+  EXPECT_NE(fa.left, fc.left);
+  lagged.stamp_latency_s = 2.0;
+  EXPECT_THROW(TrajectorySimulator(c, track, st, lagged), std::invalid_argument);
+}
+
 TEST(TrajectorySimulator, RejectsAnEmptyTrackOrNoStamps) {
   SimConfig c;
   EXPECT_THROW(TrajectorySimulator(c, dataset::OptiTrackTrack{}, {1.0}), std::invalid_argument);

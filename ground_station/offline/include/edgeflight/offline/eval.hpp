@@ -32,6 +32,7 @@
 #include "edgeflight/dataset/stereoboard.hpp"
 #include "edgeflight/edgeflow/edgeflow.hpp"
 #include "edgeflight/offline/filtered.hpp"
+#include "edgeflight/offline/latency_fit.hpp"
 
 namespace edgeflight::offline {
 
@@ -71,6 +72,7 @@ struct TakeResult {
   MethodResult edgeflow_filtered;  // the controller's estimate from EdgeFlow's results
   MethodResult lk_filtered;        // ... from LK's flows (only with have_lk)
   FilteredSeries ef_filter_run, lk_filter_run;  // counters of those runs
+  LatencyFit latency;              // the frame stamps' delay (only with EvalOptions::fit_latency)
 };
 
 struct EvalOptions {
@@ -82,6 +84,7 @@ struct EvalOptions {
   dataset::OptiTrackConfig optitrack;
   dataset::SequenceOptions sequence;  // how the folder is opened (a simulated take: simulate.hpp)
   FilteredOptions filtered;           // the controller configuration and derived gyro of the filtered rows
+  bool fit_latency = false;           // also measure the stamps' delay (latency_fit.hpp); scoring is unchanged
 };
 
 // Throws std::runtime_error with a one-line message (missing folder / position.dat, no images).

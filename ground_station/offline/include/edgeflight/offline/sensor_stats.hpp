@@ -81,6 +81,9 @@ class SensorStatsAccumulator {
  public:
   SensorStatsAccumulator(int width, int height, SensorStatsOptions options = {});
   void add(double t_s, const std::uint8_t* left, const std::uint8_t* right, bool static_frame, bool usable = true);
+  // A listed frame whose image cannot be read: its stamp still counts for the intervals (it was
+  // not dropped by the camera), nothing else.
+  void add_stamp_only(double t_s) { interval_stamps_.push_back(t_s); }
   SensorStats finish() const;
 
  private:
@@ -89,7 +92,8 @@ class SensorStatsAccumulator {
   int width_, height_;
   std::size_t n_;
   SensorStatsOptions opt_;
-  std::vector<double> stamps_;
+  std::vector<double> stamps_;           // frames added with pixels
+  std::vector<double> interval_stamps_;  // every listed frame, unreadable ones too
   std::vector<double> means_;
   std::vector<std::uint8_t> usable_;
   std::vector<std::uint8_t> static_;

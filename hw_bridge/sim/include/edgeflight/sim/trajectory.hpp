@@ -24,15 +24,16 @@
 //   - frame k (logged stamp t_k) delivered at the first step at or after t_k + exposure/2
 //     (stamps that do not increase are delivered right after their predecessor, in file order),
 //     stamped t_k and rendered from the poses at the motion_blur_samples sub-exposure instants
-//     of [x_k - E/2, x_k + E/2] around its exposure instant x_k = t_k - e_k, e_k the camera's
-//     stamp error (camera.stamp_jitter_std_s): a logged stamp is the exposure instant plus that
-//     error, so rendering at the logged stamp itself would give the simulated frames an exact
-//     clock the real ones never had. With probability camera.frame_repeat_rate a frame repeats
-//     the previous one's pixels under its own stamp, as the real camera does; drops are not
-//     drawn (a take's stamps are the frames that did arrive); its ground truth (trigger kCamera) just before it when the
-//     state there is valid. Where the track has no pose (outside it, in a tracking gap) a frame
-//     is rendered from the nearest logged pose (held), so every stamp of the take gets a frame;
-//     no truth is given for it.
+//     of [x_k - E/2, x_k + E/2] around its exposure instant x_k = t_k - stamp_latency_s - e_k
+//     (TrajectoryOptions), e_k the camera's stamp error (camera.stamp_jitter_std_s): a logged
+//     stamp is the exposure instant plus the recording chain's delay and that error, so
+//     rendering at the logged stamp itself would give the simulated frames an exact clock the
+//     real ones never had. With probability camera.frame_repeat_rate a frame repeats the
+//     previous one's pixels under its own stamp, as the real camera does; drops are not drawn
+//     (a take's stamps are the frames that did arrive). Its ground truth (trigger kCamera) comes
+//     just before it when the state at t_k is valid. Where the track has no pose (outside it, in
+//     a tracking gap) a frame is rendered from the nearest logged pose (held), so every stamp of
+//     the take gets a frame; no truth is given for it.
 // Deterministic for (config, track, stamps); no allocation per step once constructed.
 #include <cstdint>
 #include <limits>
@@ -56,6 +57,9 @@ struct TrajectoryOptions {
   // 7 Hz frame rate reads as ~0.1 m/s of flow) is marker jitter, not camera motion: the real
   // frames do not show it.
   bool smooth_pose = true;
+  // The take's frame stamps lag their exposures by this [s] (its recording chain's delay, which
+  // `efctl eval --simulate` measures on the real take): frame k is exposed around t_k - this.
+  double stamp_latency_s = 0.0;
   int yaw_sign = -1;  // body yaw = yaw_sign * logged yaw (see above); 0: yaw held at 0
 };
 
