@@ -1,7 +1,7 @@
 # ef_offline: `efctl flow` and `efctl eval` (EdgeFlow over recorded sequences, evaluation vs OptiTrack).
 set(EF_OFFLINE_SOURCES
   src/cli_util.cpp src/config_file.cpp src/flow_run.cpp src/histograms.cpp src/metrics.cpp
-  src/eval.cpp src/simulate.cpp src/flow_cmd.cpp src/eval_cmd.cpp
+  src/eval.cpp src/simulate.cpp src/flow_cmd.cpp src/eval_cmd.cpp src/paper_method.cpp src/protocol.cpp src/ablation.cpp
   src/sensor_stats.cpp src/sensor_stats_cmd.cpp)
 ef_library(ef_offline
   SOURCES ${EF_OFFLINE_SOURCES}

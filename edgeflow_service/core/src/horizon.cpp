@@ -11,7 +11,7 @@ int choose_horizon(const HorizonInput& in) {
   int n = n_max;
   const double own = std::abs(static_cast<double>(in.own_flow_px));
   if (own * n_max > 1.0) n = static_cast<int>(std::ceil(1.0 / own));
-  if (in.other_valid && std::isfinite(in.other_flow_px)) {
+  if (in.cross_axis_fraction > 0.f && in.other_valid && std::isfinite(in.other_flow_px)) {
     const double other = std::abs(static_cast<double>(in.other_flow_px));
     const double budget = static_cast<double>(in.cross_axis_fraction) * in.other_extent_px;
     if (other * n > budget) n = static_cast<int>(std::floor(budget / other));

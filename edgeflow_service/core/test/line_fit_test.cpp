@@ -97,5 +97,21 @@ TEST(Horizon, FastOtherAxisShortensTheHorizon) {
   EXPECT_EQ(choose_horizon(in), 10);
 }
 
+// cross_axis_fraction = 0: the paper's own-axis rule alone, whatever the other axis does.
+TEST(Horizon, ZeroCrossAxisFractionIsThePaperRule) {
+  HorizonInput in;
+  in.horizon_max = 10;
+  in.available = 10;
+  in.own_valid = true;
+  in.own_flow_px = 0.3f;  // ceil(1 / 0.3) = 4
+  in.other_valid = true;
+  in.other_extent_px = 96;
+  in.other_flow_px = 8.0f;  // with the limit at 0.05: n = 1
+  in.cross_axis_fraction = 0.f;
+  EXPECT_EQ(choose_horizon(in), 4);
+  in.own_flow_px = 0.05f;
+  EXPECT_EQ(choose_horizon(in), 10);
+}
+
 }  // namespace
 }  // namespace edgeflight::edgeflow

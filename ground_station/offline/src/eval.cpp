@@ -50,6 +50,31 @@ void collect(const TakeResult& t, const MethodResult& m, std::vector<double>& ex
   }
 }
 
+// EdgeFlow (with `config`) over the sequence: per-frame velocities where both axes are valid.
+MethodResult run_edgeflow(const dataset::Sequence& seq, const edgeflow::Config& config, const char* name,
+                          std::vector<FlowRow>& rows) {
+  FlowRunOptions fo;
+  fo.config = config;
+  FlowRunStats st;
+  rows = run_flow(seq, fo, st);
+  const std::size_t n = rows.size();
+  MethodResult m;
+  m.name = name;
+  m.vx.assign(n, 0.0);
+  m.vy.assign(n, 0.0);
+  m.valid.assign(n, 0);
+  m.mean_compute_us = st.mean_compute_us;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (rows[i].vx_valid && rows[i].vy_valid) {
+      m.vx[i] = rows[i].vx_m_s;
+      m.vy[i] = rows[i].vy_m_s;
+      m.valid[i] = 1;
+      ++m.frames_valid;
+    }
+  }
+  return m;
+}
+
 }  // namespace
 
 bool lk_available() {
@@ -65,11 +90,16 @@ std::array<double, 2> heading_frame(double vX, double vZ, double yaw_rad, int si
   return {std::cos(a) * vX - std::sin(a) * vZ, std::sin(a) * vX + std::cos(a) * vZ};
 }
 
+std::string take_name(const std::string& dir) {
+  const std::filesystem::path p = std::filesystem::path(dir).lexically_normal();
+  const std::string name = p.filename().string();
+  return name.empty() ? p.parent_path().filename().string() : name;
+}
+
 TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   TakeResult out;
   out.dir = dir;
-  out.name = std::filesystem::path(dir).lexically_normal().filename().string();
-  if (out.name.empty()) out.name = std::filesystem::path(dir).lexically_normal().parent_path().filename().string();
+  out.name = take_name(dir);
   dataset::Sequence seq;
   std::string err;
   if (!dataset::open_sequence(dir, options.sequence, seq, err)) throw std::runtime_error(err);
@@ -92,35 +122,45 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   FlowRunOptions fo;
   fo.config = options.config;
   out.calibration_frames = 0;
+  // A calibration window: only its frames calibrate, only the frames after it are scored.
+  const double window_end_s = options.calibration_window_s > 0.0 && n > 0 ? out.t_s[0] + options.calibration_window_s : -INFINITY;
+  out.scored_from_s = window_end_s;
+  const auto calibrates = [&](std::size_t i) { return options.calibration_window_s <= 0.0 || out.t_s[i] < window_end_s; };
   if (options.disparity_offset_px) {
     out.disparity_offset_px = *options.disparity_offset_px;
   } else {
-    const CalibrationResult cal = calibrate_from_heights(seq, fo.config, out.gt_height_m);
-    if (!cal.valid) throw std::runtime_error(dir + ": disparity-offset calibration failed (no valid stereo match)");
+    std::vector<double> cal_heights = out.gt_height_m;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!calibrates(i)) cal_heights[i] = NAN;
+    }
+    const CalibrationResult cal = calibrate_from_heights(seq, fo.config, cal_heights);
+    if (!cal.valid) {
+      throw std::runtime_error(dir + ": disparity-offset calibration failed (no valid stereo match" +
+                               (options.calibration_window_s > 0.0
+                                    ? " at an OptiTrack height in [0.3, 5] m in the first " +
+                                          std::to_string(options.calibration_window_s) + " s)"
+                                    : std::string(")")));
+    }
     out.disparity_offset_px = cal.offset_px;
     out.calibration_frames = cal.used;
   }
   fo.config.disparity_offset_px = out.disparity_offset_px;
-  FlowRunStats st;
-  const std::vector<FlowRow> rows = run_flow(seq, fo, st);
+  std::vector<FlowRow> rows;
+  out.edgeflow = run_edgeflow(seq, fo.config, "EdgeFlow", rows);
   int width = 0, height = 0;
   if (!sequence_image_size(seq, width, height, err)) throw std::runtime_error(err);
-
-  out.edgeflow.name = "EdgeFlow";
-  out.edgeflow.vx.assign(n, 0.0);
-  out.edgeflow.vy.assign(n, 0.0);
-  out.edgeflow.valid.assign(n, 0);
-  out.edgeflow.mean_compute_us = st.mean_compute_us;
   out.ef_height_m.assign(n, NAN);
   for (std::size_t i = 0; i < n; ++i) {
     const FlowRow& r = rows[i];
     if (r.processed && r.result.height_valid) out.ef_height_m[i] = r.result.height_m;
-    if (r.vx_valid && r.vy_valid) {
-      out.edgeflow.vx[i] = r.vx_m_s;
-      out.edgeflow.vy[i] = r.vy_m_s;
-      out.edgeflow.valid[i] = 1;
-      ++out.edgeflow.frames_valid;
-    }
+  }
+  if (options.paper_config) {
+    // The same board offset; the paper's method on the same frames (its frame flags are the same).
+    edgeflow::Config pc = *options.paper_config;
+    pc.disparity_offset_px = out.disparity_offset_px;
+    std::vector<FlowRow> paper_rows;
+    out.paper = run_edgeflow(seq, pc, "Paper", paper_rows);
+    out.have_paper = true;
   }
 
   // Ground truth over each processed frame's interval, and LK on the same frame pairs.
@@ -177,8 +217,11 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
 
   // Image-axis mapping: heading convention (yaw sign) and 2x2 orthogonal map fitted per take on
   // both methods' velocities together (neither method gets a mapping tuned to itself alone).
+  std::vector<std::uint8_t> fit_ok = out.gt_valid;  // frames the mapping may be fitted on
+  for (std::size_t i = 0; i < n; ++i) fit_ok[i] = fit_ok[i] && calibrates(i);
   double best_res = INFINITY;
-  for (int sign : {1, 0, -1}) {
+  const std::vector<int> signs = options.mapping ? std::vector<int>{options.mapping->yaw_sign} : std::vector<int>{1, 0, -1};
+  for (int sign : signs) {
     std::vector<double> a(n), b(n);
     for (std::size_t i = 0; i < n; ++i) {
       const auto hv = heading_frame(wX[i], wZ[i], yaw[i], sign);
@@ -186,12 +229,13 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
       b[i] = hv[1];
     }
     std::vector<std::array<double, 2>> est, ref, est_ef, ref_ef, est_lk, ref_lk;
-    add_pairs(out.edgeflow, out.gt_valid, a, b, est_ef, ref_ef);
-    if (out.have_lk) add_pairs(out.lk, out.gt_valid, a, b, est_lk, ref_lk);
+    add_pairs(out.edgeflow, fit_ok, a, b, est_ef, ref_ef);
+    if (out.have_lk) add_pairs(out.lk, fit_ok, a, b, est_lk, ref_lk);
     est = est_ef;
     ref = ref_ef;
     est.insert(est.end(), est_lk.begin(), est_lk.end());
     ref.insert(ref.end(), ref_lk.begin(), ref_lk.end());
+    if (out.have_paper) add_pairs(out.paper, fit_ok, a, b, est, ref);
     const dataset::AxisMapping m = dataset::fit_axis_mapping(est, ref);
     if (m.samples > 0 && m.residual_rms < best_res) {
       best_res = m.residual_rms;
@@ -201,6 +245,10 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
       out.lk_mapping_angle_deg = out.have_lk ? dataset::fit_axis_mapping(est_lk, ref_lk).angle_rad * kRadToDeg : NAN;
     }
   }
+  if (options.mapping) {
+    out.mapping = options.mapping->mapping;  // calibrated elsewhere: this take's fit is only printed
+    out.yaw_sign = options.mapping->yaw_sign;
+  }
   out.gt_x.assign(n, 0.0);
   out.gt_y.assign(n, 0.0);
   out.common.assign(n, 0);
@@ -208,7 +256,8 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
     if (!out.gt_valid[i]) continue;
     const auto hv = heading_frame(wX[i], wZ[i], yaw[i], out.yaw_sign);
     out.mapping.apply(hv[0], hv[1], out.gt_x[i], out.gt_y[i]);
-    if (out.edgeflow.valid[i] && (!out.have_lk || out.lk.valid[i])) {
+    if (out.edgeflow.valid[i] && (!out.have_lk || out.lk.valid[i]) && (!out.have_paper || out.paper.valid[i]) &&
+        out.t_s[i] >= out.scored_from_s) {
       out.common[i] = 1;
       ++out.common_frames;
     }
@@ -221,8 +270,8 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
                              (out.have_lk ? ", " + std::to_string(out.lk.frames_valid) + " a valid LK velocity" : std::string()) +
                              ", and none has all of them");
   }
-  for (MethodResult* m : {&out.edgeflow, &out.lk}) {
-    if (m == &out.lk && !out.have_lk) break;
+  for (MethodResult* m : {&out.edgeflow, &out.lk, &out.paper}) {
+    if ((m == &out.lk && !out.have_lk) || (m == &out.paper && !out.have_paper)) continue;
     std::vector<double> ex, ey, gx, gy;
     collect(out, *m, ex, ey, gx, gy);
     m->metrics = metrics_on(ex, ey, gx, gy);
@@ -245,8 +294,12 @@ std::array<double, 2> truth_mean_square(const TakeResult& take) {
 }
 
 AxisMetrics pooled_metrics(const std::vector<TakeResult>& takes, bool lk) {
+  return pooled_metrics(takes, lk ? &TakeResult::lk : &TakeResult::edgeflow);
+}
+
+AxisMetrics pooled_metrics(const std::vector<TakeResult>& takes, MethodResult TakeResult::*method) {
   std::vector<double> ex, ey, gx, gy;
-  for (const TakeResult& t : takes) collect(t, lk ? t.lk : t.edgeflow, ex, ey, gx, gy);
+  for (const TakeResult& t : takes) collect(t, t.*method, ex, ey, gx, gy);
   return metrics_on(ex, ey, gx, gy);
 }
 

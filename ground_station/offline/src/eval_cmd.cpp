@@ -1,8 +1,10 @@
 // `efctl eval DIR... [--csv OUT] [--plot OUT.png|.svg|.pdf] [--json] [--no-lk] [--config YAML]
-//             [--simulate [--sim-config YAML]]`
+//             [--method edgeflow|paper|all] [--calibration session|own] [--session A,B]... [--sessions FILE]
+//             [--ablation] [--simulate [--sim-config YAML]]`
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -16,6 +18,9 @@
 #include "edgeflight/offline/config_file.hpp"
 #include "edgeflight/offline/eval.hpp"
 #include "edgeflight/offline/commands.hpp"
+#include "edgeflight/offline/ablation.hpp"
+#include "edgeflight/offline/paper_method.hpp"
+#include "edgeflight/offline/protocol.hpp"
 #include "edgeflight/offline/simulate.hpp"
 #include "edgeflight/plot/plot.hpp"
 
@@ -33,6 +38,12 @@ struct EvalArgs {
   bool simulate = false;
   std::string sim_config;
   std::optional<double> disparity_offset_px;
+  std::string method = "all";
+  std::string calibration = "session";
+  std::vector<std::string> session;
+  std::string sessions_file;
+  double calibration_window_s = 10.0;
+  bool ablation = false;
 };
 
 std::string fmt(const char* f, double v) {
@@ -219,8 +230,43 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
   std::cout << os.str();
 }
 
+CalibrationProtocol protocol_of(const EvalArgs& a) {
+  return a.calibration == "own" ? CalibrationProtocol::kOwn : CalibrationProtocol::kSession;
+}
+
+// --session lists, else --sessions FILE, else a sessions.txt beside the takes (each folder read once).
+Sessions sessions_of(const EvalArgs& a) {
+  Sessions s;
+  for (const std::string& text : a.session) s.push_back(parse_session(text));
+  if (!a.sessions_file.empty()) {
+    const Sessions f = read_sessions_file(a.sessions_file);
+    s.insert(s.end(), f.begin(), f.end());
+  }
+  if (a.session.empty() && a.sessions_file.empty()) {
+    std::vector<std::filesystem::path> seen;
+    for (const std::string& d : a.dirs) {
+      std::filesystem::path folder = std::filesystem::path(d).lexically_normal();
+      if (folder.filename().empty()) folder = folder.parent_path();
+      const std::filesystem::path file = folder.parent_path() / "sessions.txt";
+      if (std::find(seen.begin(), seen.end(), file) != seen.end()) continue;
+      seen.push_back(file);
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(file, ec)) continue;
+      const Sessions f = read_sessions_file(file.string());
+      s.insert(s.end(), f.begin(), f.end());
+    }
+  }
+  check_sessions(s);
+  return s;
+}
+
+ProtocolEvaluator make_protocol(const EvalArgs& a, const EvalOptions& opt) {
+  return ProtocolEvaluator(opt, protocol_of(a), sessions_of(a), a.dirs, a.calibration_window_s);
+}
+
 void run_eval(const EvalArgs& a) {
   EvalOptions opt;
+  const bool paper_only = a.method == "paper";
   opt.run_lk = !a.no_lk;
   opt.disparity_offset_px = a.disparity_offset_px;
   if (opt.run_lk && !lk_available()) {
@@ -233,6 +279,8 @@ void run_eval(const EvalArgs& a) {
   } catch (const std::exception& e) {
     fail("eval", e.what());
   }
+  if (paper_only) opt.config = paper_method_config(opt.config);
+  if (a.method == "all" && !a.ablation) opt.paper_config = paper_method_config(opt.config);
   if (a.print_config) {
     std::cout << config_yaml(opt.config);
     return;
@@ -241,9 +289,26 @@ void run_eval(const EvalArgs& a) {
     run_simulate(a, opt);
     return;
   }
+  std::optional<ProtocolEvaluator> protocol;
+  try {
+    protocol.emplace(make_protocol(a, opt));
+    if (a.ablation) {
+      std::cout << ablation_table(a.dirs, opt, protocol_of(a), sessions_of(a), a.calibration_window_s);
+      return;
+    }
+  } catch (const CLI::Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    fail("eval", e.what());
+  }
   std::vector<TakeResult> takes;
-  for_each_take(a.dirs, "eval", [&](std::size_t k) { takes.push_back(evaluate_take(a.dirs[k], opt)); });
+  for_each_take(a.dirs, "eval", [&](std::size_t k) {
+    takes.push_back(protocol->evaluate(a.dirs[k]));
+    if (paper_only) takes.back().edgeflow.name = "Paper";
+  });
   const bool lk = !takes.empty() && takes[0].have_lk;
+  const bool paper = !takes.empty() && takes[0].have_paper;
+  const std::string main_key = paper_only ? "paper" : "edgeflow";
   std::ostringstream os;
   if (a.json) {
     os << "{\"takes\":[";
@@ -255,25 +320,30 @@ void run_eval(const EvalArgs& a) {
          << ",\"reflected\":" << (t.mapping.reflected ? "true" : "false") << ",\"yaw_sign\":" << t.yaw_sign
          << ",\"m\":[[" << json_number(t.mapping.m[0][0]) << "," << json_number(t.mapping.m[0][1]) << "],["
          << json_number(t.mapping.m[1][0]) << "," << json_number(t.mapping.m[1][1]) << "]]}"
-         << ",\"edgeflow\":" << metrics_json(t.edgeflow.metrics, t.edgeflow.mean_compute_us);
+         << ",\"calibration\":" << json_string(t.calibration) << ",\"scored_from_s\":" << json_number(t.scored_from_s)
+         << ",\"" << main_key << "\":" << metrics_json(t.edgeflow.metrics, t.edgeflow.mean_compute_us);
       if (t.have_lk) os << ",\"lk\":" << metrics_json(t.lk.metrics, t.lk.mean_compute_us);
+      if (t.have_paper) os << ",\"paper\":" << metrics_json(t.paper.metrics, t.paper.mean_compute_us);
       os << "}";
     }
-    os << "],\"pooled\":{\"edgeflow\":" << metrics_json(pooled_metrics(takes, false), NAN);
+    os << "],\"pooled\":{\"" << main_key << "\":" << metrics_json(pooled_metrics(takes, false), NAN);
     if (lk) os << ",\"lk\":" << metrics_json(pooled_metrics(takes, true), NAN);
+    if (paper) os << ",\"paper\":" << metrics_json(pooled_metrics(takes, &TakeResult::paper), NAN);
     os << "}}\n";
   } else {
     os << "take     frames  method          MSE_x    MSE_y   NMXM_x   NMXM_y  us/frame\n";
     int pooled_frames = 0;
     for (const TakeResult& t : takes) {
       if (t.have_lk) os << table_row(t.name, t.common_frames, "Lucas-Kanade", t.lk.metrics, t.lk.mean_compute_us);
-      os << table_row(t.name, t.common_frames, "EdgeFlow", t.edgeflow.metrics, t.edgeflow.mean_compute_us);
+      if (t.have_paper) os << table_row(t.name, t.common_frames, "Paper", t.paper.metrics, t.paper.mean_compute_us);
+      os << table_row(t.name, t.common_frames, t.edgeflow.name, t.edgeflow.metrics, t.edgeflow.mean_compute_us);
       pooled_frames += t.common_frames;
     }
     if (lk) os << table_row("pooled", pooled_frames, "Lucas-Kanade", pooled_metrics(takes, true), NAN);
-    os << table_row("pooled", pooled_frames, "EdgeFlow", pooled_metrics(takes, false), NAN);
-    os << "\n# per take: disparity offset (" << (a.disparity_offset_px ? "given" : "calibrated on the take's own OptiTrack height")
-       << "), image-axis mapping\n";
+    if (paper) os << table_row("pooled", pooled_frames, "Paper", pooled_metrics(takes, &TakeResult::paper), NAN);
+    os << table_row("pooled", pooled_frames, takes.empty() ? "EdgeFlow" : takes[0].edgeflow.name, pooled_metrics(takes, false), NAN);
+    os << "\n# per take: disparity offset and image-axis mapping (" << a.calibration << " protocol)\n";
+    for (const TakeResult& t : takes) os << "# " << t.name << ": " << t.calibration << "\n";
     for (const TakeResult& t : takes) {
       os << "# " << t.name << ": offset " << fmt("%.3f", t.disparity_offset_px) << " px (" << t.calibration_frames
          << " frames); heading = R(" << (t.yaw_sign == 0 ? "none" : t.yaw_sign > 0 ? "+yaw" : "-yaw") << ") * (vX, vZ); "
@@ -282,7 +352,9 @@ void run_eval(const EvalArgs& a) {
          << fmt("%.3f", t.mapping.m[1][0]) << ", " << fmt("%.3f", t.mapping.m[1][1]) << "]]; EdgeFlow alone "
          << fmt("%.1f", t.ef_mapping_angle_deg) << " deg";
       if (t.have_lk) os << ", LK alone " << fmt("%.1f", t.lk_mapping_angle_deg) << " deg";
-      os << "; frames used " << t.common_frames << "/" << t.t_s.size() << "\n";
+      os << "; frames used " << t.common_frames << "/" << t.t_s.size();
+      if (std::isfinite(t.scored_from_s)) os << " (scored from t = " << fmt("%.2f", t.scored_from_s) << " s)";
+      os << "\n";
     }
     if (!lk) os << "# Lucas-Kanade baseline not run (" << (lk_available() ? "--no-lk" : "not built: ef_baselines needs OpenCV") << ")\n";
   }
@@ -305,16 +377,35 @@ void add_eval_command(CLI::App& app) {
   sub->add_flag("--print-config", args->print_config, "print the EdgeFlow configuration in force and exit");
   sub->add_flag("--json", args->json, "Print the table as JSON");
   sub->add_flag("--no-lk", args->no_lk, "Skip the Lucas-Kanade baseline");
+  sub->add_option("--method", args->method,
+                  "edgeflow (the core as configured), paper (the paper's plain method alone), all (both rows, default)")
+      ->check(CLI::IsMember({"edgeflow", "paper", "all"}));
+  sub->add_option("--calibration", args->calibration,
+                  "session (default): a take is calibrated (disparity offset, image-axis mapping) on another take of its "
+                  "session, or on its own first --calibration-window seconds when alone; own: on all of its own truth")
+      ->check(CLI::IsMember({"session", "own"}));
+  sub->add_option("--session", args->session, "take folder names recorded in one session, e.g. take3,take4 (repeatable)")
+      ->type_name("A,B");
+  sub->add_option("--sessions", args->sessions_file,
+                  "file with one session per line (take folder names); default: sessions.txt beside the takes, if any")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--calibration-window", args->calibration_window_s,
+                  "seconds at the start of a take alone in its session that calibrate it (not scored)")
+      ->check(CLI::Range(0.5, 1e6));
+  sub->add_flag("--ablation", args->ablation,
+                "the paper's method and the full EdgeFlow, each addition switched on / off, scored per take and pooled "
+                "with the calibration protocol (a Markdown table)");
   sub->add_option("--disparity-offset", args->disparity_offset_px,
                   "The board's disparity offset [px] calibrated elsewhere (efctl flow TAKE --calibrate-height); "
-                  "default: each take calibrated on its own OptiTrack heights");
+                  "default: calibrated by the --calibration protocol");
   auto* simulate = sub->add_flag("--simulate", args->simulate,
                                  "Also render each take's trajectory (its OptiTrack poses at its frame stamps) in the "
                                  "simulator and score EdgeFlow on it the same way: real vs simulated MSE, NMXM and "
                                  "normalised MSE per axis");
   sub->add_option("--sim-config", args->sim_config, "Simulator configuration (the hw_bridge sim --config layout) for --simulate")
       ->needs(simulate);
-  simulate->excludes("--csv")->excludes("--plot");
+  simulate->excludes("--csv")->excludes("--plot")->excludes("--ablation");
+  sub->get_option("--ablation")->excludes("--csv")->excludes("--plot")->excludes("--json")->excludes("--method");
   sub->callback([args] { run_eval(*args); });
 }
 

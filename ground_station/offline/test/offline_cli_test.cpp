@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -102,6 +103,43 @@ fs::path make_moving_folder(const std::string& name, int frames, int dx, bool co
   }
   if (corrupt_one) std::ofstream(d / "img3.png", std::ios::trunc) << "\x89PNG garbage";
   return d;
+}
+
+// The first `frames` frames of a recorded take (its stamps and whole OptiTrack log) as a new take
+// folder `name`; the right camera (the LEFT half of each side-by-side BMP) moved by
+// `right_shift_px` columns (content toward +x), which moves the raw disparity by -right_shift_px:
+// a board with another disparity offset over the same scene.
+fs::path make_take_piece(const std::string& take, const std::string& name, int frames, int right_shift_px) {
+  const fs::path src = dataset_root() / take;
+  const fs::path d = work_dir() / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::ifstream tme(src / "%i.bmp.tme");
+  std::ofstream out(d / "%i.bmp.tme");
+  std::string line;
+  for (int k = 1; k <= frames && std::getline(tme, line); ++k) {
+    out << line << '\n';
+    std::ifstream in(src / (std::to_string(k) + ".bmp"), std::ios::binary);
+    std::string bmp((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto u8 = [&bmp](std::size_t i) { return static_cast<std::uint32_t>(static_cast<unsigned char>(bmp[i])); };
+    const std::size_t data = u8(10) | u8(11) << 8 | u8(12) << 16 | u8(13) << 24;  // 8-bit, 256 wide: no row padding
+    for (std::size_t row = data; row + 256 <= bmp.size(); row += 256) {
+      for (int x = 127; x >= 0; --x) bmp[row + x] = bmp[row + std::clamp(x - right_shift_px, 0, 127)];
+    }
+    std::ofstream(d / (std::to_string(k) + ".bmp"), std::ios::binary) << bmp;
+  }
+  fs::copy_file(src / "position.dat", d / "position.dat");
+  return d;
+}
+
+// The number after "key": in JSON text, from position `from` on (NaN if absent or null).
+double json_value(const std::string& json, const std::string& key, std::size_t from = 0) {
+  const auto k = json.find("\"" + key + "\":", from);
+  if (k == std::string::npos) return NAN;
+  const char* text = json.c_str() + k + key.size() + 3;
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  return end == text ? NAN : v;
 }
 
 }  // namespace
@@ -374,4 +412,84 @@ TEST(EvalSimulateRealData, JsonHasRealAndSimPerAxis) {
       }
     }
   }
+}
+
+// The calibration protocol: a take of a session is calibrated on its sibling, not on its own
+// truth. The sibling here is another take of the same session seen through a board whose right
+// camera is moved by 4 px, so its own offset differs from this take's by about 4 px; the session
+// protocol must give each take the OTHER's offset.
+TEST(EvalProtocolRealData, SessionTakeUsesTheSiblingsOffset) {
+  EF_REQUIRE_DATASET("take3");
+  EF_REQUIRE_DATASET("take4");
+  const fs::path a = make_take_piece("take3", "sessA", 150, 0);
+  const fs::path b = make_take_piece("take4", "sessB", 150, 4);
+  const std::string both = a.string() + " " + b.string();
+  const CliRun own = run("eval " + both + " --no-lk --method edgeflow --json --calibration own");
+  ASSERT_EQ(own.code, 0) << own.err;
+  const auto a_at = own.out.find("\"take\":\"sessA\""), b_at = own.out.find("\"take\":\"sessB\"");
+  const double own_a = json_value(own.out, "disparity_offset_px", a_at);
+  const double own_b = json_value(own.out, "disparity_offset_px", b_at);
+  ASSERT_GT(std::abs(own_a - own_b), 2.0) << own.out;
+  const CliRun ses = run("eval " + both + " --no-lk --method edgeflow --json --session sessA,sessB");
+  ASSERT_EQ(ses.code, 0) << ses.err;
+  const auto sa = ses.out.find("\"take\":\"sessA\""), sb = ses.out.find("\"take\":\"sessB\"");
+  EXPECT_NEAR(json_value(ses.out, "disparity_offset_px", sa), own_b, 1e-9) << ses.out;
+  EXPECT_NEAR(json_value(ses.out, "disparity_offset_px", sb), own_a, 1e-9) << ses.out;
+  EXPECT_NE(ses.out.find("calibrated on sessB (same session)"), std::string::npos) << ses.out;
+  // The sibling is also found beside the take when only this take is evaluated.
+  const CliRun alone_dir = run("eval " + a.string() + " --no-lk --method edgeflow --json --session sessA,sessB");
+  ASSERT_EQ(alone_dir.code, 0) << alone_dir.err;
+  EXPECT_NEAR(json_value(alone_dir.out, "disparity_offset_px"), own_b, 1e-9) << alone_dir.out;
+}
+
+// A take alone in its session: calibrated on its first 10 s, scored only after them, and the
+// output says so.
+TEST(EvalProtocolRealData, TakeAloneIsCalibratedOnItsFirstSeconds) {
+  EF_REQUIRE_DATASET("take3");
+  const fs::path a = make_take_piece("take3", "aloneA", 150, 0);
+  const CliRun own = run("eval " + a.string() + " --no-lk --method edgeflow --json --calibration own");
+  ASSERT_EQ(own.code, 0) << own.err;
+  const CliRun r = run("eval " + a.string() + " --no-lk --method edgeflow --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("alone in its session: calibrated on its first 10 s, scored on the rest"), std::string::npos) << r.out;
+  EXPECT_NE(json_value(r.out, "disparity_offset_px"), json_value(own.out, "disparity_offset_px")) << r.out;
+  const double from = json_value(r.out, "scored_from_s");
+  ASSERT_TRUE(std::isfinite(from)) << r.out;
+  EXPECT_LT(json_value(r.out, "common_frames"), json_value(own.out, "common_frames") - 50) << r.out;
+  const CliRun text = run("eval " + a.string() + " --no-lk --method edgeflow");
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("scored from t ="), std::string::npos) << text.out;
+}
+
+// --method: the paper's row is there by default and differs from EdgeFlow's only through the
+// configuration (EdgeFlow run with the paper's configuration gives the paper's figures).
+TEST(EvalMethodRealData, PaperRowDiffersFromEdgeFlowOnlyByConfig) {
+  EF_REQUIRE_DATASET("take4");
+  const fs::path a = make_take_piece("take4", "methodA", 150, 0);
+  const CliRun all = run("eval " + a.string() + " --no-lk --json --calibration own");
+  ASSERT_EQ(all.code, 0) << all.err;
+  const auto pooled = all.out.find("\"pooled\"");
+  ASSERT_NE(pooled, std::string::npos) << all.out;
+  const auto ef = all.out.find("\"edgeflow\":", pooled), pa = all.out.find("\"paper\":", pooled);
+  ASSERT_NE(ef, std::string::npos) << all.out;
+  ASSERT_NE(pa, std::string::npos) << all.out;
+  EXPECT_NE(json_value(all.out, "mse_x", ef), json_value(all.out, "mse_x", pa)) << all.out;
+  const CliRun cfg = run("eval " + a.string() + " --method paper --print-config");
+  ASSERT_EQ(cfg.code, 0) << cfg.err;
+  EXPECT_NE(cfg.out.find("fit: ols"), std::string::npos) << cfg.out;
+  EXPECT_NE(cfg.out.find("refine_iterations: 0"), std::string::npos) << cfg.out;
+  const fs::path yaml = work_dir() / "paper.yaml";
+  std::ofstream(yaml) << cfg.out;
+  const CliRun same = run("eval " + a.string() + " --no-lk --json --calibration own --config " + yaml.string());
+  ASSERT_EQ(same.code, 0) << same.err;
+  const auto p2 = same.out.find("\"pooled\"");
+  for (const std::string key : {"mse_x", "mse_y", "nmxm_x", "nmxm_y"}) {
+    EXPECT_EQ(json_value(same.out, key, same.out.find("\"edgeflow\":", p2)), json_value(same.out, key, same.out.find("\"paper\":", p2)))
+        << key << ": " << same.out;
+  }
+  const CliRun only = run("eval " + a.string() + " --no-lk --json --calibration own --method edgeflow");
+  ASSERT_EQ(only.code, 0) << only.err;
+  EXPECT_EQ(only.out.find("\"paper\":"), std::string::npos) << only.out;
+  const CliRun bad = run("eval " + a.string() + " --method lk");
+  EXPECT_NE(bad.code, 0);
 }

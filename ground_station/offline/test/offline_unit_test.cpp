@@ -13,6 +13,9 @@
 #include "edgeflight/offline/flow_run.hpp"
 #include "edgeflight/offline/histograms.hpp"
 #include "edgeflight/offline/metrics.hpp"
+#include "edgeflight/offline/ablation.hpp"
+#include "edgeflight/offline/paper_method.hpp"
+#include "edgeflight/offline/protocol.hpp"
 
 using namespace edgeflight::offline;
 using edgeflight::edgeflow::HistValue;
@@ -136,6 +139,39 @@ TEST(Histograms, OlsKeepsOutliersTrimmedDropsThem) {
   EXPECT_LT(std::abs(trimmed.fit.centre_value - shift), std::abs(ols.fit.centre_value - shift));
 }
 
+// --fit ols: the line is the plain least-squares line through (position, displacement) of the
+// valid positions, computed here by the textbook formulas; the same outlier stretch as above, so
+// a trimmed fit would differ.
+TEST(Histograms, OlsIsThePlainLeastSquaresLine) {
+  const int len = 128, shift = 3;
+  const std::vector<HistValue> base = texture(len + shift, 7);
+  std::vector<HistValue> prev(base.begin() + shift, base.end());
+  std::vector<HistValue> cur(base.begin(), base.begin() + len);
+  const std::vector<HistValue> other = texture(len, 99);
+  for (int x = 90; x < 100; ++x) cur[static_cast<std::size_t>(x)] = other[static_cast<std::size_t>(x)];
+  HistogramMatch m;
+  std::string err;
+  ASSERT_TRUE(match_histograms(prev, cur, 4, 10, true, m, err, edgeflight::edgeflow::LineFitKind::kOls)) << err;
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (int x = 0; x < len; ++x) {
+    if (!m.valid[static_cast<std::size_t>(x)]) continue;
+    const double d = m.displacement[static_cast<std::size_t>(x)];
+    n += 1;
+    sx += x;
+    sy += d;
+    sxx += double(x) * x;
+    sxy += x * d;
+  }
+  ASSERT_GT(n, 2);
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  const double intercept = (sy - slope * sx) / n;
+  ASSERT_TRUE(m.fit.valid);
+  EXPECT_EQ(m.fit.count, static_cast<int>(n));
+  EXPECT_NEAR(m.fit.slope, slope, 1e-6);
+  EXPECT_NEAR(m.fit.intercept, intercept, 1e-4);
+  EXPECT_NEAR(m.fit.centre_value, intercept + slope * (len - 1) / 2.0, 1e-4);
+}
+
 TEST(Histograms, TooShortGivesInvalidFitNotNan) {
   HistogramMatch m;
   std::string err;
@@ -217,4 +253,86 @@ TEST(Eval, HeadingFrameRotates) {
   const auto b = heading_frame(1.0, 2.0, 0.3, 0);
   EXPECT_DOUBLE_EQ(b[0], 1.0);
   EXPECT_DOUBLE_EQ(b[1], 2.0);
+}
+
+// The paper's plain method: the fields the paper describes, the board's fields kept, and valid.
+TEST(PaperMethod, PaperFieldsBoardFieldsKept) {
+  edgeflight::edgeflow::Config board;
+  board.fov_x_rad = 1.0;
+  board.baseline_m = 0.08;
+  board.disparity_offset_px = -2.5;
+  const edgeflight::edgeflow::Config c = paper_method_config(board);
+  EXPECT_EQ(c.fit, edgeflight::edgeflow::LineFitKind::kOls);
+  EXPECT_EQ(c.refine_iterations, 0);
+  EXPECT_EQ(c.half_window, 9);
+  EXPECT_EQ(c.search, 10);
+  EXPECT_EQ(c.horizon_max, 10);
+  EXPECT_TRUE(c.adaptive_horizon);
+  EXPECT_EQ(c.cross_axis_fraction, 0.f);
+  EXPECT_EQ(c.cross_compensation_px, 0);
+  EXPECT_EQ(c.band_compensation_fraction, 0.f);
+  EXPECT_FALSE(c.height_filter.enabled);
+  EXPECT_EQ(c.gradient, edgeflight::edgeflow::GradientKind::kSobel);
+  EXPECT_FALSE(c.subpixel);
+  EXPECT_EQ(c.fov_x_rad, 1.0);
+  EXPECT_EQ(c.baseline_m, 0.08);
+  EXPECT_EQ(c.disparity_offset_px, -2.5);
+  EXPECT_NO_THROW(c.validate());
+}
+
+// Each addition switches something on over the paper and off from the full configuration, and
+// only its own fields: paper + X and full - X differ from their base, and putting the base's
+// fields back gives the base again.
+TEST(Ablation, EachAdditionChangesItsOwnFieldsOnly) {
+  const edgeflight::edgeflow::Config full;
+  const edgeflight::edgeflow::Config paper = paper_method_config(full);
+  const auto variants = ablation_variants(full);
+  const std::size_t n = additions().size();
+  ASSERT_EQ(variants.size(), 2 * n + 2);
+  EXPECT_EQ(variants[0].name, "paper");
+  EXPECT_EQ(variants[0].config, paper);
+  EXPECT_EQ(variants[n + 1].name, "full");
+  EXPECT_EQ(variants[n + 1].config, full);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& on = variants[1 + i];
+    const auto& off = variants[n + 2 + i];
+    EXPECT_NE(on.config, paper) << on.name;
+    EXPECT_NE(off.config, full) << off.name;
+    edgeflight::edgeflow::Config back = on.config;
+    additions()[i].copy(paper, back);
+    EXPECT_EQ(back, paper) << on.name;
+    back = off.config;
+    additions()[i].copy(full, back);
+    EXPECT_EQ(back, full) << off.name;
+    EXPECT_NO_THROW(on.config.validate()) << on.name;
+    EXPECT_NO_THROW(off.config.validate()) << off.name;
+  }
+  // Every field in which the paper differs from the full configuration belongs to an addition.
+  edgeflight::edgeflow::Config all_on = paper;
+  for (const Addition& a : additions()) a.copy(full, all_on);
+  EXPECT_EQ(all_on, full);
+}
+
+TEST(Protocol, SessionListsAndFile) {
+  EXPECT_EQ(parse_session("take3,take4"), (std::vector<std::string>{"take3", "take4"}));
+  EXPECT_EQ(parse_session(" a  b,c "), (std::vector<std::string>{"a", "b", "c"}));
+  EXPECT_THROW(parse_session(" , "), std::runtime_error);
+  EXPECT_THROW(parse_session("data/take3,take4"), std::runtime_error);
+  const std::string path = testing::TempDir() + "/sessions_test.txt";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("# one OptiTrack session per line\ntake1 take2\n\ntake3,take4  # same mounting\n", f);
+    std::fclose(f);
+  }
+  const Sessions s = read_sessions_file(path);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[1], (std::vector<std::string>{"take3", "take4"}));
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("take1 take2\ntake2 take3\n", f);
+    std::fclose(f);
+  }
+  EXPECT_THROW(read_sessions_file(path), std::runtime_error);
+  EXPECT_THROW(read_sessions_file(path + ".missing"), std::runtime_error);
 }

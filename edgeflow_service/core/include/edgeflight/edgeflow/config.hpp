@@ -30,6 +30,7 @@ struct Config {
   // Cross-axis limit: the x histogram sums rows, so motion along y replaces rows and decorrelates
   // it. Axis a's horizon n is limited so that the OTHER axis's accumulated shift |p_b|*n stays
   // within cross_axis_fraction * (extent of the image along b). See README / horizon.hpp.
+  // 0 disables the limit: the paper's own-axis rule alone.
   float cross_axis_fraction = 0.05f;
   // Cross-axis compensation (n = 1 only): when the other axis moved by S >= cross_compensation_min_px
   // since the previous frame, the rows (columns) that entered / left the view are subtracted from
@@ -88,7 +89,7 @@ struct Config {
     v("refine_iterations", refine_iterations, {.min = 0, .max = 10, .doc = "Gauss-Newton refinement steps of the fitted line (0: the paper's method)"});
     v("horizon_max", horizon_max, {.unit = "frames", .min = 1, .max = kMaxHorizon, .doc = "N: longest time horizon"});
     v("adaptive_horizon", adaptive_horizon, {.doc = "false: always compare with the previous frame"});
-    v("cross_axis_fraction", cross_axis_fraction, {.min = 0, .max = 1, .min_open = true, .max_open = true, .doc = "cross-axis limit on the horizon, fraction of the other axis's extent"});
+    v("cross_axis_fraction", cross_axis_fraction, {.min = 0, .max = 1, .max_open = true, .doc = "cross-axis limit on the horizon, fraction of the other axis's extent; 0 disables (the paper's own-axis rule alone)"});
     v("cross_compensation_px", cross_compensation_px, {.unit = "px", .min = 0, .max = kMaxSearch, .doc = "edge strips subtracted for cross-axis motion (n = 1); 0 disables"});
     v.check("cross_compensation_px", cross_compensation_px, cross_compensation_px <= (max_width < max_height ? max_width : max_height) / 4,
             "at most min($max_width, $max_height) / 4");

@@ -6,7 +6,8 @@
 // the H rows and decorrelates the x histograms (and vice versa). We require the OTHER axis's
 // accumulated shift over the horizon to stay a small fraction of that axis's extent:
 //   |p_other| * n <= cross_axis_fraction * extent_other   ->  n <= floor(frac*extent / |p_other|)
-// (only when the other axis's previous flow is valid). Finally 1 <= n <= available.
+// (only when the other axis's previous flow is valid; cross_axis_fraction = 0 turns the limit
+// off). Finally 1 <= n <= available.
 // When this leaves n = 1 and the other axis moved >= cross_compensation_min_px, EdgeFlow also
 // removes the rows/columns that entered/left the view (cross-axis compensation, compensation.hpp).
 // (Forcing n = 1 whenever compensation is possible was tried and measured worse: at slow

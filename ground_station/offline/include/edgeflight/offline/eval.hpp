@@ -16,8 +16,9 @@
 //     differenced): exactly the motion the per-frame measurement of frame k observes. The
 //     horizontal world velocity (X, Z) is turned by the OptiTrack yaw into the heading frame and
 //     mapped to image axes by a 2x2 orthogonal matrix fitted per take (see fit below).
-//  5. Metrics on the frames where truth and BOTH methods are valid (same frames for both).
+//  5. Metrics on the frames where truth and EVERY method is valid (the same frames for all).
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -61,6 +62,17 @@ struct TakeResult {
   MethodResult edgeflow;
   MethodResult lk;
   bool have_lk = false;
+  MethodResult paper;  // the paper's plain method (paper_method.hpp), when EvalOptions::paper_config
+  bool have_paper = false;
+  // Frames before this stamp calibrated the take and are not scored (EvalOptions::calibration_window_s).
+  double scored_from_s = -INFINITY;
+  std::string calibration;  // how offset and mapping were obtained (protocol.hpp), for the output
+};
+
+// The image-axis mapping of a take (heading convention and 2x2 orthogonal matrix), as fitted.
+struct ImageAxisCalibration {
+  dataset::AxisMapping mapping;
+  int yaw_sign = 1;
 };
 
 struct EvalOptions {
@@ -69,6 +81,13 @@ struct EvalOptions {
   // The board's disparity offset, calibrated elsewhere (another take of the session); unset: each
   // take is calibrated on its own OptiTrack heights (optimistic: the truth scores itself).
   std::optional<double> disparity_offset_px;
+  // Mapping calibrated elsewhere (another take of the session); unset: fitted on this take.
+  std::optional<ImageAxisCalibration> mapping;
+  // > 0: the offset (unless given) and the mapping (unless given) are calibrated on the frames of
+  // the take's first calibration_window_s seconds only, and only the frames after them are scored.
+  double calibration_window_s = 0.0;
+  // Also score the paper's plain method on the same frames (same offset and mapping).
+  std::optional<edgeflow::Config> paper_config;
   dataset::OptiTrackConfig optitrack;
   dataset::SequenceOptions sequence;  // how the folder is opened (a simulated take: simulate.hpp)
 };
@@ -78,12 +97,16 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options);
 
 // Pooled metrics over the common frames of several takes (vectors concatenated in take order).
 AxisMetrics pooled_metrics(const std::vector<TakeResult>& takes, bool lk);
+AxisMetrics pooled_metrics(const std::vector<TakeResult>& takes, MethodResult TakeResult::*method);
 
 // Mean of truth^2 per image axis over the take's common frames (the scale of normalised MSE).
 std::array<double, 2> truth_mean_square(const TakeResult& take);
 
 // Heading-frame horizontal velocity (a, b) = R(sign * yaw) * (vX, vZ).
 std::array<double, 2> heading_frame(double vX, double vZ, double yaw_rad, int sign);
+
+// The take folder's name (trailing separators ignored).
+std::string take_name(const std::string& dir);
 
 bool lk_available();  // built with ef_baselines (OpenCV)
 
