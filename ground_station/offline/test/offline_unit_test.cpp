@@ -116,16 +116,23 @@ TEST(Histograms, KnownShiftGivesDisplacementAndFlow) {
   EXPECT_FALSE(match_histograms(prev, cur, 9, 1000, true, m, err));
 }
 
+// prev and cur = prev moved by `shift` bins, with positions 90..99 of cur replaced by unrelated texture.
+constexpr int kOutlierLen = 128;
+void outlier_pair(int shift, std::vector<HistValue>& prev, std::vector<HistValue>& cur) {
+  const std::vector<HistValue> base = texture(kOutlierLen + shift, 7);
+  prev.assign(base.begin() + shift, base.end());
+  cur.assign(base.begin(), base.begin() + kOutlierLen);
+  const std::vector<HistValue> other = texture(kOutlierLen, 99);
+  for (int x = 90; x < 100; ++x) cur[static_cast<std::size_t>(x)] = other[static_cast<std::size_t>(x)];
+}
+
 // A stretch of the current histogram that matches nothing (here: flattened to zero texture, so
 // those positions match at the search edge): the trimmed fit drops its outliers, the plain
 // least-squares line (the paper's) is pulled by them.
 TEST(Histograms, OlsKeepsOutliersTrimmedDropsThem) {
-  const int len = 128, shift = 3;
-  const std::vector<HistValue> base = texture(len + shift, 7);
-  std::vector<HistValue> prev(base.begin() + shift, base.end());
-  std::vector<HistValue> cur(base.begin(), base.begin() + len);
-  const std::vector<HistValue> other = texture(len, 99);
-  for (int x = 90; x < 100; ++x) cur[static_cast<std::size_t>(x)] = other[static_cast<std::size_t>(x)];
+  const int shift = 3;
+  std::vector<HistValue> prev, cur;
+  outlier_pair(shift, prev, cur);
   HistogramMatch ols, trimmed;
   std::string err;
   ASSERT_TRUE(match_histograms(prev, cur, 4, 10, true, ols, err, edgeflight::edgeflow::LineFitKind::kOls)) << err;
@@ -143,12 +150,9 @@ TEST(Histograms, OlsKeepsOutliersTrimmedDropsThem) {
 // valid positions, computed here by the textbook formulas; the same outlier stretch as above, so
 // a trimmed fit would differ.
 TEST(Histograms, OlsIsThePlainLeastSquaresLine) {
-  const int len = 128, shift = 3;
-  const std::vector<HistValue> base = texture(len + shift, 7);
-  std::vector<HistValue> prev(base.begin() + shift, base.end());
-  std::vector<HistValue> cur(base.begin(), base.begin() + len);
-  const std::vector<HistValue> other = texture(len, 99);
-  for (int x = 90; x < 100; ++x) cur[static_cast<std::size_t>(x)] = other[static_cast<std::size_t>(x)];
+  const int len = kOutlierLen, shift = 3;
+  std::vector<HistValue> prev, cur;
+  outlier_pair(shift, prev, cur);
   HistogramMatch m;
   std::string err;
   ASSERT_TRUE(match_histograms(prev, cur, 4, 10, true, m, err, edgeflight::edgeflow::LineFitKind::kOls)) << err;
