@@ -181,8 +181,10 @@ SensorStats SensorStatsAccumulator::finish() const {
   s.median_interval_s = median_of(positive);
   std::vector<double> jitter;
   for (double d : iv) {
-    if (d > 1.5 * s.median_interval_s) ++s.dropped;
-    else if (d > 0.0) jitter.push_back(d - s.median_interval_s);
+    if (d > 1.5 * s.median_interval_s) s.dropped += static_cast<int>(std::lround(d / s.median_interval_s)) - 1;
+    else if (d >= 0.5 * s.median_interval_s) jitter.push_back(d - s.median_interval_s);
+    // A burst (a frame saved right after its predecessor) is a logging event, counted on its
+    // own; as a deviation of most of a period it would dominate the jitter.
     if (d > 0.0 && d < 0.5 * s.median_interval_s) ++s.bursts;
   }
   double j2 = 0.0;
@@ -190,7 +192,7 @@ SensorStats SensorStatsAccumulator::finish() const {
   s.jitter_std_s = jitter.empty() ? NAN : std::sqrt(j2 / static_cast<double>(jitter.size()));
   for (std::uint8_t r : repeated_) s.repeated += r;
   if (s.intervals > 0) {
-    s.dropped_rate = double(s.dropped) / s.intervals;
+    s.dropped_rate = double(s.dropped) / (s.intervals + s.dropped);
     s.repeated_rate = double(s.repeated) / s.intervals;
   }
 
@@ -241,18 +243,21 @@ SensorStats SensorStatsAccumulator::finish() const {
     s.flicker_significant = best > opt_.flicker_line_over_floor * s.flicker_floor_rel;
   }
 
-  // Vignetting: least squares of the mean image against rho^2 (the renderer's normalisation:
-  // pinhole offsets over the focal lengths, equal to pixel offsets over the half-size ratios).
+  // Vignetting: least squares of the mean image against rho^2 in the renderer's normalisation:
+  // pinhole offsets over the focal lengths, (u - cx) / fx = (u - cx) / (w / 2) * tan(fov_x / 2),
+  // squared radius over the corner's (an ellipse in pixels when the fields of view differ).
   if (sum_images_ > 0) {
     const int cams = stereo_ ? 2 : 1;
     const double cx = 0.5 * (width_ - 1), cy = 0.5 * (height_ - 1);
+    const double tx = std::tan(0.5 * opt_.fov_x_rad), ty = std::tan(0.5 * opt_.fov_y_rad);
+    const double corner_r2 = (cx / (0.5 * width_) * tx) * (cx / (0.5 * width_) * tx) + (cy / (0.5 * height_) * ty) * (cy / (0.5 * height_) * ty);
     double sr = 0, sv = 0, srr = 0, srv = 0, cnt = 0;
     double corner = 0.0, centre = 0.0, n_corner = 0.0, n_centre = 0.0;
     for (int c = 0; c < cams; ++c) {
       for (int y = 0; y < height_; ++y) {
         for (int xx = 0; xx < width_; ++xx) {
-          const double dx = (xx - cx) / (0.5 * width_), dy = (y - cy) / (0.5 * height_);
-          const double rho2 = (dx * dx + dy * dy) / (cx * cx / (0.25 * width_ * width_) + cy * cy / (0.25 * height_ * height_));
+          const double dx = (xx - cx) / (0.5 * width_) * tx, dy = (y - cy) / (0.5 * height_) * ty;
+          const double rho2 = (dx * dx + dy * dy) / corner_r2;
           const double v = sum_image_[static_cast<std::size_t>(c) * n_ + static_cast<std::size_t>(y * width_ + xx)] / sum_images_;
           sr += rho2, sv += v, srr += rho2 * rho2, srv += rho2 * v, cnt += 1.0;
           const bool in_corner = (xx < 8 || xx >= width_ - 8) && (y < 8 || y >= height_ - 8);

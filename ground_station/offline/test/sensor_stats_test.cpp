@@ -6,8 +6,10 @@
 #include <vector>
 
 #include "edgeflight/offline/sensor_stats.hpp"
+#include "edgeflight/sim/renderer.hpp"
 
 using namespace edgeflight::offline;
+namespace sim = edgeflight::sim;
 
 namespace {
 
@@ -84,7 +86,9 @@ TEST(SensorStats, CountsPlantedDroppedAndRepeatedFrames) {
   double t = 0.0;
   std::vector<std::uint8_t> l, r;
   for (int k = 0; k < 41; ++k) {
-    t += k == 20 ? 0.25 : 0.125 + 0.004 * (k % 3 - 1);  // one dropped frame at k = 20
+    // one dropped frame at k = 20, three in a row at k = 35 (a gap of four periods), a burst at
+    // k = 10 (saved 16 ms after its predecessor)
+    t += k == 20 ? 0.25 : k == 35 ? 0.5 : k == 10 ? 0.016 : 0.125 + 0.004 * (k % 3 - 1);
     if (k != 30) {  // frame 30 repeats frame 29 byte for byte
       l = expose(left, 1.0, 1.5, rng);
       r = expose(right, 1.0, 1.5, rng);
@@ -93,12 +97,37 @@ TEST(SensorStats, CountsPlantedDroppedAndRepeatedFrames) {
   }
   const SensorStats s = acc.finish();
   EXPECT_EQ(s.intervals, 40);
-  EXPECT_EQ(s.dropped, 1);
+  EXPECT_EQ(s.dropped, 4);
   EXPECT_EQ(s.repeated, 1);
-  EXPECT_DOUBLE_EQ(s.dropped_rate, 1.0 / 40.0);
+  EXPECT_EQ(s.bursts, 1);
+  EXPECT_DOUBLE_EQ(s.dropped_rate, 4.0 / 44.0);  // per frame slot: 40 intervals + 4 missing frames
   EXPECT_DOUBLE_EQ(s.repeated_rate, 1.0 / 40.0);
   EXPECT_NEAR(s.median_interval_s, 0.125, 1e-9);
-  EXPECT_NEAR(s.jitter_std_s, 0.004 * std::sqrt(2.0 / 3.0), 0.0002);
+  EXPECT_NEAR(s.jitter_std_s, 0.004 * std::sqrt(2.0 / 3.0), 0.0002);  // the burst is not jitter
+}
+
+// The simulator's own vignetting (its renderer over a flat floor, fields of view 57.4 x 44.5
+// deg, not equal: rho is an ellipse in pixels) is measured back as configured.
+TEST(SensorStats, MeasuresTheRenderersVignetting) {
+  sim::CameraConfig cam;
+  cam.read_noise_std_dn = 0.0;
+  cam.gain_jitter_rel_std = 0.0;
+  cam.right_disparity_offset_px = 0.0;
+  cam.vignetting = 0.3;
+  const std::vector<std::uint8_t> flat(64 * 64, 150);
+  auto texture = std::make_shared<const sim::Texture>(sim::Texture::from_gray(flat.data(), 64, 64, 64, 0.01));
+  sim::StereoRenderer renderer(cam, texture, 1);
+  std::vector<std::uint8_t> l(static_cast<std::size_t>(cam.width_px * cam.height_px)), r(l.size());
+  sim::BodyPose pose;
+  pose.p_WB_m = {0.0, 0.0, -1.0};
+  const std::vector<sim::BodyPose> poses{pose};
+  ASSERT_TRUE(renderer.render(poses, l.data(), r.data(), 0));
+  SensorStatsOptions o;
+  o.fov_x_rad = cam.fov_x_rad;
+  o.fov_y_rad = cam.fov_y_rad;
+  SensorStatsAccumulator acc(cam.width_px, cam.height_px, o);
+  for (int k = 0; k < 4; ++k) acc.add(0.125 * k, l.data(), r.data(), true);
+  EXPECT_NEAR(acc.finish().vignetting, 0.3, 0.005);
 }
 
 TEST(SensorStats, VignettingAndGainStepsAreMeasured) {
@@ -106,13 +135,16 @@ TEST(SensorStats, VignettingAndGainStepsAreMeasured) {
   std::normal_distribution<double> gain_noise(0.0, 0.02);
   const double v = 0.3;
   const double cx = 0.5 * (kW - 1), cy = 0.5 * (kH - 1);
-  const double r2c = cx * cx / (0.25 * kW * kW) + cy * cy / (0.25 * kH * kH);
+  // Pinhole offsets, as the renderer: (u - cx) / fx with fx = (w / 2) / tan(fov_x / 2).
+  const double fx = 0.5 * kW / std::tan(0.5 * SensorStatsOptions{}.fov_x_rad);
+  const double fy = 0.5 * kH / std::tan(0.5 * SensorStatsOptions{}.fov_y_rad);
+  const double r2c = cx * cx / (fx * fx) + cy * cy / (fy * fy);
   SensorStatsAccumulator acc(kW, kH);
   for (int k = 0; k < 60; ++k) {
     std::vector<double> rad = fine_scene(rng);  // a new scene every frame averages to flat
     for (int y = 0; y < kH; ++y)
       for (int x = 0; x < kW; ++x) {
-        const double dx = (x - cx) / (0.5 * kW), dy = (y - cy) / (0.5 * kH);
+        const double dx = (x - cx) / fx, dy = (y - cy) / fy;
         rad[static_cast<std::size_t>(y * kW + x)] *= 1.0 - v * (dx * dx + dy * dy) / r2c;
       }
     const std::vector<std::uint8_t> l = expose(rad, 1.0 + gain_noise(rng), 1.0, rng);

@@ -12,8 +12,10 @@
 //     (flicker) with its amplitude and the spectrum's median amplitude (the noise floor);
 //   - vignetting: the take's mean image fitted as a (1 - v rho^2), rho^2 = squared image radius
 //     over the corner's (the simulator's model), plus the corner-to-centre brightness ratio;
-//   - stamps: jitter = std of (interval - median) over intervals in (0, 1.5 median]; dropped =
-//     intervals > 1.5 median; repeated = frames whose mean |difference| to the previous frame is
+//   - stamps: jitter = std of (interval - median) over intervals in [0.5, 1.5] median; dropped =
+//     the frames missing in intervals > 1.5 median (round(interval / median) - 1 each, so a gap
+//     of several periods counts every frame it lost), as a rate per frame slot (intervals +
+//     dropped: the simulator's frame_drop_rate); repeated = frames whose mean |difference| to the previous frame is
 //     at most near_repeat_mean_abs_dn (byte-identical ones included); each as a rate per interval;
 //   - texture: per frame the mean |horizontal central difference| (the edge-histogram energy
 //     EdgeFlow matches on); a frame is textureless below texture_threshold_dn, and so is an image
@@ -21,6 +23,8 @@
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "edgeflight/edgeflow/config.hpp"
 
 namespace edgeflight::offline {
 
@@ -37,6 +41,10 @@ struct SensorStatsOptions {
   double texture_threshold_dn = 2.0;
   double flicker_min_hz = 0.5;
   double flicker_line_over_floor = 4.0;  // a line counts as flicker when this far above the median
+  // The board's fields of view (EdgeFlow's): vignetting's rho is measured in the renderer's
+  // normalisation, pinhole offsets (u - cx) / fx, (v - cy) / fy over the corner's.
+  double fov_x_rad = edgeflow::Config{}.fov_x_rad;
+  double fov_y_rad = edgeflow::Config{}.fov_y_rad;
 };
 
 struct SensorStats {
@@ -59,7 +67,7 @@ struct SensorStats {
   int dropped = 0;
   int repeated = 0;
   int bursts = 0;                     // 0 < interval < 0.5 median
-  double dropped_rate = 0.0;          // per interval
+  double dropped_rate = 0.0;          // per frame slot (intervals + dropped)
   double repeated_rate = 0.0;
   double textureless_frame_fraction = 0.0;
   double textureless_column_fraction = 0.0;

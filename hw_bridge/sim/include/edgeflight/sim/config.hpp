@@ -164,7 +164,7 @@ struct CameraConfig {
   double exposure_s = 0.004;             // frames are stamped at mid-exposure
   int motion_blur_samples = 1;           // sub-exposure renders averaged; 1 = no motion blur
   double read_noise_std_dn = 1.1;        // Gaussian read noise [8-bit digital numbers]
-  double vignetting = 0.19;              // relative gain loss at the image corners (0 = none)
+  double vignetting = 0.18;              // relative gain loss at the image corners (0 = none)
   double gain = 1.0;                     // texture value -> digital number
   double sky_dn = 0.0;                   // value of rays that do not hit the ground
   // Mounting R_BC as roll, pitch, yaw (ZYX) of C in B. The default yaw of +90 deg makes image
@@ -182,8 +182,8 @@ struct CameraConfig {
   // misalignment is in deploy/config/sim_default.yaml, and the stacks that use that file give
   // EdgeFlow the matching board calibration (deploy/config/sim_board.yaml).
   double right_disparity_offset_px = 0.0;
-  double stamp_jitter_std_s = 0.0069;    // Gaussian error of the delivered frame stamp
-  double frame_drop_rate = 0.0029;       // per frame: not delivered
+  double stamp_jitter_std_s = 0.0064;    // Gaussian error of the delivered frame stamp
+  double frame_drop_rate = 0.0058;       // per frame: not delivered
   double frame_repeat_rate = 0.0059;     // per frame: previous frame's pixels again, new stamp
 
   template <class V>
