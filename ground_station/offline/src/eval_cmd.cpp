@@ -286,15 +286,15 @@ void run_eval(const EvalArgs& a) {
     fail("eval", e.what());
   }
   if (paper_only) opt.config = paper_method_config(opt.config);
-  if (a.method == "all" && !a.ablation) opt.paper_config = paper_method_config(opt.config);
   if (a.print_config) {
     std::cout << config_yaml(opt.config);
     return;
   }
   if (a.simulate) {
-    run_simulate(a, opt);
+    run_simulate(a, opt);  // the configured method alone, real vs simulated
     return;
   }
+  if (a.method == "all" && !a.ablation) opt.paper_config = paper_method_config(opt.config);
   std::optional<ProtocolEvaluator> protocol;
   try {
     protocol.emplace(make_protocol(a, opt));
