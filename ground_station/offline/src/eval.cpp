@@ -137,8 +137,7 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
     if (!cal.valid) {
       throw std::runtime_error(dir + ": disparity-offset calibration failed (no valid stereo match" +
                                (options.calibration_window_s > 0.0
-                                    ? " at an OptiTrack height in [0.3, 5] m in the first " +
-                                          std::to_string(options.calibration_window_s) + " s)"
+                                    ? " at an OptiTrack height in [0.3, 5] m in the calibration window at the start)"
                                     : std::string(")")));
     }
     out.disparity_offset_px = cal.offset_px;
@@ -215,8 +214,9 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   }
   out.lk.mean_compute_us = lk_runs > 0 ? lk_time / lk_runs : 0.0;
 
-  // Image-axis mapping: heading convention (yaw sign) and 2x2 orthogonal map fitted per take on
-  // both methods' velocities together (neither method gets a mapping tuned to itself alone).
+  // Image-axis mapping: heading convention (yaw sign) and 2x2 orthogonal map fitted on the
+  // calibration frames of all methods together (no method gets a mapping tuned to itself alone),
+  // unless it was calibrated elsewhere (then this take's fit is only printed).
   std::vector<std::uint8_t> fit_ok = out.gt_valid;  // frames the mapping may be fitted on
   for (std::size_t i = 0; i < n; ++i) fit_ok[i] = fit_ok[i] && calibrates(i);
   double best_res = INFINITY;
