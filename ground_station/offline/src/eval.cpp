@@ -8,6 +8,7 @@
 
 #include "edgeflight/geometry/camera_model.hpp"
 #include "edgeflight/dataset/stereoboard.hpp"
+#include "edgeflight/offline/axis_fit.hpp"
 #include "edgeflight/offline/flow_run.hpp"
 #include "edgeflight/offline/metrics.hpp"
 
@@ -19,15 +20,6 @@ namespace edgeflight::offline {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-
-void add_pairs(const MethodResult& m, const std::vector<std::uint8_t>& gt_ok, const std::vector<double>& a,
-               const std::vector<double>& b, std::vector<std::array<double, 2>>& est, std::vector<std::array<double, 2>>& ref) {
-  for (std::size_t k = 0; k < m.valid.size(); ++k) {
-    if (!m.valid[k] || !gt_ok[k]) continue;
-    est.push_back({m.vx[k], m.vy[k]});
-    ref.push_back({a[k], b[k]});
-  }
-}
 
 AxisMetrics metrics_on(const std::vector<double>& ex, const std::vector<double>& ey, const std::vector<double>& gx,
                        const std::vector<double>& gy) {
@@ -73,6 +65,14 @@ MethodResult run_edgeflow(const dataset::Sequence& seq, const edgeflow::Config& 
     }
   }
   return m;
+}
+
+void take_filtered(MethodResult& m, const char* name, const FilteredSeries& f) {
+  m.name = name;
+  m.vx = f.vx;
+  m.vy = f.vy;
+  m.valid = f.published;  // scored as published, valid or not (eval prints how often it was valid)
+  m.frames_valid = f.results;
 }
 
 }  // namespace
@@ -170,6 +170,7 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   out.lk.vx.assign(n, 0.0);
   out.lk.vy.assign(n, 0.0);
   out.lk.valid.assign(n, 0);
+  std::vector<FrameMeasurement> lk_in(n);  // LK's flows for the filtered row
   dataset::StereoFrame prev_frame, cur_frame;
   long prev = -1;
   double lk_time = 0.0;
@@ -202,9 +203,11 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
           out.lk.valid[i] = 1;
           ++out.lk.frames_valid;
         }
+        lk_in[i] = mean_flow_measurement(f.valid, f.flow_x_px, f.flow_y_px, h, t1 - t0);
       }
 #endif
     }
+    if (loaded && prev < 0) lk_in[i].kind = FrameMeasurement::Kind::kRestart;
     if (loaded) {
       std::swap(prev_frame, cur_frame);
       prev = static_cast<long>(i);
@@ -214,41 +217,28 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   }
   out.lk.mean_compute_us = lk_runs > 0 ? lk_time / lk_runs : 0.0;
 
+  // The product's filtered velocity of both methods, with the dataset's derived gyro.
+  const std::vector<GyroSample> gyro = derived_gyro(track, options.filtered.derived);
+  std::vector<FrameMeasurement> ef_in(n);
+  for (std::size_t i = 0; i < n; ++i) ef_in[i] = edgeflow_measurement(rows[i].result, rows[i].processed);
+  out.ef_filter_run = run_filtered(out.t_s, ef_in, gyro, options.filtered);
+  take_filtered(out.edgeflow_filtered, "EdgeFlow filtered", out.ef_filter_run);
+  if (out.have_lk) out.lk_filter_run = run_filtered(out.t_s, lk_in, gyro, options.filtered);
+  take_filtered(out.lk_filtered, "LK filtered", out.lk_filter_run);
+
   // Image-axis mapping: heading convention (yaw sign) and 2x2 orthogonal map fitted on the
-  // calibration frames of all methods together (no method gets a mapping tuned to itself alone),
-  // unless it was calibrated elsewhere (then this take's fit is only printed).
+  // calibration frames of all raw methods together (no method gets a mapping tuned to itself
+  // alone), unless it was calibrated elsewhere (then this take's fit is only printed).
   std::vector<std::uint8_t> fit_ok = out.gt_valid;  // frames the mapping may be fitted on
   for (std::size_t i = 0; i < n; ++i) fit_ok[i] = fit_ok[i] && calibrates(i);
-  double best_res = INFINITY;
-  const std::vector<int> signs = options.mapping ? std::vector<int>{options.mapping->yaw_sign} : std::vector<int>{1, 0, -1};
-  for (int sign : signs) {
-    std::vector<double> a(n), b(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto hv = heading_frame(wX[i], wZ[i], yaw[i], sign);
-      a[i] = hv[0];
-      b[i] = hv[1];
-    }
-    std::vector<std::array<double, 2>> est, ref, est_ef, ref_ef, est_lk, ref_lk;
-    add_pairs(out.edgeflow, fit_ok, a, b, est_ef, ref_ef);
-    if (out.have_lk) add_pairs(out.lk, fit_ok, a, b, est_lk, ref_lk);
-    est = est_ef;
-    ref = ref_ef;
-    est.insert(est.end(), est_lk.begin(), est_lk.end());
-    ref.insert(ref.end(), ref_lk.begin(), ref_lk.end());
-    if (out.have_paper) add_pairs(out.paper, fit_ok, a, b, est, ref);
-    const dataset::AxisMapping m = dataset::fit_axis_mapping(est, ref);
-    if (m.samples > 0 && m.residual_rms < best_res) {
-      best_res = m.residual_rms;
-      out.mapping = m;
-      out.yaw_sign = sign;
-      out.ef_mapping_angle_deg = dataset::fit_axis_mapping(est_ef, ref_ef).angle_rad * kRadToDeg;
-      out.lk_mapping_angle_deg = out.have_lk ? dataset::fit_axis_mapping(est_lk, ref_lk).angle_rad * kRadToDeg : NAN;
-    }
-  }
-  if (options.mapping) {
-    out.mapping = options.mapping->mapping;  // calibrated elsewhere: this take's fit is only printed
-    out.yaw_sign = options.mapping->yaw_sign;
-  }
+  std::vector<const MethodResult*> fitted{&out.edgeflow};
+  if (out.have_lk) fitted.push_back(&out.lk);
+  if (out.have_paper) fitted.push_back(&out.paper);
+  const TakeAxisFit fit = fit_take_axes(fitted, fit_ok, wX, wZ, yaw);
+  out.mapping = options.mapping ? options.mapping->mapping : fit.mapping;
+  out.yaw_sign = options.mapping ? options.mapping->yaw_sign : fit.yaw_sign;
+  out.ef_mapping_angle_deg = fit.method_angle_rad[0] * kRadToDeg;
+  out.lk_mapping_angle_deg = out.have_lk ? fit.method_angle_rad[1] * kRadToDeg : NAN;
   out.gt_x.assign(n, 0.0);
   out.gt_y.assign(n, 0.0);
   out.common.assign(n, 0);
@@ -256,7 +246,8 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
     if (!out.gt_valid[i]) continue;
     const auto hv = heading_frame(wX[i], wZ[i], yaw[i], out.yaw_sign);
     out.mapping.apply(hv[0], hv[1], out.gt_x[i], out.gt_y[i]);
-    if (out.edgeflow.valid[i] && (!out.have_lk || out.lk.valid[i]) && (!out.have_paper || out.paper.valid[i]) &&
+    if (out.edgeflow.valid[i] && (!out.have_lk || out.lk.valid[i]) && out.edgeflow_filtered.valid[i] &&
+        (!out.have_lk || out.lk_filtered.valid[i]) && (!out.have_paper || out.paper.valid[i]) &&
         out.t_s[i] >= out.scored_from_s) {
       out.common[i] = 1;
       ++out.common_frames;
@@ -268,10 +259,11 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
                              std::to_string(truth) + " have OptiTrack truth, " + std::to_string(out.edgeflow.frames_valid) +
                              " a valid EdgeFlow velocity" +
                              (out.have_lk ? ", " + std::to_string(out.lk.frames_valid) + " a valid LK velocity" : std::string()) +
+                             ", " + std::to_string(out.edgeflow_filtered.frames_valid) + " a published filtered estimate" +
                              ", and none has all of them");
   }
-  for (MethodResult* m : {&out.edgeflow, &out.lk, &out.paper}) {
-    if ((m == &out.lk && !out.have_lk) || (m == &out.paper && !out.have_paper)) continue;
+  for (MethodResult* m : {&out.edgeflow, &out.edgeflow_filtered, &out.lk, &out.lk_filtered, &out.paper}) {
+    if (((m == &out.lk || m == &out.lk_filtered) && !out.have_lk) || (m == &out.paper && !out.have_paper)) continue;
     std::vector<double> ex, ey, gx, gy;
     collect(out, *m, ex, ey, gx, gy);
     m->metrics = metrics_on(ex, ey, gx, gy);

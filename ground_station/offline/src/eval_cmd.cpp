@@ -1,6 +1,7 @@
 // `efctl eval DIR... [--csv OUT] [--plot OUT.png|.svg|.pdf] [--json] [--no-lk] [--config YAML]
-//             [--method edgeflow|paper|all] [--calibration session|own] [--session A,B]... [--sessions FILE]
-//             [--ablation] [--simulate [--sim-config YAML]]`
+//             [--controller-config YAML] [--board FILE] [--method edgeflow|paper|all]
+//             [--calibration session|own] [--session A,B]... [--sessions FILE] [--ablation]
+//             [--simulate [--sim-config YAML]]`
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,7 @@
 
 #include <unistd.h>
 
+#include "edgeflight/edgeflow/board_file.hpp"
 #include "edgeflight/offline/cli_util.hpp"
 #include "edgeflight/offline/config_file.hpp"
 #include "edgeflight/offline/eval.hpp"
@@ -32,6 +34,8 @@ struct EvalArgs {
   std::string csv;
   std::string plot;
   std::string config;
+  std::string controller_config;
+  std::string board;
   bool print_config = false;
   bool json = false;
   bool no_lk = false;
@@ -54,9 +58,15 @@ std::string fmt(const char* f, double v) {
 
 std::string table_row(const std::string& take, int frames, const std::string& method, const AxisMetrics& m, double us) {
   char buf[256];
-  std::snprintf(buf, sizeof(buf), "%-8s %6d  %-12s %8.4f %8.4f %8.4f %8.4f %10s\n", take.c_str(), frames, method.c_str(),
+  std::snprintf(buf, sizeof(buf), "%-8s %6d  %-17s %8.4f %8.4f %8.4f %8.4f %10s\n", take.c_str(), frames, method.c_str(),
                 m.mse_x, m.mse_y, m.nmxm_x, m.nmxm_y, std::isfinite(us) ? fmt("%.1f", us).c_str() : "-");
   return buf;
+}
+
+int filtered_valid_frames(const TakeResult& t, const FilteredSeries& f) {
+  int n = 0;
+  for (std::size_t i = 0; i < t.common.size() && i < f.valid.size(); ++i) n += t.common[i] && f.valid[i];
+  return n;
 }
 
 std::string metrics_json(const AxisMetrics& m, double us) {
@@ -67,7 +77,8 @@ std::string metrics_json(const AxisMetrics& m, double us) {
 void write_csv(const std::string& path, const std::vector<TakeResult>& takes) {
   std::ofstream f(path);
   if (!f) fail("eval", path + ": cannot open for writing");
-  f << "take,t,gt_valid,gt_vx_m_s,gt_vy_m_s,gt_height_m,ef_valid,ef_vx_m_s,ef_vy_m_s,ef_height_m,lk_valid,lk_vx_m_s,lk_vy_m_s,used\n";
+  f << "take,t,gt_valid,gt_vx_m_s,gt_vy_m_s,gt_height_m,ef_valid,ef_vx_m_s,ef_vy_m_s,ef_height_m,lk_valid,lk_vx_m_s,lk_vy_m_s,used"
+       ",ef_filtered_valid,ef_filtered_vx_m_s,ef_filtered_vy_m_s,lk_filtered_valid,lk_filtered_vx_m_s,lk_filtered_vy_m_s\n";
   const auto opt = [](bool ok, double v) { return ok && std::isfinite(v) ? fmt("%.5f", v) : std::string(); };
   for (const TakeResult& t : takes) {
     for (std::size_t i = 0; i < t.t_s.size(); ++i) {
@@ -76,7 +87,13 @@ void write_csv(const std::string& path, const std::vector<TakeResult>& takes) {
         << opt(t.gt_valid[i], t.gt_y[i]) << ',' << opt(true, t.gt_height_m[i]) << ',' << int(t.edgeflow.valid[i]) << ','
         << opt(t.edgeflow.valid[i], t.edgeflow.vx[i]) << ',' << opt(t.edgeflow.valid[i], t.edgeflow.vy[i]) << ','
         << opt(true, t.ef_height_m[i]) << ',' << int(lk) << ',' << opt(lk, t.have_lk ? t.lk.vx[i] : 0.0) << ','
-        << opt(lk, t.have_lk ? t.lk.vy[i] : 0.0) << ',' << int(t.common[i]) << '\n';
+        << opt(lk, t.have_lk ? t.lk.vy[i] : 0.0) << ',' << int(t.common[i]);
+      // Values wherever an estimate was published; *_filtered_valid is the controller's flag.
+      const bool ef_p = t.edgeflow_filtered.valid[i];
+      const bool lk_p = t.have_lk && t.lk_filtered.valid[i];
+      f << ',' << int(ef_p && t.ef_filter_run.valid[i]) << ',' << opt(ef_p, t.edgeflow_filtered.vx[i]) << ','
+        << opt(ef_p, t.edgeflow_filtered.vy[i]) << ',' << int(lk_p && t.lk_filter_run.valid[i]) << ','
+        << opt(lk_p, lk_p ? t.lk_filtered.vx[i] : 0.0) << ',' << opt(lk_p, lk_p ? t.lk_filtered.vy[i] : 0.0) << '\n';
     }
   }
   if (!f) fail("eval", path + ": write failed");
@@ -280,8 +297,14 @@ void run_eval(const EvalArgs& a) {
                  "./edgeflight setup --with-baselines, then configure again with -DEDGEFLIGHT_BUILD_BASELINES=ON "
                  "and build); comparing EdgeFlow alone (--no-lk: no notice)\n";
   }
+  edgeflow::BoardInfo board;
   try {
     if (!a.config.empty()) apply_config_file(a.config, opt.config);
+    if (!a.controller_config.empty()) apply_controller_config_file(a.controller_config, opt.filtered.controller);
+    if (!a.board.empty()) {
+      board = edgeflow::apply_board_file(a.board, opt.config);
+      if (!opt.disparity_offset_px) opt.disparity_offset_px = opt.config.disparity_offset_px;
+    }
   } catch (const std::exception& e) {
     fail("eval", e.what());
   }
@@ -327,32 +350,64 @@ void run_eval(const EvalArgs& a) {
          << ",\"m\":[[" << json_number(t.mapping.m[0][0]) << "," << json_number(t.mapping.m[0][1]) << "],["
          << json_number(t.mapping.m[1][0]) << "," << json_number(t.mapping.m[1][1]) << "]]}"
          << ",\"calibration\":" << json_string(t.calibration) << ",\"scored_from_s\":" << json_number(t.scored_from_s)
-         << ",\"" << main_key << "\":" << metrics_json(t.edgeflow.metrics, t.edgeflow.mean_compute_us);
+         << ",\"" << main_key << "\":" << metrics_json(t.edgeflow.metrics, t.edgeflow.mean_compute_us)
+         << ",\"" << main_key << "_filtered\":" << metrics_json(t.edgeflow_filtered.metrics, NAN)
+         << ",\"" << main_key << "_filtered_valid_frames\":" << filtered_valid_frames(t, t.ef_filter_run);
       if (t.have_lk) os << ",\"lk\":" << metrics_json(t.lk.metrics, t.lk.mean_compute_us);
+      if (t.have_lk) {
+        os << ",\"lk_filtered\":" << metrics_json(t.lk_filtered.metrics, NAN)
+           << ",\"lk_filtered_valid_frames\":" << filtered_valid_frames(t, t.lk_filter_run);
+      }
       if (t.have_paper) os << ",\"paper\":" << metrics_json(t.paper.metrics, t.paper.mean_compute_us);
       os << "}";
     }
     os << "],\"pooled\":{\"" << main_key << "\":" << metrics_json(pooled_metrics(takes, false), NAN);
+    os << ",\"" << main_key << "_filtered\":" << metrics_json(pooled_metrics(takes, &TakeResult::edgeflow_filtered), NAN);
     if (lk) os << ",\"lk\":" << metrics_json(pooled_metrics(takes, true), NAN);
+    if (lk) os << ",\"lk_filtered\":" << metrics_json(pooled_metrics(takes, &TakeResult::lk_filtered), NAN);
     if (paper) os << ",\"paper\":" << metrics_json(pooled_metrics(takes, &TakeResult::paper), NAN);
     os << "}}\n";
   } else {
-    os << "take     frames  method          MSE_x    MSE_y   NMXM_x   NMXM_y  us/frame\n";
+    os << "take     frames  method               MSE_x    MSE_y   NMXM_x   NMXM_y  us/frame\n";
     int pooled_frames = 0;
     for (const TakeResult& t : takes) {
       if (t.have_lk) os << table_row(t.name, t.common_frames, "Lucas-Kanade", t.lk.metrics, t.lk.mean_compute_us);
       if (t.have_paper) os << table_row(t.name, t.common_frames, "Paper", t.paper.metrics, t.paper.mean_compute_us);
       os << table_row(t.name, t.common_frames, t.edgeflow.name, t.edgeflow.metrics, t.edgeflow.mean_compute_us);
+      if (t.have_lk) os << table_row(t.name, t.common_frames, "LK filtered", t.lk_filtered.metrics, NAN);
+      os << table_row(t.name, t.common_frames, t.edgeflow.name + " filtered", t.edgeflow_filtered.metrics, NAN);
       pooled_frames += t.common_frames;
     }
     if (lk) os << table_row("pooled", pooled_frames, "Lucas-Kanade", pooled_metrics(takes, true), NAN);
+    const std::string main_name = takes.empty() ? "EdgeFlow" : takes[0].edgeflow.name;
     if (paper) os << table_row("pooled", pooled_frames, "Paper", pooled_metrics(takes, &TakeResult::paper), NAN);
-    os << table_row("pooled", pooled_frames, takes.empty() ? "EdgeFlow" : takes[0].edgeflow.name, pooled_metrics(takes, false), NAN);
-    os << "\n# per take: disparity offset and image-axis mapping (" << a.calibration << " protocol)\n";
+    os << table_row("pooled", pooled_frames, main_name, pooled_metrics(takes, false), NAN);
+    if (lk) os << table_row("pooled", pooled_frames, "LK filtered", pooled_metrics(takes, &TakeResult::lk_filtered), NAN);
+    os << table_row("pooled", pooled_frames, main_name + " filtered", pooled_metrics(takes, &TakeResult::edgeflow_filtered), NAN);
+    os << "\n# per take: disparity offset (";
+    if (a.disparity_offset_px) {
+      os << "given";
+    } else if (!a.board.empty()) {
+      os << "board file " << a.board << ": " << board.source << ", MAD " << fmt("%.3f", board.disparity_offset_spread_px)
+         << " px; its mapping ";
+      if (board.mapping.frames > 0) {
+        os << (board.mapping.reflected ? "reflection " : "rotation ") << fmt("%.1f", board.mapping.angle_deg) << " deg, yaw sign "
+           << board.mapping.yaw_sign;
+      } else {
+        os << "not measured";
+      }
+    } else {
+      os << "OptiTrack height";
+    }
+    os << "), image-axis mapping: " << a.calibration << " protocol\n";
     for (const TakeResult& t : takes) os << "# " << t.name << ": " << t.calibration << "\n";
     for (const TakeResult& t : takes) {
-      os << "# " << t.name << ": offset " << fmt("%.3f", t.disparity_offset_px) << " px (" << t.calibration_frames
-         << " frames); heading = R(" << (t.yaw_sign == 0 ? "none" : t.yaw_sign > 0 ? "+yaw" : "-yaw") << ") * (vX, vZ); "
+      os << "# " << t.name << ": offset " << fmt("%.3f", t.disparity_offset_px) << " px ("
+         << (t.calibration_frames > 0 ? std::to_string(t.calibration_frames) + " frames"
+                                      : std::string(a.disparity_offset_px ? "given"
+                                                    : !a.board.empty()      ? "board file"
+                                                                            : "its calibration take's"))
+         << "); heading = R(" << (t.yaw_sign == 0 ? "none" : t.yaw_sign > 0 ? "+yaw" : "-yaw") << ") * (vX, vZ); "
          << (t.mapping.reflected ? "reflection" : "rotation") << " angle " << fmt("%.1f", t.mapping.angle_rad * 180.0 / M_PI)
          << " deg, M = [[" << fmt("%.3f", t.mapping.m[0][0]) << ", " << fmt("%.3f", t.mapping.m[0][1]) << "], ["
          << fmt("%.3f", t.mapping.m[1][0]) << ", " << fmt("%.3f", t.mapping.m[1][1]) << "]]; EdgeFlow alone "
@@ -361,7 +416,14 @@ void run_eval(const EvalArgs& a) {
       os << "; frames used " << t.common_frames << "/" << t.t_s.size();
       if (std::isfinite(t.scored_from_s)) os << " (scored from t = " << fmt("%.2f", t.scored_from_s) << " s)";
       os << "\n";
+      os << "# " << t.name << ": filtered estimate flagged valid on " << filtered_valid_frames(t, t.ef_filter_run)
+         << " (EdgeFlow)";
+      if (t.have_lk) os << ", " << filtered_valid_frames(t, t.lk_filter_run) << " (LK)";
+      os << " of the " << t.common_frames << " frames used\n";
     }
+    os << "# filtered: controller_service's estimator (" << (a.controller_config.empty() ? "default configuration" : a.controller_config)
+       << ", estimator.derotate " << (opt.filtered.controller.estimator.derotate ? "on" : "off")
+       << ") over each method's per-frame flow, de-rotated with the take's derived gyro (OptiTrack body rates)\n";
     if (!lk) os << "# Lucas-Kanade baseline not run (" << (lk_available() ? "--no-lk" : "not built: ef_baselines needs OpenCV") << ")\n";
   }
   std::cout << os.str();
@@ -380,6 +442,12 @@ void add_eval_command(CLI::App& app) {
       ->check(plot::check_plot_path, "", "plot format")
       ->type_name("FILE");
   sub->add_option("--config", args->config, "YAML file with EdgeFlow Config keys");
+  sub->add_option("--controller-config", args->controller_config,
+                  "controller_service --config file for the filtered rows (default: controller_service's defaults)")
+      ->type_name("FILE");
+  sub->add_option("--board", args->board,
+                  "Board calibration file (efctl calibrate stereo -o FILE), applied over the defaults and --config: "
+                  "its disparity offset replaces the per-take calibration");
   sub->add_flag("--print-config", args->print_config, "print the EdgeFlow configuration in force and exit");
   sub->add_flag("--json", args->json, "Print the table as JSON");
   sub->add_flag("--no-lk", args->no_lk, "Skip the Lucas-Kanade baseline");

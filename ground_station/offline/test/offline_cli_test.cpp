@@ -12,44 +12,16 @@
 
 #include "edgeflight/dataset/image_io.hpp"
 #include "edgeflight/testsupport/require_dataset.hpp"
+#include "cli_run.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-fs::path work_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("ef_offline_cli_test_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-CliRun run(const std::string& args) {
-  const char* bin = std::getenv("EF_BIN_DIR");
-  const std::string exe = std::string(bin != nullptr ? bin : ".") + "/ef_offline_cli";
-  const fs::path o = work_dir() / "stdout.txt", e = work_dir() / "stderr.txt";
-  const std::string cmd = exe + " " + args + " >" + o.string() + " 2>" + e.string();
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(o);
-  r.err = slurp(e);
-  return r;
-}
+using edgeflight::offline::test::CliRun;
+using edgeflight::offline::test::run;
+using edgeflight::offline::test::slurp;
+using edgeflight::offline::test::work_dir;
 
 std::vector<std::string> lines(const std::string& s) {
   std::vector<std::string> v;
@@ -339,7 +311,7 @@ TEST(EvalRealData, TableAndPlot) {
   const fs::path png = work_dir() / "eval.png";
   const fs::path csv = work_dir() / "eval.csv";
   const CliRun r = run("eval " + (root / "take1").string() + " " + (root / "take3").string() + " " + (root / "take4").string() +
-                    " --json --plot " + png.string() + " --csv " + csv.string());
+                    " --session take3,take4 --json --plot " + png.string() + " --csv " + csv.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("\"pooled\":{\"edgeflow\":"), std::string::npos) << r.out;
   edgeflight::dataset::GrayImage img;
@@ -347,6 +319,32 @@ TEST(EvalRealData, TableAndPlot) {
   ASSERT_TRUE(edgeflight::dataset::read_image(png.string(), img, err)) << err;
   EXPECT_GT(img.height, 1000);
   EXPECT_GT(lines(slurp(csv)).size(), 1600u);
+  // The filtered rows (the controller's estimator offline) are scored on exactly the raw rows'
+  // frames: every frame used has both filtered velocities, and they are not the raw ones.
+  EXPECT_NE(r.out.find("\"edgeflow_filtered\":{\"mse_x\":"), std::string::npos) << r.out;
+  {
+    const auto rows = lines(slurp(csv));
+    const auto head = split(rows.at(0));
+    const auto col = [&head](const std::string& name) {
+      const auto it = std::find(head.begin(), head.end(), name);
+      EXPECT_NE(it, head.end()) << name;
+      return static_cast<std::size_t>(it - head.begin());
+    };
+    const std::size_t used = col("used"), ef = col("ef_vx_m_s"), eff = col("ef_filtered_vx_m_s");
+    const std::size_t lk = col("lk_valid"), lkf = col("lk_filtered_vx_m_s");
+    int n_used = 0, differ = 0;
+    for (std::size_t k = 1; k < rows.size(); ++k) {
+      const auto f = split(rows[k]);
+      ASSERT_EQ(f.size(), head.size()) << rows[k];
+      if (f[used] != "1") continue;
+      ++n_used;
+      ASSERT_FALSE(f[eff].empty()) << rows[k];
+      if (f[lk] == "1") ASSERT_FALSE(f[lkf].empty()) << rows[k];
+      differ += f[eff] != f[ef];
+    }
+    EXPECT_GT(n_used, 1500);
+    EXPECT_GT(differ, n_used / 2);
+  }
   // The target: pooled over takes 1, 3, 4, EdgeFlow (own stereo height) beats LK (OptiTrack
   // height) on MSE and NMXM on both axes. Only checkable with the OpenCV baseline.
   const auto pooled = r.out.substr(r.out.find("\"pooled\""));
