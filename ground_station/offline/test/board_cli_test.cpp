@@ -188,13 +188,14 @@ TEST(BoardFile, EvalUsesTheFilesOffsetAndSaysSo) {
   REQUIRE_TAKE();
   std::ofstream(work_dir() / "eval_one.yaml") << "board: {name: test, source: here}\nedgeflow: {disparity_offset_px: 1.0}\n";
   std::ofstream(work_dir() / "eval_off.yaml") << "board: {name: test}\nedgeflow: {disparity_offset_px: 5.0}\n";
-  const CliRun own = run("eval --no-lk " + take.string());
+  // --calibration own: the 2.4 s take is too short for the session protocol's 10 s window.
+  const CliRun own = run("eval --no-lk --calibration own " + take.string());
   ASSERT_EQ(own.code, 0) << own.err;
-  EXPECT_NE(own.out.find("calibrated on the take's own OptiTrack height"), std::string::npos) << own.out;
-  const CliRun one = run("eval --no-lk --json " + take.string() + " --board " + (work_dir() / "eval_one.yaml").string());
+  EXPECT_NE(own.out.find("calibrated on its own truth"), std::string::npos) << own.out;
+  const CliRun one = run("eval --no-lk --calibration own --json " + take.string() + " --board " + (work_dir() / "eval_one.yaml").string());
   ASSERT_EQ(one.code, 0) << one.err;
   EXPECT_NE(one.out.find("\"disparity_offset_px\":1,"), std::string::npos) << one.out;
-  const CliRun off = run("eval --no-lk --json " + take.string() + " --board " + (work_dir() / "eval_off.yaml").string());
+  const CliRun off = run("eval --no-lk --calibration own --json " + take.string() + " --board " + (work_dir() / "eval_off.yaml").string());
   ASSERT_EQ(off.code, 0) << off.err;
   EXPECT_NE(off.out.find("\"disparity_offset_px\":5,"), std::string::npos) << off.out;
   const auto mse_x = [](const std::string& json) {
@@ -202,7 +203,7 @@ TEST(BoardFile, EvalUsesTheFilesOffsetAndSaysSo) {
     return std::strtod(json.c_str() + p + 8, nullptr);
   };
   EXPECT_GT(mse_x(off.out), 2.0 * mse_x(one.out)) << one.out << "\n" << off.out;
-  const CliRun text = run("eval --no-lk " + take.string() + " --board " + (work_dir() / "eval_one.yaml").string());
+  const CliRun text = run("eval --no-lk --calibration own " + take.string() + " --board " + (work_dir() / "eval_one.yaml").string());
   ASSERT_EQ(text.code, 0) << text.err;
   EXPECT_NE(text.out.find("disparity offset (board file " + (work_dir() / "eval_one.yaml").string() + ": here"),
             std::string::npos)
