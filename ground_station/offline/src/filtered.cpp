@@ -26,15 +26,8 @@ struct ControllerFile {
 
 std::vector<GyroSample> derived_gyro(const dataset::OptiTrackTrack& track, const DerivedGyroOptions& options) {
   std::vector<GyroSample> out;
-  const auto& s = track.samples();
-  if (s.empty() || !(options.rate_hz > 0.0)) return out;
-  // The same grid and formula as `hw_bridge dataset` (t_first + k / rate, k counted, not summed).
-  const double step = 1.0 / options.rate_hz;
-  for (std::size_t k = 0;; ++k) {
-    const double t = s.front().t_s + static_cast<double>(k) * step;
-    if (t > s.back().t_s) break;
-    dataset::Vec3d w;
-    if (track.body_rates_at(t, options.half_window_s, w)) out.push_back({t, Eigen::Vector3d(w.x, w.y, w.z)});
+  for (const dataset::DerivedRate& r : dataset::derived_body_rates(track, options)) {
+    out.push_back({r.t_s, Eigen::Vector3d(r.w_B_rad_s.x, r.w_B_rad_s.y, r.w_B_rad_s.z)});
   }
   return out;
 }

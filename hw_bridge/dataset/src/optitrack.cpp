@@ -231,4 +231,18 @@ AxisMapping fit_axis_mapping(const std::vector<std::array<double, 2>>& est, cons
   return m;
 }
 
+std::vector<DerivedRate> derived_body_rates(const OptiTrackTrack& track, const DerivedRatesConfig& config) {
+  std::vector<DerivedRate> out;
+  const auto& s = track.samples();
+  if (s.empty() || !(config.rate_hz > 0.0)) return out;
+  const double step = 1.0 / config.rate_hz;
+  for (std::size_t k = 0;; ++k) {
+    const double t = s.front().t_s + static_cast<double>(k) * step;
+    if (t > s.back().t_s) break;
+    Vec3d w;
+    if (track.body_rates_at(t, config.half_window_s, w)) out.push_back({t, w});
+  }
+  return out;
+}
+
 }  // namespace edgeflight::dataset

@@ -87,16 +87,8 @@ DatasetPlayer::DatasetPlayer(runtime::Node& node, const DatasetArgs& args)
       truth_.push_back(g);
       truth_t_rec_s_.push_back(s.t_s);
     }
-    if (!track.samples().empty()) {
-      const double t_first = track.samples().front().t_s;
-      const double t_last = track.samples().back().t_s;
-      const double step = 1.0 / args.imu_rate_hz;
-      for (std::size_t k = 0;; ++k) {
-        const double t = t_first + static_cast<double>(k) * step;
-        if (t > t_last) break;
-        dataset::Vec3d w;
-        if (track.body_rates_at(t, hw, w)) imu_.push_back({t, {w.x, w.y, w.z}});
-      }
+    for (const dataset::DerivedRate& r : dataset::derived_body_rates(track, {args.imu_rate_hz, hw})) {
+      imu_.push_back({r.t_s, {r.w_B_rad_s.x, r.w_B_rad_s.y, r.w_B_rad_s.z}});
     }
   }
 

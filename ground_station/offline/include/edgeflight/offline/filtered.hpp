@@ -37,12 +37,10 @@ struct GyroSample {
   Eigen::Vector3d w_B_rad_s = Eigen::Vector3d::Zero();
 };
 
-struct DerivedGyroOptions {
-  double rate_hz = 100.0;       // hw_bridge dataset --imu-rate
-  double half_window_s = 0.1;   // hw_bridge dataset --derivative-window
-};
+// hw_bridge dataset's --imu-rate / --derivative-window defaults are these (one place: ef_dataset).
+using DerivedGyroOptions = dataset::DerivedRatesConfig;
 
-// The derived gyro as `hw_bridge dataset` publishes it (see above).
+// The derived gyro as `hw_bridge dataset` publishes it (dataset::derived_body_rates).
 std::vector<GyroSample> derived_gyro(const dataset::OptiTrackTrack& track, const DerivedGyroOptions& options);
 
 // What one frame gives the controller path.

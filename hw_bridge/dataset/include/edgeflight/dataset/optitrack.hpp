@@ -101,6 +101,19 @@ class OptiTrackTrack {
   OptiTrackConfig config_;
 };
 
+// The dataset's derived gyro, as `hw_bridge dataset` publishes it and offline tools mirror it:
+// body_rates_at(t, half_window_s) on the grid t_first + k / rate_hz (k counted, not summed) from
+// the first to the last cleaned sample, where valid (tracking gaps leave holes).
+struct DerivedRatesConfig {
+  double rate_hz = 100.0;
+  double half_window_s = 0.1;  // the central-difference half window (as the truth velocity's)
+};
+struct DerivedRate {
+  double t_s = 0.0;  // take clock
+  Vec3d w_B_rad_s;
+};
+std::vector<DerivedRate> derived_body_rates(const OptiTrackTrack& track, const DerivedRatesConfig& config = {});
+
 // Parses and cleans. False + one-line error if the file is missing or has no valid row at all.
 bool read_optitrack(const std::string& path, const OptiTrackConfig& config, OptiTrackTrack& out, std::string& error);
 bool parse_optitrack(std::istream& in, const OptiTrackConfig& config, OptiTrackTrack& out, std::string& error);

@@ -33,8 +33,9 @@ struct DatasetArgs {
   bool keep_flagged = false;    // also publish repeated images / burst frames / non-increasing stamps
   int wait_subscribers = 0;     // wait for this many frame readers before starting (0 = start at once)
   double wait_timeout_s = 30.0;
-  double imu_rate_hz = 100.0;   // rate of the derived body-rate samples
-  double derivative_half_window_s = 0.1;  // central-difference half window for velocity and body rates
+  double imu_rate_hz = dataset::DerivedRatesConfig{}.rate_hz;  // rate of the derived body-rate samples
+  // central-difference half window for velocity and body rates
+  double derivative_half_window_s = dataset::DerivedRatesConfig{}.half_window_s;
   dataset::OptiTrackConfig optitrack;
   preview::PreviewConfig preview;
 
