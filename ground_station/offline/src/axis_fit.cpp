@@ -50,4 +50,11 @@ TakeAxisFit fit_take_axes(const std::vector<const MethodResult*>& methods, const
   return out;
 }
 
+bool interval_truth(const dataset::OptiTrackTrack& track, double t0_s, double t1_s, IntervalTruth& out) {
+  dataset::Vec3d v, rpy;
+  if (!track.mean_velocity(t0_s, t1_s, v) || !track.attitude_at(0.5 * (t0_s + t1_s), rpy)) return false;
+  out = {v.x, v.z, rpy.z};
+  return true;
+}
+
 }  // namespace edgeflight::offline

@@ -81,11 +81,11 @@ edgeflow::BoardMapping fit_mapping(const dataset::Sequence& seq, const dataset::
     if (!rows[i].processed) continue;
     if (prev >= 0 && in_window[i]) {
       const double t0 = rows[static_cast<std::size_t>(prev)].t_s, t1 = rows[i].t_s;
-      dataset::Vec3d v, rpy;
-      if (track.mean_velocity(t0, t1, v) && track.attitude_at(0.5 * (t0 + t1), rpy)) {
-        vX[i] = v.x;
-        vZ[i] = v.z;
-        yaw[i] = rpy.z;
+      IntervalTruth g;
+      if (interval_truth(track, t0, t1, g)) {
+        vX[i] = g.vX;
+        vZ[i] = g.vZ;
+        yaw[i] = g.yaw_rad;
         truth[i] = 1;
       }
     }

@@ -183,11 +183,11 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
     const bool loaded = !out.have_lk || dataset::load_frame(seq, i, cur_frame, err, width, height);
     if (prev >= 0 && loaded) {
       const double t0 = out.t_s[static_cast<std::size_t>(prev)], t1 = out.t_s[i];
-      dataset::Vec3d v, rpy;
-      if (track.mean_velocity(t0, t1, v) && track.attitude_at(0.5 * (t0 + t1), rpy)) {
-        wX[i] = v.x;
-        wZ[i] = v.z;
-        yaw[i] = rpy.z;
+      IntervalTruth g;
+      if (interval_truth(track, t0, t1, g)) {
+        wX[i] = g.vX;
+        wZ[i] = g.vZ;
+        yaw[i] = g.yaw_rad;
         out.gt_valid[i] = 1;
       }
 #ifdef EF_HAVE_BASELINES

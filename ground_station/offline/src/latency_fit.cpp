@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "edgeflight/offline/axis_fit.hpp"
 #include "edgeflight/offline/eval.hpp"
 
 namespace edgeflight::offline {
@@ -30,14 +31,13 @@ LatencyFit fit_frame_latency(const dataset::Sequence& seq, const dataset::OptiTr
   for (int s = 0; s < steps; ++s) {
     const double lag = options.min_s + s * options.step_s;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
-      dataset::Vec3d v, rpy;
-      const double t0 = pairs[k].t0 - lag, t1 = pairs[k].t1 - lag;
+      IntervalTruth g;
       const std::size_t j = k * static_cast<std::size_t>(steps) + static_cast<std::size_t>(s);
-      if (!ok[k] || !track.mean_velocity(t0, t1, v) || !track.attitude_at(0.5 * (t0 + t1), rpy)) {
+      if (!ok[k] || !interval_truth(track, pairs[k].t0 - lag, pairs[k].t1 - lag, g)) {
         ok[k] = 0;
         continue;
       }
-      const auto hv = heading_frame(v.x, v.z, rpy.z, yaw_sign);
+      const auto hv = heading_frame(g.vX, g.vZ, g.yaw_rad, yaw_sign);
       mapping.apply(hv[0], hv[1], gx[j], gy[j]);
     }
   }

@@ -16,6 +16,13 @@ struct TakeAxisFit {
   std::vector<double> method_angle_rad;  // the angle each method alone would have given
 };
 
+// The truth one frame pair measures (eval.hpp, rule 4): OptiTrack's mean horizontal velocity
+// (world X, Z) over [t0_s, t1_s] and its yaw at the middle; false outside one valid stretch.
+struct IntervalTruth {
+  double vX = 0.0, vZ = 0.0, yaw_rad = 0.0;
+};
+bool interval_truth(const dataset::OptiTrackTrack& track, double t0_s, double t1_s, IntervalTruth& out);
+
 // For each heading convention (yaw sign +1, 0, -1) the map is fitted on all `methods`' valid
 // frames together (no method gets a mapping tuned to itself alone) against the truth
 // (world vX, vZ and yaw per frame, where truth_valid); the convention with the smallest residual
