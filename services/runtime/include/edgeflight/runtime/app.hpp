@@ -64,17 +64,28 @@ int parse_command_line(const std::string& process_name, CLI::App& app, int argc,
 int run_main(const std::string& process_name, int argc, char** argv, CLI::App& app,
              const CommonOptions& common, const std::function<int()>& body);
 
-// A service's whole main: the common options, its `Config` (--config, --print-config), a node
-// named `node_name`, then `run(node, config)`, which builds the service on the node and spins.
+// A service's own command-line options beyond the common ones: `add` registers them, `apply`
+// lays what they say over the configuration after --config (and before it is validated).
+template <typename Config>
+struct ServiceOptions {
+  std::function<void(CLI::App&)> add;
+  std::function<void(Config&)> apply;
+};
+
+// A service's whole main: the common options (and `options`), its `Config` (--config,
+// --print-config), a node named `node_name`, then `run(node, config)`, which builds the service
+// on the node and spins.
 template <typename Config>
 int run_service(const std::string& process_name, const std::string& description, const std::string& node_name,
-                int argc, char** argv, const std::function<int(Node&, const Config&)>& run) {
+                int argc, char** argv, const std::function<int(Node&, const Config&)>& run,
+                const ServiceOptions<Config>& options = {}) {
   CLI::App app{description};
   CommonOptions common;
   add_common_options(app, common);
+  if (options.add) options.add(app);
   return run_main(process_name, argc, argv, app, common, [&] {
     Config config;
-    if (configure(common, config)) return 0;
+    if (configure(common, config, options.apply)) return 0;
     Node node(node_options(common, node_name));
     return run(node, config);
   });
