@@ -2,11 +2,12 @@
 set(EF_OFFLINE_SOURCES
   src/cli_util.cpp src/config_file.cpp src/flow_run.cpp src/histograms.cpp src/metrics.cpp
   src/eval.cpp src/simulate.cpp src/flow_cmd.cpp src/eval_cmd.cpp
-  src/sensor_stats.cpp src/sensor_stats_cmd.cpp src/filtered.cpp src/axis_fit.cpp src/calibrate_cmd.cpp)
+  src/sensor_stats.cpp src/sensor_stats_cmd.cpp src/filtered.cpp src/axis_fit.cpp src/calibrate_cmd.cpp
+  src/eval_stack.cpp)
 ef_library(ef_offline
   SOURCES ${EF_OFFLINE_SOURCES}
   PUBLIC_DEPS ef_edgeflow_core ef_controller_core ef_geometry ef_dataset ef_sim CLI11::CLI11
-  DEPS ef_edgeflow_board ef_config_yaml ef_plot ef_introspection yaml-cpp)
+  DEPS ef_edgeflow_board ef_config_yaml ef_plot ef_introspection ef_mcap yaml-cpp)
 if(TARGET ef_baselines)
   # Only the Lucas-Kanade baseline of `efctl eval` needs OpenCV (ef_baselines); without it eval
   # compares EdgeFlow alone and says so.

@@ -180,3 +180,10 @@ ef_test(doctor_test
   DEPS ef_testsupport ef_runtime
   LABELS integration TIMEOUT 400)
 add_dependencies(doctor_test efctl ef_testnode edgeflow_service controller_service)
+
+# efctl eval --stack: the services on a recorded take over DDS vs the offline filtered row (domains 5-7).
+ef_test(eval_stack_test
+  SOURCES eval_stack_test.cpp
+  DEPS ef_testsupport
+  LABELS integration TIMEOUT 900 DATASET)
+add_dependencies(eval_stack_test efctl hw_bridge edgeflow_service controller_service)

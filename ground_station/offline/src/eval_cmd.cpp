@@ -16,6 +16,7 @@
 #include "edgeflight/offline/cli_util.hpp"
 #include "edgeflight/offline/config_file.hpp"
 #include "edgeflight/offline/eval.hpp"
+#include "edgeflight/offline/eval_stack.hpp"
 #include "edgeflight/offline/commands.hpp"
 #include "edgeflight/offline/simulate.hpp"
 #include "edgeflight/plot/plot.hpp"
@@ -36,6 +37,8 @@ struct EvalArgs {
   bool simulate = false;
   std::string sim_config;
   std::optional<double> disparity_offset_px;
+  bool stack = false;
+  int domain = StackOptions{}.domain;
 };
 
 std::string fmt(const char* f, double v) {
@@ -55,6 +58,28 @@ int filtered_valid_frames(const TakeResult& t, const FilteredSeries& f) {
   int n = 0;
   for (std::size_t i = 0; i < t.common.size() && i < f.valid.size(); ++i) n += t.common[i] && f.valid[i];
   return n;
+}
+
+// The live stack's row under the offline filtered row it must agree with.
+std::string stack_row(const TakeResult& t, const StackRun& s) {
+  return table_row(t.name, t.common_frames - s.missing_common, "stack (controller, live DDS)", s.velocity.metrics, NAN);
+}
+
+std::string stack_notes(const std::vector<TakeResult>& takes, const std::vector<StackRun>& stacks, int domain) {
+  std::ostringstream os;
+  os << "# stack: hw_bridge dataset -> edgeflow_service (node.use_gyro false, eval's EdgeFlow config and offset) -> "
+        "controller_service over DDS domain "
+     << domain << ", control/velocity recorded by efctl record and joined to frames by source_stamp_ns\n";
+  const auto rel = [](double live, double off) { return fmt("%+.2f %%", 100.0 * (live - off) / off); };
+  for (std::size_t k = 0; k < takes.size() && k < stacks.size(); ++k) {
+    const AxisMetrics& live = stacks[k].velocity.metrics;
+    const AxisMetrics& off = takes[k].edgeflow_filtered.metrics;
+    os << "# " << takes[k].name << ": stack vs EdgeFlow filtered MSE x " << rel(live.mse_x, off.mse_x) << ", y "
+       << rel(live.mse_y, off.mse_y) << "; " << stacks[k].published << " estimates recorded, " << stacks[k].matched
+       << " on a frame stamp, " << stacks[k].missing_common << " of the " << takes[k].common_frames
+       << " scored frames without one\n";
+  }
+  return os.str();
 }
 
 std::string metrics_json(const AxisMetrics& m, double us) {
@@ -271,6 +296,11 @@ void run_eval(const EvalArgs& a) {
   }
   std::vector<TakeResult> takes;
   for_each_take(a.dirs, "eval", [&](std::size_t k) { takes.push_back(evaluate_take(a.dirs[k], opt)); });
+  std::vector<StackRun> stacks;
+  if (a.stack) {
+    const StackOptions so{a.domain, 1.0, {}, a.controller_config};
+    for_each_take(a.dirs, "eval --stack", [&](std::size_t k) { stacks.push_back(run_stack_take(takes[k], opt, so)); });
+  }
   const bool lk = !takes.empty() && takes[0].have_lk;
   std::ostringstream os;
   if (a.json) {
@@ -286,6 +316,7 @@ void run_eval(const EvalArgs& a) {
          << ",\"edgeflow\":" << metrics_json(t.edgeflow.metrics, t.edgeflow.mean_compute_us)
          << ",\"edgeflow_filtered\":" << metrics_json(t.edgeflow_filtered.metrics, NAN)
          << ",\"edgeflow_filtered_valid_frames\":" << filtered_valid_frames(t, t.ef_filter_run);
+      if (!stacks.empty()) os << ",\"stack\":" << metrics_json(stacks[k].velocity.metrics, NAN);
       if (t.have_lk) os << ",\"lk\":" << metrics_json(t.lk.metrics, t.lk.mean_compute_us);
       if (t.have_lk) {
         os << ",\"lk_filtered\":" << metrics_json(t.lk_filtered.metrics, NAN)
@@ -306,6 +337,7 @@ void run_eval(const EvalArgs& a) {
       os << table_row(t.name, t.common_frames, "EdgeFlow", t.edgeflow.metrics, t.edgeflow.mean_compute_us);
       if (t.have_lk) os << table_row(t.name, t.common_frames, "LK filtered", t.lk_filtered.metrics, NAN);
       os << table_row(t.name, t.common_frames, "EdgeFlow filtered", t.edgeflow_filtered.metrics, NAN);
+      if (!stacks.empty()) os << stack_row(t, stacks[static_cast<std::size_t>(&t - takes.data())]);
       pooled_frames += t.common_frames;
     }
     if (lk) os << table_row("pooled", pooled_frames, "Lucas-Kanade", pooled_metrics(takes, true), NAN);
@@ -347,6 +379,7 @@ void run_eval(const EvalArgs& a) {
     os << "# filtered: controller_service's estimator (" << (a.controller_config.empty() ? "default configuration" : a.controller_config)
        << ", estimator.derotate " << (opt.filtered.controller.estimator.derotate ? "on" : "off")
        << ") over each method's per-frame flow, de-rotated with the take's derived gyro (OptiTrack body rates)\n";
+    if (!stacks.empty()) os << stack_notes(takes, stacks, a.domain);
     if (!lk) os << "# Lucas-Kanade baseline not run (" << (lk_available() ? "--no-lk" : "not built: ef_baselines needs OpenCV") << ")\n";
   }
   std::cout << os.str();
@@ -384,6 +417,13 @@ void add_eval_command(CLI::App& app) {
   sub->add_option("--sim-config", args->sim_config, "Simulator configuration (the hw_bridge sim --config layout) for --simulate")
       ->needs(simulate);
   simulate->excludes("--csv")->excludes("--plot");
+  auto* stack = sub->add_flag("--stack", args->stack,
+                              "Also play each take through hw_bridge dataset -> edgeflow_service -> controller_service "
+                              "over DDS, record control/velocity and score it beside the EdgeFlow filtered row "
+                              "(programs from EF_BIN_DIR, else beside efctl)");
+  sub->add_option("--domain", args->domain, "DDS domain of the --stack runs")->capture_default_str()->check(CLI::Range(0, 232))
+      ->needs(stack);
+  stack->excludes(simulate);
   sub->callback([args] { run_eval(*args); });
 }
 
