@@ -49,6 +49,14 @@ std::string bin_dir_with(const std::string& name, const std::string& script) {
   return dir.string();
 }
 
+// efctl eval --stack on take3 with the programs of `bin_dir`; returns the exit status.
+int eval_stack_with(const std::string& bin_dir, std::string& err) {
+  std::string out;
+  return ts::run({ts::bin("efctl"), "eval", real_take(), "--no-lk", "--stack", "--domain",
+                  std::to_string(ts::unique_domain(5))},
+                 120, &out, &err, {{"EF_BIN_DIR", bin_dir}});
+}
+
 }  // namespace
 
 TEST(EvalStackRealData, LiveControllerAgreesWithOfflineFilteredRow) {
@@ -79,10 +87,8 @@ TEST(EvalStackRealData, LiveControllerAgreesWithOfflineFilteredRow) {
 TEST(EvalStackRealData, MissingProgramIsAClearError) {
   EF_REQUIRE_DATASET("take3");
   const std::string dir = bin_dir_with("hw_bridge", "");
-  std::string out, err;
-  const int rc = ts::run({ts::bin("efctl"), "eval", real_take(), "--no-lk", "--stack", "--domain",
-                          std::to_string(ts::unique_domain(5))},
-                         120, &out, &err, {{"EF_BIN_DIR", dir}});
+  std::string err;
+  const int rc = eval_stack_with(dir, err);
   EXPECT_EQ(rc, 1) << err;
   EXPECT_NE(err.find("hw_bridge not found in " + dir), std::string::npos) << err;
   fs::remove_all(dir);
@@ -91,10 +97,8 @@ TEST(EvalStackRealData, MissingProgramIsAClearError) {
 TEST(EvalStackRealData, FailingChildIsAClearErrorAndStopsTheOthers) {
   EF_REQUIRE_DATASET("take3");
   const std::string dir = bin_dir_with("edgeflow_service", "#!/bin/sh\necho 'edgeflow_service: broken on purpose' >&2\nexit 3\n");
-  std::string out, err;
-  const int rc = ts::run({ts::bin("efctl"), "eval", real_take(), "--no-lk", "--stack", "--domain",
-                          std::to_string(ts::unique_domain(5))},
-                         120, &out, &err, {{"EF_BIN_DIR", dir}});
+  std::string err;
+  const int rc = eval_stack_with(dir, err);
   EXPECT_EQ(rc, 1) << err;
   EXPECT_NE(err.find("edgeflow_service exited with 3: edgeflow_service: broken on purpose"), std::string::npos) << err;
   // Nothing the run started is left: no process runs from the replaced folder.
