@@ -42,6 +42,31 @@ void collect(const TakeResult& t, const MethodResult& m, std::vector<double>& ex
   }
 }
 
+// EdgeFlow (with `config`) over the sequence: per-frame velocities where both axes are valid.
+MethodResult run_edgeflow(const dataset::Sequence& seq, const edgeflow::Config& config, const char* name,
+                          std::vector<FlowRow>& rows) {
+  FlowRunOptions fo;
+  fo.config = config;
+  FlowRunStats st;
+  rows = run_flow(seq, fo, st);
+  const std::size_t n = rows.size();
+  MethodResult m;
+  m.name = name;
+  m.vx.assign(n, 0.0);
+  m.vy.assign(n, 0.0);
+  m.valid.assign(n, 0);
+  m.mean_compute_us = st.mean_compute_us;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (rows[i].vx_valid && rows[i].vy_valid) {
+      m.vx[i] = rows[i].vx_m_s;
+      m.vy[i] = rows[i].vy_m_s;
+      m.valid[i] = 1;
+      ++m.frames_valid;
+    }
+  }
+  return m;
+}
+
 void take_filtered(MethodResult& m, const char* name, const FilteredSeries& f) {
   m.name = name;
   m.vx = f.vx;
@@ -65,11 +90,16 @@ std::array<double, 2> heading_frame(double vX, double vZ, double yaw_rad, int si
   return {std::cos(a) * vX - std::sin(a) * vZ, std::sin(a) * vX + std::cos(a) * vZ};
 }
 
+std::string take_name(const std::string& dir) {
+  const std::filesystem::path p = std::filesystem::path(dir).lexically_normal();
+  const std::string name = p.filename().string();
+  return name.empty() ? p.parent_path().filename().string() : name;
+}
+
 TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   TakeResult out;
   out.dir = dir;
-  out.name = std::filesystem::path(dir).lexically_normal().filename().string();
-  if (out.name.empty()) out.name = std::filesystem::path(dir).lexically_normal().parent_path().filename().string();
+  out.name = take_name(dir);
   dataset::Sequence seq;
   std::string err;
   if (!dataset::open_sequence(dir, options.sequence, seq, err)) throw std::runtime_error(err);
@@ -92,35 +122,44 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   FlowRunOptions fo;
   fo.config = options.config;
   out.calibration_frames = 0;
+  // A calibration window: only its frames calibrate, only the frames after it are scored.
+  const double window_end_s = options.calibration_window_s > 0.0 && n > 0 ? out.t_s[0] + options.calibration_window_s : -INFINITY;
+  out.scored_from_s = window_end_s;
+  const auto calibrates = [&](std::size_t i) { return options.calibration_window_s <= 0.0 || out.t_s[i] < window_end_s; };
   if (options.disparity_offset_px) {
     out.disparity_offset_px = *options.disparity_offset_px;
   } else {
-    const CalibrationResult cal = calibrate_from_heights(seq, fo.config, out.gt_height_m);
-    if (!cal.valid) throw std::runtime_error(dir + ": disparity-offset calibration failed (no valid stereo match)");
+    std::vector<double> cal_heights = out.gt_height_m;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!calibrates(i)) cal_heights[i] = NAN;
+    }
+    const CalibrationResult cal = calibrate_from_heights(seq, fo.config, cal_heights);
+    if (!cal.valid) {
+      throw std::runtime_error(dir + ": disparity-offset calibration failed (no valid stereo match" +
+                               (options.calibration_window_s > 0.0
+                                    ? " at an OptiTrack height in [0.3, 5] m in the calibration window at the start)"
+                                    : std::string(")")));
+    }
     out.disparity_offset_px = cal.offset_px;
     out.calibration_frames = cal.used;
   }
   fo.config.disparity_offset_px = out.disparity_offset_px;
-  FlowRunStats st;
-  const std::vector<FlowRow> rows = run_flow(seq, fo, st);
+  std::vector<FlowRow> rows;
+  out.edgeflow = run_edgeflow(seq, fo.config, "EdgeFlow", rows);
   int width = 0, height = 0;
   if (!sequence_image_size(seq, width, height, err)) throw std::runtime_error(err);
-
-  out.edgeflow.name = "EdgeFlow";
-  out.edgeflow.vx.assign(n, 0.0);
-  out.edgeflow.vy.assign(n, 0.0);
-  out.edgeflow.valid.assign(n, 0);
-  out.edgeflow.mean_compute_us = st.mean_compute_us;
   out.ef_height_m.assign(n, NAN);
   for (std::size_t i = 0; i < n; ++i) {
     const FlowRow& r = rows[i];
     if (r.processed && r.result.height_valid) out.ef_height_m[i] = r.result.height_m;
-    if (r.vx_valid && r.vy_valid) {
-      out.edgeflow.vx[i] = r.vx_m_s;
-      out.edgeflow.vy[i] = r.vy_m_s;
-      out.edgeflow.valid[i] = 1;
-      ++out.edgeflow.frames_valid;
-    }
+  }
+  if (options.paper_config) {
+    // The same board offset; the paper's method on the same frames (its frame flags are the same).
+    edgeflow::Config pc = *options.paper_config;
+    pc.disparity_offset_px = out.disparity_offset_px;
+    std::vector<FlowRow> paper_rows;
+    out.paper = run_edgeflow(seq, pc, "Paper", paper_rows);
+    out.have_paper = true;
   }
 
   // Ground truth over each processed frame's interval, and LK on the same frame pairs.
@@ -187,15 +226,20 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
   if (out.have_lk) out.lk_filter_run = run_filtered(out.t_s, lk_in, gyro, options.filtered);
   take_filtered(out.lk_filtered, "LK filtered", out.lk_filter_run);
 
-  // Image-axis mapping: heading convention (yaw sign) and 2x2 orthogonal map fitted per take on
-  // both methods' velocities together (neither method gets a mapping tuned to itself alone).
+  // Image-axis mapping: heading convention (yaw sign) and 2x2 orthogonal map fitted on the
+  // calibration frames of all raw methods together (no method gets a mapping tuned to itself
+  // alone), unless it was calibrated elsewhere (then this take's fit is only printed).
+  std::vector<std::uint8_t> fit_ok = out.gt_valid;  // frames the mapping may be fitted on
+  for (std::size_t i = 0; i < n; ++i) fit_ok[i] = fit_ok[i] && calibrates(i);
   std::vector<const MethodResult*> fitted{&out.edgeflow};
   if (out.have_lk) fitted.push_back(&out.lk);
-  const TakeAxisFit fit = fit_take_axes(fitted, out.gt_valid, wX, wZ, yaw);
-  out.mapping = fit.mapping;
-  out.yaw_sign = fit.yaw_sign;
+  if (out.have_paper) fitted.push_back(&out.paper);
+  const TakeAxisFit fit = fit_take_axes(fitted, fit_ok, wX, wZ, yaw);
+  out.mapping = options.mapping ? options.mapping->mapping : fit.mapping;
+  out.yaw_sign = options.mapping ? options.mapping->yaw_sign : fit.yaw_sign;
   out.ef_mapping_angle_deg = fit.method_angle_rad[0] * kRadToDeg;
   out.lk_mapping_angle_deg = out.have_lk ? fit.method_angle_rad[1] * kRadToDeg : NAN;
+  if (options.fit_latency) out.latency = fit_frame_latency(seq, track, fo, out.mapping, out.yaw_sign);
   out.gt_x.assign(n, 0.0);
   out.gt_y.assign(n, 0.0);
   out.common.assign(n, 0);
@@ -204,7 +248,8 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
     const auto hv = heading_frame(wX[i], wZ[i], yaw[i], out.yaw_sign);
     out.mapping.apply(hv[0], hv[1], out.gt_x[i], out.gt_y[i]);
     if (out.edgeflow.valid[i] && (!out.have_lk || out.lk.valid[i]) && out.edgeflow_filtered.valid[i] &&
-        (!out.have_lk || out.lk_filtered.valid[i])) {
+        (!out.have_lk || out.lk_filtered.valid[i]) && (!out.have_paper || out.paper.valid[i]) &&
+        out.t_s[i] >= out.scored_from_s) {
       out.common[i] = 1;
       ++out.common_frames;
     }
@@ -218,8 +263,8 @@ TakeResult evaluate_take(const std::string& dir, const EvalOptions& options) {
                              ", " + std::to_string(out.edgeflow_filtered.frames_valid) + " a published filtered estimate" +
                              ", and none has all of them");
   }
-  for (MethodResult* m : {&out.edgeflow, &out.edgeflow_filtered, &out.lk, &out.lk_filtered}) {
-    if ((m == &out.lk || m == &out.lk_filtered) && !out.have_lk) break;
+  for (MethodResult* m : {&out.edgeflow, &out.edgeflow_filtered, &out.lk, &out.lk_filtered, &out.paper}) {
+    if (((m == &out.lk || m == &out.lk_filtered) && !out.have_lk) || (m == &out.paper && !out.have_paper)) continue;
     std::vector<double> ex, ey, gx, gy;
     collect(out, *m, ex, ey, gx, gy);
     m->metrics = metrics_on(ex, ey, gx, gy);

@@ -1,8 +1,11 @@
 // `efctl eval DIR... [--csv OUT] [--plot OUT.png|.svg|.pdf] [--json] [--no-lk] [--config YAML]
-//             [--controller-config YAML] [--simulate [--sim-config YAML]]`
+//             [--controller-config YAML] [--board FILE] [--method edgeflow|paper|all]
+//             [--calibration session|own] [--session A,B]... [--sessions FILE] [--ablation]
+//             [--simulate [--sim-config YAML]]`
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -18,6 +21,9 @@
 #include "edgeflight/offline/eval.hpp"
 #include "edgeflight/offline/eval_stack.hpp"
 #include "edgeflight/offline/commands.hpp"
+#include "edgeflight/offline/ablation.hpp"
+#include "edgeflight/offline/paper_method.hpp"
+#include "edgeflight/offline/protocol.hpp"
 #include "edgeflight/offline/simulate.hpp"
 #include "edgeflight/plot/plot.hpp"
 
@@ -39,6 +45,12 @@ struct EvalArgs {
   std::optional<double> disparity_offset_px;
   bool stack = false;
   int domain = StackOptions{}.domain;
+  std::string method = "all";
+  std::string calibration = "session";
+  std::vector<std::string> session;
+  std::string sessions_file;
+  double calibration_window_s = 10.0;
+  bool ablation = false;
 };
 
 std::string fmt(const char* f, double v) {
@@ -65,16 +77,22 @@ std::string stack_row(const TakeResult& t, const StackRun& s) {
   return table_row(t.name, t.common_frames - s.missing_common, "stack (controller, live DDS)", s.velocity.metrics, NAN);
 }
 
+std::string stack_pooled_row(const std::vector<TakeResult>& takes, const std::vector<StackRun>& stacks) {
+  int frames = 0;
+  for (std::size_t k = 0; k < takes.size() && k < stacks.size(); ++k) frames += takes[k].common_frames - stacks[k].missing_common;
+  return table_row("pooled", frames, "stack (controller, live DDS)", pooled_stack_metrics(takes, stacks), NAN);
+}
+
 std::string stack_notes(const std::vector<TakeResult>& takes, const std::vector<StackRun>& stacks, int domain) {
   std::ostringstream os;
   os << "# stack: hw_bridge dataset -> edgeflow_service (node.use_gyro false, eval's EdgeFlow config and offset) -> "
         "controller_service over DDS domain "
      << domain << ", control/velocity recorded by efctl record and joined to frames by source_stamp_ns\n";
-  const auto rel = [](double live, double off) { return fmt("%+.2f %%", 100.0 * (live - off) / off); };
+  const auto rel = [](double live, double off) { return fmt("%+.3f %%", 100.0 * (live - off) / off); };
   for (std::size_t k = 0; k < takes.size() && k < stacks.size(); ++k) {
     const AxisMetrics& live = stacks[k].velocity.metrics;
     const AxisMetrics& off = takes[k].edgeflow_filtered.metrics;
-    os << "# " << takes[k].name << ": stack vs EdgeFlow filtered MSE x " << rel(live.mse_x, off.mse_x) << ", y "
+    os << "# " << takes[k].name << ": stack vs " << takes[k].edgeflow.name << " filtered MSE x " << rel(live.mse_x, off.mse_x) << ", y "
        << rel(live.mse_y, off.mse_y) << "; " << stacks[k].published << " estimates recorded, " << stacks[k].matched
        << " on a frame stamp, " << stacks[k].missing_common << " of the " << takes[k].common_frames
        << " scored frames without one\n";
@@ -196,6 +214,7 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
   }
   EvalOptions sim_opt = opt;
   sim_opt.sequence = simulated_sequence_options();
+  sim_opt.fit_latency = true;  // the simulated take's own measurement: it should find what was rendered
   struct Pair {
     TakeResult real, sim;
     SimulatedTake rendered;
@@ -205,7 +224,9 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
     TempDir tmp{std::filesystem::temp_directory_path() /
                 ("efctl-eval-sim-" + std::to_string(::getpid()) + "-" + std::to_string(k))};
     Pair p;
-    p.real = evaluate_take(a.dirs[k], opt);
+    EvalOptions real_opt = opt;
+    real_opt.fit_latency = true;
+    p.real = evaluate_take(a.dirs[k], real_opt);
     // The board's heading on the tracked body differs between sessions: the camera is mounted
     // as the real take's fitted image-axis mapping says (a rotation by angle a: mount yaw -a),
     // with the heading convention that fitted best (yaw sign s: body yaw = -s * logged yaw).
@@ -213,6 +234,8 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
     sim::TrajectoryOptions to;
     if (!p.real.mapping.reflected) take_config.camera.mount_rpy_rad[2] = -p.real.mapping.angle_rad;
     to.yaw_sign = -p.real.yaw_sign;
+    // ... and its frames are exposed as long before their stamps as the real take's were.
+    if (p.real.latency.valid) to.stamp_latency_s = p.real.latency.latency_s;
     p.rendered = render_take(a.dirs[k], take_config, to, tmp.path.string());
     p.sim = evaluate_take(tmp.path.string(), sim_opt);
     p.sim.name = p.real.name;
@@ -226,6 +249,8 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
       const Pair& p = pairs[k];
       os << (k ? "," : "") << "{\"take\":" << json_string(p.real.name)
          << ",\"real_mapping_reflected\":" << (p.real.mapping.reflected ? "true" : "false")
+         << ",\"stamp_delay_s\":{\"real\":" << (p.real.latency.valid ? json_number(p.real.latency.latency_s) : std::string("null"))
+         << ",\"sim\":" << (p.sim.latency.valid ? json_number(p.sim.latency.latency_s) : std::string("null")) << "}"
          << ",\"frames\":{\"real\":" << p.real.common_frames
          << ",\"sim\":" << p.sim.common_frames << "}";
       for (int axis = 0; axis < 2; ++axis) {
@@ -256,7 +281,11 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
          << " deg (yaw sign " << p.real.yaw_sign << "), sim " << (p.sim.mapping.reflected ? "reflection " : "rotation ")
          << fmt("%.1f", p.sim.mapping.angle_rad * 180.0 / M_PI) << " deg (yaw sign " << p.sim.yaw_sign << "); "
          << p.rendered.frames << " frames rendered, " << p.rendered.frames_held << " from a held pose (no tracking), "
-         << p.rendered.frames_repeated << " repeats of the previous frame\n";
+         << p.rendered.frames_repeated << " repeats of the previous frame; stamp delay real "
+         << (p.real.latency.valid ? fmt("%.2f", p.real.latency.latency_s) + " s (correlation " + fmt("%.3f", p.real.latency.correlation) +
+                                        ", at 0 s " + fmt("%.3f", p.real.latency.correlation_at_zero) + ")"
+                                  : std::string("not measured (too few frames), rendered at 0 s"))
+         << ", sim " << (p.sim.latency.valid ? fmt("%.2f", p.sim.latency.latency_s) + " s" : std::string("not measured")) << "\n";
       if (p.real.mapping.reflected) {
         os << "# " << p.real.name << ": the real mapping is a reflection, which no camera mount gives: the simulated "
               "camera keeps the default heading, so its image axes are not the real take's\n";
@@ -266,8 +295,43 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
   std::cout << os.str();
 }
 
+CalibrationProtocol protocol_of(const EvalArgs& a) {
+  return a.calibration == "own" ? CalibrationProtocol::kOwn : CalibrationProtocol::kSession;
+}
+
+// --session lists, else --sessions FILE, else a sessions.txt beside the takes (each folder read once).
+Sessions sessions_of(const EvalArgs& a) {
+  Sessions s;
+  for (const std::string& text : a.session) s.push_back(parse_session(text));
+  if (!a.sessions_file.empty()) {
+    const Sessions f = read_sessions_file(a.sessions_file);
+    s.insert(s.end(), f.begin(), f.end());
+  }
+  if (a.session.empty() && a.sessions_file.empty()) {
+    std::vector<std::filesystem::path> seen;
+    for (const std::string& d : a.dirs) {
+      std::filesystem::path folder = std::filesystem::path(d).lexically_normal();
+      if (folder.filename().empty()) folder = folder.parent_path();
+      const std::filesystem::path file = folder.parent_path() / "sessions.txt";
+      if (std::find(seen.begin(), seen.end(), file) != seen.end()) continue;
+      seen.push_back(file);
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(file, ec)) continue;
+      const Sessions f = read_sessions_file(file.string());
+      s.insert(s.end(), f.begin(), f.end());
+    }
+  }
+  check_sessions(s);
+  return s;
+}
+
+ProtocolEvaluator make_protocol(const EvalArgs& a, const EvalOptions& opt) {
+  return ProtocolEvaluator(opt, protocol_of(a), sessions_of(a), a.dirs, a.calibration_window_s);
+}
+
 void run_eval(const EvalArgs& a) {
   EvalOptions opt;
+  const bool paper_only = a.method == "paper";
   opt.run_lk = !a.no_lk;
   opt.disparity_offset_px = a.disparity_offset_px;
   if (opt.run_lk && !lk_available()) {
@@ -286,22 +350,41 @@ void run_eval(const EvalArgs& a) {
   } catch (const std::exception& e) {
     fail("eval", e.what());
   }
+  if (paper_only) opt.config = paper_method_config(opt.config);
   if (a.print_config) {
     std::cout << config_yaml(opt.config);
     return;
   }
   if (a.simulate) {
-    run_simulate(a, opt);
+    run_simulate(a, opt);  // the configured method alone, real vs simulated
     return;
   }
+  if (a.method == "all" && !a.ablation) opt.paper_config = paper_method_config(opt.config);
+  std::optional<ProtocolEvaluator> protocol;
+  try {
+    protocol.emplace(make_protocol(a, opt));
+    if (a.ablation) {
+      std::cout << ablation_table(a.dirs, opt, protocol_of(a), sessions_of(a), a.calibration_window_s);
+      return;
+    }
+  } catch (const CLI::Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    fail("eval", e.what());
+  }
   std::vector<TakeResult> takes;
-  for_each_take(a.dirs, "eval", [&](std::size_t k) { takes.push_back(evaluate_take(a.dirs[k], opt)); });
+  for_each_take(a.dirs, "eval", [&](std::size_t k) {
+    takes.push_back(protocol->evaluate(a.dirs[k]));
+    if (paper_only) takes.back().edgeflow.name = "Paper";
+  });
   std::vector<StackRun> stacks;
   if (a.stack) {
     const StackOptions so{a.domain, 1.0, {}, a.controller_config};
     for_each_take(a.dirs, "eval --stack", [&](std::size_t k) { stacks.push_back(run_stack_take(takes[k], opt, so)); });
   }
   const bool lk = !takes.empty() && takes[0].have_lk;
+  const bool paper = !takes.empty() && takes[0].have_paper;
+  const std::string main_key = paper_only ? "paper" : "edgeflow";
   std::ostringstream os;
   if (a.json) {
     os << "{\"takes\":[";
@@ -313,37 +396,55 @@ void run_eval(const EvalArgs& a) {
          << ",\"reflected\":" << (t.mapping.reflected ? "true" : "false") << ",\"yaw_sign\":" << t.yaw_sign
          << ",\"m\":[[" << json_number(t.mapping.m[0][0]) << "," << json_number(t.mapping.m[0][1]) << "],["
          << json_number(t.mapping.m[1][0]) << "," << json_number(t.mapping.m[1][1]) << "]]}"
-         << ",\"edgeflow\":" << metrics_json(t.edgeflow.metrics, t.edgeflow.mean_compute_us)
-         << ",\"edgeflow_filtered\":" << metrics_json(t.edgeflow_filtered.metrics, NAN)
-         << ",\"edgeflow_filtered_valid_frames\":" << filtered_valid_frames(t, t.ef_filter_run);
+         << ",\"calibration\":" << json_string(t.calibration) << ",\"scored_from_s\":" << json_number(t.scored_from_s)
+         << ",\"" << main_key << "\":" << metrics_json(t.edgeflow.metrics, t.edgeflow.mean_compute_us)
+         << ",\"" << main_key << "_filtered\":" << metrics_json(t.edgeflow_filtered.metrics, NAN)
+         << ",\"" << main_key << "_filtered_valid_frames\":" << filtered_valid_frames(t, t.ef_filter_run);
       if (!stacks.empty()) os << ",\"stack\":" << metrics_json(stacks[k].velocity.metrics, NAN);
       if (t.have_lk) os << ",\"lk\":" << metrics_json(t.lk.metrics, t.lk.mean_compute_us);
       if (t.have_lk) {
         os << ",\"lk_filtered\":" << metrics_json(t.lk_filtered.metrics, NAN)
            << ",\"lk_filtered_valid_frames\":" << filtered_valid_frames(t, t.lk_filter_run);
       }
+      if (t.have_paper) os << ",\"paper\":" << metrics_json(t.paper.metrics, t.paper.mean_compute_us);
       os << "}";
     }
-    os << "],\"pooled\":{\"edgeflow\":" << metrics_json(pooled_metrics(takes, false), NAN);
-    os << ",\"edgeflow_filtered\":" << metrics_json(pooled_metrics(takes, &TakeResult::edgeflow_filtered), NAN);
+    os << "],\"pooled\":{\"" << main_key << "\":" << metrics_json(pooled_metrics(takes, false), NAN);
+    os << ",\"" << main_key << "_filtered\":" << metrics_json(pooled_metrics(takes, &TakeResult::edgeflow_filtered), NAN);
     if (lk) os << ",\"lk\":" << metrics_json(pooled_metrics(takes, true), NAN);
     if (lk) os << ",\"lk_filtered\":" << metrics_json(pooled_metrics(takes, &TakeResult::lk_filtered), NAN);
-    os << "}}\n";
+    if (paper) os << ",\"paper\":" << metrics_json(pooled_metrics(takes, &TakeResult::paper), NAN);
+    // Where each take's disparity offset came from.
+    os << "},\"disparity_offset_source\":";
+    if (a.disparity_offset_px) {
+      os << "\"given\"";
+    } else if (!a.board.empty()) {
+      os << "{\"board_file\":" << json_string(a.board) << ",\"name\":" << json_string(board.name)
+         << ",\"source\":" << json_string(board.source)
+         << ",\"spread_px\":" << json_number(board.disparity_offset_spread_px) << "}";
+    } else {
+      os << json_string(a.calibration + " protocol (each take's \"calibration\")");
+    }
+    os << "}\n";
   } else {
     os << "take     frames  method               MSE_x    MSE_y   NMXM_x   NMXM_y  us/frame\n";
     int pooled_frames = 0;
     for (const TakeResult& t : takes) {
       if (t.have_lk) os << table_row(t.name, t.common_frames, "Lucas-Kanade", t.lk.metrics, t.lk.mean_compute_us);
-      os << table_row(t.name, t.common_frames, "EdgeFlow", t.edgeflow.metrics, t.edgeflow.mean_compute_us);
+      if (t.have_paper) os << table_row(t.name, t.common_frames, "Paper", t.paper.metrics, t.paper.mean_compute_us);
+      os << table_row(t.name, t.common_frames, t.edgeflow.name, t.edgeflow.metrics, t.edgeflow.mean_compute_us);
       if (t.have_lk) os << table_row(t.name, t.common_frames, "LK filtered", t.lk_filtered.metrics, NAN);
-      os << table_row(t.name, t.common_frames, "EdgeFlow filtered", t.edgeflow_filtered.metrics, NAN);
+      os << table_row(t.name, t.common_frames, t.edgeflow.name + " filtered", t.edgeflow_filtered.metrics, NAN);
       if (!stacks.empty()) os << stack_row(t, stacks[static_cast<std::size_t>(&t - takes.data())]);
       pooled_frames += t.common_frames;
     }
     if (lk) os << table_row("pooled", pooled_frames, "Lucas-Kanade", pooled_metrics(takes, true), NAN);
-    os << table_row("pooled", pooled_frames, "EdgeFlow", pooled_metrics(takes, false), NAN);
+    const std::string main_name = takes.empty() ? "EdgeFlow" : takes[0].edgeflow.name;
+    if (paper) os << table_row("pooled", pooled_frames, "Paper", pooled_metrics(takes, &TakeResult::paper), NAN);
+    os << table_row("pooled", pooled_frames, main_name, pooled_metrics(takes, false), NAN);
     if (lk) os << table_row("pooled", pooled_frames, "LK filtered", pooled_metrics(takes, &TakeResult::lk_filtered), NAN);
-    os << table_row("pooled", pooled_frames, "EdgeFlow filtered", pooled_metrics(takes, &TakeResult::edgeflow_filtered), NAN);
+    os << table_row("pooled", pooled_frames, main_name + " filtered", pooled_metrics(takes, &TakeResult::edgeflow_filtered), NAN);
+    if (!stacks.empty()) os << stack_pooled_row(takes, stacks);
     os << "\n# per take: disparity offset (";
     if (a.disparity_offset_px) {
       os << "given";
@@ -357,20 +458,25 @@ void run_eval(const EvalArgs& a) {
         os << "not measured";
       }
     } else {
-      os << "calibrated on the take's own OptiTrack height";
+      os << "OptiTrack height";
     }
-    os << "), image-axis mapping fitted on the take\n";
+    os << "), image-axis mapping: " << a.calibration << " protocol\n";
+    for (const TakeResult& t : takes) os << "# " << t.name << ": " << t.calibration << "\n";
     for (const TakeResult& t : takes) {
       os << "# " << t.name << ": offset " << fmt("%.3f", t.disparity_offset_px) << " px ("
          << (t.calibration_frames > 0 ? std::to_string(t.calibration_frames) + " frames"
-                                      : std::string(a.disparity_offset_px ? "given" : "board file"))
+                                      : std::string(a.disparity_offset_px ? "given"
+                                                    : !a.board.empty()      ? "board file"
+                                                                            : "its calibration take's"))
          << "); heading = R(" << (t.yaw_sign == 0 ? "none" : t.yaw_sign > 0 ? "+yaw" : "-yaw") << ") * (vX, vZ); "
          << (t.mapping.reflected ? "reflection" : "rotation") << " angle " << fmt("%.1f", t.mapping.angle_rad * 180.0 / M_PI)
          << " deg, M = [[" << fmt("%.3f", t.mapping.m[0][0]) << ", " << fmt("%.3f", t.mapping.m[0][1]) << "], ["
          << fmt("%.3f", t.mapping.m[1][0]) << ", " << fmt("%.3f", t.mapping.m[1][1]) << "]]; EdgeFlow alone "
          << fmt("%.1f", t.ef_mapping_angle_deg) << " deg";
       if (t.have_lk) os << ", LK alone " << fmt("%.1f", t.lk_mapping_angle_deg) << " deg";
-      os << "; frames used " << t.common_frames << "/" << t.t_s.size() << "\n";
+      os << "; frames used " << t.common_frames << "/" << t.t_s.size();
+      if (std::isfinite(t.scored_from_s)) os << " (scored from t = " << fmt("%.2f", t.scored_from_s) << " s)";
+      os << "\n";
       os << "# " << t.name << ": filtered estimate flagged valid on " << filtered_valid_frames(t, t.ef_filter_run)
          << " (EdgeFlow)";
       if (t.have_lk) os << ", " << filtered_valid_frames(t, t.lk_filter_run) << " (LK)";
@@ -407,23 +513,42 @@ void add_eval_command(CLI::App& app) {
   sub->add_flag("--print-config", args->print_config, "print the EdgeFlow configuration in force and exit");
   sub->add_flag("--json", args->json, "Print the table as JSON");
   sub->add_flag("--no-lk", args->no_lk, "Skip the Lucas-Kanade baseline");
+  sub->add_option("--method", args->method,
+                  "edgeflow (the core as configured), paper (the paper's plain method alone), all (both rows, default)")
+      ->check(CLI::IsMember({"edgeflow", "paper", "all"}));
+  sub->add_option("--calibration", args->calibration,
+                  "session (default): a take is calibrated (disparity offset, image-axis mapping) on another take of its "
+                  "session, or on its own first --calibration-window seconds when alone; own: on all of its own truth")
+      ->check(CLI::IsMember({"session", "own"}));
+  sub->add_option("--session", args->session, "take folder names recorded in one session, e.g. take3,take4 (repeatable)")
+      ->type_name("A,B");
+  sub->add_option("--sessions", args->sessions_file,
+                  "file with one session per line (take folder names); default: sessions.txt beside the takes, if any")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--calibration-window", args->calibration_window_s,
+                  "seconds at the start of a take alone in its session that calibrate it (not scored)")
+      ->check(CLI::Range(0.5, 1e6));
+  sub->add_flag("--ablation", args->ablation,
+                "the paper's method and the full EdgeFlow, each addition switched on / off, scored per take and pooled "
+                "with the calibration protocol (a Markdown table)");
   sub->add_option("--disparity-offset", args->disparity_offset_px,
                   "The board's disparity offset [px] calibrated elsewhere (efctl flow TAKE --calibrate-height); "
-                  "default: each take calibrated on its own OptiTrack heights");
+                  "default: calibrated by the --calibration protocol");
   auto* simulate = sub->add_flag("--simulate", args->simulate,
                                  "Also render each take's trajectory (its OptiTrack poses at its frame stamps) in the "
                                  "simulator and score EdgeFlow on it the same way: real vs simulated MSE, NMXM and "
                                  "normalised MSE per axis");
   sub->add_option("--sim-config", args->sim_config, "Simulator configuration (the hw_bridge sim --config layout) for --simulate")
       ->needs(simulate);
-  simulate->excludes("--csv")->excludes("--plot");
+  simulate->excludes("--csv")->excludes("--plot")->excludes("--ablation");
+  sub->get_option("--ablation")->excludes("--csv")->excludes("--plot")->excludes("--json")->excludes("--method");
   auto* stack = sub->add_flag("--stack", args->stack,
                               "Also play each take through hw_bridge dataset -> edgeflow_service -> controller_service "
                               "over DDS, record control/velocity and score it beside the EdgeFlow filtered row "
                               "(programs from EF_BIN_DIR, else beside efctl)");
   sub->add_option("--domain", args->domain, "DDS domain of the --stack runs")->capture_default_str()->check(CLI::Range(0, 232))
       ->needs(stack);
-  stack->excludes(simulate);
+  stack->excludes(simulate)->excludes("--ablation");
   sub->callback([args] { run_eval(*args); });
 }
 

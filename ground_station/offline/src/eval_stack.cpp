@@ -336,4 +336,18 @@ StackRun run_stack_take(const TakeResult& t, const EvalOptions& options, const S
   return out;
 }
 
+AxisMetrics pooled_stack_metrics(const std::vector<TakeResult>& takes, const std::vector<StackRun>& runs) {
+  std::vector<TakeResult> scored;
+  for (std::size_t k = 0; k < takes.size() && k < runs.size(); ++k) {
+    TakeResult t;
+    t.gt_x = takes[k].gt_x;
+    t.gt_y = takes[k].gt_y;
+    t.common = takes[k].common;
+    for (std::size_t i = 0; i < t.common.size(); ++i) t.common[i] = t.common[i] && runs[k].velocity.valid[i];
+    t.edgeflow_filtered = runs[k].velocity;
+    scored.push_back(std::move(t));
+  }
+  return pooled_metrics(scored, &TakeResult::edgeflow_filtered);
+}
+
 }  // namespace edgeflight::offline

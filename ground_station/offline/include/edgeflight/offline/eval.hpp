@@ -21,9 +21,10 @@
 //     derived gyro for de-rotation, as controller_service would on a replay of the take.
 //     A filtered row scores the estimate the controller published after each frame, valid or not
 //     (the controller's own flag is kept in ef_filter_run / lk_filter_run and counted in the output).
-//  6. Metrics on the frames where truth and both raw methods are valid and both filtered rows
-//     published an estimate (the same frames for all rows).
+//  6. Metrics on the scored frames where truth and every raw method (EdgeFlow, LK, the paper's)
+//     are valid and both filtered rows published an estimate (the same frames for all rows).
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +33,7 @@
 #include "edgeflight/dataset/stereoboard.hpp"
 #include "edgeflight/edgeflow/edgeflow.hpp"
 #include "edgeflight/offline/filtered.hpp"
+#include "edgeflight/offline/latency_fit.hpp"
 
 namespace edgeflight::offline {
 
@@ -71,6 +73,18 @@ struct TakeResult {
   MethodResult edgeflow_filtered;  // the controller's estimate from EdgeFlow's results
   MethodResult lk_filtered;        // ... from LK's flows (only with have_lk)
   FilteredSeries ef_filter_run, lk_filter_run;  // counters of those runs
+  LatencyFit latency;              // the frame stamps' delay (only with EvalOptions::fit_latency)
+  MethodResult paper;  // the paper's plain method (paper_method.hpp), when EvalOptions::paper_config
+  bool have_paper = false;
+  // Frames before this stamp calibrated the take and are not scored (EvalOptions::calibration_window_s).
+  double scored_from_s = -INFINITY;
+  std::string calibration;  // how offset and mapping were obtained (protocol.hpp), for the output
+};
+
+// The image-axis mapping of a take (heading convention and 2x2 orthogonal matrix), as fitted.
+struct ImageAxisCalibration {
+  dataset::AxisMapping mapping;
+  int yaw_sign = 1;
 };
 
 struct EvalOptions {
@@ -79,9 +93,17 @@ struct EvalOptions {
   // The board's disparity offset, calibrated elsewhere (another take of the session); unset: each
   // take is calibrated on its own OptiTrack heights (optimistic: the truth scores itself).
   std::optional<double> disparity_offset_px;
+  // Mapping calibrated elsewhere (another take of the session); unset: fitted on this take.
+  std::optional<ImageAxisCalibration> mapping;
+  // > 0: the offset (unless given) and the mapping (unless given) are calibrated on the frames of
+  // the take's first calibration_window_s seconds only, and only the frames after them are scored.
+  double calibration_window_s = 0.0;
+  // Also score the paper's plain method on the same frames (same offset and mapping).
+  std::optional<edgeflow::Config> paper_config;
   dataset::OptiTrackConfig optitrack;
   dataset::SequenceOptions sequence;  // how the folder is opened (a simulated take: simulate.hpp)
   FilteredOptions filtered;           // the controller configuration and derived gyro of the filtered rows
+  bool fit_latency = false;           // also measure the stamps' delay (latency_fit.hpp); scoring is unchanged
 };
 
 // Throws std::runtime_error with a one-line message (missing folder / position.dat, no images).
@@ -96,6 +118,9 @@ std::array<double, 2> truth_mean_square(const TakeResult& take);
 
 // Heading-frame horizontal velocity (a, b) = R(sign * yaw) * (vX, vZ).
 std::array<double, 2> heading_frame(double vX, double vZ, double yaw_rad, int sign);
+
+// The take folder's name (trailing separators ignored).
+std::string take_name(const std::string& dir);
 
 bool lk_available();  // built with ef_baselines (OpenCV)
 

@@ -3,6 +3,7 @@
 // edgeflow_service -> controller_service, recorded by efctl record), the controller's published
 // control/velocity scored like the offline "EdgeFlow filtered" row (README.md, "The whole stack").
 #include <string>
+#include <vector>
 
 #include "edgeflight/offline/eval.hpp"
 
@@ -26,5 +27,8 @@ struct StackRun {
 // the take's common frames that got an estimate. Throws std::runtime_error with one line (binary
 // missing, a child failing, nothing recorded); every child is stopped on every way out.
 StackRun run_stack_take(const TakeResult& t, const EvalOptions& options, const StackOptions& stack);
+
+// The stack rows pooled like pooled_metrics: over each take's scored frames that got an estimate.
+AxisMetrics pooled_stack_metrics(const std::vector<TakeResult>& takes, const std::vector<StackRun>& runs);
 
 }  // namespace edgeflight::offline
