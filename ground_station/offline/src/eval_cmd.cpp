@@ -19,6 +19,7 @@
 #include "edgeflight/offline/cli_util.hpp"
 #include "edgeflight/offline/config_file.hpp"
 #include "edgeflight/offline/eval.hpp"
+#include "edgeflight/offline/eval_stack.hpp"
 #include "edgeflight/offline/commands.hpp"
 #include "edgeflight/offline/ablation.hpp"
 #include "edgeflight/offline/paper_method.hpp"
@@ -42,6 +43,8 @@ struct EvalArgs {
   bool simulate = false;
   std::string sim_config;
   std::optional<double> disparity_offset_px;
+  bool stack = false;
+  int domain = StackOptions{}.domain;
   std::string method = "all";
   std::string calibration = "session";
   std::vector<std::string> session;
@@ -67,6 +70,34 @@ int filtered_valid_frames(const TakeResult& t, const FilteredSeries& f) {
   int n = 0;
   for (std::size_t i = 0; i < t.common.size() && i < f.valid.size(); ++i) n += t.common[i] && f.valid[i];
   return n;
+}
+
+// The live stack's row under the offline filtered row it must agree with.
+std::string stack_row(const TakeResult& t, const StackRun& s) {
+  return table_row(t.name, t.common_frames - s.missing_common, "stack (controller, live DDS)", s.velocity.metrics, NAN);
+}
+
+std::string stack_pooled_row(const std::vector<TakeResult>& takes, const std::vector<StackRun>& stacks) {
+  int frames = 0;
+  for (std::size_t k = 0; k < takes.size() && k < stacks.size(); ++k) frames += takes[k].common_frames - stacks[k].missing_common;
+  return table_row("pooled", frames, "stack (controller, live DDS)", pooled_stack_metrics(takes, stacks), NAN);
+}
+
+std::string stack_notes(const std::vector<TakeResult>& takes, const std::vector<StackRun>& stacks, int domain) {
+  std::ostringstream os;
+  os << "# stack: hw_bridge dataset -> edgeflow_service (node.use_gyro false, eval's EdgeFlow config and offset) -> "
+        "controller_service over DDS domain "
+     << domain << ", control/velocity recorded by efctl record and joined to frames by source_stamp_ns\n";
+  const auto rel = [](double live, double off) { return fmt("%+.3f %%", 100.0 * (live - off) / off); };
+  for (std::size_t k = 0; k < takes.size() && k < stacks.size(); ++k) {
+    const AxisMetrics& live = stacks[k].velocity.metrics;
+    const AxisMetrics& off = takes[k].edgeflow_filtered.metrics;
+    os << "# " << takes[k].name << ": stack vs " << takes[k].edgeflow.name << " filtered MSE x " << rel(live.mse_x, off.mse_x) << ", y "
+       << rel(live.mse_y, off.mse_y) << "; " << stacks[k].published << " estimates recorded, " << stacks[k].matched
+       << " on a frame stamp, " << stacks[k].missing_common << " of the " << takes[k].common_frames
+       << " scored frames without one\n";
+  }
+  return os.str();
 }
 
 std::string metrics_json(const AxisMetrics& m, double us) {
@@ -346,6 +377,11 @@ void run_eval(const EvalArgs& a) {
     takes.push_back(protocol->evaluate(a.dirs[k]));
     if (paper_only) takes.back().edgeflow.name = "Paper";
   });
+  std::vector<StackRun> stacks;
+  if (a.stack) {
+    const StackOptions so{a.domain, 1.0, {}, a.controller_config};
+    for_each_take(a.dirs, "eval --stack", [&](std::size_t k) { stacks.push_back(run_stack_take(takes[k], opt, so)); });
+  }
   const bool lk = !takes.empty() && takes[0].have_lk;
   const bool paper = !takes.empty() && takes[0].have_paper;
   const std::string main_key = paper_only ? "paper" : "edgeflow";
@@ -364,6 +400,7 @@ void run_eval(const EvalArgs& a) {
          << ",\"" << main_key << "\":" << metrics_json(t.edgeflow.metrics, t.edgeflow.mean_compute_us)
          << ",\"" << main_key << "_filtered\":" << metrics_json(t.edgeflow_filtered.metrics, NAN)
          << ",\"" << main_key << "_filtered_valid_frames\":" << filtered_valid_frames(t, t.ef_filter_run);
+      if (!stacks.empty()) os << ",\"stack\":" << metrics_json(stacks[k].velocity.metrics, NAN);
       if (t.have_lk) os << ",\"lk\":" << metrics_json(t.lk.metrics, t.lk.mean_compute_us);
       if (t.have_lk) {
         os << ",\"lk_filtered\":" << metrics_json(t.lk_filtered.metrics, NAN)
@@ -398,6 +435,7 @@ void run_eval(const EvalArgs& a) {
       os << table_row(t.name, t.common_frames, t.edgeflow.name, t.edgeflow.metrics, t.edgeflow.mean_compute_us);
       if (t.have_lk) os << table_row(t.name, t.common_frames, "LK filtered", t.lk_filtered.metrics, NAN);
       os << table_row(t.name, t.common_frames, t.edgeflow.name + " filtered", t.edgeflow_filtered.metrics, NAN);
+      if (!stacks.empty()) os << stack_row(t, stacks[static_cast<std::size_t>(&t - takes.data())]);
       pooled_frames += t.common_frames;
     }
     if (lk) os << table_row("pooled", pooled_frames, "Lucas-Kanade", pooled_metrics(takes, true), NAN);
@@ -406,6 +444,7 @@ void run_eval(const EvalArgs& a) {
     os << table_row("pooled", pooled_frames, main_name, pooled_metrics(takes, false), NAN);
     if (lk) os << table_row("pooled", pooled_frames, "LK filtered", pooled_metrics(takes, &TakeResult::lk_filtered), NAN);
     os << table_row("pooled", pooled_frames, main_name + " filtered", pooled_metrics(takes, &TakeResult::edgeflow_filtered), NAN);
+    if (!stacks.empty()) os << stack_pooled_row(takes, stacks);
     os << "\n# per take: disparity offset (";
     if (a.disparity_offset_px) {
       os << "given";
@@ -446,6 +485,7 @@ void run_eval(const EvalArgs& a) {
     os << "# filtered: controller_service's estimator (" << (a.controller_config.empty() ? "default configuration" : a.controller_config)
        << ", estimator.derotate " << (opt.filtered.controller.estimator.derotate ? "on" : "off")
        << ") over each method's per-frame flow, de-rotated with the take's derived gyro (OptiTrack body rates)\n";
+    if (!stacks.empty()) os << stack_notes(takes, stacks, a.domain);
     if (!lk) os << "# Lucas-Kanade baseline not run (" << (lk_available() ? "--no-lk" : "not built: ef_baselines needs OpenCV") << ")\n";
   }
   std::cout << os.str();
@@ -502,6 +542,13 @@ void add_eval_command(CLI::App& app) {
       ->needs(simulate);
   simulate->excludes("--csv")->excludes("--plot")->excludes("--ablation");
   sub->get_option("--ablation")->excludes("--csv")->excludes("--plot")->excludes("--json")->excludes("--method");
+  auto* stack = sub->add_flag("--stack", args->stack,
+                              "Also play each take through hw_bridge dataset -> edgeflow_service -> controller_service "
+                              "over DDS, record control/velocity and score it beside the EdgeFlow filtered row "
+                              "(programs from EF_BIN_DIR, else beside efctl)");
+  sub->add_option("--domain", args->domain, "DDS domain of the --stack runs")->capture_default_str()->check(CLI::Range(0, 232))
+      ->needs(stack);
+  stack->excludes(simulate)->excludes("--ablation");
   sub->callback([args] { run_eval(*args); });
 }
 
