@@ -20,7 +20,10 @@ if(NOT EDGEFLIGHT_SANITIZE)
   add_test(NAME recording_fuzz_test
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${EF_SANITIZED_DIR}/bin
             --cases 3000 --seconds 900 --work ${CMAKE_BINARY_DIR}/fuzz_work)
-  set_tests_properties(recording_fuzz_test PROPERTIES LABELS fuzz TIMEOUT 1200
+  # It keeps a core busy for ~10 min under ASan: beside a real-time multi-process test on a 2-core
+  # machine it starves it (the secured stack's authentication handshakes then miss their 30 s),
+  # so it takes turns with them like they do with each other (ef_test's realtime_processes).
+  set_tests_properties(recording_fuzz_test PROPERTIES LABELS fuzz TIMEOUT 1200 RESOURCE_LOCK realtime_processes
     ENVIRONMENT "SKIP_DEFAULT_XML_FILE=1;ASAN_OPTIONS=detect_leaks=0:new_delete_type_mismatch=0;UBSAN_OPTIONS=print_stacktrace=1")
 # new_delete_type_mismatch=0: libfastrtps 2.9 itself deletes an RTPSWriter through a base of another
 # size when a participant is torn down (~RTPSWriter, seen on every efctl play); that is the library's,
