@@ -253,9 +253,19 @@ TEST_F(SecurityTest, SecuredStackFliesAndRefusesEveryoneWithoutTheRightCredentia
 
   // --- The genuine ground station flies the script ----------------------------------------------
   ground_started = true;
+  // The console gives up on a vehicle it has not found (heartbeat received, command readers
+  // matched) within console.script_wait_s. Its handshake with the controller, the last of the
+  // pairs to authenticate after the failed ones above, once took 31 s on a loaded CI machine
+  // (Fast DDS 2.9 resends a handshake on a fixed timer and has no setting for it): this test is
+  // about who may fly, not how fast a handshake is, so it waits longer than the 30 s default.
+  const std::string console_config = *dir_ + "/console.yaml";
+  {
+    std::ofstream f(console_config);
+    f << "console:\n  script_wait_s: 120\n";
+  }
   ts::Process gs({ts::bin("ground_console"), "--script", script, "--headless", "--domain", d, "--security",
-                  role("ground")});
-  for (int i = 0; i < 600 && gs.running(); ++i) spin_s(0.1);
+                  role("ground"), "--config", console_config});
+  for (int i = 0; i < 1800 && gs.running(); ++i) spin_s(0.1);
   ASSERT_EQ(gs.wait(1), 0) << gs.out() << gs.err();
   EXPECT_EQ(status.mode(), msg::MODE_VELOCITY) << "mode while the secured ground station was alive";
   ASSERT_FALSE(refs.empty()) << "the observer saw none of the genuine console's references";
