@@ -76,7 +76,8 @@ TEST(StripCompensation, BelowThresholdOrWithoutStripsChangesNothing) {
 TEST(StripCompensation, DepthFollowsTheOtherAxisAndYieldsToBands) {
   StripCompensation strips;
   strips.allocate(Axis::kX, 6, kW, 0);
-  const Config c;  // cross_compensation_min_px 0.5, band_compensation_min_px 1.5
+  Config c;  // cross_compensation_min_px 0.5, band_compensation_min_px 1.5
+  c.band_compensation_fraction = 0.25f;
   EXPECT_EQ(strips.depth_for(AxisMotion{false, 1.f}, c), 0);
   EXPECT_EQ(strips.depth_for(AxisMotion{true, 0.2f}, c), 0);
   EXPECT_EQ(strips.depth_for(AxisMotion{true, 1.f}, c), 3);    // ceil(1.5) + 1
@@ -92,7 +93,8 @@ TEST(StripCompensation, DepthFollowsTheOtherAxisAndYieldsToBands) {
 // compensated histograms sum the same scene rows: equal exactly for an integer S.
 TEST(BandCompensation, HorizonAndIntegerShiftMakeHistogramsEqual) {
   const Scene scene;
-  const Config c;
+  Config c;
+  c.band_compensation_fraction = 0.25f;
   BandCompensation band;
   band.allocate(Axis::kX, 4, kW, 0);
   band.reset();
@@ -123,6 +125,7 @@ TEST(BandCompensation, HorizonAndIntegerShiftMakeHistogramsEqual) {
 TEST(BandCompensation, NoBandWhenDisabledOrOtherAxisSlow) {
   const Scene scene;
   Config c;
+  c.band_compensation_fraction = 0.25f;
   BandCompensation band;
   band.allocate(Axis::kX, 4, kW, 0);
   band.reset();

@@ -168,8 +168,10 @@ TEST(EdgeFlow, FastAxisLimitsTheOtherAxisHorizon) {
   const RenderedSequence seq = render(m);
   Config no_band;
   no_band.band_compensation_fraction = 0.f;  // cross-axis limit alone
+  Config band = no_band;
+  band.band_compensation_fraction = 0.25f;
   EdgeFlow limited(no_band);
-  EdgeFlow banded(Config{});
+  EdgeFlow banded(band);
   const FlowResult a = last_result(limited, seq);
   const FlowResult b = last_result(banded, seq);
   ASSERT_TRUE(a.valid);

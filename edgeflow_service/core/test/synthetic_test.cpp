@@ -65,6 +65,7 @@ struct Case {
   const char* photo;
   double vx, vy;
   double tol_x, tol_y;
+  bool band_compensation = false;  // on at its design value (off by default)
 };
 
 class SyntheticFlow : public ::testing::TestWithParam<Case> {};
@@ -79,18 +80,21 @@ TEST_P(SyntheticFlow, MeanAbsoluteErrorWithinTolerance) {
   m.frames = fastest > 4.0 ? 16 : 40;
   // Long enough for the horizon to settle from n = 1 at the slow speeds.
   const int warmup = fastest >= 1.0 ? 3 : Config{}.horizon_max + 2;
-  const Config cfg;
+  Config cfg;
+  if (c.band_compensation) cfg.band_compensation_fraction = 0.25f;
   const Errors e = run(c.photo, m, cfg, warmup);
   EXPECT_EQ(e.invalid, 0);
   ASSERT_GE(e.used, 10);
   EXPECT_LE(e.mean_abs_x, c.tol_x) << c.photo << " v=(" << c.vx << "," << c.vy << ")";
   EXPECT_LE(e.mean_abs_y, c.tol_y) << c.photo << " v=(" << c.vx << "," << c.vy << ")";
-  std::printf("[ metric ] %s v=(%.2f,%.2f) mae_x=%.4f mae_y=%.4f frames=%d\n", c.photo, c.vx, c.vy,
-              e.mean_abs_x, e.mean_abs_y, e.used);
+  std::printf("[ metric ] %s%s v=(%.2f,%.2f) mae_x=%.4f mae_y=%.4f frames=%d\n", c.band_compensation ? "band " : "",
+              c.photo, c.vx, c.vy, e.mean_abs_x, e.mean_abs_y, e.used);
 }
 
-// 0.05-0.3 px/frame: <= 0.03; 1-8 px/frame: <= 0.1 (issue #3), also with one fast axis: the fast
-// axis <= 0.1, the slow axis <= 0.03 (long horizon with band compensation, see README).
+// 0.05-0.3 px/frame: <= 0.03; 1-8 px/frame: <= 0.1, also with one fast axis: the fast axis <= 0.1,
+// the slow axis <= 0.05 with the defaults (the cross-axis limit shortens its horizon) and <= 0.03
+// with band compensation, which keeps it long (see README; off by default because it does not
+// help on recorded flights).
 INSTANTIATE_TEST_SUITE_P(
     Slow, SyntheticFlow,
     ::testing::Values(Case{"gravel.png", 0.05, 0.0, 0.03, 0.03}, Case{"gravel.png", 0.1, -0.1, 0.03, 0.03},
@@ -107,17 +111,24 @@ INSTANTIATE_TEST_SUITE_P(
 
 INSTANTIATE_TEST_SUITE_P(
     OneFastAxis, SyntheticFlow,
-    ::testing::Values(Case{"gravel.png", 6.0, 0.1, 0.1, 0.03}, Case{"gravel.png", 0.08, -5.0, 0.03, 0.1},
-                      Case{"grass.png", -3.0, 0.2, 0.1, 0.03}, Case{"brick.png", 0.25, 2.0, 0.03, 0.1},
-                      Case{"grass.png", 0.05, 8.0, 0.03, 0.1}, Case{"brick.png", 6.0, 0.1, 0.1, 0.03},
-                      Case{"gravel.png", -0.3, 4.0, 0.03, 0.1}, Case{"grass.png", 2.5, -0.15, 0.1, 0.03}));
+    ::testing::Values(Case{"gravel.png", 6.0, 0.1, 0.1, 0.05}, Case{"gravel.png", 0.08, -5.0, 0.05, 0.1},
+                      Case{"grass.png", -3.0, 0.2, 0.1, 0.05}, Case{"brick.png", 0.25, 2.0, 0.05, 0.1},
+                      Case{"grass.png", 0.05, 8.0, 0.05, 0.1}, Case{"brick.png", 6.0, 0.1, 0.1, 0.05},
+                      Case{"gravel.png", -0.3, 4.0, 0.05, 0.1}, Case{"grass.png", 2.5, -0.15, 0.1, 0.05}));
+
+INSTANTIATE_TEST_SUITE_P(
+    OneFastAxisBandCompensation, SyntheticFlow,
+    ::testing::Values(Case{"gravel.png", 6.0, 0.1, 0.1, 0.03, true}, Case{"gravel.png", 0.08, -5.0, 0.03, 0.1, true},
+                      Case{"grass.png", -3.0, 0.2, 0.1, 0.03, true}, Case{"brick.png", 0.25, 2.0, 0.03, 0.1, true},
+                      Case{"grass.png", 0.05, 8.0, 0.03, 0.1, true}, Case{"brick.png", 6.0, 0.1, 0.1, 0.03, true},
+                      Case{"gravel.png", -0.3, 4.0, 0.03, 0.1, true}, Case{"grass.png", 2.5, -0.15, 0.1, 0.03, true}));
 
 // The Sobel variant meets the same figures (a few representative cases).
 TEST(SyntheticFlowSobel, SameTolerances) {
   Config cfg;
   cfg.gradient = GradientKind::kSobel;
   for (const Case c : {Case{"gravel.png", 0.1, -0.1, 0.03, 0.03}, Case{"grass.png", 0.3, 0.3, 0.03, 0.03},
-                       Case{"gravel.png", 4.3, -3.7, 0.1, 0.1}, Case{"brick.png", 6.0, 0.1, 0.1, 0.03}}) {
+                       Case{"gravel.png", 4.3, -3.7, 0.1, 0.1}, Case{"brick.png", 6.0, 0.1, 0.1, 0.05}}) {
     Motion m;
     m.vx_px = c.vx;
     m.vy_px = c.vy;

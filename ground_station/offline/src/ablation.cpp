@@ -10,40 +10,76 @@ namespace edgeflight::offline {
 const std::vector<Addition>& additions() {
   using edgeflow::Config;
   static const std::vector<Addition> list = {
-      {"horizon rule", [](const Config& f, Config& t) { t.cross_axis_fraction = f.cross_axis_fraction; }},
-      {"band compensation", [](const Config& f, Config& t) {
+      {"horizon rule", [](const Config& f, Config& t) { t.cross_axis_fraction = f.cross_axis_fraction; },
+       [](const Config& c) { return c.cross_axis_fraction > 0.f; }, [](Config& c) { c.cross_axis_fraction = 0.05f; }},
+      {"band compensation",
+       [](const Config& f, Config& t) {
          t.band_compensation_fraction = f.band_compensation_fraction;
          t.band_compensation_min_px = f.band_compensation_min_px;
+       },
+       [](const Config& c) { return c.band_compensation_fraction > 0.f; },
+       [](Config& c) {
+         c.band_compensation_fraction = 0.25f;
+         c.band_compensation_min_px = 1.5f;
        }},
-      {"strip compensation", [](const Config& f, Config& t) {
+      {"strip compensation",
+       [](const Config& f, Config& t) {
          t.cross_compensation_px = f.cross_compensation_px;
          t.cross_compensation_min_px = f.cross_compensation_min_px;
+       },
+       [](const Config& c) { return c.cross_compensation_px > 0; },
+       [](Config& c) {
+         c.cross_compensation_px = 6;
+         c.cross_compensation_min_px = 0.5f;
        }},
-      {"trimmed fit", [](const Config& f, Config& t) { t.fit = f.fit; }},
-      {"Gauss-Newton refinement", [](const Config& f, Config& t) { t.refine_iterations = f.refine_iterations; }},
-      {"height filter", [](const Config& f, Config& t) { t.height_filter = f.height_filter; }},
-      {"sub-pixel SAD minimum", [](const Config& f, Config& t) {
+      {"trimmed fit", [](const Config& f, Config& t) { t.fit = f.fit; },
+       [](const Config& c) { return c.fit == edgeflow::LineFitKind::kTrimmed; },
+       [](Config& c) { c.fit = edgeflow::LineFitKind::kTrimmed; }},
+      {"Gauss-Newton refinement", [](const Config& f, Config& t) { t.refine_iterations = f.refine_iterations; },
+       [](const Config& c) { return c.refine_iterations > 0; }, [](Config& c) { c.refine_iterations = 2; }},
+      {"height filter", [](const Config& f, Config& t) { t.height_filter = f.height_filter; },
+       [](const Config& c) { return c.height_filter.enabled; },
+       [](Config& c) { c.height_filter = edgeflow::HeightFilterConfig{}; c.height_filter.enabled = true; }},
+      {"sub-pixel SAD minimum",
+       [](const Config& f, Config& t) {
          t.subpixel = f.subpixel;
          t.subpixel_method = f.subpixel_method;
+       },
+       [](const Config& c) { return c.subpixel; },
+       [](Config& c) {
+         c.subpixel = true;
+         c.subpixel_method = edgeflow::SubpixelMethod::kParabola;
        }},
-      {"central-difference gradient", [](const Config& f, Config& t) { t.gradient = f.gradient; }},
+      {"central-difference gradient", [](const Config& f, Config& t) { t.gradient = f.gradient; },
+       [](const Config& c) { return c.gradient == edgeflow::GradientKind::kCentralDifference; },
+       [](Config& c) { c.gradient = edgeflow::GradientKind::kCentralDifference; }},
   };
   return list;
 }
 
+edgeflow::Config every_addition_on(const edgeflow::Config& full) {
+  edgeflow::Config c = full;
+  for (const Addition& a : additions()) {
+    if (!a.on(c)) a.enable(c);
+  }
+  return c;
+}
+
 std::vector<AblationVariant> ablation_variants(const edgeflow::Config& full) {
   const edgeflow::Config paper = paper_method_config(full);
+  const edgeflow::Config all_on = every_addition_on(full);
   std::vector<AblationVariant> out;
   out.push_back({"paper", paper});
   for (const Addition& a : additions()) {
     AblationVariant v{std::string("paper + ") + a.name, paper};
-    a.copy(full, v.config);
+    a.copy(all_on, v.config);
     out.push_back(v);
   }
   out.push_back({"full", full});
   for (const Addition& a : additions()) {
-    AblationVariant v{std::string("full - ") + a.name, full};
-    a.copy(paper, v.config);
+    const bool on = a.on(full);
+    AblationVariant v{std::string(on ? "full - " : "full + ") + a.name, full};
+    a.copy(on ? paper : all_on, v.config);
     out.push_back(v);
   }
   return out;
@@ -114,8 +150,10 @@ std::string ablation_table(const std::vector<std::string>& dirs, const EvalOptio
      << "| addition | over paper: ΔMSE x | ΔMSE y | ΔNMXM x | ΔNMXM y | lower MSE | in full: ΔMSE x | ΔMSE y | ΔNMXM x | "
         "ΔNMXM y | lower MSE |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < n; ++i) {
-    os << "| " << additions()[i].name << " |" << effect(scored[1 + i], scored[0])
-       << effect(scored[n + 1], scored[n + 2 + i]) << "\n";
+    // In full: full minus full - X, or full + X minus full where the core has X off.
+    const bool on = additions()[i].on(options.config);
+    os << "| " << additions()[i].name << (on ? "" : " (off in full)") << " |" << effect(scored[1 + i], scored[0])
+       << (on ? effect(scored[n + 1], scored[n + 2 + i]) : effect(scored[n + 2 + i], scored[n + 1])) << "\n";
   }
   return os.str();
 }

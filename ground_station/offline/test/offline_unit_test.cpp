@@ -234,7 +234,7 @@ TEST(ConfigFile, PrintedConfigLoadsBack) {
   edgeflight::edgeflow::Config c;
   c.half_window = 6;
   c.gradient = edgeflight::edgeflow::GradientKind::kSobel;
-  c.band_compensation_fraction = 0.f;
+  c.band_compensation_fraction = 0.3f;
   c.min_disparity_px = 0.4;
   const std::string printed = config_yaml(c);
   EXPECT_EQ(printed.rfind("edgeflow:\n", 0), 0u) << printed;
@@ -311,6 +311,18 @@ TEST(Ablation, EachAdditionChangesItsOwnFieldsOnly) {
     EXPECT_NO_THROW(on.config.validate()) << on.name;
     EXPECT_NO_THROW(off.config.validate()) << off.name;
   }
+  // An addition the defaults have off (band compensation) is switched on from full, with its
+  // design values, and on over the paper with the same values.
+  bool some_off = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (additions()[i].on(full)) continue;
+    some_off = true;
+    EXPECT_EQ(variants[n + 2 + i].name, std::string("full + ") + additions()[i].name);
+    EXPECT_TRUE(additions()[i].on(variants[n + 2 + i].config));
+    EXPECT_TRUE(additions()[i].on(variants[1 + i].config));
+  }
+  EXPECT_TRUE(some_off);
+  for (const Addition& a : additions()) EXPECT_TRUE(a.on(every_addition_on(full))) << a.name;
   // Every field in which the paper differs from the full configuration belongs to an addition.
   edgeflight::edgeflow::Config all_on = paper;
   for (const Addition& a : additions()) a.copy(full, all_on);
