@@ -77,7 +77,7 @@ TEST(StripCompensation, DepthFollowsTheOtherAxisAndYieldsToBands) {
   StripCompensation strips;
   strips.allocate(Axis::kX, 6, kW, 0);
   Config c;  // cross_compensation_min_px 0.5, band_compensation_min_px 1.5
-  c.band_compensation_fraction = 0.25f;
+  c.band_compensation_fraction = Config::kBandCompensationDesignFraction;
   EXPECT_EQ(strips.depth_for(AxisMotion{false, 1.f}, c), 0);
   EXPECT_EQ(strips.depth_for(AxisMotion{true, 0.2f}, c), 0);
   EXPECT_EQ(strips.depth_for(AxisMotion{true, 1.f}, c), 3);    // ceil(1.5) + 1
@@ -94,7 +94,7 @@ TEST(StripCompensation, DepthFollowsTheOtherAxisAndYieldsToBands) {
 TEST(BandCompensation, HorizonAndIntegerShiftMakeHistogramsEqual) {
   const Scene scene;
   Config c;
-  c.band_compensation_fraction = 0.25f;
+  c.band_compensation_fraction = Config::kBandCompensationDesignFraction;
   BandCompensation band;
   band.allocate(Axis::kX, 4, kW, 0);
   band.reset();
@@ -125,7 +125,7 @@ TEST(BandCompensation, HorizonAndIntegerShiftMakeHistogramsEqual) {
 TEST(BandCompensation, NoBandWhenDisabledOrOtherAxisSlow) {
   const Scene scene;
   Config c;
-  c.band_compensation_fraction = 0.25f;
+  c.band_compensation_fraction = Config::kBandCompensationDesignFraction;
   BandCompensation band;
   band.allocate(Axis::kX, 4, kW, 0);
   band.reset();

@@ -169,7 +169,7 @@ TEST(EdgeFlow, FastAxisLimitsTheOtherAxisHorizon) {
   Config no_band;
   no_band.band_compensation_fraction = 0.f;  // cross-axis limit alone
   Config band = no_band;
-  band.band_compensation_fraction = 0.25f;
+  band.band_compensation_fraction = Config::kBandCompensationDesignFraction;
   EdgeFlow limited(no_band);
   EdgeFlow banded(band);
   const FlowResult a = last_result(limited, seq);

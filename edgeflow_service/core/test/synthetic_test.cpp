@@ -81,7 +81,7 @@ TEST_P(SyntheticFlow, MeanAbsoluteErrorWithinTolerance) {
   // Long enough for the horizon to settle from n = 1 at the slow speeds.
   const int warmup = fastest >= 1.0 ? 3 : Config{}.horizon_max + 2;
   Config cfg;
-  if (c.band_compensation) cfg.band_compensation_fraction = 0.25f;
+  if (c.band_compensation) cfg.band_compensation_fraction = Config::kBandCompensationDesignFraction;
   const Errors e = run(c.photo, m, cfg, warmup);
   EXPECT_EQ(e.invalid, 0);
   ASSERT_GE(e.used, 10);

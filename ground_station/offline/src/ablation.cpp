@@ -11,7 +11,7 @@ const std::vector<Addition>& additions() {
   using edgeflow::Config;
   static const std::vector<Addition> list = {
       {"horizon rule", [](const Config& f, Config& t) { t.cross_axis_fraction = f.cross_axis_fraction; },
-       [](const Config& c) { return c.cross_axis_fraction > 0.f; }, [](Config& c) { c.cross_axis_fraction = 0.05f; }},
+       [](const Config& c) { return c.cross_axis_fraction > 0.f; }, [](Config& c) { c.cross_axis_fraction = Config{}.cross_axis_fraction; }},
       {"band compensation",
        [](const Config& f, Config& t) {
          t.band_compensation_fraction = f.band_compensation_fraction;
@@ -19,8 +19,8 @@ const std::vector<Addition>& additions() {
        },
        [](const Config& c) { return c.band_compensation_fraction > 0.f; },
        [](Config& c) {
-         c.band_compensation_fraction = 0.25f;
-         c.band_compensation_min_px = 1.5f;
+         c.band_compensation_fraction = Config::kBandCompensationDesignFraction;
+         c.band_compensation_min_px = Config{}.band_compensation_min_px;
        }},
       {"strip compensation",
        [](const Config& f, Config& t) {
@@ -29,17 +29,21 @@ const std::vector<Addition>& additions() {
        },
        [](const Config& c) { return c.cross_compensation_px > 0; },
        [](Config& c) {
-         c.cross_compensation_px = 6;
-         c.cross_compensation_min_px = 0.5f;
+         const Config d;
+         c.cross_compensation_px = d.cross_compensation_px;
+         c.cross_compensation_min_px = d.cross_compensation_min_px;
        }},
       {"trimmed fit", [](const Config& f, Config& t) { t.fit = f.fit; },
        [](const Config& c) { return c.fit == edgeflow::LineFitKind::kTrimmed; },
        [](Config& c) { c.fit = edgeflow::LineFitKind::kTrimmed; }},
       {"Gauss-Newton refinement", [](const Config& f, Config& t) { t.refine_iterations = f.refine_iterations; },
-       [](const Config& c) { return c.refine_iterations > 0; }, [](Config& c) { c.refine_iterations = 2; }},
+       [](const Config& c) { return c.refine_iterations > 0; }, [](Config& c) { c.refine_iterations = Config{}.refine_iterations; }},
       {"height filter", [](const Config& f, Config& t) { t.height_filter = f.height_filter; },
        [](const Config& c) { return c.height_filter.enabled; },
-       [](Config& c) { c.height_filter = edgeflow::HeightFilterConfig{}; c.height_filter.enabled = true; }},
+       [](Config& c) {
+         c.height_filter = Config{}.height_filter;
+         c.height_filter.enabled = true;
+       }},
       {"sub-pixel SAD minimum",
        [](const Config& f, Config& t) {
          t.subpixel = f.subpixel;
@@ -48,7 +52,7 @@ const std::vector<Addition>& additions() {
        [](const Config& c) { return c.subpixel; },
        [](Config& c) {
          c.subpixel = true;
-         c.subpixel_method = edgeflow::SubpixelMethod::kParabola;
+         c.subpixel_method = Config{}.subpixel_method;
        }},
       {"central-difference gradient", [](const Config& f, Config& t) { t.gradient = f.gradient; },
        [](const Config& c) { return c.gradient == edgeflow::GradientKind::kCentralDifference; },

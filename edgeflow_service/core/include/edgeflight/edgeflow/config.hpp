@@ -47,7 +47,8 @@ struct Config {
   // with it over the common scene part only, so the horizon need not obey the cross-axis limit.
   // 0 disables (then the cross-axis limit applies as described above). Off by default: scored on
   // takes it was not calibrated on (`efctl eval --ablation`), it made the pooled MSE worse on both
-  // axes, over the paper's method and in the full core; 0.25 is the value it was designed with.
+  // axes, over the paper's method and in the full core.
+  static constexpr float kBandCompensationDesignFraction = 0.25f;  // the value it was designed with
   float band_compensation_fraction = 0.f;
   float band_compensation_min_px = 1.5f;
 

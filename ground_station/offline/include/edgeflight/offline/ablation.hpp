@@ -18,8 +18,9 @@ struct Addition {
   void (*copy)(const edgeflow::Config& from, edgeflow::Config& to);
   // Whether `c` has it on.
   bool (*on)(const edgeflow::Config& c);
-  // Switches it on in `c` with the values it was designed with: the table's "on" side for an
-  // addition the configured core has off.
+  // Switches it on in `c` with the values it was designed with (the Config defaults, or
+  // Config::kBandCompensationDesignFraction): the table's "on" side for an addition the
+  // configured core has off.
   void (*enable)(edgeflow::Config& c);
 };
 
