@@ -42,6 +42,40 @@ int histogram_median(const std::array<int, 511>& hist, int count) {
   return 0;
 }
 
+// Offset of the content of `cur` against `prev` (cur(x) = prev(x - d)) by a 2-D SAD over
+// +-r px on every second pixel of the shared interior, refined per axis to sub-pixel. NaN when
+// the minimum sits on the search border (the motion is beyond the search, or no texture).
+void image_shift(const std::uint8_t* prev, const std::uint8_t* cur, int w, int h, int r, double& dx, double& dy) {
+  dx = dy = NAN;
+  const int m = r + 2;
+  if (w <= 2 * m + 8 || h <= 2 * m + 8) return;
+  const int side = 2 * r + 1;
+  std::vector<double> cost(static_cast<std::size_t>(side * side));
+  for (int sy = -r; sy <= r; ++sy) {
+    for (int sx = -r; sx <= r; ++sx) {
+      long acc = 0;
+      for (int y = m; y < h - m; y += 2) {
+        const std::uint8_t* p = prev + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+        const std::uint8_t* q = cur + static_cast<std::size_t>(y + sy) * static_cast<std::size_t>(w) + sx;
+        for (int x = m; x < w - m; x += 2) acc += std::abs(int(q[x]) - int(p[x]));
+      }
+      cost[static_cast<std::size_t>((sy + r) * side + sx + r)] = static_cast<double>(acc);
+    }
+  }
+  const auto best = static_cast<int>(std::min_element(cost.begin(), cost.end()) - cost.begin());
+  const int iy = best / side, ix = best % side;
+  if (ix == 0 || iy == 0 || ix == side - 1 || iy == side - 1) return;
+  auto at = [&](int yy, int xx) { return cost[static_cast<std::size_t>(yy * side + xx)]; };
+  // Equiangular (V) fit: a SAD cost is V-shaped about its minimum, where a parabola's vertex
+  // is biased toward the nearest whole pixel.
+  auto vertex = [](double c0, double c1, double c2) {
+    const double rise = std::max(c0, c2) - c1;
+    return rise > 0.0 ? 0.5 * (c0 - c2) / rise : 0.0;
+  };
+  dx = ix - r + vertex(at(iy, ix - 1), at(iy, ix), at(iy, ix + 1));
+  dy = iy - r + vertex(at(iy - 1, ix), at(iy, ix), at(iy + 1, ix));
+}
+
 }  // namespace
 
 SensorStatsAccumulator::SensorStatsAccumulator(int width, int height, SensorStatsOptions options)
@@ -121,13 +155,17 @@ void SensorStatsAccumulator::add(double t_s, const std::uint8_t* left, const std
   const double mean = sum / static_cast<double>(n);
 
   bool repeated = false;
+  double shift_x = NAN, shift_y = NAN;
   if (have_prev_) {
     double abs_sum = 0.0;
     for (std::size_t i = 0; i < n; ++i) abs_sum += std::abs(int(cur[i]) - int(prev_[i]));
     repeated = abs_sum / static_cast<double>(n) <= opt_.near_repeat_mean_abs_dn;
     const bool prev_static = !static_.empty() && static_.back() && usable_.back() && !repeated_.back();
     if (static_frame && usable && prev_static && !repeated) add_noise_pair(cur.data(), prev_.data());
+    if (usable && usable_.back() && !repeated) image_shift(prev_.data(), cur.data(), width_, height_, opt_.shift_search_px, shift_x, shift_y);
   }
+  shift_x_.push_back(shift_x);
+  shift_y_.push_back(shift_y);
 
   // Texture: mean |I(x+1) - I(x-1)| per column, per camera.
   const int cams = stereo_ ? 2 : 1;
@@ -191,6 +229,7 @@ SensorStats SensorStatsAccumulator::finish() const {
   double j2 = 0.0;
   for (double d : jitter) j2 += d * d;
   s.jitter_std_s = jitter.empty() ? NAN : std::sqrt(j2 / static_cast<double>(jitter.size()));
+  capture_jitter(s);
   for (std::uint8_t r : repeated_) s.repeated += r;
   if (s.intervals > 0) {
     s.dropped_rate = double(s.dropped) / (s.intervals + s.dropped);
@@ -283,6 +322,40 @@ SensorStats SensorStatsAccumulator::finish() const {
   s.textureless_column_fraction = column_energy_.empty() ? NAN : double(low_col) / static_cast<double>(column_energy_.size());
   s.median_texture_dn = median_of(texture_);
   return s;
+}
+
+void SensorStatsAccumulator::capture_jitter(SensorStats& s) const {
+  s.capture_jitter_std_s = s.capture_jitter_period_fraction = NAN;
+  const double med = s.median_interval_s;
+  const int hw = opt_.capture_half_window;
+  const std::size_t n = stamps_.size();
+  if (!(med > 0.0) || n < static_cast<std::size_t>(2 * hw + 2)) return;
+  // Pair k: frame k against k - 1. A pair counts when its shift was measured, both frames are
+  // textured, and its interval is a regular one (no burst, no gap).
+  auto pair_ok = [&](std::size_t k) {
+    const double dt = stamps_[k] - stamps_[k - 1];
+    return std::isfinite(shift_x_[k]) && dt >= 0.5 * med && dt <= 1.5 * med && texture_[k] >= opt_.texture_threshold_dn &&
+           texture_[k - 1] >= opt_.texture_threshold_dn;
+  };
+  std::vector<double> residuals;
+  for (std::size_t k = static_cast<std::size_t>(hw) + 1; k + static_cast<std::size_t>(hw) < n; ++k) {
+    bool ok = true;
+    double sx = 0.0, sy = 0.0, st = 0.0;
+    for (std::size_t j = k - static_cast<std::size_t>(hw); j <= k + static_cast<std::size_t>(hw) && ok; ++j) {
+      ok = pair_ok(j);
+      if (ok && j != k) sx += shift_x_[j], sy += shift_y_[j], st += stamps_[j] - stamps_[j - 1];
+    }
+    if (!ok) continue;
+    const double vx = sx / st, vy = sy / st, speed = std::hypot(vx, vy);  // px/s
+    if (speed * med < opt_.capture_min_shift_px) continue;
+    const double along = (shift_x_[k] * vx + shift_y_[k] * vy) / speed;
+    const double r = along / speed - (stamps_[k] - stamps_[k - 1]);
+    if (std::abs(r) < med) residuals.push_back(r);
+  }
+  s.capture_residuals = static_cast<int>(residuals.size());
+  if (residuals.size() < 20) return;
+  s.capture_jitter_std_s = std_of(residuals) / std::sqrt(2.0);
+  s.capture_jitter_period_fraction = s.capture_jitter_std_s / med;
 }
 
 std::vector<std::uint8_t> static_frames(const std::vector<double>& speed_m_s, const std::vector<double>& rate_rad_s,

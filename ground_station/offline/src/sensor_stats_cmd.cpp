@@ -112,6 +112,9 @@ void print_text(const TakeStats& t, const SensorStatsOptions& o) {
             << num(s.corner_to_centre, "%.3f") << "\n"
             << "  frame interval      median " << num(s.median_interval_s * 1e3, "%.1f") << " ms, jitter "
             << num(s.jitter_std_s * 1e3, "%.1f") << " ms std\n"
+            << "  capture jitter      " << num(s.capture_jitter_std_s * 1e3, "%.1f") << " ms std = "
+            << num(s.capture_jitter_period_fraction, "%.3f") << " of the median interval (stamp vs image motion, "
+            << s.capture_residuals << " moving textured intervals)\n"
             << "  dropped             " << s.dropped << " (" << num(s.dropped_rate, "%.4f") << " per frame slot), repeated "
             << s.repeated << " (" << num(s.repeated_rate, "%.4f") << "), bursts " << s.bursts << "\n"
             << "  disparity offset    "
@@ -138,6 +141,8 @@ std::string to_json(const TakeStats& t) {
     << ",\"flicker_significant\":" << (s.flicker_significant ? "true" : "false")
     << ",\"vignetting\":" << json_number(s.vignetting) << ",\"corner_to_centre\":" << json_number(s.corner_to_centre)
     << ",\"median_interval_s\":" << json_number(s.median_interval_s) << ",\"jitter_std_s\":" << json_number(s.jitter_std_s)
+    << ",\"capture_residuals\":" << s.capture_residuals << ",\"capture_jitter_std_s\":" << json_number(s.capture_jitter_std_s)
+    << ",\"capture_jitter_period_fraction\":" << json_number(s.capture_jitter_period_fraction)
     << ",\"dropped\":" << s.dropped << ",\"dropped_rate\":" << json_number(s.dropped_rate) << ",\"repeated\":" << s.repeated
     << ",\"repeated_rate\":" << json_number(s.repeated_rate) << ",\"bursts\":" << s.bursts
     << ",\"disparity_offset_px\":" << (t.have_offset ? json_number(t.offset.offset_px) : std::string("null"))

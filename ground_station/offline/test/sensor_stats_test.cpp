@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -181,4 +182,42 @@ TEST(SensorStats, StaticRunsShorterThanTheMinimumAreCleared) {
   const std::vector<double> rate(speed.size(), 0.0);
   const std::vector<std::uint8_t> s = static_frames(speed, rate, o);
   EXPECT_EQ(s, (std::vector<std::uint8_t>{0, 0, 0, 1, 1, 1, 0, 0}));
+}
+
+// Frames rendered over the simulator's play mat, moving at 0.35 m/s at 1.3 m (about 5 px per
+// 0.143 s interval, as the takes), exposed at their regular stamps minus a known Gaussian error:
+// the capture jitter is measured back from the image motion; exact stamps read near zero.
+TEST(SensorStats, CaptureJitterFromImageMotion) {
+  sim::CameraConfig cam;
+  cam.read_noise_std_dn = 1.0;
+  cam.gain_jitter_rel_std = 0.0;
+  cam.vignetting = 0.0;
+  auto texture = std::make_shared<const sim::Texture>(sim::Texture::play_mat(3, 1024, 0.005));
+  sim::StereoRenderer renderer(cam, texture, 1);
+  std::vector<std::uint8_t> l(static_cast<std::size_t>(cam.width_px * cam.height_px)), r(l.size());
+  const double interval_s = 0.143, speed_m_s = 0.35;
+  auto measured = [&](double jitter_s) -> double {
+    std::mt19937 rng(12);
+    std::normal_distribution<double> e(0.0, jitter_s);
+    SensorStatsAccumulator acc(cam.width_px, cam.height_px);
+    for (int k = 0; k < 240; ++k) {
+      const double stamp_s = interval_s * k;
+      const double exposed_s = stamp_s - (jitter_s > 0.0 ? e(rng) : 0.0);
+      sim::BodyPose pose;
+      // Along north and east at once (both image axes); the texture repeats every 5.12 m.
+      const double along = speed_m_s * exposed_s;
+      pose.p_WB_m = {0.8 * along, 0.6 * along, -1.3};
+      const std::vector<sim::BodyPose> poses{pose};
+      if (!renderer.render(poses, l.data(), r.data(), static_cast<std::uint64_t>(k))) return NAN;
+      acc.add(stamp_s, l.data(), r.data(), false);
+    }
+    const SensorStats st = acc.finish();
+    EXPECT_GT(st.capture_residuals, 150);
+    return st.capture_jitter_std_s;
+  };
+  const double floor_s = measured(0.0);
+  std::printf("capture jitter: exact stamps %.4f s\n", floor_s);
+  EXPECT_LT(floor_s, 0.006);
+  const double planted = 0.032;  // 0.22 of the interval
+  EXPECT_NEAR(measured(planted), planted, 0.2 * planted);
 }

@@ -17,6 +17,14 @@
 //     of several periods counts every frame it lost), as a rate per frame slot (intervals +
 //     dropped: the simulator's frame_drop_rate); repeated = frames whose mean |difference| to the previous frame is
 //     at most near_repeat_mean_abs_dn (byte-identical ones included); each as a rate per interval;
+//   - capture jitter (the stamp's error about the true exposure instant, which the stamps
+//     alone cannot show: a logger stamps on arrival): the image shift of every textured pair
+//     (2-D SAD over +-shift_search_px, parabolic sub-pixel) against the shift its interval
+//     should have at the local image velocity (the 2*capture_half_window neighbouring intervals'
+//     shifts over their stamped time, the pair itself left out). The residual time
+//     shift/velocity - interval is e_k+1 - e_k for per-stamp errors e; its std (residuals
+//     beyond one median interval are matching failures and left out) over sqrt(2) is the
+//     per-stamp error, also given as a fraction of the median interval;
 //   - texture: per frame the mean |horizontal central difference| (the edge-histogram energy
 //     EdgeFlow matches on); a frame is textureless below texture_threshold_dn, and so is an image
 //     column whose mean falls below it.
@@ -40,6 +48,9 @@ struct SensorStatsOptions {
   int flat_gradient_dn = 6;
   double texture_threshold_dn = 2.0;
   double flicker_min_hz = 0.5;
+  int shift_search_px = 10;
+  int capture_half_window = 3;
+  double capture_min_shift_px = 3.0;  // local image motion per median interval for a residual
   double flicker_line_over_floor = 4.0;  // a line counts as flicker when this far above the median
   // The board's fields of view (EdgeFlow's): vignetting's rho is measured in the renderer's
   // normalisation, pinhole offsets (u - cx) / fx, (v - cy) / fy over the corner's.
@@ -64,6 +75,9 @@ struct SensorStats {
   double corner_to_centre = 0.0;      // mean of the four 8x8 corner blocks over the 16x16 centre
   double median_interval_s = 0.0;
   double jitter_std_s = 0.0;
+  int capture_residuals = 0;
+  double capture_jitter_std_s = 0.0;           // NaN without enough moving, textured stretches
+  double capture_jitter_period_fraction = 0.0; // the same over the median interval
   int dropped = 0;
   int repeated = 0;
   int bursts = 0;                     // 0 < interval < 0.5 median
@@ -88,6 +102,7 @@ class SensorStatsAccumulator {
 
  private:
   void add_noise_pair(const std::uint8_t* cur, const std::uint8_t* prev);
+  void capture_jitter(SensorStats& s) const;
 
   int width_, height_;
   std::size_t n_;
@@ -99,6 +114,7 @@ class SensorStatsAccumulator {
   std::vector<std::uint8_t> static_;
   std::vector<std::uint8_t> repeated_;
   std::vector<double> texture_;
+  std::vector<double> shift_x_, shift_y_;  // image shift from the previous frame [px] (NaN: none)
   std::vector<double> column_energy_;  // per frame and column (both cameras side by side)
   std::vector<double> sum_image_;      // per camera pixel, left then right
   int sum_images_ = 0;
