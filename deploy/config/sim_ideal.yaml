@@ -35,7 +35,7 @@ camera:
   flicker_amplitude_rel: 0.0
   distortion_k1: 0.0
   right_disparity_offset_px: 0.0
-  stamp_jitter_std_s: 0.0
+  stamp_jitter_period_fraction: 0.0
   frame_drop_rate: 0.0
   frame_repeat_rate: 0.0
 texture:

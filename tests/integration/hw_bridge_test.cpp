@@ -112,7 +112,7 @@ bool spin_until(const std::vector<runtime::Node*>& nodes, double timeout_s, cons
 // clock turn only that off.
 std::string exact_frame_timing_config() {
   return ts::write_temp_file("exact_timing.yaml",
-                             "camera:\n  stamp_jitter_std_s: 0.0\n  frame_drop_rate: 0.0\n  frame_repeat_rate: 0.0\n");
+                             "camera:\n  stamp_jitter_period_fraction: 0.0\n  frame_drop_rate: 0.0\n  frame_repeat_rate: 0.0\n");
 }
 
 void expect_increasing_stamps(const SimCapture& c) {

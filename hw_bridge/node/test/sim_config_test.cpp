@@ -152,7 +152,7 @@ const std::map<std::string, std::string>& realism_effects_off() {
       {"camera.flicker_amplitude_rel", "0.0"},
       {"camera.distortion_k1", "0.0"},
       {"camera.right_disparity_offset_px", "0.0"},
-      {"camera.stamp_jitter_std_s", "0.0"},
+      {"camera.stamp_jitter_period_fraction", "0.0"},
       {"camera.frame_drop_rate", "0.0"},
       {"camera.frame_repeat_rate", "0.0"},
       {"texture.textureless_fraction", "0.0"},

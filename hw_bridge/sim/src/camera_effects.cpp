@@ -63,11 +63,11 @@ void LensDistortion::apply(const float* in, float* out) const {
   }
 }
 
-FrameTiming::FrameTiming(const CameraConfig& config, std::uint64_t seed)
+FrameTiming::FrameTiming(const CameraConfig& config, std::uint64_t seed, double period_s)
     : drop_rate_(config.frame_drop_rate),
       repeat_rate_(config.frame_repeat_rate),
-      jitter_std_s_(config.stamp_jitter_std_s),
-      max_error_s_(0.45 / config.rate_hz),
+      jitter_std_s_(config.stamp_jitter_period_fraction * period_s),
+      max_error_s_(0.45 * period_s),
       rng_(seed, 0xf4a3eu),
       gauss_(seed, 0x57a3bu) {}
 

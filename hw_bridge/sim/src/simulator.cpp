@@ -39,7 +39,7 @@ Simulator::Simulator(const SimConfig& config, std::shared_ptr<const Texture> tex
       wind_(config_.wind, config_.seed),
       imu_(config_.imu, config_.seed),
       renderer_(config_.camera, texture_, config_.seed),
-      frame_timing_(config_.camera, config_.seed),
+      frame_timing_(config_.camera, config_.seed, 1.0 / config_.camera.rate_hz),
       vibration_(config_.vibration, config_.vehicle.mass_kg * config_.vehicle.gravity_m_s2),
       baro_(config_.baro, config_.seed),
       height_estimator_(config_.baro.filter_time_constant_s, -vehicle_.state().p_W_m.z()) {
@@ -64,6 +64,7 @@ Simulator::Simulator(const SimConfig& config, std::shared_ptr<const Texture> tex
     s.state = vehicle_.state();
     s.rotor = rotor_;
   }
+  schedule_frame(frame_every_steps_);
   sub_poses_.resize(static_cast<std::size_t>(config_.camera.motion_blur_samples));
   const std::size_t pixels = static_cast<std::size_t>(config_.camera.width_px) * static_cast<std::size_t>(config_.camera.height_px);
   left_.assign(pixels, 0);
@@ -162,12 +163,24 @@ void Simulator::step_once(SimulatorSink& sink, StepResult& result) {
     height_estimator_.correct(baro_.sample(-vehicle_.state().p_W_m.z()), 1.0 / config_.baro.rate_hz);
   }
   if (frame_pending_ && pending_frame_.stamp_ns <= time_ns_) deliver_frame(sink, result);
-  if (step_index_ > half_exposure_steps_) {
-    const std::uint64_t frame_step = step_index_ - half_exposure_steps_;
-    if (frame_step % frame_every_steps_ == 0) {
-      emit_frame(config_.start_time_ns + frame_step * dt_ns_, sink, result);
-    }
+  if (step_index_ >= next_render_step_) {
+    const std::uint64_t stamp_ns = config_.start_time_ns + next_tick_step_ * dt_ns_;
+    const auto exposure_ns = static_cast<std::uint64_t>(static_cast<std::int64_t>(stamp_ns) - next_fate_.stamp_error_ns);
+    const FrameFate fate = next_fate_;
+    schedule_frame(next_tick_step_ + frame_every_steps_);
+    emit_frame(stamp_ns, exposure_ns, fate, sink, result);
   }
+}
+
+void Simulator::schedule_frame(std::uint64_t tick_step) {
+  // The stamp error stays below 0.45 periods (FrameTiming), so exposures keep their order and
+  // the first one lies after the start.
+  next_fate_ = frame_timing_.next();
+  next_tick_step_ = tick_step;
+  const std::int64_t dt = static_cast<std::int64_t>(dt_ns_);
+  const std::int64_t later_ns = -next_fate_.stamp_error_ns;  // exposure after the tick
+  const std::int64_t shift_steps = later_ns >= 0 ? (later_ns + dt - 1) / dt : -((-later_ns) / dt);
+  next_render_step_ = static_cast<std::uint64_t>(static_cast<std::int64_t>(tick_step + half_exposure_steps_) + shift_steps);
 }
 
 void Simulator::delay_attitude_refs(AttitudeSetpoint& active) {
@@ -249,8 +262,8 @@ GroundTruth Simulator::truth_from(const VehicleState& state, std::uint64_t stamp
 
 GroundTruth Simulator::ground_truth_now() const { return truth_from(vehicle_.state(), time_ns_); }
 
-void Simulator::emit_frame(std::uint64_t stamp_ns, SimulatorSink& sink, StepResult& result) {
-  const FrameFate fate = frame_timing_.next();
+void Simulator::emit_frame(std::uint64_t stamp_ns, std::uint64_t exposure_ns, const FrameFate& fate, SimulatorSink& sink,
+                           StepResult& result) {
   if (fate.dropped) {
     ++counters_.frames_dropped;
     return;
@@ -260,19 +273,20 @@ void Simulator::emit_frame(std::uint64_t stamp_ns, SimulatorSink& sink, StepResu
   if (repeat) {
     ++counters_.frames_repeated;
   } else {
-    render_frame(stamp_ns);
+    render_frame(exposure_ns);
   }
 
-  GroundTruth truth = truth_from(state_at(stamp_ns), stamp_ns);
+  GroundTruth truth = truth_from(state_at(exposure_ns), exposure_ns);
   truth.seq = truth_seq_++;
   truth.trigger = GroundTruth::Trigger::kCamera;
   truth.sensor_seq = frame_seq_;
   sink.on_ground_truth(truth);
   ++result.ground_truths;
 
-  // The truth keeps the exposure instant; only the delivered stamp carries the stamp error.
+  // The truth keeps the exposure instant; the delivered stamp is the camera's regular tick, which
+  // carries the stamp error (as on the board: regular stamps, irregular captures).
   StereoFrameView& frame = pending_frame_;
-  frame.stamp_ns = static_cast<std::uint64_t>(static_cast<std::int64_t>(stamp_ns) + fate.stamp_error_ns);
+  frame.stamp_ns = stamp_ns;
   frame.seq = frame_seq_++;
   frame.width_px = config_.camera.width_px;
   frame.height_px = config_.camera.height_px;
@@ -290,11 +304,11 @@ void Simulator::deliver_frame(SimulatorSink& sink, StepResult& result) {
   ++result.frames;
 }
 
-void Simulator::render_frame(std::uint64_t stamp_ns) {
+void Simulator::render_frame(std::uint64_t exposure_ns) {
   const int k_sub = config_.camera.motion_blur_samples;
   for (int k = 0; k < k_sub; ++k) {
     const double offset_ns = sub_exposure_offset_s(config_.camera, k) * 1e9;
-    const auto t = static_cast<std::uint64_t>(static_cast<double>(stamp_ns) + std::round(offset_ns));
+    const auto t = static_cast<std::uint64_t>(static_cast<double>(exposure_ns) + std::round(offset_ns));
     RotorPhase rotor;
     const VehicleState s = state_at(t, &rotor);
     BodyPose& pose = sub_poses_[static_cast<std::size_t>(k)];
@@ -308,7 +322,7 @@ void Simulator::render_frame(std::uint64_t stamp_ns) {
       pose.rpy_rad += v.angle_B_rad;
     }
   }
-  renderer_.render(sub_poses_, left_.data(), right_.data(), stamp_ns);
+  renderer_.render(sub_poses_, left_.data(), right_.data(), exposure_ns);
 }
 
 }  // namespace edgeflight::sim

@@ -37,6 +37,18 @@ bool load_take_trajectory(const std::string& dir, TakeTrajectory& out, std::stri
 
 Eigen::Vector3d optitrack_to_W(const dataset::Vec3d& p) { return {p.x, p.z, -p.y}; }
 
+// The take's frame period: the median of its positive stamp intervals (bursts and gaps do not
+// move it); 1 / rate_hz for fewer than two stamps.
+double median_frame_interval_s(const std::vector<double>& stamps_s, double rate_hz) {
+  std::vector<double> iv;
+  for (std::size_t k = 1; k < stamps_s.size(); ++k) {
+    if (stamps_s[k] > stamps_s[k - 1]) iv.push_back(stamps_s[k] - stamps_s[k - 1]);
+  }
+  if (iv.empty()) return 1.0 / rate_hz;
+  std::nth_element(iv.begin(), iv.begin() + static_cast<std::ptrdiff_t>(iv.size() / 2), iv.end());
+  return iv[iv.size() / 2];
+}
+
 Eigen::Vector3d optitrack_to_rpy(const dataset::Vec3d& rpy, int yaw_sign) { return {rpy.x, rpy.y, yaw_sign * rpy.z}; }
 
 TrajectorySimulator::TrajectorySimulator(const SimConfig& config, dataset::OptiTrackTrack track,
@@ -53,7 +65,8 @@ TrajectorySimulator::TrajectorySimulator(const SimConfig& config, std::shared_pt
       options_(options),
       imu_(config_.imu, config_.seed),
       renderer_(config_.camera, texture_, config_.seed),
-      timing_(config_.camera, config_.seed),
+      // Declared before stamps_rec_s_: frame_stamps_s is not moved from yet.
+      timing_(config_.camera, config_.seed, median_frame_interval_s(frame_stamps_s, config_.camera.rate_hz)),
       stamps_rec_s_(std::move(frame_stamps_s)) {
   if (!(options_.derivative_half_window_s > 0.0)) {
     throw std::invalid_argument("TrajectorySimulator: derivative_half_window_s must be > 0");

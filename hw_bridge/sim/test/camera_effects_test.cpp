@@ -109,7 +109,7 @@ TEST(CameraEffects, DroppedRepeatedFramesAndStampJitterAtTheirRates) {
   c.vehicle.initial_height_m = 1.0;
   c.camera.frame_drop_rate = 0.1;
   c.camera.frame_repeat_rate = 0.15;
-  c.camera.stamp_jitter_std_s = 0.003;
+  c.camera.stamp_jitter_period_fraction = 0.075;  // 3 ms at the default 25 Hz: well inside the clamp
   auto run = [](const SimConfig& config, FrameRecorder& rec) {
     Simulator sim(config);
     rec.sim = &sim;
@@ -149,7 +149,7 @@ TEST(CameraEffects, DroppedRepeatedFramesAndStampJitterAtTheirRates) {
     waited += rec.delivered_ns[i] > rec.truth_stamps[i] + half_exposure_ns + 1'000'000;  // > a 1 kHz step
   }
   EXPECT_GT(waited, 0u) << "some stamp errors exceed half the exposure: those frames wait for their stamp";
-  EXPECT_NEAR(std::sqrt(e2 / static_cast<double>(rec.stamps.size())), 0.003, 0.0004);
+  EXPECT_NEAR(std::sqrt(e2 / static_cast<double>(rec.stamps.size())), 0.075 / c.camera.rate_hz, 0.0004);
   FrameRecorder again;
   run(c, again);
   EXPECT_EQ(again.frames, rec.frames);

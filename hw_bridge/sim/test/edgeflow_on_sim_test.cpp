@@ -38,6 +38,9 @@ TEST(SimWithEdgeFlow, HeightAndFlowMatchTruth) {
   c.wind.gust_std_m_s = 0.0;
   c.vehicle.drag_xy_n_s_m = 0.0;  // constant velocity once level again
   c.vehicle.initial_height_m = 1.0;
+  // Per-frame flow against truth x the nominal interval: the geometry alone. With the camera's
+  // irregular captures each frame's displacement spans its own true interval.
+  c.camera.stamp_jitter_period_fraction = 0.0;
   edgeflow::Config ec;
   ec.disparity_offset_px = c.camera.right_disparity_offset_px;  // calibrated, as on the board
   edgeflow::EdgeFlow ef(ec);

@@ -10,7 +10,7 @@ inline void camera_effects_off(CameraConfig& c) {
   c.flicker_amplitude_rel = 0.0;
   c.distortion_k1 = 0.0;
   c.right_disparity_offset_px = 0.0;
-  c.stamp_jitter_std_s = 0.0;
+  c.stamp_jitter_period_fraction = 0.0;
   c.frame_drop_rate = 0.0;
   c.frame_repeat_rate = 0.0;
 }

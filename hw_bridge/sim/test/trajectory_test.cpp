@@ -153,10 +153,10 @@ struct FrameSink : SimulatorSink {
   }
 };
 
-FrameSink fly_line(double jitter_s, double repeat_rate, TrajectoryCounters& counters) {
+FrameSink fly_line(double jitter_period_fraction, double repeat_rate, TrajectoryCounters& counters) {
   SimConfig c;
   c.camera = test::clean_camera();
-  c.camera.stamp_jitter_std_s = jitter_s;
+  c.camera.stamp_jitter_period_fraction = jitter_period_fraction;  // of the take's 0.1 s interval
   c.camera.frame_repeat_rate = repeat_rate;
   TrajectorySimulator ts(c, line_track(0.3, 0.0, 0.0, 6.0), stamps(0.5, 5.5, 10.0));
   FrameSink sink;
@@ -171,7 +171,7 @@ TEST(TrajectorySimulator, ExposesAtTheStampErrorAndRepeatsFrames) {
   TrajectoryCounters exact, again, timed;
   const FrameSink a = fly_line(0.0, 0.0, exact);
   const FrameSink a2 = fly_line(0.0, 0.0, again);
-  const FrameSink b = fly_line(0.01, 0.2, timed);
+  const FrameSink b = fly_line(0.1, 0.2, timed);
   ASSERT_EQ(a.left.size(), b.left.size());
   EXPECT_EQ(a.stamps_ns, b.stamps_ns);
   EXPECT_EQ(a.left, a2.left);  // deterministic: differences below come from the timing alone

@@ -59,7 +59,9 @@ struct FrameFate {
 
 class FrameTiming {
  public:
-  FrameTiming(const CameraConfig& config, std::uint64_t seed);
+  // period_s: the frame period the stamp error scales with (1 / rate_hz in the closed loop, a
+  // take's median interval when its stamps are replayed).
+  FrameTiming(const CameraConfig& config, std::uint64_t seed, double period_s);
   FrameFate next();
 
  private:

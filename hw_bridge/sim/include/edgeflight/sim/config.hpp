@@ -182,7 +182,10 @@ struct CameraConfig {
   // misalignment is in deploy/config/sim_default.yaml, and the stacks that use that file give
   // EdgeFlow the matching board calibration (deploy/config/sim_board.yaml).
   double right_disparity_offset_px = 0.0;
-  double stamp_jitter_std_s = 0.0064;    // Gaussian error of the delivered frame stamp
+  // Gaussian error of the delivered stamp about the exposure instant, as a fraction of the frame
+  // period: a stamp taken on arrival is asynchronous with the capture within about one period,
+  // and the takes show the same fraction at 7-8 Hz (README "Sensor model").
+  double stamp_jitter_period_fraction = 0.227;
   double frame_drop_rate = 0.0058;       // per frame: not delivered
   double frame_repeat_rate = 0.0059;     // per frame: previous frame's pixels again, new stamp
 
@@ -208,7 +211,7 @@ struct CameraConfig {
     v("flicker_hz", flicker_hz, {.unit = "Hz", .min = 0.01, .max = 1000.0, .doc = "flicker frequency"});
     v("distortion_k1", distortion_k1, {.min = -0.3, .max = 0.3, .doc = "radial distortion x_d = x_u (1 + k1 r_u^2), normalised coordinates; 0 = off"});
     v("right_disparity_offset_px", right_disparity_offset_px, {.unit = "px", .min = -20.0, .max = 20.0, .doc = "added to the disparity u_left - u_right (unrectified rig); 0 = off"});
-    v("stamp_jitter_std_s", stamp_jitter_std_s, {.unit = "s", .min = 0.0, .max = 0.05, .doc = "Gaussian error of the delivered frame stamp (clamped to 0.45 frame periods); 0 = off"});
+    v("stamp_jitter_period_fraction", stamp_jitter_period_fraction, {.min = 0.0, .max = 0.45, .doc = "std of the delivered stamp's Gaussian error about the exposure instant, in frame periods (clamped to 0.45 periods); 0 = off"});
     v("frame_drop_rate", frame_drop_rate, {.min = 0.0, .max = 0.5, .doc = "probability a frame is not delivered; 0 = off"});
     v("frame_repeat_rate", frame_repeat_rate, {.min = 0.0, .max = 0.5, .doc = "probability a frame repeats the previous one's pixels; 0 = off"});
   }

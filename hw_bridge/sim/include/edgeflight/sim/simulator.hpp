@@ -123,8 +123,12 @@ class Simulator {
   // Interpolated from the snapshot ring; `rotor` (if given) gets the rotor phase at t_ns.
   VehicleState state_at(std::uint64_t t_ns, RotorPhase* rotor = nullptr) const;
   GroundTruth truth_from(const VehicleState& state, std::uint64_t stamp_ns) const;
-  void emit_frame(std::uint64_t stamp_ns, SimulatorSink& sink, StepResult& result);
-  void render_frame(std::uint64_t stamp_ns);  // into left_ / right_
+  // Frame k is stamped on the camera's regular tick; its exposure (the stamp minus the stamp
+  // error drawn for it) is rendered once that exposure has ended.
+  void schedule_frame(std::uint64_t tick_step);
+  void emit_frame(std::uint64_t stamp_ns, std::uint64_t exposure_ns, const FrameFate& fate, SimulatorSink& sink,
+                  StepResult& result);
+  void render_frame(std::uint64_t exposure_ns);  // into left_ / right_
   void deliver_frame(SimulatorSink& sink, StepResult& result);  // pending_frame_ (left_ / right_)
 
   SimConfig config_;
@@ -145,7 +149,10 @@ class Simulator {
   std::uint64_t dt_ns_ = 0;
   std::uint64_t imu_every_steps_ = 0;
   std::uint64_t frame_every_steps_ = 0;
-  std::uint64_t half_exposure_steps_ = 0;  // frames are delivered this many steps after their stamp
+  std::uint64_t half_exposure_steps_ = 0;  // frames are delivered this many steps after their exposure
+  std::uint64_t next_tick_step_ = 0;       // the next frame's stamp (camera tick), in steps
+  std::uint64_t next_render_step_ = 0;     // the step at which its exposure has ended
+  FrameFate next_fate_;
   std::uint64_t step_index_ = 0;
   std::uint64_t time_ns_ = 0;
 

@@ -25,7 +25,8 @@
 //     (stamps that do not increase are delivered right after their predecessor, in file order),
 //     stamped t_k and rendered from the poses at the motion_blur_samples sub-exposure instants
 //     of [x_k - E/2, x_k + E/2] around its exposure instant x_k = t_k - stamp_latency_s - e_k
-//     (TrajectoryOptions), e_k the camera's stamp error (camera.stamp_jitter_std_s): a logged
+//     (TrajectoryOptions), e_k the camera's stamp error (camera.stamp_jitter_period_fraction of the take's median
+//     interval): a logged
 //     stamp is the exposure instant plus the recording chain's delay and that error, so
 //     rendering at the logged stamp itself would give the simulated frames an exact clock the
 //     real ones never had. With probability camera.frame_repeat_rate a frame repeats the
