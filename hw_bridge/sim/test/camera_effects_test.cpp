@@ -139,6 +139,16 @@ TEST(CameraEffects, DroppedRepeatedFramesAndStampJitterAtTheirRates) {
     e2 += e * e;
   }
   EXPECT_EQ(identical, k.frames_repeated) << "a repeat is the previous frame byte for byte (noise makes others differ)";
+  // Regular stamps over irregular captures: every stamp is a whole camera tick, the error is in
+  // the exposure instant (the truth's stamp).
+  const auto period_ns = static_cast<std::uint64_t>(std::llround(1e9 / c.camera.rate_hz));
+  std::uint64_t off_tick = 0, truth_off_tick = 0;
+  for (std::size_t i = 0; i < rec.stamps.size(); ++i) {
+    off_tick += rec.stamps[i] % period_ns != 0;
+    truth_off_tick += rec.truth_stamps[i] % period_ns != 0;
+  }
+  EXPECT_EQ(off_tick, 0u);
+  EXPECT_GT(truth_off_tick, rec.stamps.size() * 9 / 10);
   // Nothing arrives before the instant it is stamped with, nor before its exposure has ended.
   ASSERT_EQ(rec.delivered_ns.size(), rec.stamps.size());
   const auto half_exposure_ns = static_cast<std::uint64_t>(0.5 * c.camera.exposure_s * 1e9);
