@@ -268,8 +268,9 @@ TEST(FlowErrors, OneLineAndNonZeroExit) {
       {"flow " + okdir.string() + " --side-by-side diagonal", "--side-by-side"},
       {"flow " + okdir.string() + " --calibrate-height -2", "needs a stereo sequence"},
       {"flow --histograms /nonexistent/a.txt /nonexistent/b.txt", "cannot open"},
-      {"eval /nonexistent/take9", "no such directory"},
-      {"eval " + okdir.string(), "stereo"},
+      // --no-lk: a build without the OpenCV baseline says so on a line of its own.
+      {"eval /nonexistent/take9 --no-lk", "no such directory"},
+      {"eval " + okdir.string() + " --no-lk", "stereo"},
   };
   for (const Case& c : cases) {
     const CliRun r = run(c.args);
