@@ -29,7 +29,10 @@ struct EstimatorConfig {
   bool use_tilt_model = true;       // a_model from the tilt set-point (a_x = -g tan(pitch), a_y = g tan(roll))
   double drag_per_s = 0.0;          // linear drag of the model [1/s]
   double accel_std_m_s2 = 1.5;      // model error (process noise) [m/s^2]
-  double meas_std_m_s = 0.05;       // flow velocity noise at quality 1 (scaled by 1/quality) [m/s]
+  // Flow velocity noise at quality 1 (scaled by 1/quality) [m/s]. 0.08: the raw per-frame error
+  // the simulator's measured sensor model gives (RMS 0.08-0.09 m/s; frames captured off their
+  // stamps), and on the real takes no take or axis filters worse with it than with 0.05.
+  double meas_std_m_s = 0.08;
   double innovation_gate_sigma = 5.0;  // innovations beyond this many sigma are rejected ...
   int max_consecutive_rejections = 5;  // ... unless this many in a row: then the filter re-initialises
   bool estimate_vertical = true;    // v_z from divergence (v_z_C = Z * div / dt)
