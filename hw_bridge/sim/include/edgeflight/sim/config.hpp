@@ -161,7 +161,7 @@ struct CameraConfig {
   double fov_y_rad = deg_to_rad(44.5);
   double baseline_m = 0.06;              // left camera at -baseline/2 along x_C, right at +baseline/2
   double rate_hz = 25.0;                 // must divide the physics rate
-  double exposure_s = 0.004;             // frames are stamped at mid-exposure
+  double exposure_s = 0.004;             // centred on the stamp minus the stamp error
   int motion_blur_samples = 1;           // sub-exposure renders averaged; 1 = no motion blur
   double read_noise_std_dn = 1.1;        // Gaussian read noise [8-bit digital numbers]
   double vignetting = 0.18;              // relative gain loss at the image corners (0 = none)
@@ -197,7 +197,7 @@ struct CameraConfig {
     v("fov_y_rad", fov_y_rad, {.unit = "rad", .min = deg_to_rad(1.0), .max = deg_to_rad(150.0), .doc = "field of view along image y"});
     v("baseline_m", baseline_m, {.unit = "m", .min = 0.0, .max = 1.0, .doc = "stereo baseline along x_C"});
     v("rate_hz", rate_hz, {.unit = "Hz", .min = 0.1, .max = 1000.0, .doc = "frame rate (a whole divisor of sim.physics_rate_hz)"});
-    v("exposure_s", exposure_s, {.unit = "s", .min = 0.0, .max = 0.1, .doc = "frames are stamped at mid-exposure"});
+    v("exposure_s", exposure_s, {.unit = "s", .min = 0.0, .max = 0.1, .doc = "exposure time, centred on the frame stamp minus its stamp error"});
     v.check("exposure_s", exposure_s, exposure_s * rate_hz <= 1.0, "at most one frame period 1/$rate_hz");
     v("motion_blur_samples", motion_blur_samples, {.min = 1, .max = 16, .doc = "sub-exposure renders averaged; 1 = no motion blur"});
     v("read_noise_std_dn", read_noise_std_dn, {.unit = "DN", .min = 0.0, .max = 50.0, .doc = "Gaussian read noise"});

@@ -3,10 +3,12 @@
 //
 // Clock: integer nanoseconds, start_time_ns at the initial state, advancing by
 // dt = 1e9 / physics_rate_hz per step. IMU samples are taken every physics/IMU-rate steps and
-// frames every physics/camera-rate steps (first ones one period after start). A frame stamped
-// t (mid-exposure) is delivered once the simulator reaches t + exposure/2, rendered from the
-// poses during [t - exposure/2, t + exposure/2] (interpolated between physics steps).
-// Ground truth is delivered at every IMU sample and at every frame stamp.
+// frames are stamped every physics/camera-rate steps (first ones one period after start). A frame
+// stamped t is exposed around x = t - e (e: its stamp error, camera.stamp_jitter_period_fraction;
+// 0 = mid-exposure at t), rendered from the poses during [x - exposure/2, x + exposure/2]
+// (interpolated between physics steps) and delivered once the simulator reaches both
+// x + exposure/2 and t. Ground truth is delivered at every IMU sample and at every exposure
+// instant (the camera trigger's, stamped x).
 // Realism on the same clock: the attitude references reach the vehicle attitude_delay_s late;
 // with baro.rate_hz > 0 the height loop acts on the baro/accelerometer estimate; rotor vibration
 // (evaluated at each IMU instant and each sub-exposure instant) reaches the IMU and the camera

@@ -58,7 +58,7 @@ struct GroundTruth {
 // A rendered stereo pair. The pixel pointers belong to the simulator and stay valid only
 // during the callback that delivers the view.
 struct StereoFrameView {
-  std::uint64_t stamp_ns = 0;   // mid-exposure
+  std::uint64_t stamp_ns = 0;   // the camera's tick: mid-exposure up to the stamp error
   std::uint32_t seq = 0;
   int width_px = 0;
   int height_px = 0;            // row-major, stride == width_px
