@@ -123,8 +123,9 @@ struct ScaleErrors {
 ScaleErrors fly_phases(const ctl::ControllerConfig& config) {
   sim::SimConfig sc;  // starts standing on the floor
   sc.wind.gust_std_m_s = 0.05;
-  // These phases measure the px -> angle mapping's scale bias. A noisy frame stamp adds a bias of
-  // its own (displacement over a stamped interval: E[1 / dt] > 1 / E[dt]) that would hide it;
+  // These phases measure the px -> angle mapping's scale bias. Frames captured off their stamps
+  // add per-frame noise and, measured here, a bias of their own (calibrated mean signed error
+  // +0.05 with the default capture error, +0.03 without) that would hide it;
   // closed_loop_realism_test flies the whole sensor model.
   sc.camera.stamp_jitter_period_fraction = 0.0;
   sim::Simulator simulator(sc);
