@@ -62,15 +62,10 @@ bool read_stamp_lines(const std::string& path, std::vector<std::vector<std::stri
 
 // Stamps and byte-identical repeats in one pass over the files.
 void scan_frames(Sequence& seq, bool scan_repeats) {
-  std::vector<double> steps;
-  for (std::size_t i = 1; i < seq.frames.size(); ++i) {
-    const double d = seq.frames[i].stamp_s - seq.frames[i - 1].stamp_s;
-    if (d > 0.0) steps.push_back(d);
-  }
-  if (!steps.empty()) {
-    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
-    seq.median_interval_s = steps[steps.size() / 2];
-  }
+  std::vector<double> stamps;
+  stamps.reserve(seq.frames.size());
+  for (const FrameEntry& f : seq.frames) stamps.push_back(f.stamp_s);
+  seq.median_interval_s = median_positive_interval_s(stamps);
   std::vector<char> prev;
   std::vector<char> cur;
   bool have_prev = false;
@@ -316,6 +311,17 @@ bool load_frame(const Sequence& seq, std::size_t i, StereoFrame& out, std::strin
     return false;
   }
   return true;
+}
+
+double median_positive_interval_s(const std::vector<double>& stamps_s) {
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < stamps_s.size(); ++i) {
+    const double d = stamps_s[i] - stamps_s[i - 1];
+    if (d > 0.0) steps.push_back(d);
+  }
+  if (steps.empty()) return 0.0;
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+  return steps[steps.size() / 2];
 }
 
 }  // namespace edgeflight::dataset

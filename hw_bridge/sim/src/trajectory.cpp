@@ -40,13 +40,8 @@ Eigen::Vector3d optitrack_to_W(const dataset::Vec3d& p) { return {p.x, p.z, -p.y
 // The take's frame period: the median of its positive stamp intervals (bursts and gaps do not
 // move it); 1 / rate_hz for fewer than two stamps.
 double median_frame_interval_s(const std::vector<double>& stamps_s, double rate_hz) {
-  std::vector<double> iv;
-  for (std::size_t k = 1; k < stamps_s.size(); ++k) {
-    if (stamps_s[k] > stamps_s[k - 1]) iv.push_back(stamps_s[k] - stamps_s[k - 1]);
-  }
-  if (iv.empty()) return 1.0 / rate_hz;
-  std::nth_element(iv.begin(), iv.begin() + static_cast<std::ptrdiff_t>(iv.size() / 2), iv.end());
-  return iv[iv.size() / 2];
+  const double median_s = dataset::median_positive_interval_s(stamps_s);
+  return median_s > 0.0 ? median_s : 1.0 / rate_hz;
 }
 
 Eigen::Vector3d optitrack_to_rpy(const dataset::Vec3d& rpy, int yaw_sign) { return {rpy.x, rpy.y, yaw_sign * rpy.z}; }

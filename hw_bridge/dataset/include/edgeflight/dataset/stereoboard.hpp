@@ -86,6 +86,9 @@ struct Sequence {
 // stamps are flagged per frame (skip_for_flow) and counted.
 bool open_sequence(const std::string& dir, const SequenceOptions& options, Sequence& out, std::string& error);
 
+// Median of the positive increments of `stamps_s` (Sequence::median_interval_s); 0 without any.
+double median_positive_interval_s(const std::vector<double>& stamps_s);
+
 // One decoded frame split into cameras. For mono sequences `right` is empty (width 0).
 struct StereoFrame {
   GrayImage left;
