@@ -160,7 +160,7 @@ ef_library(ef_swarm_probe SOURCES swarm_probe.cpp INCLUDE . PUBLIC_DEPS ef_runti
 # (domains 220-225): a reference to pocket3 moves only pocket3; every simulator stays real-time.
 ef_test(swarm_test
   SOURCES swarm_test.cpp
-  DEPS ef_testsupport ef_swarm_probe
+  DEPS ef_testsupport ef_swarm_probe ef_sim
   LABELS integration TIMEOUT 300)
 add_dependencies(swarm_test efctl hw_bridge edgeflow_service controller_service ground_console)
 

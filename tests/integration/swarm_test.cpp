@@ -19,6 +19,7 @@
 #include <functional>
 #include <map>
 
+#include "edgeflight/sim/config.hpp"
 #include "edgeflight/testsupport/process.hpp"
 #include "swarm_probe.hpp"
 
@@ -142,7 +143,10 @@ TEST(Swarm, AReferenceToPocket3MovesOnlyPocket3AndEverySimulatorStaysRealTime) {
     // Published at the rates on the simulator's clock, and that clock kept to the wall clock (no
     // late tick). What arrives here is printed only: it measures this observer, a normal-priority
     // process that a loaded machine starves first, not the swarm.
-    EXPECT_NEAR(probe.frame_published_hz(n), 25.0, 0.25) << n;
+    // The camera model drops frames (camera.frame_drop_rate): over ~240 slots their count is
+    // Poisson with a mean of ~1.4, so up to ~8 may go (1 Hz); a rate off by more is the clock.
+    const edgeflight::sim::CameraConfig cam;
+    EXPECT_NEAR(probe.frame_published_hz(n), cam.rate_hz * (1.0 - cam.frame_drop_rate), 1.0) << n;
     EXPECT_NEAR(probe.imu_published_hz(n), 500.0, 5.0) << n;
     EXPECT_GT(probe.frame_rate_hz(n), 0.0) << n;
     // While the swarm flies: a late tick while thirteen processes start at once on two cores (DDS
