@@ -42,6 +42,7 @@ struct EvalArgs {
   bool no_lk = false;
   bool simulate = false;
   std::string sim_config;
+  std::string keep_rendered;
   std::optional<double> disparity_offset_px;
   bool stack = false;
   int domain = StackOptions{}.domain;
@@ -196,10 +197,12 @@ std::string score_json(const AxisScore& s) {
   return "{\"mse\":" + json_number(s.mse) + ",\"nmxm\":" + json_number(s.nmxm) + ",\"nmse\":" + json_number(s.nmse) + "}";
 }
 
-// Removes the rendered take when the comparison is done (or failed).
+// Removes the rendered take when the comparison is done (or failed), unless it is kept.
 struct TempDir {
   std::filesystem::path path;
+  bool keep = false;
   ~TempDir() {
+    if (keep) return;
     std::error_code ec;
     std::filesystem::remove_all(path, ec);
   }
@@ -221,8 +224,11 @@ void run_simulate(const EvalArgs& a, const EvalOptions& opt) {
   };
   std::vector<Pair> pairs;
   for_each_take(a.dirs, "eval --simulate", [&](std::size_t k) {
-    TempDir tmp{std::filesystem::temp_directory_path() /
-                ("efctl-eval-sim-" + std::to_string(::getpid()) + "-" + std::to_string(k))};
+    TempDir tmp{a.keep_rendered.empty() ? std::filesystem::temp_directory_path() /
+                                              ("efctl-eval-sim-" + std::to_string(::getpid()) + "-" + std::to_string(k))
+                                        : std::filesystem::path(a.keep_rendered) /
+                                              take_name(a.dirs[k]),
+                !a.keep_rendered.empty()};
     Pair p;
     EvalOptions real_opt = opt;
     real_opt.fit_latency = true;
@@ -539,6 +545,10 @@ void add_eval_command(CLI::App& app) {
                                  "simulator and score EdgeFlow on it the same way: real vs simulated MSE, NMXM and "
                                  "normalised MSE per axis");
   sub->add_option("--sim-config", args->sim_config, "Simulator configuration (the hw_bridge sim --config layout) for --simulate")
+      ->needs(simulate);
+  sub->add_option("--keep-rendered", args->keep_rendered,
+                  "with --simulate: write each rendered take into DIR/<take name> (stereo-board images as PGM, "
+                  "stamps.txt, the take's position.dat) and keep it, to inspect or to run other tools on")
       ->needs(simulate);
   simulate->excludes("--csv")->excludes("--plot")->excludes("--ablation");
   sub->get_option("--ablation")->excludes("--csv")->excludes("--plot")->excludes("--json")->excludes("--method");
