@@ -390,9 +390,17 @@ TEST(EvalSimulateRealData, JsonHasRealAndSimPerAxis) {
   }
   out.close();
   fs::copy_file(src / "position.dat", d / "position.dat");
-  const CliRun r = run("eval --simulate --no-lk --json " + d.string());
+  const fs::path kept = work_dir() / "take3_piece_rendered";
+  fs::remove_all(kept);
+  const CliRun r = run("eval --simulate --no-lk --json " + d.string() + " --keep-rendered " + kept.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("\"take\":\"take3_piece\""), std::string::npos) << r.out;
+  // --keep-rendered: the rendered take stays, one side-by-side PGM per frame, listed in stamps.txt.
+  EXPECT_TRUE(fs::exists(kept / "take3_piece" / "position.dat"));
+  std::ifstream stamps(kept / "take3_piece" / "stamps.txt");
+  int listed = 0;
+  for (std::string name; stamps >> name >> line; ++listed) EXPECT_TRUE(fs::exists(kept / "take3_piece" / name)) << name;
+  EXPECT_EQ(listed, 80);
   for (const std::string axis : {"vx", "vy"}) {
     const auto a = r.out.find("\"" + axis + "\":{\"real\":");
     ASSERT_NE(a, std::string::npos) << axis << ": " << r.out;
