@@ -32,6 +32,7 @@ camera:
   vignetting: 0.0
   motion_blur_samples: 1
   gain_jitter_rel_std: 0.0
+  blur_time_period_fraction: 0.0
   flicker_amplitude_rel: 0.0
   distortion_k1: 0.0
   right_disparity_offset_px: 0.0

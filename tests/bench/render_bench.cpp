@@ -1,6 +1,6 @@
 // Stereo rendering cost of the simulator: one 128x96 pair with the default camera (the sensor
-// model: read noise, frame gain, vignetting, disparity offset, no motion blur) over the default
-// scene at 1 m with some attitude.
+// model: read noise, frame gain, vignetting, disparity offset, the per-frame blur over a motion
+// of 2 cm (2-3 px), no sub-exposure motion blur) over the default scene at 1 m with some attitude.
 // Target: <= 1 ms median on one core, so a 25 Hz simulation leaves the CPU to the stack.
 //   build/bin/render_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -51,8 +51,10 @@ void render_pairs(benchmark::State& state, std::size_t sub_exposures) {
   std::vector<std::uint8_t> left(n), right(n);
   std::size_t i = 0;
   for (auto _ : state) {
-    const std::size_t first = i++ % (s.poses.size() - sub_exposures + 1);
-    renderer.render(std::span<const BodyPose>(&s.poses[first], sub_exposures), left.data(), right.data(), 40'000'000ULL * i);
+    const std::size_t first = i++ % (s.poses.size() - sub_exposures - 1);
+    const StereoRenderer::BlurSpan blur{s.poses[first], s.poses[first + 2]};
+    renderer.render(std::span<const BodyPose>(&s.poses[first], sub_exposures), left.data(), right.data(), 40'000'000ULL * i,
+                    &blur);
     benchmark::DoNotOptimize(left.data());
     benchmark::DoNotOptimize(right.data());
     benchmark::ClobberMemory();
@@ -88,9 +90,11 @@ void print_median() {
   std::vector<std::uint8_t> left(n), right(n);
   std::vector<double> us;
   for (int i = 0; i < 1000; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i) % (s.poses.size() - 2);
+    const StereoRenderer::BlurSpan blur{s.poses[k], s.poses[k + 2]};
     const auto t0 = std::chrono::steady_clock::now();
-    renderer.render(std::span<const BodyPose>(&s.poses[static_cast<std::size_t>(i) % s.poses.size()], 1), left.data(), right.data(),
-                    40'000'000ULL * static_cast<std::uint64_t>(i));
+    renderer.render(std::span<const BodyPose>(&s.poses[k], 1), left.data(), right.data(),
+                    40'000'000ULL * static_cast<std::uint64_t>(i), &blur);
     const auto t1 = std::chrono::steady_clock::now();
     us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }

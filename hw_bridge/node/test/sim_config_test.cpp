@@ -149,6 +149,7 @@ const std::map<std::string, std::string>& realism_effects_off() {
       {"camera.vignetting", "0.0"},
       {"camera.motion_blur_samples", "1"},
       {"camera.gain_jitter_rel_std", "0.0"},
+      {"camera.blur_time_period_fraction", "0.0"},
       {"camera.flicker_amplitude_rel", "0.0"},
       {"camera.distortion_k1", "0.0"},
       {"camera.right_disparity_offset_px", "0.0"},

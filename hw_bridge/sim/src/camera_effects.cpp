@@ -25,6 +25,55 @@ float FrameGain::next(std::uint64_t t_ns) {
   return static_cast<float>(std::max(g, 0.0));
 }
 
+FrameBlur::FrameBlur(int width, int height)
+    : width_(width), height_(height), line_(static_cast<std::size_t>(std::max(width, height) + 2 * kMaxRadius), 0.0f) {}
+
+void FrameBlur::set(double length_x_px, double length_y_px) {
+  const double lengths[2] = {length_x_px, length_y_px};
+  for (int a = 0; a < 2; ++a) {
+    const double l = std::isfinite(lengths[a]) ? std::clamp(lengths[a], 1.0, 2.0 * kMaxRadius + 1.0) : 1.0;
+    length_px_[a] = static_cast<float>(l);
+    radius_[a] = box_weights(length_px_[a], weights_[a], kMaxRadius);
+  }
+}
+
+int FrameBlur::box_weights(float length_px, float* w, int max_radius) {
+  // Tap j covers [j - 1/2, j + 1/2]; the box covers [-L/2, L/2]: its weight is the overlap.
+  const float half = std::min(0.5f * length_px, static_cast<float>(max_radius) + 0.5f);
+  const int radius = std::min(static_cast<int>(std::ceil(half - 0.5f)), max_radius);
+  float sum = 0.0f;
+  for (int j = -radius; j <= radius; ++j) {
+    const float lo = std::max(static_cast<float>(j) - 0.5f, -half), hi = std::min(static_cast<float>(j) + 0.5f, half);
+    w[j + radius] = std::max(hi - lo, 0.0f);
+    sum += w[j + radius];
+  }
+  for (int j = 0; j <= 2 * radius; ++j) w[j] /= sum;
+  return radius;
+}
+
+void FrameBlur::blur_lines(float* image, int count, int length, int step_line, int step_px, const float* w,
+                           int radius) {
+  float* line = line_.data();
+  for (int l = 0; l < count; ++l) {
+    float* p = image + static_cast<std::ptrdiff_t>(l) * step_line;
+    for (int i = 0; i < length; ++i) line[radius + i] = p[static_cast<std::ptrdiff_t>(i) * step_px];
+    for (int i = 0; i < radius; ++i) {
+      line[i] = line[radius];
+      line[radius + length + i] = line[radius + length - 1];
+    }
+    for (int i = 0; i < length; ++i) {
+      float acc = 0.0f;
+      for (int j = 0; j <= 2 * radius; ++j) acc += w[j] * line[i + j];
+      p[static_cast<std::ptrdiff_t>(i) * step_px] = acc;
+    }
+  }
+}
+
+void FrameBlur::apply(float* image) {
+  if (radius_[0] > 0) blur_lines(image, height_, width_, width_, 1, weights_[0], radius_[0]);
+  if (radius_[1] > 0) blur_lines(image, width_, height_, 1, width_, weights_[1], radius_[1]);
+}
+
 LensDistortion::LensDistortion(const CameraConfig& config, double fx, double fy, double cx, double cy) {
   const double k1 = config.distortion_k1;
   active_ = k1 != 0.0;
@@ -68,8 +117,11 @@ FrameTiming::FrameTiming(const CameraConfig& config, std::uint64_t seed, double 
       repeat_rate_(config.frame_repeat_rate),
       jitter_std_s_(config.stamp_jitter_period_fraction * period_s),
       max_error_s_(0.45 * period_s),
+      blur_time_std_s_(config.blur_time_period_fraction * period_s),
+      period_s_(period_s),
       rng_(seed, 0xf4a3eu),
-      gauss_(seed, 0x57a3bu) {}
+      gauss_(seed, 0x57a3bu),
+      blur_gauss_(seed, 0xb1a4u) {}
 
 FrameFate FrameTiming::next() {
   FrameFate f;
@@ -82,6 +134,7 @@ FrameFate FrameTiming::next() {
     const double e = std::clamp(jitter_std_s_ * gauss_.next(), -max_error_s_, max_error_s_);
     f.stamp_error_ns = static_cast<std::int64_t>(std::llround(e * 1e9));
   }
+  if (blur_time_std_s_ > 0.0) f.blur_time_s = std::min(blur_time_std_s_ * std::abs(blur_gauss_.next()), period_s_);
   return f;
 }
 

@@ -43,6 +43,7 @@ StereoRenderer::StereoRenderer(const CameraConfig& config, std::shared_ptr<const
       texture_(std::move(texture)),
       noise_rng_(noise_seed, 0xca3e7au),
       frame_gain_(config, noise_seed),
+      frame_blur_(config.width_px, config.height_px),
       distortion_(config, 0.5 * config.width_px / std::tan(0.5 * config.fov_x_rad),
                   0.5 * config.height_px / std::tan(0.5 * config.fov_y_rad), 0.5 * (config.width_px - 1),
                   0.5 * (config.height_px - 1)) {
@@ -196,8 +197,21 @@ void StereoRenderer::finish(const float* accum, std::uint8_t* out, float frame_g
   }
 }
 
+bool StereoRenderer::centre_motion_px(const BodyPose& from, const BodyPose& to, double& du_px, double& dv_px) const {
+  du_px = dv_px = 0.0;
+  const CameraPose a = left_camera_pose(from);
+  const Eigen::Vector3d ray = a.R_WC.col(2);  // the principal ray
+  if (!(ray.z() > 1e-6) || !(a.p_WC_m.z() < 0.0)) return false;
+  const Eigen::Vector3d ground = a.p_WC_m + ray * (-a.p_WC_m.z() / ray.z());
+  double u = 0.0, v = 0.0;
+  if (!project(left_camera_pose(to), ground, u, v)) return false;
+  du_px = u - cx_;
+  dv_px = v - cy_;
+  return true;
+}
+
 bool StereoRenderer::render(std::span<const BodyPose> sub_exposure_poses, std::uint8_t* left, std::uint8_t* right,
-                            std::uint64_t stamp_ns) {
+                            std::uint64_t stamp_ns, const BlurSpan* blur) {
   if (left == nullptr || right == nullptr || sub_exposure_poses.empty()) {
     return false;
   }
@@ -207,6 +221,12 @@ bool StereoRenderer::render(std::span<const BodyPose> sub_exposure_poses, std::u
   for (const BodyPose& pose : sub_exposure_poses) {
     accumulate_radiance(left_camera_pose(pose), weight, accum_left_.data());
     accumulate_radiance(right_camera_pose(pose), weight, accum_right_.data(), -config_.right_disparity_offset_px);
+  }
+  double du = 0.0, dv = 0.0;
+  if (blur != nullptr && centre_motion_px(blur->from, blur->to, du, dv)) {
+    frame_blur_.set(1.0 + std::abs(du), 1.0 + std::abs(dv));
+    frame_blur_.apply(accum_left_.data());
+    frame_blur_.apply(accum_right_.data());
   }
   const float gain = frame_gain_.next(stamp_ns);
   finish(accum_left_.data(), left, gain);

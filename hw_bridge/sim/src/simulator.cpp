@@ -273,7 +273,7 @@ void Simulator::emit_frame(std::uint64_t stamp_ns, std::uint64_t exposure_ns, co
   if (repeat) {
     ++counters_.frames_repeated;
   } else {
-    render_frame(exposure_ns);
+    render_frame(exposure_ns, fate.blur_time_s);
   }
 
   GroundTruth truth = truth_from(state_at(exposure_ns), exposure_ns);
@@ -304,7 +304,7 @@ void Simulator::deliver_frame(SimulatorSink& sink, StepResult& result) {
   ++result.frames;
 }
 
-void Simulator::render_frame(std::uint64_t exposure_ns) {
+void Simulator::render_frame(std::uint64_t exposure_ns, double blur_time_s) {
   const int k_sub = config_.camera.motion_blur_samples;
   for (int k = 0; k < k_sub; ++k) {
     const double offset_ns = sub_exposure_offset_s(config_.camera, k) * 1e9;
@@ -322,7 +322,19 @@ void Simulator::render_frame(std::uint64_t exposure_ns) {
       pose.rpy_rad += v.angle_B_rad;
     }
   }
-  renderer_.render(sub_poses_, left_.data(), right_.data(), exposure_ns);
+  if (!(blur_time_s > 0.0)) {
+    renderer_.render(sub_poses_, left_.data(), right_.data(), exposure_ns);
+    return;
+  }
+  // The blur time reaches past the states simulated so far: the motion over it is the state's
+  // velocity and Euler rates at the exposure instant (a frame period at most: smooth at 1 kHz).
+  const VehicleState s = state_at(exposure_ns);
+  StereoRenderer::BlurSpan blur;
+  blur.from.p_WB_m = s.p_W_m - 0.5 * blur_time_s * s.v_W_m_s;
+  blur.to.p_WB_m = s.p_W_m + 0.5 * blur_time_s * s.v_W_m_s;
+  blur.from.rpy_rad = s.rpy_rad - 0.5 * blur_time_s * s.rpy_rate_rad_s;
+  blur.to.rpy_rad = s.rpy_rad + 0.5 * blur_time_s * s.rpy_rate_rad_s;
+  renderer_.render(sub_poses_, left_.data(), right_.data(), exposure_ns, &blur);
 }
 
 }  // namespace edgeflight::sim

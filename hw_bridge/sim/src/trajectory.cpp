@@ -210,9 +210,12 @@ void TrajectorySimulator::emit_frame(std::size_t k, SimulatorSink& sink, StepRes
       valid = pose_at(exposure_mid_s + offset_s, sub_poses_[static_cast<std::size_t>(j)]) && valid;
     }
     if (!valid) ++counters_.frames_held;
-    // The renderer applies the camera's pixel effects (noise, gain, flicker, vignetting,
+    // The renderer applies the camera's pixel effects (blur, noise, gain, flicker, vignetting,
     // distortion, the right camera's offset).
-    renderer_.render(sub_poses_, left_.data(), right_.data(), stamp_ns);
+    StereoRenderer::BlurSpan blur;
+    const bool blurred = fate.blur_time_s > 0.0 && pose_at(exposure_mid_s - 0.5 * fate.blur_time_s, blur.from) &&
+                         pose_at(exposure_mid_s + 0.5 * fate.blur_time_s, blur.to);
+    renderer_.render(sub_poses_, left_.data(), right_.data(), stamp_ns, blurred ? &blur : nullptr);
   }
   VehicleState st;
   if (state_at(stamp_s, st)) {

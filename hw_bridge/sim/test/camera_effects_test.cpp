@@ -65,6 +65,108 @@ TEST(CameraEffects, FlickerIsASineOfTheStamp) {
   }
 }
 
+TEST(CameraEffects, FrameBlurIsABoxOfTheSetLengthPerAxis) {
+  const int w = 128, h = 96;
+  FrameBlur blur(w, h);
+  std::vector<float> img(static_cast<std::size_t>(w * h));
+  // One bright column: a box of length L spreads its unit mass over L pixels of each row,
+  // conserving the sum, centre tap 1/L, the end taps the fraction of the box over them.
+  for (const double len : {1.0, 1.6, 3.0, 4.25}) {
+    std::fill(img.begin(), img.end(), 0.0f);
+    for (int y = 0; y < h; ++y) img[static_cast<std::size_t>(y * w + 64)] = 1.0f;
+    blur.set(len, 1.0);
+    blur.apply(img.data());
+    const float* row = img.data() + 40 * w;
+    double mass = 0.0, spread = 0.0;
+    for (int x = 0; x < w; ++x) mass += row[x], spread += row[x] * (x - 64) * (x - 64);
+    EXPECT_NEAR(mass, 1.0, 1e-5) << len;
+    EXPECT_NEAR(row[64], 1.0 / len, 1e-5) << len;
+    // Variance of a box of length L sampled on unit pixels: (L^2 - 1) / 12 for odd integer L.
+    if (len == 3.0) EXPECT_NEAR(spread, (9.0 - 1.0) / 12.0 * 1.0, 0.01);
+    EXPECT_FLOAT_EQ(img[static_cast<std::size_t>(10 * w + 64)], row[64]) << "every row alike";
+    EXPECT_FLOAT_EQ(img[static_cast<std::size_t>(40 * w + 64 + w)], row[64 + w]) << "nothing along y";
+  }
+  blur.set(1.0, 3.0);
+  std::fill(img.begin(), img.end(), 0.0f);
+  img[static_cast<std::size_t>(48 * w + 10)] = 1.0f;
+  blur.apply(img.data());
+  EXPECT_NEAR(img[static_cast<std::size_t>(47 * w + 10)], 1.0 / 3.0, 1e-6) << "along y";
+  EXPECT_NEAR(img[static_cast<std::size_t>(48 * w + 11)], 0.0, 1e-9);
+  blur.set(NAN, 1e9);
+  EXPECT_FLOAT_EQ(blur.length_x_px(), 1.0f) << "non-finite: none";
+  EXPECT_FLOAT_EQ(blur.length_y_px(), 2.0f * FrameBlur::kMaxRadius + 1.0f) << "clamped";
+}
+
+TEST(CameraEffects, BlurFollowsTheImageMotionOverTheBlurTime) {
+  CameraConfig cam = clean_camera();
+  std::vector<std::uint8_t> px(256 * 256);
+  for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint8_t>((i * 2654435761u) >> 24);
+  auto tex = std::make_shared<const Texture>(Texture::from_gray(px.data(), 256, 256, 256, 0.004));
+  StereoRenderer r(cam, tex, 5);
+  BodyPose pose;
+  pose.p_WB_m.z() = -1.0;
+  // Motion along body x (north) moves the image along one image axis only (the default mount).
+  StereoRenderer::BlurSpan span{pose, pose};
+  span.to.p_WB_m.x() += 0.05;
+  double du = 0.0, dv = 0.0;
+  ASSERT_TRUE(r.centre_motion_px(span.from, span.to, du, dv));
+  EXPECT_NEAR(std::abs(du) + std::abs(dv), 0.05 * r.fy_px(), 0.05 * r.fy_px() * 0.02) << du << " " << dv;
+  EXPECT_LT(std::min(std::abs(du), std::abs(dv)), 1e-6);
+  const std::size_t n = static_cast<std::size_t>(cam.width_px * cam.height_px);
+  std::vector<std::uint8_t> l0(n), r0(n), l1(n), r1(n), l2(n), r2(n);
+  ASSERT_TRUE(r.render(std::span<const BodyPose>(&pose, 1), l0.data(), r0.data()));
+  ASSERT_TRUE(r.render(std::span<const BodyPose>(&pose, 1), l1.data(), r1.data(), 0, &span));
+  auto energy = [&](const std::vector<std::uint8_t>& img, bool along_x) {
+    double e = 0.0;
+    for (int y = 1; y < cam.height_px - 1; ++y)
+      for (int x = 1; x < cam.width_px - 1; ++x)
+        e += std::abs(img[y * cam.width_px + x + (along_x ? 1 : cam.width_px)] - img[y * cam.width_px + x]);
+    return e;
+  };
+  const bool along_x = std::abs(du) > std::abs(dv);
+  // A box along one axis over random texels lowers the differences across it too (it averages
+  // them), less than along it; motion along the other body axis swaps the two.
+  const double along = energy(l1, along_x) / energy(l0, along_x), across = energy(l1, !along_x) / energy(l0, !along_x);
+  EXPECT_LT(along, 0.6) << "blurred along the motion";
+  EXPECT_LT(along, 0.9 * across) << "more than across it";
+  StereoRenderer::BlurSpan east{pose, pose};
+  east.to.p_WB_m.y() += 0.05;
+  ASSERT_TRUE(r.render(std::span<const BodyPose>(&pose, 1), l2.data(), r2.data(), 0, &east));
+  EXPECT_LT(energy(l2, !along_x) / energy(l0, !along_x), 0.9 * energy(l2, along_x) / energy(l0, along_x))
+      << "east: the other image axis";
+  EXPECT_NEAR(energy(r1, along_x) / energy(r0, along_x), energy(l1, along_x) / energy(l0, along_x), 0.05)
+      << "one blur for both cameras";
+  StereoRenderer::BlurSpan still{pose, pose};
+  ASSERT_TRUE(r.render(std::span<const BodyPose>(&pose, 1), l2.data(), r2.data(), 0, &still));
+  EXPECT_EQ(l2, l0) << "no motion, no blur";
+}
+
+TEST(CameraEffects, BlurTimeIsHalfNormalAndClampedToThePeriod) {
+  CameraConfig cam = clean_camera();
+  cam.blur_time_period_fraction = 0.02;  // of a 1 s period: 20 ms
+  FrameTiming t(cam, 4, 1.0);
+  double s1 = 0.0, s2 = 0.0;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    const double b = t.next().blur_time_s;
+    ASSERT_GE(b, 0.0);
+    s1 += b, s2 += b * b;
+  }
+  EXPECT_NEAR(s1 / n, 0.02 * std::sqrt(2.0 / M_PI), 0.0005);
+  EXPECT_NEAR(s2 / n, 0.02 * 0.02, 0.00002);
+  cam.blur_time_period_fraction = 1.0;
+  FrameTiming short_period(cam, 4, 0.02);
+  int clamped = 0;
+  for (int k = 0; k < n; ++k) {
+    const double b = short_period.next().blur_time_s;
+    ASSERT_LE(b, 0.02) << "at most one period";
+    clamped += b == 0.02 ? 1 : 0;
+  }
+  EXPECT_NEAR(static_cast<double>(clamped) / n, 0.317, 0.02) << "|N| > 1 clamped";
+  FrameTiming off(clean_camera(), 4, 0.04);
+  EXPECT_EQ(off.next().blur_time_s, 0.0);
+}
+
 TEST(CameraEffects, RadialDistortionMovesContentByK1RSquared) {
   CameraConfig cam = clean_camera();
   cam.distortion_k1 = 0.1;

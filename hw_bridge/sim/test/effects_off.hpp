@@ -7,6 +7,7 @@ namespace edgeflight::sim::test {
 
 inline void camera_effects_off(CameraConfig& c) {
   c.gain_jitter_rel_std = 0.0;
+  c.blur_time_period_fraction = 0.0;
   c.flicker_amplitude_rel = 0.0;
   c.distortion_k1 = 0.0;
   c.right_disparity_offset_px = 0.0;

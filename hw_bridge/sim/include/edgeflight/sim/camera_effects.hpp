@@ -4,6 +4,8 @@
 //   - FrameGain: per-frame multiplicative gain = (1 + gain_jitter) * (1 + flicker), gain_jitter
 //     ~ N(0, gain_jitter_rel_std) fresh each frame (auto-exposure steps), flicker a sine of the
 //     frame stamp;
+//   - FrameBlur: box blur along each image axis by given lengths (the renderer sets them per
+//     frame from the image motion over the frame's blur time, FrameFate::blur_time_s);
 //   - LensDistortion: radial distortion x_d = x_u (1 + k1 r_u^2) (normalised pinhole
 //     coordinates), applied as a precomputed bilinear remap of the rendered radiance;
 //   - FrameTiming: per frame, dropped (not delivered) or repeated (the previous frame's pixels
@@ -33,6 +35,32 @@ class FrameGain {
   GaussianRng rng_;
 };
 
+class FrameBlur {
+ public:
+  // width x height: the image the blur applies to (scratch sized here, none per frame).
+  FrameBlur(int width, int height);
+  // This frame's box lengths [px] along x and y (1 or less: none along that axis; at most
+  // 2 kMaxRadius + 1).
+  void set(double length_x_px, double length_y_px);
+  float length_x_px() const { return length_px_[0]; }
+  float length_y_px() const { return length_px_[1]; }
+  // Blurs `image` (width*height floats) in place with the boxes set, edges clamped.
+  void apply(float* image);
+
+  static constexpr int kMaxRadius = 24;
+
+ private:
+  // Normalised weights of a centred box of length L >= 1 (fractional end taps); returns radius.
+  static int box_weights(float length_px, float* w, int max_radius);
+  void blur_lines(float* image, int count, int length, int step_line, int step_px, const float* w, int radius);
+
+  float length_px_[2] = {1.0f, 1.0f};
+  int width_, height_;
+  float weights_[2][2 * kMaxRadius + 1] = {};
+  int radius_[2] = {0, 0};
+  std::vector<float> line_;  // one padded row or column
+};
+
 class LensDistortion {
  public:
   // fx, fy, cx, cy: the pinhole of the renderer.
@@ -55,6 +83,7 @@ struct FrameFate {
   bool dropped = false;
   bool repeated = false;
   std::int64_t stamp_error_ns = 0;
+  double blur_time_s = 0.0;  // the image's motion over this time blurs it (CameraConfig::blur_time_period_fraction)
 };
 
 class FrameTiming {
@@ -69,8 +98,11 @@ class FrameTiming {
   double repeat_rate_;
   double jitter_std_s_;
   double max_error_s_;  // a stamp error below half a frame period keeps stamps increasing
+  double blur_time_std_s_;
+  double period_s_;
   Pcg32 rng_;
   GaussianRng gauss_;
+  GaussianRng blur_gauss_;  // its own stream: switching the blur leaves the other draws unchanged
 };
 
 // Modifies the texture's finest level (width x height texels of mx x my metres, texel (0, 0) at

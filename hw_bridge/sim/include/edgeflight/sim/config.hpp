@@ -174,6 +174,14 @@ struct CameraConfig {
   std::array<double, 3> p_BC_m{0.0, 0.0, 0.0};  // stereo-rig centre in B
   // Sensor-model effects (README "Sensor model": each default's source; 0 = off).
   double gain_jitter_rel_std = 0.0007;   // per-frame relative gain change (auto-exposure steps)
+  // Blur that changes from frame to frame with the motion: per frame the image moves for a time
+  // f |N(0, 1)| frame periods (f = blur_time_period_fraction, clamped to one period) about the
+  // exposure instant, and each camera is box-blurred along each image axis by the image centre's
+  // motion over that time. The takes' sharpness changes this much between consecutive frames,
+  // and on the image axis they move along (README "Sensor model"); a constant exposure blur
+  // (exposure_s) does not. In periods, like the capture jitter it comes with: the takes are all
+  // logged at 7-8 Hz, so they cannot tell a time from a fraction of the period.
+  double blur_time_period_fraction = 0.56;
   double flicker_amplitude_rel = 0.0;    // relative amplitude of a light flicker line
   double flicker_hz = 100.0;             // its frequency
   double distortion_k1 = 0.0;            // radial distortion x_d = x_u (1 + k1 r_u^2)
@@ -207,6 +215,7 @@ struct CameraConfig {
     v("mount_rpy_rad", mount_rpy_rad, {.unit = "rad", .min = -2.0 * kPi, .max = 2.0 * kPi, .doc = "mounting R_BC as roll, pitch, yaw (ZYX) of C in B"});
     v("p_BC_m", p_BC_m, {.unit = "m", .min = -1.0, .max = 1.0, .doc = "stereo-rig centre in B"});
     v("gain_jitter_rel_std", gain_jitter_rel_std, {.min = 0.0, .max = 0.5, .doc = "per-frame relative gain change std (auto-exposure); 0 = off"});
+    v("blur_time_period_fraction", blur_time_period_fraction, {.min = 0.0, .max = 2.0, .doc = "per frame the image is box-blurred by its motion over f|N(0,1)| frame periods (at most one period); 0 = off"});
     v("flicker_amplitude_rel", flicker_amplitude_rel, {.min = 0.0, .max = 0.5, .doc = "relative amplitude of a light flicker sine; 0 = off"});
     v("flicker_hz", flicker_hz, {.unit = "Hz", .min = 0.01, .max = 1000.0, .doc = "flicker frequency"});
     v("distortion_k1", distortion_k1, {.min = -0.3, .max = 0.3, .doc = "radial distortion x_d = x_u (1 + k1 r_u^2), normalised coordinates; 0 = off"});

@@ -56,10 +56,20 @@ class StereoRenderer {
   // Renders both cameras, averaging one render per entry of `sub_exposure_poses` (motion blur;
   // pass one pose for none). `left` and `right` hold width*height bytes. Returns false (and
   // writes nothing) when a buffer is null or no pose is given. `stamp_ns` (mid-exposure) drives
-  // the flicker; the right camera's principal point is moved by -right_disparity_offset_px, the
-  // frame gain and lens distortion are applied before vignetting and noise.
+  // the flicker; the right camera's principal point is moved by -right_disparity_offset_px.
+  // `blur` (optional): the body's poses at the start and end of the frame's blur time
+  // (FrameFate::blur_time_s); both cameras are box-blurred along each image axis by the left
+  // image centre's motion between them. Then the frame gain and lens distortion, before
+  // vignetting and noise.
+  struct BlurSpan {
+    BodyPose from, to;
+  };
   bool render(std::span<const BodyPose> sub_exposure_poses, std::uint8_t* left, std::uint8_t* right,
-              std::uint64_t stamp_ns = 0);
+              std::uint64_t stamp_ns = 0, const BlurSpan* blur = nullptr);
+
+  // The left image centre's ground point seen from `from`, projected from `to` [px]; false (and
+  // 0, 0) when the centre ray misses the ground or the point is behind the camera.
+  bool centre_motion_px(const BodyPose& from, const BodyPose& to, double& du_px, double& dv_px) const;
 
   // Noise-free, unquantised radiance of one camera (no vignetting), added as
   // `weight * value` into `accum` (width*height floats), with the principal point at
@@ -85,6 +95,7 @@ class StereoRenderer {
   std::vector<float> noise_table_;    // standard normal samples (Box-Muller), indexed randomly
   Pcg32 noise_rng_;
   FrameGain frame_gain_;
+  FrameBlur frame_blur_;
   LensDistortion distortion_;
   std::vector<float> distorted_;      // remap target when distortion is on
 };

@@ -130,7 +130,7 @@ class Simulator {
   void schedule_frame(std::uint64_t tick_step);
   void emit_frame(std::uint64_t stamp_ns, std::uint64_t exposure_ns, const FrameFate& fate, SimulatorSink& sink,
                   StepResult& result);
-  void render_frame(std::uint64_t exposure_ns);  // into left_ / right_
+  void render_frame(std::uint64_t exposure_ns, double blur_time_s);  // into left_ / right_
   void deliver_frame(SimulatorSink& sink, StepResult& result);  // pending_frame_ (left_ / right_)
 
   SimConfig config_;
