@@ -156,7 +156,16 @@ void SensorStatsAccumulator::add(double t_s, const std::uint8_t* left, const std
 
   bool repeated = false;
   double shift_x = NAN, shift_y = NAN;
+  int stale_rows = 0;
   if (have_prev_) {
+    for (int y = 0; y < height_; ++y) {
+      const std::size_t r = static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
+      stale_rows += std::equal(cur.begin() + static_cast<std::ptrdiff_t>(r), cur.begin() + static_cast<std::ptrdiff_t>(r) + width_,
+                               prev_.begin() + static_cast<std::ptrdiff_t>(r))
+                        ? 1
+                        : 0;
+    }
+    if (stale_rows == height_) stale_rows = 0;  // a whole repeat, counted as such
     double abs_sum = 0.0;
     for (std::size_t i = 0; i < n; ++i) abs_sum += std::abs(int(cur[i]) - int(prev_[i]));
     repeated = abs_sum / static_cast<double>(n) <= opt_.near_repeat_mean_abs_dn;
@@ -187,6 +196,24 @@ void SensorStatsAccumulator::add(double t_s, const std::uint8_t* left, const std
   }
   texture_.push_back(tex_sum / (cams * (width_ - 2)));
 
+  // Sharpness per axis over the interior (forward differences: what a blur lowers first).
+  const int b = std::min(opt_.sharpness_border_px, std::min(width_, height_) / 4);
+  double ex = 0.0, ey = 0.0, cnt = 0.0;
+  for (int c = 0; c < cams; ++c) {
+    const std::uint8_t* img = cur.data() + static_cast<std::size_t>(c) * n_;
+    for (int y = b; y + 1 < height_ - b; ++y) {
+      const std::uint8_t* row = img + static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
+      const std::uint8_t* below = row + width_;
+      for (int x = b; x + 1 < width_ - b; ++x) {
+        ex += std::abs(int(row[x + 1]) - int(row[x]));
+        ey += std::abs(int(below[x]) - int(row[x]));
+        cnt += 1.0;
+      }
+    }
+  }
+  energy_x_.push_back(cnt > 0.0 ? ex / cnt : NAN);
+  energy_y_.push_back(cnt > 0.0 ? ey / cnt : NAN);
+
   if (usable && !repeated) {
     for (std::size_t i = 0; i < n; ++i) sum_image_[i] += cur[i];
     ++sum_images_;
@@ -197,6 +224,7 @@ void SensorStatsAccumulator::add(double t_s, const std::uint8_t* left, const std
   usable_.push_back(usable ? 1 : 0);
   static_.push_back(static_frame ? 1 : 0);
   repeated_.push_back(repeated ? 1 : 0);
+  stale_rows_.push_back(stale_rows);
   prev_.assign(cur.begin(), cur.end());
   prev_.resize(2 * n_);
   have_prev_ = true;
@@ -311,6 +339,36 @@ SensorStats SensorStatsAccumulator::finish() const {
     const double a = (sv - b * sr) / cnt;
     s.vignetting = a > 0.0 ? -b / a : NAN;
     s.corner_to_centre = centre > 0.0 ? (corner / n_corner) / (centre / n_centre) : NAN;
+  }
+
+  // Partly stale frames.
+  {
+    long rows = 0;
+    for (int k : stale_rows_) {
+      if (k >= opt_.stale_min_rows) ++s.partly_stale, rows += k;
+    }
+    s.partly_stale_rate = s.intervals > 0 ? static_cast<double>(s.partly_stale) / s.intervals : NAN;
+    s.stale_rows_mean = s.partly_stale > 0 ? static_cast<double>(rows) / s.partly_stale : NAN;
+  }
+
+  // Sharpness change between consecutive frames.
+  {
+    double sx = 0.0, sxx = 0.0, sy = 0.0, syy = 0.0;
+    int m = 0;
+    for (std::size_t k = 1; k < texture_.size(); ++k) {
+      if (!usable_[k] || !usable_[k - 1] || repeated_[k]) continue;
+      if (texture_[k] < opt_.texture_threshold_dn || texture_[k - 1] < opt_.texture_threshold_dn) continue;
+      if (!(energy_x_[k] > 0.0 && energy_x_[k - 1] > 0.0 && energy_y_[k] > 0.0 && energy_y_[k - 1] > 0.0)) continue;
+      const double lx = std::log(energy_x_[k] / energy_x_[k - 1]), ly = std::log(energy_y_[k] / energy_y_[k - 1]);
+      sx += lx, sxx += lx * lx, sy += ly, syy += ly * ly;
+      ++m;
+    }
+    s.sharpness_pairs = m;
+    s.sharpness_change_x = s.sharpness_change_y = NAN;
+    if (m >= 2) {
+      s.sharpness_change_x = std::sqrt(std::max(0.0, (sxx - sx * sx / m) / (m - 1)));
+      s.sharpness_change_y = std::sqrt(std::max(0.0, (syy - sy * sy / m) / (m - 1)));
+    }
   }
 
   // Texture.

@@ -122,6 +122,11 @@ void print_text(const TakeStats& t, const SensorStatsOptions& o) {
                                     std::to_string(t.offset.used) + " frames)"
                               : std::string("- (needs stereo frames and OptiTrack heights)"))
             << "\n"
+            << "  partly stale        " << s.partly_stale << " frames (" << num(s.partly_stale_rate, "%.4f")
+            << " per interval) with >= " << o.stale_min_rows << " rows equal to the previous frame's, "
+            << num(s.stale_rows_mean, "%.1f") << " rows on average\n"
+            << "  sharpness change    x " << num(s.sharpness_change_x, "%.3f") << ", y " << num(s.sharpness_change_y, "%.3f")
+            << " std of ln(edge energy ratio), consecutive textured frames (" << s.sharpness_pairs << " pairs)\n"
             << "  texture             median " << num(s.median_texture_dn, "%.2f") << " DN/px; below " << o.texture_threshold_dn
             << ": " << num(s.textureless_frame_fraction, "%.3f") << " of frames, " << num(s.textureless_column_fraction, "%.3f")
             << " of columns\n";
@@ -147,6 +152,10 @@ std::string to_json(const TakeStats& t) {
     << ",\"repeated_rate\":" << json_number(s.repeated_rate) << ",\"bursts\":" << s.bursts
     << ",\"disparity_offset_px\":" << (t.have_offset ? json_number(t.offset.offset_px) : std::string("null"))
     << ",\"disparity_offset_mad_px\":" << (t.have_offset ? json_number(t.offset.mad_px) : std::string("null"))
+    << ",\"partly_stale\":" << s.partly_stale << ",\"partly_stale_rate\":" << json_number(s.partly_stale_rate)
+    << ",\"stale_rows_mean\":" << json_number(s.stale_rows_mean)
+    << ",\"sharpness_pairs\":" << s.sharpness_pairs << ",\"sharpness_change_x\":" << json_number(s.sharpness_change_x)
+    << ",\"sharpness_change_y\":" << json_number(s.sharpness_change_y)
     << ",\"median_texture_dn\":" << json_number(s.median_texture_dn)
     << ",\"textureless_frame_fraction\":" << json_number(s.textureless_frame_fraction)
     << ",\"textureless_column_fraction\":" << json_number(s.textureless_column_fraction) << "}";

@@ -111,6 +111,26 @@ TEST(SensorStats, CountsPlantedDroppedAndRepeatedFrames) {
   EXPECT_NEAR(s.jitter_std_s, 0.004 * std::sqrt(2.0 / 3.0), 0.0002);  // the burst is not jitter
 }
 
+TEST(SensorStats, CountsFramesWithARowBandSentAgain) {
+  std::mt19937 rng(4);
+  const std::vector<double> left = scene(rng), right = scene(rng);
+  SensorStatsAccumulator acc(kW, kH);
+  std::vector<std::uint8_t> l, r, prev_l;
+  for (int k = 0; k < 30; ++k) {
+    l = expose(left, 1.0, 1.5, rng);
+    r = expose(right, 1.0, 1.5, rng);
+    // Every third frame: rows [k, k + 27) are the previous frame's again; frame 14 repeats whole.
+    if (k > 0 && k % 3 == 0) std::copy_n(prev_l.begin() + k * kW, 27 * kW, l.begin() + k * kW);
+    if (k == 14) l = prev_l;
+    acc.add(0.1 * k, l.data(), r.data(), false);
+    prev_l = l;
+  }
+  const SensorStats s = acc.finish();
+  EXPECT_EQ(s.partly_stale, 9) << "k = 3, 6, ..., 27; the whole repeat is not one";
+  EXPECT_NEAR(s.stale_rows_mean, 27.0, 1e-9);
+  EXPECT_NEAR(s.partly_stale_rate, 9.0 / 29.0, 1e-12);
+}
+
 // The simulator's own vignetting (its renderer over a flat floor, fields of view 57.4 x 44.5
 // deg, not equal: rho is an ellipse in pixels) is measured back as configured.
 TEST(SensorStats, MeasuresTheRenderersVignetting) {
@@ -220,4 +240,47 @@ TEST(SensorStats, CaptureJitterFromImageMotion) {
   EXPECT_LT(floor_s, 0.006);
   const double planted = 0.032;  // 0.22 of the interval
   EXPECT_NEAR(measured(planted), planted, 0.2 * planted);
+}
+
+TEST(SensorStats, SharpnessChangeFollowsAPlantedPerFrameBlur) {
+  // Frames of the play mat blurred per frame by a planted motion (the renderer's blur span:
+  // a random distance along north, one image axis): the spread of ln(edge energy) between
+  // consecutive frames grows on that axis and stays near its floor on the other, and without
+  // blur both are near zero (noise and texture change only).
+  auto measured = [](double blur_std_m) {
+    sim::CameraConfig cam;
+    cam.read_noise_std_dn = 1.0;
+    cam.gain_jitter_rel_std = 0.0;
+    cam.vignetting = 0.0;
+    auto texture = std::make_shared<const sim::Texture>(sim::Texture::play_mat(3, 1024, 0.005));
+    sim::StereoRenderer renderer(cam, texture, 1);
+    std::vector<std::uint8_t> l(static_cast<std::size_t>(cam.width_px * cam.height_px)), r(l.size());
+    SensorStatsAccumulator acc(cam.width_px, cam.height_px);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> g(0.0, blur_std_m);
+    double du = 0.0, dv = 0.0;
+    for (int k = 0; k < 120; ++k) {
+      sim::BodyPose pose;
+      pose.p_WB_m = {0.01 * k, 0.0, -1.3};
+      sim::StereoRenderer::BlurSpan span{pose, pose};
+      span.to.p_WB_m.x() += std::abs(g(rng));
+      renderer.centre_motion_px(span.from, span.to, du, dv);
+      const std::vector<sim::BodyPose> poses{pose};
+      EXPECT_TRUE(renderer.render(poses, l.data(), r.data(), static_cast<std::uint64_t>(k), &span));
+      acc.add(0.1 * k, l.data(), r.data(), false);
+    }
+    return std::make_pair(acc.finish(), std::abs(du) > std::abs(dv));
+  };
+  const auto [none, none_x] = measured(0.0);
+  const auto [blurred, along_x] = measured(0.02);  // ~2 px of motion per 0.02 m at 1.3 m
+  const double on_none = along_x ? none.sharpness_change_x : none.sharpness_change_y;
+  const double on = along_x ? blurred.sharpness_change_x : blurred.sharpness_change_y;
+  const double across = along_x ? blurred.sharpness_change_y : blurred.sharpness_change_x;
+  std::printf("sharpness change: none %.3f / %.3f; blurred along the motion %.3f, across %.3f\n",
+              none.sharpness_change_x, none.sharpness_change_y, on, across);
+  EXPECT_GT(none.sharpness_pairs, 100);
+  EXPECT_LT(none.sharpness_change_x, 0.03);
+  EXPECT_LT(none.sharpness_change_y, 0.03);
+  EXPECT_GT(on, 4.0 * on_none);
+  EXPECT_GT(on, 2.0 * across) << "a blur along one axis shows on that axis";
 }

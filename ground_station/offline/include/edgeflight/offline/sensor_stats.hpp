@@ -25,6 +25,13 @@
 //     shift/velocity - interval is e_k+1 - e_k for per-stamp errors e; its std (residuals
 //     beyond one median interval are matching failures and left out) over sqrt(2) is the
 //     per-stamp error, also given as a fraction of the median interval;
+//   - partly stale frames: a frame (not a whole repeat) with at least stale_min_rows rows of the
+//     left image byte for byte those of the previous frame (a band sent again from the previous
+//     capture; real sensor noise never repeats a row), with their mean number of such rows;
+//   - sharpness change (blur that differs from frame to frame, e.g. the board shaking during the
+//     exposure): per frame and image axis the mean |forward difference| over both cameras'
+//     interiors (sharpness_border_px left out: vignetting and edge effects); the std of
+//     ln(energy_k / energy_k-1) over consecutive usable, textured, non-repeated pairs, per axis;
 //   - texture: per frame the mean |horizontal central difference| (the edge-histogram energy
 //     EdgeFlow matches on); a frame is textureless below texture_threshold_dn, and so is an image
 //     column whose mean falls below it.
@@ -51,6 +58,8 @@ struct SensorStatsOptions {
   int shift_search_px = 10;
   int capture_half_window = 3;
   double capture_min_shift_px = 3.0;  // local image motion per median interval for a residual
+  int sharpness_border_px = 8;
+  int stale_min_rows = 4;
   double flicker_line_over_floor = 4.0;  // a line counts as flicker when this far above the median
   // The board's fields of view (EdgeFlow's): vignetting's rho is measured in the renderer's
   // normalisation, pinhole offsets (u - cx) / fx, (v - cy) / fy over the corner's.
@@ -83,6 +92,12 @@ struct SensorStats {
   int bursts = 0;                     // 0 < interval < 0.5 median
   double dropped_rate = 0.0;          // per frame slot (intervals + dropped)
   double repeated_rate = 0.0;
+  int partly_stale = 0;              // frames with a stale band of rows (see above)
+  double partly_stale_rate = 0.0;     // per interval
+  double stale_rows_mean = 0.0;       // rows per partly stale frame; NaN without any
+  int sharpness_pairs = 0;
+  double sharpness_change_x = 0.0;    // std of ln(edge energy ratio) of consecutive frames; NaN without pairs
+  double sharpness_change_y = 0.0;
   double textureless_frame_fraction = 0.0;
   double textureless_column_fraction = 0.0;
   double median_texture_dn = 0.0;
@@ -113,7 +128,9 @@ class SensorStatsAccumulator {
   std::vector<std::uint8_t> usable_;
   std::vector<std::uint8_t> static_;
   std::vector<std::uint8_t> repeated_;
+  std::vector<int> stale_rows_;  // left-image rows equal to the previous frame's (0 for a whole repeat)
   std::vector<double> texture_;
+  std::vector<double> energy_x_, energy_y_;  // mean |forward difference| per axis (interior)
   std::vector<double> shift_x_, shift_y_;  // image shift from the previous frame [px] (NaN: none)
   std::vector<double> column_energy_;  // per frame and column (both cameras side by side)
   std::vector<double> sum_image_;      // per camera pixel, left then right
