@@ -173,6 +173,17 @@ void SensorStatsAccumulator::add(double t_s, const std::uint8_t* left, const std
     if (static_frame && usable && prev_static && !repeated) add_noise_pair(cur.data(), prev_.data());
     if (usable && usable_.back() && !repeated) image_shift(prev_.data(), cur.data(), width_, height_, opt_.shift_search_px, shift_x, shift_y);
   }
+  double split = NAN;
+  const double len2 = shift_x * shift_x + shift_y * shift_y;
+  if (std::isfinite(len2) && len2 >= opt_.capture_min_shift_px * opt_.capture_min_shift_px) {
+    const int half = height_ / 2;
+    const std::size_t off = static_cast<std::size_t>(half) * static_cast<std::size_t>(width_);
+    double tx = NAN, ty = NAN, bx = NAN, by = NAN;
+    image_shift(prev_.data(), cur.data(), width_, half, opt_.shift_search_px, tx, ty);
+    image_shift(prev_.data() + off, cur.data() + off, width_, height_ - half, opt_.shift_search_px, bx, by);
+    if (std::isfinite(tx + ty + bx + by)) split = ((bx - tx) * shift_x + (by - ty) * shift_y) / len2;
+  }
+  row_split_.push_back(split);
   shift_x_.push_back(shift_x);
   shift_y_.push_back(shift_y);
 
@@ -349,6 +360,27 @@ SensorStats SensorStatsAccumulator::finish() const {
     }
     s.partly_stale_rate = s.intervals > 0 ? static_cast<double>(s.partly_stale) / s.intervals : NAN;
     s.stale_rows_mean = s.partly_stale > 0 ? static_cast<double>(rows) / s.partly_stale : NAN;
+  }
+
+  // Row-timing split.
+  {
+    std::vector<double> v;
+    for (std::size_t k = 0; k < row_split_.size(); ++k) {
+      if (std::isfinite(row_split_[k]) && texture_[k] >= opt_.texture_threshold_dn && k > 0 &&
+          texture_[k - 1] >= opt_.texture_threshold_dn) {
+        v.push_back(row_split_[k]);
+      }
+    }
+    s.row_timing_pairs = static_cast<int>(v.size());
+    s.row_timing_split_std = s.row_timing_split_beyond = NAN;
+    if (!v.empty()) {
+      const double med = median_of(v);
+      std::vector<double> dev;
+      int beyond = 0;
+      for (double x : v) dev.push_back(std::abs(x - med)), beyond += std::abs(x) > 0.25 ? 1 : 0;
+      s.row_timing_split_std = 1.4826 * median_of(dev);
+      s.row_timing_split_beyond = static_cast<double>(beyond) / static_cast<double>(v.size());
+    }
   }
 
   // Sharpness change between consecutive frames.

@@ -284,3 +284,44 @@ TEST(SensorStats, SharpnessChangeFollowsAPlantedPerFrameBlur) {
   EXPECT_GT(on, 4.0 * on_none);
   EXPECT_GT(on, 2.0 * across) << "a blur along one axis shows on that axis";
 }
+
+TEST(SensorStats, RowTimingSplitOfFramesWhoseHalvesAreCapturedApart) {
+  // Each frame's bottom half is taken d_k intervals after its top half (d_k ~ N(0, planted)),
+  // over the play mat at a steady 0.35 m/s: the pair's split is d_k - d_k-1, std planted * sqrt 2.
+  auto measured = [](double planted) {
+    sim::CameraConfig cam;
+    cam.read_noise_std_dn = 1.0;
+    cam.gain_jitter_rel_std = 0.0;
+    cam.vignetting = 0.0;
+    auto texture = std::make_shared<const sim::Texture>(sim::Texture::play_mat(3, 1024, 0.005));
+    sim::StereoRenderer renderer(cam, texture, 1);
+    const std::size_t n = static_cast<std::size_t>(cam.width_px * cam.height_px), half = n / 2;
+    std::vector<std::uint8_t> l(n), r(n), l2(n), r2(n);
+    SensorStatsAccumulator acc(cam.width_px, cam.height_px);
+    std::mt19937 rng(21);
+    std::normal_distribution<double> d(0.0, planted > 0.0 ? planted : 1.0);
+    const double interval_s = 0.143;
+    auto pose_at = [](double t) {
+      sim::BodyPose p;
+      p.p_WB_m = {0.8 * 0.35 * t, 0.6 * 0.35 * t, -1.3};
+      return std::vector<sim::BodyPose>{p};
+    };
+    for (int k = 0; k < 160; ++k) {
+      const double t = interval_s * k, late = planted > 0.0 ? d(rng) * interval_s : 0.0;
+      EXPECT_TRUE(renderer.render(pose_at(t), l.data(), r.data(), static_cast<std::uint64_t>(2 * k)));
+      EXPECT_TRUE(renderer.render(pose_at(t + late), l2.data(), r2.data(), static_cast<std::uint64_t>(2 * k + 1)));
+      std::copy(l2.begin() + static_cast<std::ptrdiff_t>(half), l2.end(), l.begin() + static_cast<std::ptrdiff_t>(half));
+      std::copy(r2.begin() + static_cast<std::ptrdiff_t>(half), r2.end(), r.begin() + static_cast<std::ptrdiff_t>(half));
+      acc.add(t, l.data(), r.data(), false);
+    }
+    return acc.finish();
+  };
+  const SensorStats one_instant = measured(0.0), apart = measured(0.3);
+  std::printf("row-timing split: one instant %.3f (beyond 0.25: %.3f), planted 0.3 -> %.3f (beyond %.3f)\n",
+              one_instant.row_timing_split_std, one_instant.row_timing_split_beyond, apart.row_timing_split_std,
+              apart.row_timing_split_beyond);
+  EXPECT_GT(one_instant.row_timing_pairs, 100);
+  EXPECT_LT(one_instant.row_timing_split_std, 0.05);
+  EXPECT_LT(one_instant.row_timing_split_beyond, 0.02);
+  EXPECT_NEAR(apart.row_timing_split_std, 0.3 * std::sqrt(2.0), 0.25 * 0.3 * std::sqrt(2.0));
+}

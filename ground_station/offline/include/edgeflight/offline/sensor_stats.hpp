@@ -28,6 +28,11 @@
 //   - partly stale frames: a frame (not a whole repeat) with at least stale_min_rows rows of the
 //     left image byte for byte those of the previous frame (a band sent again from the previous
 //     capture; real sensor noise never repeats a row), with their mean number of such rows;
+//   - row-timing split: for a moving textured pair (image shift >= capture_min_shift_px), the
+//     shifts of the top and the bottom half of the image apart; their difference along the
+//     pair's shift, over its length, is the part of the interval by which the two halves' capture
+//     instants moved apart (0 for a frame taken at one instant, or the same rolling readout each
+//     frame); robust std (1.4826 MAD) and the fraction of pairs beyond 0.25;
 //   - sharpness change (blur that differs from frame to frame, e.g. the board shaking during the
 //     exposure): per frame and image axis the mean |forward difference| over both cameras'
 //     interiors (sharpness_border_px left out: vignetting and edge effects); the std of
@@ -95,6 +100,9 @@ struct SensorStats {
   int partly_stale = 0;              // frames with a stale band of rows (see above)
   double partly_stale_rate = 0.0;     // per interval
   double stale_rows_mean = 0.0;       // rows per partly stale frame; NaN without any
+  int row_timing_pairs = 0;
+  double row_timing_split_std = 0.0;     // NaN without pairs
+  double row_timing_split_beyond = 0.0;  // fraction of pairs with |split| > 0.25
   int sharpness_pairs = 0;
   double sharpness_change_x = 0.0;    // std of ln(edge energy ratio) of consecutive frames; NaN without pairs
   double sharpness_change_y = 0.0;
@@ -132,6 +140,7 @@ class SensorStatsAccumulator {
   std::vector<double> texture_;
   std::vector<double> energy_x_, energy_y_;  // mean |forward difference| per axis (interior)
   std::vector<double> shift_x_, shift_y_;  // image shift from the previous frame [px] (NaN: none)
+  std::vector<double> row_split_;          // row-timing split of that pair (NaN: none)
   std::vector<double> column_energy_;  // per frame and column (both cameras side by side)
   std::vector<double> sum_image_;      // per camera pixel, left then right
   int sum_images_ = 0;
