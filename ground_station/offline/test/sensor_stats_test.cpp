@@ -44,6 +44,21 @@ std::vector<std::uint8_t> expose(const std::vector<double>& radiance, double gai
   return img;
 }
 
+// The simulator's camera with read noise only (no gain steps, no vignetting) and its play mat:
+// rendered frames whose motion and blur the tests plant.
+sim::CameraConfig quiet_camera() {
+  sim::CameraConfig cam;
+  cam.read_noise_std_dn = 1.0;
+  cam.gain_jitter_rel_std = 0.0;
+  cam.vignetting = 0.0;
+  return cam;
+}
+
+std::shared_ptr<const sim::Texture> play_mat() {
+  static const auto texture = std::make_shared<const sim::Texture>(sim::Texture::play_mat(3, 1024, 0.005));
+  return texture;
+}
+
 }  // namespace
 
 TEST(SensorStats, RecoversKnownNoiseDespiteMovingPixels) {
@@ -208,12 +223,8 @@ TEST(SensorStats, StaticRunsShorterThanTheMinimumAreCleared) {
 // 0.143 s interval, as the takes), exposed at their regular stamps minus a known Gaussian error:
 // the capture jitter is measured back from the image motion; exact stamps read near zero.
 TEST(SensorStats, CaptureJitterFromImageMotion) {
-  sim::CameraConfig cam;
-  cam.read_noise_std_dn = 1.0;
-  cam.gain_jitter_rel_std = 0.0;
-  cam.vignetting = 0.0;
-  auto texture = std::make_shared<const sim::Texture>(sim::Texture::play_mat(3, 1024, 0.005));
-  sim::StereoRenderer renderer(cam, texture, 1);
+  const sim::CameraConfig cam = quiet_camera();
+  sim::StereoRenderer renderer(cam, play_mat(), 1);
   std::vector<std::uint8_t> l(static_cast<std::size_t>(cam.width_px * cam.height_px)), r(l.size());
   const double interval_s = 0.143, speed_m_s = 0.35;
   auto measured = [&](double jitter_s) -> double {
@@ -248,12 +259,8 @@ TEST(SensorStats, SharpnessChangeFollowsAPlantedPerFrameBlur) {
   // consecutive frames grows on that axis and stays near its floor on the other, and without
   // blur both are near zero (noise and texture change only).
   auto measured = [](double blur_std_m) {
-    sim::CameraConfig cam;
-    cam.read_noise_std_dn = 1.0;
-    cam.gain_jitter_rel_std = 0.0;
-    cam.vignetting = 0.0;
-    auto texture = std::make_shared<const sim::Texture>(sim::Texture::play_mat(3, 1024, 0.005));
-    sim::StereoRenderer renderer(cam, texture, 1);
+    const sim::CameraConfig cam = quiet_camera();
+    sim::StereoRenderer renderer(cam, play_mat(), 1);
     std::vector<std::uint8_t> l(static_cast<std::size_t>(cam.width_px * cam.height_px)), r(l.size());
     SensorStatsAccumulator acc(cam.width_px, cam.height_px);
     std::mt19937 rng(5);
@@ -289,12 +296,8 @@ TEST(SensorStats, RowTimingSplitOfFramesWhoseHalvesAreCapturedApart) {
   // Each frame's bottom half is taken d_k intervals after its top half (d_k ~ N(0, planted)),
   // over the play mat at a steady 0.35 m/s: the pair's split is d_k - d_k-1, std planted * sqrt 2.
   auto measured = [](double planted) {
-    sim::CameraConfig cam;
-    cam.read_noise_std_dn = 1.0;
-    cam.gain_jitter_rel_std = 0.0;
-    cam.vignetting = 0.0;
-    auto texture = std::make_shared<const sim::Texture>(sim::Texture::play_mat(3, 1024, 0.005));
-    sim::StereoRenderer renderer(cam, texture, 1);
+    const sim::CameraConfig cam = quiet_camera();
+    sim::StereoRenderer renderer(cam, play_mat(), 1);
     const std::size_t n = static_cast<std::size_t>(cam.width_px * cam.height_px), half = n / 2;
     std::vector<std::uint8_t> l(n), r(n), l2(n), r2(n);
     SensorStatsAccumulator acc(cam.width_px, cam.height_px);
