@@ -366,20 +366,22 @@ SensorStats SensorStatsAccumulator::finish() const {
   {
     std::vector<double> v;
     for (std::size_t k = 0; k < row_split_.size(); ++k) {
+      // A stale band (counted above) is a split of its own kind: it would swamp this figure.
       if (std::isfinite(row_split_[k]) && texture_[k] >= opt_.texture_threshold_dn && k > 0 &&
-          texture_[k - 1] >= opt_.texture_threshold_dn) {
+          texture_[k - 1] >= opt_.texture_threshold_dn && stale_rows_[k] < opt_.stale_min_rows &&
+          stale_rows_[k - 1] < opt_.stale_min_rows) {
         v.push_back(row_split_[k]);
       }
     }
     s.row_timing_pairs = static_cast<int>(v.size());
-    s.row_timing_split_std = s.row_timing_split_beyond = NAN;
+    s.row_timing_split_std_intervals = s.row_timing_split_beyond_fraction = NAN;
     if (!v.empty()) {
       const double med = median_of(v);
       std::vector<double> dev;
       int beyond = 0;
-      for (double x : v) dev.push_back(std::abs(x - med)), beyond += std::abs(x) > 0.25 ? 1 : 0;
-      s.row_timing_split_std = 1.4826 * median_of(dev);
-      s.row_timing_split_beyond = static_cast<double>(beyond) / static_cast<double>(v.size());
+      for (double x : v) dev.push_back(std::abs(x - med)), beyond += std::abs(x) > opt_.row_split_beyond_intervals ? 1 : 0;
+      s.row_timing_split_std_intervals = 1.4826 * median_of(dev);
+      s.row_timing_split_beyond_fraction = static_cast<double>(beyond) / static_cast<double>(v.size());
     }
   }
 

@@ -125,8 +125,8 @@ void print_text(const TakeStats& t, const SensorStatsOptions& o) {
             << "  partly stale        " << s.partly_stale << " frames (" << num(s.partly_stale_rate, "%.4f")
             << " per interval) with >= " << o.stale_min_rows << " rows equal to the previous frame's, "
             << num(s.stale_rows_mean, "%.1f") << " rows on average\n"
-            << "  row-timing split    " << num(s.row_timing_split_std, "%.3f") << " of the interval (robust std), "
-            << num(s.row_timing_split_beyond, "%.3f") << " of pairs beyond 0.25 (top vs bottom half, " << s.row_timing_pairs
+            << "  row-timing split    " << num(s.row_timing_split_std_intervals, "%.3f") << " of the interval (robust std), "
+            << num(s.row_timing_split_beyond_fraction, "%.3f") << " of pairs beyond " << o.row_split_beyond_intervals << " (top vs bottom half, " << s.row_timing_pairs
             << " moving textured pairs)\n"
             << "  sharpness change    x " << num(s.sharpness_change_x, "%.3f") << ", y " << num(s.sharpness_change_y, "%.3f")
             << " std of ln(edge energy ratio), consecutive textured frames (" << s.sharpness_pairs << " pairs)\n"
@@ -157,8 +157,8 @@ std::string to_json(const TakeStats& t) {
     << ",\"disparity_offset_mad_px\":" << (t.have_offset ? json_number(t.offset.mad_px) : std::string("null"))
     << ",\"partly_stale\":" << s.partly_stale << ",\"partly_stale_rate\":" << json_number(s.partly_stale_rate)
     << ",\"stale_rows_mean\":" << json_number(s.stale_rows_mean)
-    << ",\"row_timing_pairs\":" << s.row_timing_pairs << ",\"row_timing_split_std\":" << json_number(s.row_timing_split_std)
-    << ",\"row_timing_split_beyond\":" << json_number(s.row_timing_split_beyond)
+    << ",\"row_timing_pairs\":" << s.row_timing_pairs << ",\"row_timing_split_std_intervals\":" << json_number(s.row_timing_split_std_intervals)
+    << ",\"row_timing_split_beyond_fraction\":" << json_number(s.row_timing_split_beyond_fraction)
     << ",\"sharpness_pairs\":" << s.sharpness_pairs << ",\"sharpness_change_x\":" << json_number(s.sharpness_change_x)
     << ",\"sharpness_change_y\":" << json_number(s.sharpness_change_y)
     << ",\"median_texture_dn\":" << json_number(s.median_texture_dn)

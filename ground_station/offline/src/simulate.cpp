@@ -53,7 +53,9 @@ SimulatedTake render_take(const std::string& take_dir, const sim::SimConfig& con
 
   std::error_code ec;
   fs::create_directories(out_dir, ec);
-  if (ec || !fs::is_empty(out_dir, ec)) throw std::runtime_error(out_dir + ": cannot create an empty folder for the simulated take");
+  if (ec || !fs::is_empty(out_dir, ec)) {
+    throw std::runtime_error(out_dir + ": cannot create an empty folder for the simulated take (it exists and is not empty?)");
+  }
   sim::TrajectorySimulator ts(config, take.track, stamps, options);
   FolderSink sink;
   sink.dir = out_dir;

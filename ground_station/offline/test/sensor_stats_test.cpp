@@ -264,13 +264,13 @@ TEST(SensorStats, SharpnessChangeFollowsAPlantedPerFrameBlur) {
     std::vector<std::uint8_t> l(static_cast<std::size_t>(cam.width_px * cam.height_px)), r(l.size());
     SensorStatsAccumulator acc(cam.width_px, cam.height_px);
     std::mt19937 rng(5);
-    std::normal_distribution<double> g(0.0, blur_std_m);
+    std::normal_distribution<double> g(0.0, blur_std_m > 0.0 ? blur_std_m : 1.0);
     double du = 0.0, dv = 0.0;
     for (int k = 0; k < 120; ++k) {
       sim::BodyPose pose;
       pose.p_WB_m = {0.01 * k, 0.0, -1.3};
       sim::StereoRenderer::BlurSpan span{pose, pose};
-      span.to.p_WB_m.x() += std::abs(g(rng));
+      if (blur_std_m > 0.0) span.to.p_WB_m.x() += std::abs(g(rng));
       renderer.centre_motion_px(span.from, span.to, du, dv);
       const std::vector<sim::BodyPose> poses{pose};
       EXPECT_TRUE(renderer.render(poses, l.data(), r.data(), static_cast<std::uint64_t>(k), &span));
@@ -321,10 +321,10 @@ TEST(SensorStats, RowTimingSplitOfFramesWhoseHalvesAreCapturedApart) {
   };
   const SensorStats one_instant = measured(0.0), apart = measured(0.3);
   std::printf("row-timing split: one instant %.3f (beyond 0.25: %.3f), planted 0.3 -> %.3f (beyond %.3f)\n",
-              one_instant.row_timing_split_std, one_instant.row_timing_split_beyond, apart.row_timing_split_std,
-              apart.row_timing_split_beyond);
+              one_instant.row_timing_split_std_intervals, one_instant.row_timing_split_beyond_fraction, apart.row_timing_split_std_intervals,
+              apart.row_timing_split_beyond_fraction);
   EXPECT_GT(one_instant.row_timing_pairs, 100);
-  EXPECT_LT(one_instant.row_timing_split_std, 0.05);
-  EXPECT_LT(one_instant.row_timing_split_beyond, 0.02);
-  EXPECT_NEAR(apart.row_timing_split_std, 0.3 * std::sqrt(2.0), 0.25 * 0.3 * std::sqrt(2.0));
+  EXPECT_LT(one_instant.row_timing_split_std_intervals, 0.05);
+  EXPECT_LT(one_instant.row_timing_split_beyond_fraction, 0.02);
+  EXPECT_NEAR(apart.row_timing_split_std_intervals, 0.3 * std::sqrt(2.0), 0.25 * 0.3 * std::sqrt(2.0));
 }

@@ -31,7 +31,7 @@ FrameBlur::FrameBlur(int width, int height)
 void FrameBlur::set(double length_x_px, double length_y_px) {
   const double lengths[2] = {length_x_px, length_y_px};
   for (int a = 0; a < 2; ++a) {
-    const double l = std::isfinite(lengths[a]) ? std::clamp(lengths[a], 1.0, 2.0 * kMaxRadius + 1.0) : 1.0;
+    const double l = std::isnan(lengths[a]) ? 1.0 : std::clamp(lengths[a], 1.0, 2.0 * kMaxRadius + 1.0);
     length_px_[a] = static_cast<float>(l);
     radius_[a] = box_weights(length_px_[a], weights_[a], kMaxRadius);
   }

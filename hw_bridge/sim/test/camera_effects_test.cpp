@@ -84,16 +84,23 @@ TEST(CameraEffects, FrameBlurIsABoxOfTheSetLengthPerAxis) {
     // Variance of a box of length L sampled on unit pixels: (L^2 - 1) / 12 for odd integer L.
     if (len == 3.0) EXPECT_NEAR(spread, (9.0 - 1.0) / 12.0 * 1.0, 0.01);
     EXPECT_FLOAT_EQ(img[static_cast<std::size_t>(10 * w + 64)], row[64]) << "every row alike";
-    EXPECT_FLOAT_EQ(img[static_cast<std::size_t>(40 * w + 64 + w)], row[64 + w]) << "nothing along y";
   }
+  // Along x only: a single bright pixel stays in its row.
+  blur.set(3.0, 1.0);
+  std::fill(img.begin(), img.end(), 0.0f);
+  img[static_cast<std::size_t>(48 * w + 64)] = 1.0f;
+  blur.apply(img.data());
+  EXPECT_NEAR(img[static_cast<std::size_t>(48 * w + 65)], 1.0 / 3.0, 1e-6);
+  EXPECT_EQ(img[static_cast<std::size_t>(47 * w + 64)], 0.0f) << "nothing along y";
+  EXPECT_EQ(img[static_cast<std::size_t>(49 * w + 65)], 0.0f) << "nothing along y";
   blur.set(1.0, 3.0);
   std::fill(img.begin(), img.end(), 0.0f);
   img[static_cast<std::size_t>(48 * w + 10)] = 1.0f;
   blur.apply(img.data());
   EXPECT_NEAR(img[static_cast<std::size_t>(47 * w + 10)], 1.0 / 3.0, 1e-6) << "along y";
   EXPECT_NEAR(img[static_cast<std::size_t>(48 * w + 11)], 0.0, 1e-9);
-  blur.set(NAN, 1e9);
-  EXPECT_FLOAT_EQ(blur.length_x_px(), 1.0f) << "non-finite: none";
+  blur.set(NAN, INFINITY);
+  EXPECT_FLOAT_EQ(blur.length_x_px(), 1.0f) << "NaN: none";
   EXPECT_FLOAT_EQ(blur.length_y_px(), 2.0f * FrameBlur::kMaxRadius + 1.0f) << "clamped";
 }
 

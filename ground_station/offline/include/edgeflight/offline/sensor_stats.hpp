@@ -28,11 +28,14 @@
 //   - partly stale frames: a frame (not a whole repeat) with at least stale_min_rows rows of the
 //     left image byte for byte those of the previous frame (a band sent again from the previous
 //     capture; real sensor noise never repeats a row), with their mean number of such rows;
-//   - row-timing split: for a moving textured pair (image shift >= capture_min_shift_px), the
-//     shifts of the top and the bottom half of the image apart; their difference along the
-//     pair's shift, over its length, is the part of the interval by which the two halves' capture
-//     instants moved apart (0 for a frame taken at one instant, or the same rolling readout each
-//     frame); robust std (1.4826 MAD) and the fraction of pairs beyond 0.25;
+//   - row-timing split: for a moving textured pair (image shift >= capture_min_shift_px, neither
+//     frame partly stale), the shifts of the top and the bottom half of the image apart; their
+//     difference along the pair's shift, over its length, is the part of the interval by which
+//     the two halves' capture instants moved apart. Only for a translation parallel to the
+//     ground is it 0 for frames taken at one instant: a yaw, a tilt or a height change moves the
+//     halves apart too, so a real take is compared with its rendered trajectory (efctl eval
+//     --simulate --keep-rendered). Robust std (1.4826 MAD) and the fraction of pairs beyond
+//     row_split_beyond_intervals;
 //   - sharpness change (blur that differs from frame to frame, e.g. the board shaking during the
 //     exposure): per frame and image axis the mean |forward difference| over both cameras'
 //     interiors (sharpness_border_px left out: vignetting and edge effects); the std of
@@ -65,6 +68,7 @@ struct SensorStatsOptions {
   double capture_min_shift_px = 3.0;  // local image motion per median interval for a residual
   int sharpness_border_px = 8;
   int stale_min_rows = 4;
+  double row_split_beyond_intervals = 0.25;
   double flicker_line_over_floor = 4.0;  // a line counts as flicker when this far above the median
   // The board's fields of view (EdgeFlow's): vignetting's rho is measured in the renderer's
   // normalisation, pinhole offsets (u - cx) / fx, (v - cy) / fy over the corner's.
@@ -101,8 +105,8 @@ struct SensorStats {
   double partly_stale_rate = 0.0;     // per interval
   double stale_rows_mean = 0.0;       // rows per partly stale frame; NaN without any
   int row_timing_pairs = 0;
-  double row_timing_split_std = 0.0;     // NaN without pairs
-  double row_timing_split_beyond = 0.0;  // fraction of pairs with |split| > 0.25
+  double row_timing_split_std_intervals = 0.0;    // robust std [intervals]; NaN without pairs
+  double row_timing_split_beyond_fraction = 0.0;  // of the pairs, |split| > row_split_beyond_intervals
   int sharpness_pairs = 0;
   double sharpness_change_x = 0.0;    // std of ln(edge energy ratio) of consecutive frames; NaN without pairs
   double sharpness_change_y = 0.0;

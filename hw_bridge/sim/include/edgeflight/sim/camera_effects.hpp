@@ -39,8 +39,8 @@ class FrameBlur {
  public:
   // width x height: the image the blur applies to (scratch sized here, none per frame).
   FrameBlur(int width, int height);
-  // This frame's box lengths [px] along x and y (1 or less: none along that axis; at most
-  // 2 kMaxRadius + 1).
+  // This frame's box lengths [px] along x and y (1 or less, or NaN: none along that axis;
+  // longer ones, +inf too, are clamped to 2 kMaxRadius + 1).
   void set(double length_x_px, double length_y_px);
   float length_x_px() const { return length_px_[0]; }
   float length_y_px() const { return length_px_[1]; }
