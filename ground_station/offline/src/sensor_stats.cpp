@@ -379,7 +379,10 @@ SensorStats SensorStatsAccumulator::finish() const {
       const double med = median_of(v);
       std::vector<double> dev;
       int beyond = 0;
-      for (double x : v) dev.push_back(std::abs(x - med)), beyond += std::abs(x) > opt_.row_split_beyond_intervals ? 1 : 0;
+      for (double split : v) {
+        dev.push_back(std::abs(split - med));
+        beyond += std::abs(split) > opt_.row_split_beyond_intervals ? 1 : 0;
+      }
       s.row_timing_split_std_intervals = 1.4826 * median_of(dev);
       s.row_timing_split_beyond_fraction = static_cast<double>(beyond) / static_cast<double>(v.size());
     }
@@ -387,22 +390,17 @@ SensorStats SensorStatsAccumulator::finish() const {
 
   // Sharpness change between consecutive frames.
   {
-    double sx = 0.0, sxx = 0.0, sy = 0.0, syy = 0.0;
-    int m = 0;
+    std::vector<double> lx, ly;
     for (std::size_t k = 1; k < texture_.size(); ++k) {
       if (!usable_[k] || !usable_[k - 1] || repeated_[k]) continue;
       if (texture_[k] < opt_.texture_threshold_dn || texture_[k - 1] < opt_.texture_threshold_dn) continue;
       if (!(energy_x_[k] > 0.0 && energy_x_[k - 1] > 0.0 && energy_y_[k] > 0.0 && energy_y_[k - 1] > 0.0)) continue;
-      const double lx = std::log(energy_x_[k] / energy_x_[k - 1]), ly = std::log(energy_y_[k] / energy_y_[k - 1]);
-      sx += lx, sxx += lx * lx, sy += ly, syy += ly * ly;
-      ++m;
+      lx.push_back(std::log(energy_x_[k] / energy_x_[k - 1]));
+      ly.push_back(std::log(energy_y_[k] / energy_y_[k - 1]));
     }
-    s.sharpness_pairs = m;
-    s.sharpness_change_x = s.sharpness_change_y = NAN;
-    if (m >= 2) {
-      s.sharpness_change_x = std::sqrt(std::max(0.0, (sxx - sx * sx / m) / (m - 1)));
-      s.sharpness_change_y = std::sqrt(std::max(0.0, (syy - sy * sy / m) / (m - 1)));
-    }
+    s.sharpness_pairs = static_cast<int>(lx.size());
+    s.sharpness_change_x = std_of(lx);
+    s.sharpness_change_y = std_of(ly);
   }
 
   // Texture.
